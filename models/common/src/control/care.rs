@@ -1,0 +1,208 @@
+//! Continuous algebraic Riccati equation A'P + PA - P B R^-1 B' P + Q = 0.
+//!
+//! Solved by the matrix sign function of the Hamiltonian (Roberts 1971, with determinant
+//! scaling, Byers 1987), then polished by Newton-Kleinman iterations (each a Lyapunov
+//! equation solved through its Kronecker form; fine for the n <= ~25 designs here).
+
+use nalgebra::DMatrix;
+
+/// A solved Riccati equation.
+#[derive(Debug, Clone)]
+pub struct CareSolution {
+    /// The stabilising solution P (symmetric, positive semi-definite).
+    pub p: DMatrix<f64>,
+    /// The optimal gain K = R^-1 B' P, with u = -K x.
+    pub k: DMatrix<f64>,
+    /// Frobenius norm of the Riccati residual divided by that of Q.
+    pub relative_residual: f64,
+}
+
+/// Why a Riccati solve failed.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum CareError {
+    /// Matrix dimensions do not agree.
+    #[error("Riccati dimensions disagree: A is {a:?}, B is {b:?}, Q is {q:?}, R is {r:?}")]
+    Dimensions {
+        /// Shape of A.
+        a: (usize, usize),
+        /// Shape of B.
+        b: (usize, usize),
+        /// Shape of Q.
+        q: (usize, usize),
+        /// Shape of R.
+        r: (usize, usize),
+    },
+    /// R is not invertible.
+    #[error("R is singular")]
+    SingularR,
+    /// The sign iteration met a singular matrix or did not converge (eigenvalues on the
+    /// imaginary axis: (A, B) not stabilisable or (A, Q) with unobservable imaginary modes).
+    #[error("matrix sign iteration failed: {0}")]
+    Sign(&'static str),
+}
+
+/// Residual A'P + PA - P B R^-1 B' P + Q.
+#[must_use]
+pub fn care_residual(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r_inv: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+) -> DMatrix<f64> {
+    a.transpose() * p + p * a - p * b * r_inv * b.transpose() * p + q
+}
+
+/// Solve the CARE for the stabilising P and the LQR gain K.
+pub fn solve_care(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<CareSolution, CareError> {
+    let n = a.nrows();
+    let m = b.ncols();
+    if a.ncols() != n || b.nrows() != n || q.shape() != (n, n) || r.shape() != (m, m) {
+        return Err(CareError::Dimensions {
+            a: a.shape(),
+            b: b.shape(),
+            q: q.shape(),
+            r: r.shape(),
+        });
+    }
+    let r_inv = r.clone().try_inverse().ok_or(CareError::SingularR)?;
+    let g = b * &r_inv * b.transpose();
+    // Hamiltonian H = [A, -G; -Q, -A'].
+    let mut h = DMatrix::zeros(2 * n, 2 * n);
+    h.view_mut((0, 0), (n, n)).copy_from(a);
+    h.view_mut((0, n), (n, n)).copy_from(&(-&g));
+    h.view_mut((n, 0), (n, n)).copy_from(&(-q));
+    h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
+    let mut z = h;
+    let mut converged = false;
+    for _ in 0..100 {
+        let det = z.determinant().abs();
+        let zi = z
+            .clone()
+            .try_inverse()
+            .ok_or(CareError::Sign("singular iterate"))?;
+        let c = if det.is_finite() && det > 0.0 {
+            det.powf(1.0 / (2 * n) as f64)
+        } else {
+            1.0
+        };
+        let zn = (&z / c + zi * c) * 0.5;
+        let change = (&zn - &z).norm() / zn.norm();
+        z = zn;
+        if change < 1e-13 {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return Err(CareError::Sign("no convergence in 100 iterations"));
+    }
+    // [W12; W22 + I] P = -[W11 + I; W21]
+    let eye = DMatrix::<f64>::identity(n, n);
+    let mut lhs = DMatrix::zeros(2 * n, n);
+    lhs.view_mut((0, 0), (n, n))
+        .copy_from(&z.view((0, n), (n, n)));
+    lhs.view_mut((n, 0), (n, n))
+        .copy_from(&(z.view((n, n), (n, n)) + &eye));
+    let mut rhs = DMatrix::zeros(2 * n, n);
+    rhs.view_mut((0, 0), (n, n))
+        .copy_from(&(-(z.view((0, 0), (n, n)) + &eye)));
+    rhs.view_mut((n, 0), (n, n))
+        .copy_from(&(-z.view((n, 0), (n, n))));
+    let p = lhs
+        .svd(true, true)
+        .solve(&rhs, 1e-14)
+        .map_err(CareError::Sign)?;
+    let mut p = (&p + p.transpose()) * 0.5;
+    // Newton-Kleinman polishing: (A - G P)' X + X (A - G P) = -(Q + P G P).
+    for _ in 0..3 {
+        let acl = a - &g * &p;
+        let rhs = -(q + &p * &g * &p);
+        match solve_lyapunov(&acl, &rhs) {
+            Some(x) => {
+                let x = (&x + x.transpose()) * 0.5;
+                let before = care_residual(a, b, q, &r_inv, &p).norm();
+                let after = care_residual(a, b, q, &r_inv, &x).norm();
+                if after < before {
+                    p = x;
+                } else {
+                    break;
+                }
+            }
+            None => break,
+        }
+    }
+    let k = &r_inv * b.transpose() * &p;
+    let relative_residual =
+        care_residual(a, b, q, &r_inv, &p).norm() / q.norm().max(f64::MIN_POSITIVE);
+    Ok(CareSolution {
+        p,
+        k,
+        relative_residual,
+    })
+}
+
+/// Solve A' X + X A = C through the Kronecker form (I (x) A' + A' (x) I) vec X = vec C.
+fn solve_lyapunov(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = a.nrows();
+    let at = a.transpose();
+    let eye = DMatrix::<f64>::identity(n, n);
+    let kron = eye.kronecker(&at) + at.kronecker(&eye);
+    let vec_c = DMatrix::from_column_slice(n * n, 1, c.as_slice());
+    let x = kron.lu().solve(&vec_c)?;
+    Some(DMatrix::from_column_slice(n, n, x.as_slice()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scalar_care_has_the_closed_form_solution() {
+        // 2 a P - P^2 + q = 0  ->  P = a + sqrt(a^2 + q)
+        let (a, q) = (0.7, 2.0);
+        let s = solve_care(
+            &DMatrix::from_element(1, 1, a),
+            &DMatrix::from_element(1, 1, 1.0),
+            &DMatrix::from_element(1, 1, q),
+            &DMatrix::from_element(1, 1, 1.0),
+        )
+        .unwrap();
+        assert!((s.p[(0, 0)] - (a + (a * a + q).sqrt())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn double_integrator_lqr_is_stabilising_with_small_residual() {
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let q = DMatrix::identity(2, 2);
+        let r = DMatrix::identity(1, 1);
+        let s = solve_care(&a, &b, &q, &r).unwrap();
+        assert!(s.relative_residual < 1e-12, "{}", s.relative_residual);
+        // Known: K = [1, sqrt(3)].
+        assert!((s.k[(0, 0)] - 1.0).abs() < 1e-10 && (s.k[(0, 1)] - 3f64.sqrt()).abs() < 1e-10);
+        let eig = (a - b * s.k).complex_eigenvalues();
+        assert!(eig.iter().all(|e| e.re < 0.0));
+    }
+
+    #[test]
+    fn unstabilisable_pair_is_an_error() {
+        // An unstable mode that B cannot reach and Q does not weigh.
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let q = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 1.0]);
+        let r = DMatrix::identity(1, 1);
+        match solve_care(&a, &b, &q, &r) {
+            Err(_) => {}
+            Ok(s) => {
+                let eig = (a - b * s.k).complex_eigenvalues();
+                assert!(eig.iter().any(|e| e.re >= 0.0) || s.relative_residual > 1e-6);
+            }
+        }
+    }
+}

@@ -1,0 +1,2 @@
+//! PNG figures of refuel runs and designs (plotters).
+#![warn(missing_docs)]

@@ -1,0 +1,2 @@
+//! The `refuel` command line.
+fn main() {}

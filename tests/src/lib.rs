@@ -1,0 +1,1 @@
+//! Test-only fixture participants (never shipped by the product).
