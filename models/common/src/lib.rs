@@ -5,6 +5,7 @@
 //! - [`frames`]: rotations between I (NED), body and wind frames, named `r_<to>_<from>`.
 //! - [`integrate`]: the fixed-step RK4 used by every plant.
 //! - [`numerics`]: central-difference Jacobians and the Newton trim solver.
+//! - [`motion`]: [`motion::TankerMotion`], the tanker state the receiver and the wake consume.
 //! - [`control`]: continuous algebraic Riccati equation, LQR with integral action,
 //!   bilinear gain scheduling and command filters.
 #![warn(missing_docs)]
@@ -13,6 +14,7 @@ pub mod atmosphere;
 pub mod control;
 pub mod frames;
 pub mod integrate;
+pub mod motion;
 pub mod numerics;
 
 /// Standard gravitational acceleration, m/s^2 (ISO 80000-3).
