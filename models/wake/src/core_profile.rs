@@ -1,0 +1,75 @@
+//! Vortex core profiles as the factor they put into the Biot-Savart kernel.
+//!
+//! For a straight filament the induced speed is `Gamma/(4 pi) |e x r| F K(h^2)`, where F
+//! is the geometric end factor and `K(h^2) h` is the profile's tangential speed divided by
+//! `Gamma/(2 pi)`, so that `K = 1/h^2` is the potential vortex. Each profile is a zero-size
+//! type so the kernel is monomorphised per profile (no branch in the point loop).
+
+use crate::params::CoreProfile;
+
+/// Lamb-Oseen constant: rc is the radius of peak tangential speed (1.25643).
+pub const LAMB_OSEEN_ALPHA: f64 = 1.256_43;
+
+/// A core profile: `scaled(num, den, h2, rc2) = (num/den) K(h2)`, written so that the
+/// common profiles need one division.
+pub trait CoreKernel {
+    /// The matching [`CoreProfile`] tag.
+    const PROFILE: CoreProfile;
+    /// `(num/den) K(h2)` with `h2` the squared distance from the filament axis and `rc2`
+    /// the squared core radius (m^2, `rc2 > 0`).
+    fn scaled(num: f64, den: f64, h2: f64, rc2: f64) -> f64;
+}
+
+/// Burnham-Hallock: `K = 1/(h^2 + rc^2)`, i.e. V = Gamma/(2 pi r) r^2/(r^2 + rc^2).
+#[derive(Debug, Clone, Copy)]
+pub struct BurnhamHallock;
+
+impl CoreKernel for BurnhamHallock {
+    const PROFILE: CoreProfile = CoreProfile::BurnhamHallock;
+    #[inline(always)]
+    fn scaled(num: f64, den: f64, h2: f64, rc2: f64) -> f64 {
+        num / (den * (h2 + rc2))
+    }
+}
+
+/// Lamb-Oseen: `K = (1 - exp(-alpha h^2/rc^2))/h^2`, with its limit `alpha/rc^2` on the axis.
+#[derive(Debug, Clone, Copy)]
+pub struct LambOseen;
+
+impl CoreKernel for LambOseen {
+    const PROFILE: CoreProfile = CoreProfile::LambOseen;
+    #[inline(always)]
+    fn scaled(num: f64, den: f64, h2: f64, rc2: f64) -> f64 {
+        if h2 > 0.0 {
+            num * (-(-LAMB_OSEEN_ALPHA * h2 / rc2).exp_m1()) / (den * h2)
+        } else {
+            num * LAMB_OSEEN_ALPHA / (den * rc2)
+        }
+    }
+}
+
+/// Rankine: `K = 1/max(h^2, rc^2)` (solid-body rotation inside the core).
+#[derive(Debug, Clone, Copy)]
+pub struct Rankine;
+
+impl CoreKernel for Rankine {
+    const PROFILE: CoreProfile = CoreProfile::Rankine;
+    #[inline(always)]
+    fn scaled(num: f64, den: f64, h2: f64, rc2: f64) -> f64 {
+        num / (den * if h2 > rc2 { h2 } else { rc2 })
+    }
+}
+
+/// Tangential speed of an infinite straight vortex of circulation `gamma_m2ps` at radius
+/// `r_m` with core radius `rc_m`, m/s: the profile's closed form, for checks and plots.
+#[must_use]
+pub fn tangential_speed_mps(profile: CoreProfile, gamma_m2ps: f64, r_m: f64, rc_m: f64) -> f64 {
+    let h2 = r_m * r_m;
+    let rc2 = rc_m * rc_m;
+    let k = match profile {
+        CoreProfile::BurnhamHallock => BurnhamHallock::scaled(1.0, 1.0, h2, rc2),
+        CoreProfile::LambOseen => LambOseen::scaled(1.0, 1.0, h2, rc2),
+        CoreProfile::Rankine => Rankine::scaled(1.0, 1.0, h2, rc2),
+    };
+    gamma_m2ps / (2.0 * std::f64::consts::PI) * r_m * k
+}
