@@ -1,0 +1,111 @@
+//! The field table: one row per struct field, from which every derived artefact is made.
+
+/// The type of one field of a bus sample (the only four the bus allows).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldKind {
+    /// `f64`, IEEE 754 binary64.
+    F64,
+    /// `u64`.
+    U64,
+    /// `u32`.
+    U32,
+    /// `[f64; N]`.
+    F64Array(usize),
+    /// `[u8; N]`: text (UTF-8, NUL-padded); only in control samples, never recorded.
+    Bytes(usize),
+}
+
+impl FieldKind {
+    /// Number of scalar values in the field (1, or N for an array).
+    #[must_use]
+    pub const fn len(self) -> usize {
+        match self {
+            FieldKind::F64Array(n) | FieldKind::Bytes(n) => n,
+            _ => 1,
+        }
+    }
+
+    /// Always false: a field holds at least one value (zero-length arrays are refused at compile time).
+    #[must_use]
+    pub const fn is_empty(self) -> bool {
+        false
+    }
+
+    /// Size of one scalar in bytes.
+    #[must_use]
+    pub const fn scalar_size(self) -> usize {
+        match self {
+            FieldKind::U32 => 4,
+            FieldKind::Bytes(_) => 1,
+            _ => 8,
+        }
+    }
+
+    /// Spelling used in the layout hash: `f64`, `u64`, `u32`, `[f64;N]`.
+    pub fn write_spelling(self, out: &mut String) {
+        match self {
+            FieldKind::F64 => out.push_str("f64"),
+            FieldKind::U64 => out.push_str("u64"),
+            FieldKind::U32 => out.push_str("u32"),
+            FieldKind::F64Array(n) => out.push_str(&format!("[f64;{n}]")),
+            FieldKind::Bytes(n) => out.push_str(&format!("[u8;{n}]")),
+        }
+    }
+}
+
+/// A Rust type that may be a bus sample field.
+pub trait FieldType: Copy {
+    /// The field kind of this type.
+    const KIND: FieldKind;
+}
+
+impl FieldType for f64 {
+    const KIND: FieldKind = FieldKind::F64;
+}
+impl FieldType for u64 {
+    const KIND: FieldKind = FieldKind::U64;
+}
+impl FieldType for u32 {
+    const KIND: FieldKind = FieldKind::U32;
+}
+impl<const N: usize> FieldType for [f64; N] {
+    const KIND: FieldKind = {
+        assert!(N > 0, "a bus array field needs at least one element");
+        FieldKind::F64Array(N)
+    };
+}
+
+impl<const N: usize> FieldType for [u8; N] {
+    const KIND: FieldKind = {
+        assert!(N > 0, "a bus byte field needs at least one element");
+        FieldKind::Bytes(N)
+    };
+}
+
+/// One field of a bus sample: name, type, byte offset, unit and documentation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Field {
+    /// Rust field name (also the CSV column, C member and Python field name).
+    pub name: &'static str,
+    /// Field type.
+    pub kind: FieldKind,
+    /// Byte offset inside the `#[repr(C)]` struct (`core::mem::offset_of!`).
+    pub offset: usize,
+    /// Unit, SI (`"m"`, `"rad/s"`, `"1"` for dimensionless, `"step"` for counters).
+    pub unit: &'static str,
+    /// Documentation: meaning and frame.
+    pub doc: &'static str,
+}
+
+/// One scalar read out of a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    /// A float.
+    F64(f64),
+    /// An unsigned 64-bit integer.
+    U64(u64),
+    /// An unsigned 32-bit integer.
+    U32(u32),
+    /// One byte of a text field.
+    U8(u8),
+}
