@@ -15,6 +15,7 @@ pub mod control;
 pub mod frames;
 pub mod integrate;
 pub mod motion;
+pub mod motion_builders;
 pub mod numerics;
 
 /// Standard gravitational acceleration, m/s^2 (ISO 80000-3).

@@ -1,0 +1,371 @@
+//! Receiver parameters, read from `data/aircraft/ice.toml`.
+//!
+//! Every number in the data file carries its source and tag (S/C/E) beside it. Angles are
+//! degrees in the file and radians through the accessor methods.
+//!
+//! The six controls (paper Sec. III):
+//! - **elevon**: the single elevon variable is the *antisymmetric* elevon, i.e. the roll
+//!   effector (Cl, small adverse Cn). The paper's case 3 narrative says pitch comes from
+//!   thrust vectoring when the pitch flap is stuck, so the elevon cannot be a pitch
+//!   effector; making it antisymmetric is the only reading consistent with that.
+//! - **pitch flap**: symmetric trailing-edge body flap, the pitch effector (Cm, small CL).
+//! - **clamshell**: split drag effector replacing the rudder (Cn, some Cl, CD ~ delta^2).
+//! - **delta_y, delta_z**: thrust-vector angles to the x-y and x-z planes of B_R.
+//! - **throttle**: 0..1 of the constant maximum thrust, through a first-order engine.
+
+use serde::Deserialize;
+use std::path::Path;
+
+/// Why parameters could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamsError {
+    /// The file could not be read.
+    #[error("cannot read receiver parameters {path}: {source}")]
+    Io {
+        /// File path.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The TOML did not parse or did not match the schema.
+    #[error("invalid receiver parameters in {path}: {source}")]
+    Toml {
+        /// File path.
+        path: String,
+        /// The parse error (names the key).
+        source: toml::de::Error,
+    },
+    /// A value is outside its physical range.
+    #[error("receiver parameter {key} = {value} in {path} is out of range: {limits}")]
+    Range {
+        /// File path.
+        path: String,
+        /// Dotted key.
+        key: &'static str,
+        /// Offending value.
+        value: f64,
+        /// The allowed range, in words.
+        limits: &'static str,
+    },
+}
+
+/// Mass and inertia.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MassParams {
+    /// Mass, kg (E).
+    pub mass_kg: f64,
+    /// Roll inertia, kg m^2 (E).
+    pub ixx_kgm2: f64,
+    /// Pitch inertia, kg m^2 (E).
+    pub iyy_kgm2: f64,
+    /// Yaw inertia, kg m^2 (E).
+    pub izz_kgm2: f64,
+    /// Product of inertia, kg m^2 (E).
+    pub ixz_kgm2: f64,
+}
+
+/// Reference geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometryParams {
+    /// Wing reference area S, m^2 (E).
+    pub wing_area_m2: f64,
+    /// Span b, m (E).
+    pub span_m: f64,
+    /// Mean aerodynamic chord c, m (E).
+    pub chord_m: f64,
+    /// Nozzle position on the body x axis from the c.g., m (negative: aft) (E).
+    pub nozzle_x_m: f64,
+}
+
+/// First-order engine with constant maximum thrust (paper Sec. III).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineParams {
+    /// Maximum thrust, N (E).
+    pub max_thrust_n: f64,
+    /// Engine time constant, s (E).
+    pub time_constant_s: f64,
+}
+
+/// Constant nondimensional stability and control derivatives, per rad (rates
+/// nondimensionalised by b/2V for p, r and c/2V for q). All E.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct AeroParams {
+    pub cl0: f64,
+    pub cl_alpha: f64,
+    pub cl_q: f64,
+    pub cl_pitch_flap: f64,
+    pub cd0: f64,
+    /// Induced drag factor K in CD = CD0 + K CL^2.
+    pub k_induced: f64,
+    /// Clamshell drag per rad^2.
+    pub cd_clamshell2: f64,
+    pub cy_beta: f64,
+    pub cl_beta: f64,
+    pub cl_p: f64,
+    pub cl_r: f64,
+    pub cl_elevon: f64,
+    pub cl_clamshell: f64,
+    pub cm0: f64,
+    pub cm_alpha: f64,
+    pub cm_q: f64,
+    pub cm_pitch_flap: f64,
+    pub cn_beta: f64,
+    pub cn_p: f64,
+    pub cn_r: f64,
+    pub cn_elevon: f64,
+    pub cn_clamshell: f64,
+}
+
+/// Actuator limits (paper Sec. III, S) and the servo model (E). Degrees in the file.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorParams {
+    /// Time constant of every surface and nozzle servo, s (E).
+    pub servo_time_constant_s: f64,
+    /// Elevon position limit, deg (S).
+    pub elevon_limit_deg: f64,
+    /// Pitch-flap position limit, deg (S).
+    pub pitch_flap_limit_deg: f64,
+    /// Clamshell position limit, deg (S).
+    pub clamshell_limit_deg: f64,
+    /// Rate limit of the three surfaces, deg/s (S).
+    pub surface_rate_limit_dps: f64,
+    /// Thrust-vectoring angle limit, both angles, deg (S).
+    pub vectoring_limit_deg: f64,
+    /// Thrust-vectoring rate limit, deg/s (S).
+    pub vectoring_rate_limit_dps: f64,
+}
+
+/// LQR weights in Bryson form (weight = 1 / scale^2) and the scheduling filter.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerParams {
+    /// Largest acceptable excursion of each plant state: x, y, z (m), V (m/s), beta,
+    /// alpha, phi, theta, psi (deg), p, q, r (deg/s), thrust (N).
+    pub state_scale: [f64; 13],
+    /// Largest acceptable x, y, z error integrals, m s.
+    pub integral_scale: [f64; 3],
+    /// Input scales for case 1: elevon, pitch flap, clamshell, delta_y, delta_z (deg), throttle (-).
+    pub case1_input_scale: [f64; 6],
+    /// Input scales for case 2 (thrust-vectoring entries unused).
+    pub case2_input_scale: [f64; 6],
+    /// Input scales for case 3 (pitch-flap and clamshell entries unused).
+    pub case3_input_scale: [f64; 6],
+    /// Time constant of the yaw-rate scheduling filter 1/(tau s + 1), s (paper: 10).
+    pub schedule_filter_tau_s: f64,
+}
+
+/// All receiver parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReceiverParams {
+    /// Mass and inertia.
+    pub mass: MassParams,
+    /// Reference geometry.
+    pub geometry: GeometryParams,
+    /// Engine.
+    pub engine: EngineParams,
+    /// Aerodynamic derivatives.
+    pub aero: AeroParams,
+    /// Actuators.
+    pub actuators: ActuatorParams,
+    /// Controller weights.
+    pub controller: ControllerParams,
+}
+
+/// Path of the shipped data file, resolved from this crate's manifest directory.
+#[must_use]
+pub fn default_data_path() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/aircraft/ice.toml")
+}
+
+impl ReceiverParams {
+    /// Parse and check parameters from TOML text; `path` names the source in errors.
+    pub fn from_toml_str(text: &str, path: &str) -> Result<Self, ParamsError> {
+        let p: Self = toml::from_str(text).map_err(|source| ParamsError::Toml {
+            path: path.to_owned(),
+            source,
+        })?;
+        p.validate(path)?;
+        Ok(p)
+    }
+
+    /// Load from a file.
+    pub fn from_file(path: &Path) -> Result<Self, ParamsError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
+            path: shown.clone(),
+            source,
+        })?;
+        Self::from_toml_str(&text, &shown)
+    }
+
+    /// Load the shipped `data/aircraft/ice.toml`.
+    pub fn load_default() -> Result<Self, ParamsError> {
+        Self::from_file(&default_data_path())
+    }
+
+    fn validate(&self, path: &str) -> Result<(), ParamsError> {
+        let positive: [(&'static str, f64); 14] = [
+            ("mass.mass_kg", self.mass.mass_kg),
+            ("mass.ixx_kgm2", self.mass.ixx_kgm2),
+            ("mass.iyy_kgm2", self.mass.iyy_kgm2),
+            ("mass.izz_kgm2", self.mass.izz_kgm2),
+            ("geometry.wing_area_m2", self.geometry.wing_area_m2),
+            ("geometry.span_m", self.geometry.span_m),
+            ("geometry.chord_m", self.geometry.chord_m),
+            ("engine.max_thrust_n", self.engine.max_thrust_n),
+            ("engine.time_constant_s", self.engine.time_constant_s),
+            (
+                "actuators.servo_time_constant_s",
+                self.actuators.servo_time_constant_s,
+            ),
+            (
+                "actuators.surface_rate_limit_dps",
+                self.actuators.surface_rate_limit_dps,
+            ),
+            (
+                "actuators.vectoring_rate_limit_dps",
+                self.actuators.vectoring_rate_limit_dps,
+            ),
+            (
+                "controller.schedule_filter_tau_s",
+                self.controller.schedule_filter_tau_s,
+            ),
+            ("aero.cl_alpha", self.aero.cl_alpha),
+        ];
+        for (key, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ParamsError::Range {
+                    path: path.to_owned(),
+                    key,
+                    value,
+                    limits: "must be finite and > 0",
+                });
+            }
+        }
+        let angles: [(&'static str, f64); 4] = [
+            (
+                "actuators.elevon_limit_deg",
+                self.actuators.elevon_limit_deg,
+            ),
+            (
+                "actuators.pitch_flap_limit_deg",
+                self.actuators.pitch_flap_limit_deg,
+            ),
+            (
+                "actuators.clamshell_limit_deg",
+                self.actuators.clamshell_limit_deg,
+            ),
+            (
+                "actuators.vectoring_limit_deg",
+                self.actuators.vectoring_limit_deg,
+            ),
+        ];
+        for (key, value) in angles {
+            if !(value > 0.0 && value <= 90.0) {
+                return Err(ParamsError::Range {
+                    path: path.to_owned(),
+                    key,
+                    value,
+                    limits: "must be in (0, 90] deg",
+                });
+            }
+        }
+        let i = &self.mass;
+        if i.ixz_kgm2 * i.ixz_kgm2 >= i.ixx_kgm2 * i.izz_kgm2 {
+            return Err(ParamsError::Range {
+                path: path.to_owned(),
+                key: "mass.ixz_kgm2",
+                value: i.ixz_kgm2,
+                limits: "needs ixz^2 < ixx izz (positive-definite inertia)",
+            });
+        }
+        let scales = self
+            .controller
+            .state_scale
+            .iter()
+            .chain(&self.controller.integral_scale)
+            .chain(&self.controller.case1_input_scale)
+            .chain(&self.controller.case2_input_scale)
+            .chain(&self.controller.case3_input_scale);
+        for &s in scales {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(ParamsError::Range {
+                    path: path.to_owned(),
+                    key: "controller.*_scale",
+                    value: s,
+                    limits: "every Bryson scale must be finite and > 0",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Inertia matrix I_R in B_R, kg m^2 (Eq. 8).
+    #[must_use]
+    pub fn inertia(&self) -> nalgebra::Matrix3<f64> {
+        let m = &self.mass;
+        nalgebra::Matrix3::new(
+            m.ixx_kgm2,
+            0.0,
+            -m.ixz_kgm2,
+            0.0,
+            m.iyy_kgm2,
+            0.0,
+            -m.ixz_kgm2,
+            0.0,
+            m.izz_kgm2,
+        )
+    }
+
+    /// Aspect ratio b^2 / S.
+    #[must_use]
+    pub fn aspect_ratio(&self) -> f64 {
+        self.geometry.span_m * self.geometry.span_m / self.geometry.wing_area_m2
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_file_loads_and_is_plausible() {
+        let p = ReceiverParams::load_default().unwrap();
+        assert!((p.aspect_ratio() - 1.73).abs() < 0.01);
+        // MODEL-DATA.md: K = 1/(pi e AR), e = 0.9, is about 0.20.
+        let k = 1.0 / (std::f64::consts::PI * 0.9 * p.aspect_ratio());
+        assert!((k - p.aero.k_induced).abs() < 0.01, "{k}");
+    }
+
+    #[test]
+    fn unknown_key_is_rejected_with_its_name() {
+        let text = std::fs::read_to_string(default_data_path()).unwrap();
+        let bad = text.replace("[engine]", "[engine]\nafterburner = true");
+        let err = ReceiverParams::from_toml_str(&bad, "ice.toml").unwrap_err();
+        let msg = err.to_string();
+        assert!(
+            msg.contains("ice.toml") && msg.contains("afterburner"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn out_of_range_value_names_file_key_and_limits() {
+        let text = std::fs::read_to_string(default_data_path()).unwrap();
+        let bad = text.replace("mass_kg = 14855.0", "mass_kg = -1.0");
+        let msg = ReceiverParams::from_toml_str(&bad, "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("x.toml") && msg.contains("mass.mass_kg") && msg.contains("> 0"),
+            "{msg}"
+        );
+    }
+}
