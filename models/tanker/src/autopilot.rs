@@ -1,0 +1,334 @@
+//! Gain-scheduled LQR with integral action (LQI) tracking airspeed, altitude and yaw rate.
+//!
+//! At each of the paper's four points, V in {180, 200} m/s x psi_dot in {0, 1.7} deg/s,
+//! the plant is trimmed ([`crate::trim`]), linearised on the 10 design states
+//! ([`crate::linearise`]: north, east and psi are not fed back) and augmented with the
+//! integrals of the three tracking errors xi = int (y - y_cmd) dt, y = (V, h, psi_dot);
+//! [`LqiDesign`] solves the Riccati equation. The law is
+//!
+//! ```text
+//! u = u_trim(s) - Kx(s) (x - x_trim(s)) - Ki(s) xi,    s = (V_cmd, psi_dot_cmd)
+//! ```
+//!
+//! Scheduling: trims and gains are interpolated bilinearly on the commanded airspeed and
+//! yaw rate ([`ScheduledLqi`]), and clamped outside the grid. Bilinear, because it is the
+//! simplest interpolation that is continuous in both variables and exact at the design
+//! points, so that the command moves the law smoothly and never jumps; it is scheduled on
+//! the commands rather than on measured states so the gains do not feed back on the
+//! motion. The trim altitude is replaced by the commanded altitude (every point is trimmed
+//! at one altitude; the dynamics barely change over the few metres of a turn). Case 2
+//! (2.2 deg/s) lies beyond the grid and flies with the 1.7 deg/s gains and trim; the
+//! integrators make up the difference.
+//!
+//! Weights: Bryson's rule, Q_ii = 1 / (acceptable excursion)^2, R_jj = 1 / (acceptable
+//! input)^2; the values are in [`AutopilotWeights::default`].
+
+use crate::linearise::{design_state, linearise, outputs, LinearModel, NXR, NY};
+use crate::params::TankerParams;
+use crate::plant::{idx, TankerInput, TankerState, NU};
+use crate::trim::{trim, Trim, TrimCondition, TrimError};
+use nalgebra::{DMatrix, SMatrix, SVector};
+use refuel_models::control::care::CareError;
+use refuel_models::control::lqi::LqiDesign;
+use refuel_models::control::schedule::{Grid2, LqiPoint, ScheduledLqi};
+
+/// Augmented design order (states plus error integrals).
+pub const NZ: usize = NXR + NY;
+
+/// Index of the altitude-like state (down) among the design states.
+const DOWN_R: usize = 8;
+
+/// The paper's scheduling grid: V in {180, 200} m/s x psi_dot in {0, 1.7} deg/s.
+#[must_use]
+pub fn paper_grid() -> Grid2 {
+    Grid2 {
+        v_mps: [180.0, 200.0],
+        psi_dot_radps: [0.0, 1.7f64.to_radians()],
+    }
+}
+
+/// The refuelling altitude of the paper, m (every design point is trimmed there).
+pub const DESIGN_ALTITUDE_M: f64 = 7010.0;
+
+/// LQR weights as acceptable excursions (Bryson's rule).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutopilotWeights {
+    /// Acceptable excursion of each augmented state: V (m/s), beta, alpha (rad), p, q, r
+    /// (rad/s), phi, theta (rad), down (m), T (N), int V err (m), int h err (m s),
+    /// int psi_dot err (rad).
+    pub state_scale: [f64; NZ],
+    /// Acceptable input: aileron, elevator, rudder (rad), throttle (1).
+    pub input_scale: [f64; NU],
+}
+
+impl Default for AutopilotWeights {
+    fn default() -> Self {
+        let deg = 1f64.to_radians();
+        Self {
+            state_scale: [
+                1.0,        // V, m/s
+                0.5 * deg,  // beta
+                2.0 * deg,  // alpha
+                2.0 * deg,  // p
+                1.0 * deg,  // q
+                1.0 * deg,  // r
+                10.0 * deg, // phi
+                3.0 * deg,  // theta
+                2.0,        // down, m
+                40_000.0,   // T, N
+                2.0,        // int V err, m
+                4.0,        // int h err, m s
+                0.5 * deg,  // int psi_dot err, rad of heading
+            ],
+            input_scale: [10.0 * deg, 5.0 * deg, 10.0 * deg, 0.3],
+        }
+    }
+}
+
+impl AutopilotWeights {
+    /// Q = diag(1 / scale^2) on the augmented state.
+    #[must_use]
+    pub fn q(&self) -> DMatrix<f64> {
+        DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+            NZ,
+            self.state_scale.iter().map(|s| 1.0 / (s * s)),
+        ))
+    }
+    /// R = diag(1 / scale^2) on the input.
+    #[must_use]
+    pub fn r(&self) -> DMatrix<f64> {
+        DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+            NU,
+            self.input_scale.iter().map(|s| 1.0 / (s * s)),
+        ))
+    }
+}
+
+/// Why the autopilot design failed.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum DesignError {
+    /// A design point did not trim.
+    #[error(transparent)]
+    Trim(#[from] TrimError),
+    /// The Riccati equation at a design point failed.
+    #[error("tanker LQI at V = {v:.1} m/s, psi_dot = {r:.2} deg/s: {source}")]
+    Care {
+        /// Airspeed, m/s.
+        v: f64,
+        /// Yaw rate, deg/s.
+        r: f64,
+        /// The solver error.
+        source: CareError,
+    },
+}
+
+/// One design point: its trim, linear model and LQI design.
+#[derive(Debug, Clone)]
+pub struct DesignPoint {
+    /// The trim.
+    pub trim: Trim,
+    /// The linear model on the design states.
+    pub linear: LinearModel,
+    /// The LQI design (augmented A, B, Q, R, K, residual, eigenvalue bound).
+    pub lqi: LqiDesign,
+}
+
+impl DesignPoint {
+    fn to_fixed(&self) -> LqiPoint<NXR, NU, NY> {
+        LqiPoint {
+            x_trim: design_state(&self.trim.state),
+            u_trim: self.trim.input.to_vector(),
+            kx: SMatrix::from_fn(|i, j| self.lqi.k[(i, j)]),
+            ki: SMatrix::from_fn(|i, j| self.lqi.k[(i, NXR + j)]),
+        }
+    }
+}
+
+/// The four design points of the paper's grid.
+#[derive(Debug, Clone)]
+pub struct AutopilotDesign {
+    /// The grid.
+    pub grid: Grid2,
+    /// The weights used.
+    pub weights: AutopilotWeights,
+    /// Points `[iv][ir]` matching the grid.
+    pub points: [[DesignPoint; 2]; 2],
+}
+
+impl AutopilotDesign {
+    /// Trim, linearise and design at the four points of `grid`.
+    pub fn new(
+        params: &TankerParams,
+        grid: Grid2,
+        weights: AutopilotWeights,
+    ) -> Result<Self, DesignError> {
+        let point = |iv: usize, ir: usize| -> Result<DesignPoint, DesignError> {
+            let c = TrimCondition {
+                airspeed_mps: grid.v_mps[iv],
+                altitude_m: DESIGN_ALTITUDE_M,
+                yaw_rate_radps: grid.psi_dot_radps[ir],
+            };
+            let t = trim(params, &c)?;
+            let linear = linearise(params, &t);
+            let lqi = LqiDesign::new(&linear.a, &linear.b, &linear.c, weights.q(), weights.r())
+                .map_err(|source| DesignError::Care {
+                    v: c.airspeed_mps,
+                    r: c.yaw_rate_radps.to_degrees(),
+                    source,
+                })?;
+            Ok(DesignPoint {
+                trim: t,
+                linear,
+                lqi,
+            })
+        };
+        Ok(Self {
+            grid,
+            weights,
+            points: [[point(0, 0)?, point(0, 1)?], [point(1, 0)?, point(1, 1)?]],
+        })
+    }
+
+    /// The paper's design: [`paper_grid`] with [`AutopilotWeights::default`].
+    pub fn paper(params: &TankerParams) -> Result<Self, DesignError> {
+        Self::new(params, paper_grid(), AutopilotWeights::default())
+    }
+
+    /// The fixed-size schedule the run-time controller uses.
+    #[must_use]
+    pub fn schedule(&self) -> ScheduledLqi<NXR, NU, NY> {
+        ScheduledLqi {
+            grid: self.grid,
+            points: [
+                [self.points[0][0].to_fixed(), self.points[0][1].to_fixed()],
+                [self.points[1][0].to_fixed(), self.points[1][1].to_fixed()],
+            ],
+        }
+    }
+
+    /// A controller with zero integrators.
+    #[must_use]
+    pub fn autopilot(&self) -> Autopilot {
+        Autopilot::from_state(self.schedule(), AutopilotState::default())
+    }
+}
+
+/// What the autopilot tracks.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TankerCommand {
+    /// Airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Altitude, m.
+    pub altitude_m: f64,
+    /// Yaw (heading) rate, rad/s.
+    pub yaw_rate_radps: f64,
+}
+
+impl TankerCommand {
+    fn as_vector(&self) -> SVector<f64, NY> {
+        SVector::from([self.airspeed_mps, self.altitude_m, self.yaw_rate_radps])
+    }
+}
+
+/// The controller's complete state: the error integrals, plain data for the bus.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AutopilotState {
+    /// int (V - V_cmd) dt (m), int (h - h_cmd) dt (m s), int (psi_dot - psi_dot_cmd) dt (rad).
+    pub error_integrals: [f64; NY],
+}
+
+/// The run-time autopilot: a schedule plus its integrators. No allocation per step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Autopilot {
+    schedule: ScheduledLqi<NXR, NU, NY>,
+    state: AutopilotState,
+}
+
+impl Autopilot {
+    /// A controller on `schedule` resuming from `state` (e.g. taken from the bus).
+    #[must_use]
+    pub fn from_state(schedule: ScheduledLqi<NXR, NU, NY>, state: AutopilotState) -> Self {
+        Self { schedule, state }
+    }
+
+    /// The controller state, to publish.
+    #[must_use]
+    pub fn state(&self) -> AutopilotState {
+        self.state
+    }
+
+    /// The schedule.
+    #[must_use]
+    pub fn schedule(&self) -> &ScheduledLqi<NXR, NU, NY> {
+        &self.schedule
+    }
+
+    /// The (unsaturated) command u = u_trim - Kx (x - x_trim) - Ki xi; the plant saturates.
+    #[must_use]
+    pub fn command(&self, x: &TankerState, cmd: &TankerCommand) -> TankerInput {
+        let mut p = self.schedule.blend(cmd.airspeed_mps, cmd.yaw_rate_radps);
+        p.x_trim[DOWN_R] = -cmd.altitude_m;
+        let xi = SVector::from(self.state.error_integrals);
+        let u = p.u_trim - p.kx * (design_state(x) - p.x_trim) - p.ki * xi;
+        TankerInput::from_vector(&u)
+    }
+
+    /// Advance the integrators over `dt` (forward Euler on the error at the step start).
+    pub fn advance(&mut self, x: &TankerState, cmd: &TankerCommand, dt: f64) {
+        let e = outputs(x) - cmd.as_vector();
+        for (xi, ei) in self.state.error_integrals.iter_mut().zip(e.iter()) {
+            *xi += dt * ei;
+        }
+    }
+}
+
+/// Down index kept in sync with [`crate::linearise::DESIGN_STATES`].
+const _: () = assert!(crate::linearise::DESIGN_STATES[DOWN_R] == idx::DOWN);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 3, show 3: the Riccati residual is small relative to ||Q|| and every
+    /// closed-loop eigenvalue is in the open left half plane, at every point.
+    #[test]
+    fn riccati_residual_is_small_and_every_point_is_stable() {
+        let p = TankerParams::kc135r();
+        let d = AutopilotDesign::paper(&p).unwrap();
+        for pt in d.points.iter().flatten() {
+            let l = &pt.lqi;
+            assert!(
+                l.riccati_relative_residual < 1e-9,
+                "{}",
+                l.riccati_relative_residual
+            );
+            let eig = (&l.a_aug - &l.b_aug * &l.k).complex_eigenvalues();
+            let max_re = eig.iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max);
+            assert!(max_re < -1e-4, "closed-loop eigenvalue real part {max_re}");
+            assert_eq!(l.k.shape(), (NU, NZ));
+        }
+    }
+
+    /// At a design point with zero integrators and x = x_trim the command is the trim input.
+    #[test]
+    fn command_at_trim_is_the_trim_input_and_state_round_trips() {
+        let p = TankerParams::kc135r();
+        let d = AutopilotDesign::paper(&p).unwrap();
+        let pt = &d.points[1][1].trim;
+        let ap = d.autopilot();
+        let cmd = TankerCommand {
+            airspeed_mps: 200.0,
+            altitude_m: DESIGN_ALTITUDE_M,
+            yaw_rate_radps: 1.7f64.to_radians(),
+        };
+        let u = ap.command(&pt.state, &cmd);
+        assert!((u.to_vector() - pt.input.to_vector()).amax() < 1e-12);
+        let mut a = ap.clone();
+        let mut s = pt.state;
+        s.x[idx::V] += 1.0;
+        a.advance(&s, &cmd, 0.5);
+        assert!((a.state().error_integrals[0] - 0.5).abs() < 1e-12);
+        let b = Autopilot::from_state(ap.schedule().clone(), a.state());
+        assert_eq!(a, b);
+    }
+}

@@ -1,0 +1,155 @@
+//! Closed-loop simulation of one tanker case: plant + autopilot + turn command.
+//!
+//! Step k, t = k dt: the command generator gives psi_dot_cmd(t); the autopilot computes
+//! u_k from x_k; the plant advances by RK4 with u_k held; then the integrators (forward
+//! Euler on the error at x_k) and the command filter advance. The run starts in trimmed
+//! straight level flight at the commanded airspeed and altitude.
+
+use crate::autopilot::{Autopilot, TankerCommand};
+use crate::params::TankerParams;
+use crate::plant::{step, TankerInput, TankerState};
+use crate::trim::{trim, TrimCondition, TrimError};
+use crate::turn::{TankerCase, TurnCommand};
+
+/// A closed-loop run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// The turn case.
+    pub case: TankerCase,
+    /// Integration step, s.
+    pub dt_s: f64,
+    /// Number of steps.
+    pub steps: u64,
+    /// Turn-command step-on time, s.
+    pub t_on_s: f64,
+    /// Record every this many steps (1: every step).
+    pub record_every: u64,
+    /// Commanded airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Commanded altitude, m.
+    pub altitude_m: f64,
+}
+
+impl SimConfig {
+    /// The paper's condition (200 m/s, 7010 m, dt 0.01 s), turn on at `t_on_s`, run until
+    /// 120 s after the step switches off, recording every 0.1 s.
+    #[must_use]
+    pub fn paper(case: TankerCase, t_on_s: f64) -> Self {
+        let dt_s = 0.01;
+        let t_end = TurnCommand::new(case, t_on_s).t_off_s() + 120.0;
+        Self {
+            case,
+            dt_s,
+            steps: (t_end / dt_s).ceil() as u64,
+            t_on_s,
+            record_every: 10,
+            airspeed_mps: 200.0,
+            altitude_m: 7010.0,
+        }
+    }
+}
+
+/// The recorded history of a run (SI units, radians).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TurnTrace {
+    /// Time, s.
+    pub t_s: Vec<f64>,
+    /// North, m.
+    pub north_m: Vec<f64>,
+    /// East, m.
+    pub east_m: Vec<f64>,
+    /// Altitude, m.
+    pub altitude_m: Vec<f64>,
+    /// Airspeed, m/s.
+    pub airspeed_mps: Vec<f64>,
+    /// Bank, rad.
+    pub phi_rad: Vec<f64>,
+    /// Pitch, rad.
+    pub theta_rad: Vec<f64>,
+    /// Heading (unwrapped), rad.
+    pub psi_rad: Vec<f64>,
+    /// Commanded yaw rate, rad/s.
+    pub yaw_rate_cmd_radps: Vec<f64>,
+    /// Actual heading rate, rad/s.
+    pub yaw_rate_radps: Vec<f64>,
+    /// Commanded aileron (before saturation), rad.
+    pub aileron_rad: Vec<f64>,
+    /// Commanded elevator (before saturation), rad.
+    pub elevator_rad: Vec<f64>,
+    /// Commanded rudder (before saturation), rad.
+    pub rudder_rad: Vec<f64>,
+    /// Commanded throttle (before saturation), 1.
+    pub throttle: Vec<f64>,
+    /// Largest |commanded surface| over every step (aileron, elevator, rudder), rad.
+    pub peak_surface_rad: [f64; 3],
+    /// Throttle range over every step (min, max).
+    pub throttle_range: [f64; 2],
+    /// Final plant state.
+    pub final_state: Option<TankerState>,
+}
+
+impl TurnTrace {
+    fn push(&mut self, t: f64, x: &TankerState, cmd: &TankerCommand, u: &TankerInput) {
+        self.t_s.push(t);
+        self.north_m.push(x.pos_i_m().x);
+        self.east_m.push(x.pos_i_m().y);
+        self.altitude_m.push(x.altitude_m());
+        self.airspeed_mps.push(x.airspeed_mps());
+        self.phi_rad.push(x.phi_rad());
+        self.theta_rad.push(x.theta_rad());
+        self.psi_rad.push(x.psi_rad());
+        self.yaw_rate_cmd_radps.push(cmd.yaw_rate_radps);
+        self.yaw_rate_radps.push(x.yaw_rate_radps());
+        self.aileron_rad.push(u.aileron_rad);
+        self.elevator_rad.push(u.elevator_rad);
+        self.rudder_rad.push(u.rudder_rad);
+        self.throttle.push(u.throttle);
+    }
+}
+
+/// Run one case closed loop from trimmed straight level flight.
+pub fn simulate(
+    params: &TankerParams,
+    autopilot: &Autopilot,
+    cfg: &SimConfig,
+) -> Result<TurnTrace, TrimError> {
+    let start = trim(
+        params,
+        &TrimCondition {
+            airspeed_mps: cfg.airspeed_mps,
+            altitude_m: cfg.altitude_m,
+            yaw_rate_radps: 0.0,
+        },
+    )?;
+    let mut x = start.state;
+    let mut ap = autopilot.clone();
+    let mut turn = TurnCommand::new(cfg.case, cfg.t_on_s);
+    let mut trace = TurnTrace {
+        throttle_range: [f64::INFINITY, f64::NEG_INFINITY],
+        ..TurnTrace::default()
+    };
+    for k in 0..cfg.steps {
+        let t = k as f64 * cfg.dt_s;
+        let cmd = TankerCommand {
+            airspeed_mps: cfg.airspeed_mps,
+            altitude_m: cfg.altitude_m,
+            yaw_rate_radps: turn.yaw_rate_radps(),
+        };
+        let u = ap.command(&x, &cmd);
+        let surfaces = [u.aileron_rad, u.elevator_rad, u.rudder_rad];
+        for (peak, s) in trace.peak_surface_rad.iter_mut().zip(surfaces) {
+            *peak = peak.max(s.abs());
+        }
+        trace.throttle_range[0] = trace.throttle_range[0].min(u.throttle);
+        trace.throttle_range[1] = trace.throttle_range[1].max(u.throttle);
+        if k % cfg.record_every == 0 {
+            trace.push(t, &x, &cmd, &u);
+        }
+        let x_next = step(params, &x, &u, cfg.dt_s);
+        ap.advance(&x, &cmd, cfg.dt_s);
+        turn.advance(k, cfg.dt_s);
+        x = x_next;
+    }
+    trace.final_state = Some(x);
+    Ok(trace)
+}
