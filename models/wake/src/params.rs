@@ -215,6 +215,11 @@ pub struct WakeParams {
     pub nominal_tanker: NominalTanker,
 }
 
+/// True for a finite value above zero (false for NaN).
+fn positive(v: f64) -> bool {
+    v > 0.0 && v.is_finite()
+}
+
 impl WakeParams {
     /// The project's default parameters (`data/wake.toml`, embedded).
     ///
@@ -263,13 +268,13 @@ impl WakeParams {
         };
         for (name, s) in [("wing", &self.wing), ("tail", &self.tail)] {
             let k = |f: &str| format!("{name}.{f}");
-            if !(s.span_m > 0.0 && s.span_m.is_finite()) {
+            if !positive(s.span_m) {
                 return err(&k("span_m"), s.span_m, "must be positive and finite");
             }
-            if !(s.sweep_deg.abs() < 80.0) {
+            if !(-80.0..80.0).contains(&s.sweep_deg) {
                 return err(&k("sweep_deg"), s.sweep_deg, "must lie in (-80, 80) deg");
             }
-            if !(s.dihedral_deg.abs() < 45.0) {
+            if !(-45.0..45.0).contains(&s.dihedral_deg) {
                 return err(
                     &k("dihedral_deg"),
                     s.dihedral_deg,
@@ -283,7 +288,7 @@ impl WakeParams {
                     "must lie in [0, 1]",
                 );
             }
-            if !(s.core_radius_over_span > 0.0 && s.core_radius_over_span < 0.5) {
+            if !(positive(s.core_radius_over_span) && s.core_radius_over_span < 0.5) {
                 return err(
                     &k("core_radius_over_span"),
                     s.core_radius_over_span,
@@ -295,7 +300,7 @@ impl WakeParams {
             }
         }
         let d = &self.decay;
-        if !(d.circulation_time_over_t0 > 0.0) {
+        if !positive(d.circulation_time_over_t0) {
             return err(
                 "decay.circulation_time_over_t0",
                 d.circulation_time_over_t0,
@@ -324,17 +329,17 @@ impl WakeParams {
                 "must be >= 2",
             );
         }
-        if !(r.span_m > 0.0) {
+        if !positive(r.span_m) {
             return err("receiver.span_m", r.span_m, "must be positive");
         }
-        if !(r.fuselage_length_m > 0.0) {
+        if !positive(r.fuselage_length_m) {
             return err(
                 "receiver.fuselage_length_m",
                 r.fuselage_length_m,
                 "must be positive",
             );
         }
-        if r.fin_points > 0 && !(r.fin_height_m > 0.0) {
+        if r.fin_points > 0 && !positive(r.fin_height_m) {
             return err(
                 "receiver.fin_height_m",
                 r.fin_height_m,
@@ -348,7 +353,7 @@ impl WakeParams {
             ("nominal_tanker.wing_area_m2", n.wing_area_m2),
             ("nominal_tanker.cla_per_rad", n.cla_per_rad),
         ] {
-            if !(v > 0.0 && v.is_finite()) {
+            if !positive(v) {
                 return err(key, v, "must be positive and finite");
             }
         }

@@ -1,0 +1,99 @@
+//! The averaging returns value and slopes of an exactly linear field (issue 5, show 3).
+use refuel_wake::params::ReceiverLines;
+use refuel_wake::SamplePoints;
+
+fn lines(fin_points: usize) -> ReceiverLines {
+    ReceiverLines {
+        span_m: 11.4,
+        span_points: 11,
+        fuselage_length_m: 11.0,
+        fuselage_points: 9,
+        fin_arm_m: 4.0,
+        fin_height_m: 3.0,
+        fin_points,
+    }
+}
+
+/// The linear field V(p) = V0 + G p at the sample points, SoA.
+fn linear_field(sp: &SamplePoints, v0: [f64; 3], g: [[f64; 3]; 3]) -> [Vec<f64>; 3] {
+    std::array::from_fn(|c| {
+        (0..sp.len())
+            .map(|i| v0[c] + g[c][0] * sp.x_m[i] + g[c][1] * sp.y_m[i] + g[c][2] * sp.z_m[i])
+            .collect()
+    })
+}
+
+fn close(got: f64, want: f64, what: &str) {
+    assert!(
+        (got - want).abs() <= 1e-13 * (1.0 + want.abs()),
+        "{what}: got {got:e} want {want:e}"
+    );
+}
+
+#[test]
+fn a_linear_field_averages_to_its_value_and_slopes() {
+    let v0 = [0.7, -2.3, 5.1];
+    // Rows: gradient of u, v, w with respect to (x, y, z), 1/s.
+    let g = [
+        [0.013, -0.02, 0.004],
+        [0.031, 0.017, -0.05],
+        [-0.047, 0.062, 0.009],
+    ];
+    for fin in [0, 5] {
+        let sp = SamplePoints::new(&lines(fin));
+        let [u, v, w] = linear_field(&sp, v0, g);
+        let e = sp.average(&u, &v, &w);
+        close(e.w_br_mps[0], v0[0], "Wx is u at the c.g.");
+        close(e.w_br_mps[2], v0[2], "Wz is w at the c.g.");
+        close(e.pqr_w_radps[0], g[2][1], "Pw = dw/dy");
+        close(e.pqr_w_radps[1], -g[2][0], "Qw = -dw/dx");
+        close(e.pqr_w_radps[2], g[1][0], "Rw = dv/dx");
+        if fin == 0 {
+            close(e.w_br_mps[1], v0[1], "Wy is v at the c.g.");
+        } else {
+            // Fuselage and fin mean: v at the centroid of those points.
+            let n = 9.0 + fin as f64;
+            let (cx, cz) = (9.0 * 0.0 + fin as f64 * -4.0, fin as f64 * -1.5);
+            close(
+                e.w_br_mps[1],
+                v0[1] + g[1][0] * cx / n + g[1][2] * cz / n,
+                "Wy over fuselage and fin",
+            );
+        }
+    }
+}
+
+#[test]
+fn a_rigid_air_rotation_is_seen_as_the_opposite_body_rotation() {
+    // Air rotating rigidly at omega about the c.g.: V = omega x p. The body rates that make
+    // the same relative flow are -omega, so (Pw, Qw, Rw) must equal omega.
+    let omega = [0.02, -0.05, 0.03];
+    let sp = SamplePoints::new(&lines(0));
+    let g = [
+        [0.0, -omega[2], omega[1]],
+        [omega[2], 0.0, -omega[0]],
+        [-omega[1], omega[0], 0.0],
+    ];
+    let [u, v, w] = linear_field(&sp, [0.0; 3], g);
+    let e = sp.average(&u, &v, &w);
+    for (got, want) in e.pqr_w_radps.iter().zip(omega) {
+        close(*got, want, "rotational wind equals the air's rotation");
+    }
+}
+
+#[test]
+fn points_lie_on_their_lines_with_the_configured_counts() {
+    let sp = SamplePoints::new(&lines(5));
+    assert_eq!(sp.len(), 25);
+    let span_extent = sp.y_m.iter().cloned().fold(f64::MIN, f64::max);
+    assert!(
+        span_extent < 5.7 && span_extent > 5.0,
+        "span midpoints inside the tips: {span_extent}"
+    );
+    let fin_top = sp.z_m[20..].iter().cloned().fold(f64::MAX, f64::min);
+    assert!(
+        fin_top > -3.0 && fin_top < -2.5,
+        "fin points up to its height: {fin_top}"
+    );
+    assert!(sp.x_m[20..].iter().all(|&x| x == -4.0));
+}
