@@ -114,10 +114,49 @@ pub struct VelocitiesMut<'a> {
 /// between calls. Per point: 4 semi-infinite filaments (37 flops each) and 4 segments
 /// (43 flops each), 320 flops in all, counting sqrt and division as one each.
 ///
+/// On x86_64 with AVX2 (detected at run time) the same code is compiled for 4-lane
+/// vectors; it uses no fused multiply-add and no reassociation, so both paths give
+/// bit-identical results (a test checks it).
+///
 /// # Panics
 /// If the slices differ in length.
 #[inline]
 pub fn induced_velocities<C: CoreKernel>(h: &Horseshoes, p: Points<'_>, out: VelocitiesMut<'_>) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            unsafe { induced_velocities_avx2::<C>(h, p, out) };
+            return;
+        }
+    }
+    induced_velocities_portable::<C>(h, p, out);
+}
+
+/// [`induced_velocities`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub unsafe fn induced_velocities_avx2<C: CoreKernel>(
+    h: &Horseshoes,
+    p: Points<'_>,
+    out: VelocitiesMut<'_>,
+) {
+    induced_velocities_portable::<C>(h, p, out);
+}
+
+/// [`induced_velocities`] for the build's baseline target (SSE2 on x86_64).
+///
+/// # Panics
+/// If the slices differ in length.
+#[inline(always)]
+pub fn induced_velocities_portable<C: CoreKernel>(
+    h: &Horseshoes,
+    p: Points<'_>,
+    out: VelocitiesMut<'_>,
+) {
     let n = p.x.len();
     assert!(
         p.y.len() == n

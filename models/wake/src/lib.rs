@@ -25,6 +25,10 @@ pub mod params;
 pub mod switch_on;
 pub mod wind_rate;
 
+/// Re-exported (as rapier does) so callers name the same nalgebra and glam versions.
+pub use glam;
+pub use nalgebra;
+
 pub use averaging::{EffectiveWind, SamplePoints};
 pub use model::Wake;
 pub use params::{CoreProfile, WakeParams};

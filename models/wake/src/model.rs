@@ -180,9 +180,26 @@ impl Wake {
         }
     }
 
-    /// The effective wind on a receiver at `xi_bt_m` (c.g. in B_T, m) with z-y-x Euler
-    /// angles `euler_br_bt_rad` = (phi, theta, psi) of B_R relative to B_T, at scenario
-    /// time `t_s`. Allocation-free.
+    /// The filaments in B_R about the receiver c.g., for a receiver at `xi_bt_m` (c.g. in
+    /// B_T, m) with z-y-x Euler angles `euler_br_bt_rad` = (phi, theta, psi) of B_R
+    /// relative to B_T, at scenario time `t_s`.
+    #[must_use]
+    pub fn horseshoes_br(
+        &self,
+        motion: &TankerMotion,
+        xi_bt_m: &Vector3<f64>,
+        euler_br_bt_rad: &Vector3<f64>,
+        t_s: f64,
+    ) -> Horseshoes {
+        let xi = [xi_bt_m.x, xi_bt_m.y, xi_bt_m.z];
+        let r_br_bt =
+            r_b_ref_from_euler_zyx(euler_br_bt_rad.x, euler_br_bt_rad.y, euler_br_bt_rad.z);
+        self.horseshoes_bt(motion, t_s, &xi)
+            .transformed(&rows(&r_br_bt), &xi)
+    }
+
+    /// The effective wind on a receiver at `xi_bt_m` with attitude `euler_br_bt_rad`
+    /// (see [`Self::horseshoes_br`]) at scenario time `t_s`. Allocation-free.
     pub fn effective_wind(
         &mut self,
         motion: &TankerMotion,
@@ -190,12 +207,7 @@ impl Wake {
         euler_br_bt_rad: &Vector3<f64>,
         t_s: f64,
     ) -> EffectiveWind {
-        let xi = [xi_bt_m.x, xi_bt_m.y, xi_bt_m.z];
-        let r_br_bt =
-            r_b_ref_from_euler_zyx(euler_br_bt_rad.x, euler_br_bt_rad.y, euler_br_bt_rad.z);
-        let h = self
-            .horseshoes_bt(motion, t_s, &xi)
-            .transformed(&rows(&r_br_bt), &xi);
+        let h = self.horseshoes_br(motion, xi_bt_m, euler_br_bt_rad, t_s);
         match self.params.core.profile {
             CoreProfile::BurnhamHallock => self.evaluate::<BurnhamHallock>(&h),
             CoreProfile::LambOseen => self.evaluate::<LambOseen>(&h),

@@ -144,3 +144,40 @@ fn the_glam_variant_agrees_with_the_soa_kernel() {
         assert!(d < 1e-12 * (1.0 + o.length()), "at {p}: soa {v:?} glam {o}");
     }
 }
+
+#[test]
+fn the_avx2_and_baseline_builds_of_the_kernel_are_bit_identical() {
+    use refuel_wake::kernel::{
+        induced_velocities, induced_velocities_portable, Points, VelocitiesMut,
+    };
+    let p = refuel_wake::WakeParams::project_default();
+    let m = p.nominal_tanker.motion();
+    let wake = refuel_wake::Wake::new(p);
+    let h = wake.horseshoes_bt(&m, 100.0, &[-25.0, 0.0, 6.0]);
+    let n = 37; // not a multiple of the vector width: exercises the remainder loop
+    let x: Vec<f64> = (0..n).map(|i| -30.0 + 0.37 * i as f64).collect();
+    let y: Vec<f64> = (0..n).map(|i| -20.0 + 1.1 * i as f64).collect();
+    let z: Vec<f64> = (0..n).map(|i| 8.0 - 0.3 * i as f64).collect();
+    let run = |dispatch: bool| {
+        let (mut u, mut v, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let pts = Points {
+            x: &x,
+            y: &y,
+            z: &z,
+        };
+        let out = VelocitiesMut {
+            u: &mut u,
+            v: &mut v,
+            w: &mut w,
+        };
+        if dispatch {
+            induced_velocities::<BurnhamHallock>(&h, pts, out);
+        } else {
+            induced_velocities_portable::<BurnhamHallock>(&h, pts, out);
+        }
+        [u, v, w].map(|c| c.iter().map(|f| f.to_bits()).collect::<Vec<_>>())
+    };
+    let (a, b) = (run(true), run(false));
+    assert_eq!(a, b, "dispatching and baseline kernels differ");
+    assert!(f64::from_bits(a[2][0]).abs() > 0.1, "non-trivial field");
+}
