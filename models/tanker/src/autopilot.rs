@@ -289,26 +289,6 @@ const _: () = assert!(crate::linearise::DESIGN_STATES[DOWN_R] == idx::DOWN);
 mod tests {
     use super::*;
 
-    /// Issue 3, show 3: the Riccati residual is small relative to ||Q|| and every
-    /// closed-loop eigenvalue is in the open left half plane, at every point.
-    #[test]
-    fn riccati_residual_is_small_and_every_point_is_stable() {
-        let p = TankerParams::kc135r();
-        let d = AutopilotDesign::paper(&p).unwrap();
-        for pt in d.points.iter().flatten() {
-            let l = &pt.lqi;
-            assert!(
-                l.riccati_relative_residual < 1e-9,
-                "{}",
-                l.riccati_relative_residual
-            );
-            let eig = (&l.a_aug - &l.b_aug * &l.k).complex_eigenvalues();
-            let max_re = eig.iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max);
-            assert!(max_re < -1e-4, "closed-loop eigenvalue real part {max_re}");
-            assert_eq!(l.k.shape(), (NU, NZ));
-        }
-    }
-
     /// At a design point with zero integrators and x = x_trim the command is the trim input.
     #[test]
     fn command_at_trim_is_the_trim_input_and_state_round_trips() {

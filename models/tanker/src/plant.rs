@@ -212,6 +212,9 @@ pub struct Evaluation {
     pub tail_lift_n: f64,
     /// Air density, kg/m^3.
     pub density_kgpm3: f64,
+    /// Specific force (aerodynamic + thrust, without gravity) in B_T, m/s^2: what an
+    /// accelerometer at the c.g. reads; |f| / g is the load factor.
+    pub specific_force_bt_mps2: Vector3<f64>,
 }
 
 /// Horizontal-tail lift, N: an **E** estimate, the lift increment the elevator produces,
@@ -259,13 +262,14 @@ pub fn evaluate(
         let side_n = qs * (a.c_side_beta * beta + a.c_side_dr * u.rudder_rad);
         force_b_n += r_b_w(alpha, beta) * Vector3::new(-drag_n, side_n, -lift_quasi_n);
     }
-    if forces.gravity {
-        force_b_n += r_bt_i * Vector3::new(0.0, 0.0, m * G0);
-    }
     let thrust_n = x[idx::THRUST];
     let (s_dt, c_dt) = params.thrust_inclination_rad().sin_cos();
     if forces.thrust {
         force_b_n += Vector3::new(thrust_n * c_dt, 0.0, -thrust_n * s_dt);
+    }
+    let specific_force_bt_mps2 = force_b_n / m;
+    if forces.gravity {
+        force_b_n += r_bt_i * Vector3::new(0.0, 0.0, m * G0);
     }
     // Eq. (2): body acceleration of the air-relative velocity, then E^-1.
     let vdot_b = -omega.cross(&vel_b_mps) + force_b_n / m;
@@ -329,6 +333,7 @@ pub fn evaluate(
             0.0
         },
         density_kgpm3: atm.density_kgpm3,
+        specific_force_bt_mps2,
     }
 }
 
