@@ -9,5 +9,8 @@
 
 pub mod actuators;
 pub mod aero;
+pub mod controller;
+pub mod design;
 pub mod params;
 pub mod plant;
+pub mod trim;

@@ -160,6 +160,28 @@ pub struct ControllerParams {
     pub schedule_filter_tau_s: f64,
 }
 
+/// Design conditions: where the controller is trimmed and linearised.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignParams {
+    /// Altitude of the design points, m (S).
+    pub altitude_m: f64,
+    /// Contact position in B_T, m (S).
+    pub contact_bt_m: [f64; 3],
+    /// The two scheduling airspeeds, m/s, ascending (S).
+    pub speeds_mps: [f64; 2],
+    /// The two scheduling yaw rates, deg/s, ascending (S).
+    pub yaw_rates_dps: [f64; 2],
+    /// Tanker mass for its angle of attack, kg (E).
+    pub tanker_mass_kg: f64,
+    /// Tanker wing area, m^2 (S).
+    pub tanker_wing_area_m2: f64,
+    /// Tanker zero-alpha lift coefficient (E).
+    pub tanker_cl0: f64,
+    /// Tanker lift slope, per rad (E).
+    pub tanker_cl_alpha: f64,
+}
+
 /// All receiver parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -176,6 +198,8 @@ pub struct ReceiverParams {
     pub actuators: ActuatorParams,
     /// Controller weights.
     pub controller: ControllerParams,
+    /// Design conditions.
+    pub design: DesignParams,
 }
 
 /// Path of the shipped data file, resolved from this crate's manifest directory.
@@ -276,6 +300,24 @@ impl ReceiverParams {
                     limits: "must be in (0, 90] deg",
                 });
             }
+        }
+        let d = &self.design;
+        if !(d.speeds_mps[0] > 0.0 && d.speeds_mps[1] > d.speeds_mps[0]) {
+            return Err(ParamsError::Range {
+                path: path.to_owned(),
+                key: "design.speeds_mps",
+                value: d.speeds_mps[1],
+                limits: "needs 0 < speeds_mps[0] < speeds_mps[1]",
+            });
+        }
+        if d.yaw_rates_dps[1].partial_cmp(&d.yaw_rates_dps[0]) != Some(std::cmp::Ordering::Greater)
+        {
+            return Err(ParamsError::Range {
+                path: path.to_owned(),
+                key: "design.yaw_rates_dps",
+                value: d.yaw_rates_dps[1],
+                limits: "needs yaw_rates_dps[0] < yaw_rates_dps[1]",
+            });
         }
         let i = &self.mass;
         if i.ixz_kgm2 * i.ixz_kgm2 >= i.ixx_kgm2 * i.izz_kgm2 {

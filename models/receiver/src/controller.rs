@@ -1,0 +1,125 @@
+//! The receiver's gain-scheduled LQR + integral stationkeeping controller (paper Sec. V).
+//!
+//! u = u_trim(s) - Kx(s) (x - x_trim(s)) - Ki(s) int(xi - xi_ref) dt, where the position
+//! part of x - x_trim is xi - xi_ref (the reference replaces the trim position), and the
+//! schedule s = (commanded tanker speed, yaw-rate command through 1/(tau s + 1)).
+//! Held inputs of an allocation case have zero gain rows, so they stay at u_trim(s).
+//! Allocation-free; the state is plain data for handover.
+
+use crate::actuators::Controls;
+use crate::design::{Allocation, ReceiverLaw, N_OUTPUTS};
+use crate::plant::{StateVector, N_RIGID};
+use nalgebra::{SVector, Vector3};
+use refuel_models::control::filter::LagChain;
+
+/// What the tanker tells the receiver for scheduling (paper Sec. V).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ScheduleCommand {
+    /// Commanded tanker airspeed, m/s.
+    pub tanker_speed_mps: f64,
+    /// Yaw-rate command (the step, before the 1/(10s+1) filter), rad/s.
+    pub yaw_rate_radps: f64,
+}
+
+/// The controller's complete state (for the bus and for handover).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControllerState {
+    /// Integrals of the x, y, z tracking errors, m s.
+    pub error_integral_m_s: [f64; N_OUTPUTS],
+    /// Output of the yaw-rate scheduling filter, rad/s.
+    pub schedule_yaw_rate_radps: f64,
+}
+
+/// The scheduled controller of one allocation case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReceiverController {
+    law: ReceiverLaw,
+    allocation: Allocation,
+    integral: SVector<f64, N_OUTPUTS>,
+    filter: LagChain<1>,
+}
+
+impl ReceiverController {
+    /// A controller at rest (zero integrals, filter at `initial_yaw_rate_radps`).
+    #[must_use]
+    pub fn new(
+        law: ReceiverLaw,
+        allocation: Allocation,
+        filter_tau_s: f64,
+        initial_yaw_rate_radps: f64,
+    ) -> Self {
+        let mut filter = LagChain::new([filter_tau_s]);
+        filter.state[0] = initial_yaw_rate_radps;
+        Self {
+            law,
+            allocation,
+            integral: SVector::zeros(),
+            filter,
+        }
+    }
+
+    /// Resume from a handed-over state.
+    #[must_use]
+    pub fn from_state(
+        law: ReceiverLaw,
+        allocation: Allocation,
+        filter_tau_s: f64,
+        s: &ControllerState,
+    ) -> Self {
+        let mut c = Self::new(law, allocation, filter_tau_s, s.schedule_yaw_rate_radps);
+        c.integral = SVector::from(s.error_integral_m_s);
+        c
+    }
+
+    /// The complete state.
+    #[must_use]
+    pub fn state(&self) -> ControllerState {
+        ControllerState {
+            error_integral_m_s: self.integral.into(),
+            schedule_yaw_rate_radps: self.filter.output(),
+        }
+    }
+
+    /// The allocation case.
+    #[must_use]
+    pub fn allocation(&self) -> Allocation {
+        self.allocation
+    }
+
+    /// The scheduled law.
+    #[must_use]
+    pub fn law(&self) -> &ReceiverLaw {
+        &self.law
+    }
+
+    /// The command for plant state `x` and reference position `xi_ref_bt_m`, at the
+    /// current schedule (pure: the state does not change).
+    #[must_use]
+    pub fn command(
+        &self,
+        x: &StateVector,
+        xi_ref_bt_m: &Vector3<f64>,
+        sched: &ScheduleCommand,
+    ) -> Controls {
+        let s_yaw = self.filter.output();
+        let p = self.law.blend(sched.tanker_speed_mps, s_yaw);
+        let mut dx: SVector<f64, N_RIGID> = x.fixed_rows::<N_RIGID>(0) - p.x_trim;
+        let pos_err = x.fixed_rows::<3>(0) - xi_ref_bt_m;
+        dx.fixed_rows_mut::<3>(0).copy_from(&pos_err);
+        p.u_trim - p.kx * dx - p.ki * self.integral
+    }
+
+    /// Command, then advance the integrators and the scheduling filter by `dt`.
+    pub fn step(
+        &mut self,
+        x: &StateVector,
+        xi_ref_bt_m: &Vector3<f64>,
+        sched: &ScheduleCommand,
+        dt: f64,
+    ) -> Controls {
+        let u = self.command(x, xi_ref_bt_m, sched);
+        self.integral += (x.fixed_rows::<3>(0) - xi_ref_bt_m) * dt;
+        self.filter.step(sched.yaw_rate_radps, dt);
+        u
+    }
+}

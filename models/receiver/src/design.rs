@@ -1,0 +1,521 @@
+//! The receiver controller design: trim and linearise at the four scheduling points,
+//! LQR with integral action on x, y, z in B_T for one allocation case, and the design
+//! report (`refuel design receiver --allocation N [--json]`).
+//!
+//! Allocation cases (paper Sec. VI) by fixed effectors and weights:
+//! - case 1: every effector and thrust vectoring (6 inputs);
+//! - case 2: effectors only; delta_y and delta_z are held at 0 (their trim) and the
+//!   design uses the 4 remaining inputs;
+//! - case 3: elevon, thrust vectoring and throttle; pitch flap and clamshell are held
+//!   exactly at their (scheduled) trim values.
+//!
+//! Held inputs get zero rows in the full gain, so the control law leaves them at trim.
+
+use crate::actuators::{
+    CLAMSHELL, CONTROL_NAMES, ELEVON, N_CONTROLS, PITCH_FLAP, THROTTLE, TV_DY, TV_DZ,
+};
+use crate::params::ReceiverParams;
+use crate::plant::{ReceiverPlant, I_ALPHA, I_BETA, I_EULER, I_OMEGA, I_THRUST, I_V, N_RIGID};
+use crate::trim::{linearise, trim, Trim, TrimCondition, TrimError};
+use nalgebra::{DMatrix, SMatrix};
+use refuel_models::control::care::CareError;
+use refuel_models::control::lqi::LqiDesign;
+use refuel_models::control::schedule::{Grid2, LqiPoint, ScheduledLqi};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// Number of tracked outputs (x, y, z in B_T).
+pub const N_OUTPUTS: usize = 3;
+/// Augmented design state: 13 plant states + 3 error integrals.
+pub const N_AUG: usize = N_RIGID + N_OUTPUTS;
+/// The scheduled control law of the receiver.
+pub type ReceiverLaw = ScheduledLqi<N_RIGID, N_CONTROLS, N_OUTPUTS>;
+
+/// The paper's three control-allocation cases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub enum Allocation {
+    /// Case 1: control effectors and thrust vectoring.
+    Case1,
+    /// Case 2: control effectors only, thrust vectoring held at 0.
+    Case2,
+    /// Case 3: elevon and thrust vectoring (and throttle); pitch flap and clamshell at trim.
+    Case3,
+}
+
+/// Why a design failed.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum DesignError {
+    /// No such allocation case.
+    #[error("allocation case {0} does not exist: choose 1, 2 or 3")]
+    UnknownAllocation(u8),
+    /// A trim failed.
+    #[error(transparent)]
+    Trim(#[from] TrimError),
+    /// A Riccati solve failed.
+    #[error("LQR design for allocation case {case} at V = {v_mps} m/s, psi_dot = {psi_dot_dps} deg/s failed: {source}")]
+    Care {
+        /// Allocation case number.
+        case: u8,
+        /// Airspeed.
+        v_mps: f64,
+        /// Yaw rate, deg/s.
+        psi_dot_dps: f64,
+        /// The solver error.
+        source: CareError,
+    },
+}
+
+impl Allocation {
+    /// Case from its number 1, 2 or 3.
+    pub fn from_number(n: u8) -> Result<Self, DesignError> {
+        match n {
+            1 => Ok(Self::Case1),
+            2 => Ok(Self::Case2),
+            3 => Ok(Self::Case3),
+            _ => Err(DesignError::UnknownAllocation(n)),
+        }
+    }
+
+    /// The case number.
+    #[must_use]
+    pub fn number(self) -> u8 {
+        match self {
+            Self::Case1 => 1,
+            Self::Case2 => 2,
+            Self::Case3 => 3,
+        }
+    }
+
+    /// Indices of the inputs the design may move.
+    #[must_use]
+    pub fn active_inputs(self) -> &'static [usize] {
+        match self {
+            Self::Case1 => &[ELEVON, PITCH_FLAP, CLAMSHELL, TV_DY, TV_DZ, THROTTLE],
+            Self::Case2 => &[ELEVON, PITCH_FLAP, CLAMSHELL, THROTTLE],
+            Self::Case3 => &[ELEVON, TV_DY, TV_DZ, THROTTLE],
+        }
+    }
+
+    /// Indices held at trim.
+    #[must_use]
+    pub fn held_inputs(self) -> &'static [usize] {
+        match self {
+            Self::Case1 => &[],
+            Self::Case2 => &[TV_DY, TV_DZ],
+            Self::Case3 => &[PITCH_FLAP, CLAMSHELL],
+        }
+    }
+
+    fn input_scale(self, p: &ReceiverParams) -> [f64; N_CONTROLS] {
+        let c = &p.controller;
+        match self {
+            Self::Case1 => c.case1_input_scale,
+            Self::Case2 => c.case2_input_scale,
+            Self::Case3 => c.case3_input_scale,
+        }
+    }
+}
+
+/// Bryson weights: Q over the augmented state (angles and rates converted from degrees).
+#[must_use]
+pub fn state_weight(p: &ReceiverParams) -> DMatrix<f64> {
+    let s = &p.controller.state_scale;
+    let mut q = DMatrix::zeros(N_AUG, N_AUG);
+    for i in 0..N_RIGID {
+        let in_degrees = (I_BETA..I_OMEGA + 3).contains(&i);
+        let scale = if in_degrees { s[i].to_radians() } else { s[i] };
+        q[(i, i)] = 1.0 / (scale * scale);
+    }
+    for (j, &s) in p.controller.integral_scale.iter().enumerate() {
+        q[(N_RIGID + j, N_RIGID + j)] = 1.0 / (s * s);
+    }
+    q
+}
+
+/// Bryson input weight R over the active inputs of `case`.
+#[must_use]
+pub fn input_weight(p: &ReceiverParams, case: Allocation) -> DMatrix<f64> {
+    let scale = case.input_scale(p);
+    let act = case.active_inputs();
+    DMatrix::from_fn(act.len(), act.len(), |i, j| {
+        if i != j {
+            return 0.0;
+        }
+        let k = act[i];
+        let s = if k == THROTTLE {
+            scale[k]
+        } else {
+            scale[k].to_radians()
+        };
+        1.0 / (s * s)
+    })
+}
+
+/// The design at one scheduling point.
+#[derive(Debug, Clone)]
+pub struct PointDesign {
+    /// The trim.
+    pub trim: Trim,
+    /// Plant A (13 x 13) of the design model.
+    pub a: DMatrix<f64>,
+    /// Plant B (13 x 6), all six inputs.
+    pub b: DMatrix<f64>,
+    /// The LQI design on the active inputs.
+    pub lqi: LqiDesign,
+    /// The full gain (6 x 16), zero rows for the held inputs.
+    pub k_full: DMatrix<f64>,
+}
+
+/// A complete design for one allocation case.
+#[derive(Debug, Clone)]
+pub struct ReceiverDesign {
+    /// The case.
+    pub allocation: Allocation,
+    /// The grid (airspeeds, yaw rates in rad/s).
+    pub grid: Grid2,
+    /// Points `[iv][ir]`.
+    pub points: [[PointDesign; 2]; 2],
+}
+
+fn design_point(
+    plant: &ReceiverPlant,
+    case: Allocation,
+    v_mps: f64,
+    psi_dot_radps: f64,
+) -> Result<PointDesign, DesignError> {
+    let t = trim(
+        plant,
+        &TrimCondition::design_point(plant, v_mps, psi_dot_radps),
+    )?;
+    let (a, b) = linearise(plant, &t);
+    let act = case.active_inputs();
+    let b_act = DMatrix::from_fn(N_RIGID, act.len(), |i, j| b[(i, act[j])]);
+    let mut c = DMatrix::zeros(N_OUTPUTS, N_RIGID);
+    for i in 0..N_OUTPUTS {
+        c[(i, i)] = 1.0;
+    }
+    let lqi = LqiDesign::new(
+        &a,
+        &b_act,
+        &c,
+        state_weight(&plant.params),
+        input_weight(&plant.params, case),
+    )
+    .map_err(|source| DesignError::Care {
+        case: case.number(),
+        v_mps,
+        psi_dot_dps: psi_dot_radps.to_degrees(),
+        source,
+    })?;
+    let mut k_full = DMatrix::zeros(N_CONTROLS, N_AUG);
+    for (j, &k) in act.iter().enumerate() {
+        k_full.set_row(k, &lqi.k.row(j));
+    }
+    Ok(PointDesign {
+        trim: t,
+        a,
+        b,
+        lqi,
+        k_full,
+    })
+}
+
+impl ReceiverDesign {
+    /// Design every scheduling point of the parameters' `[design]` grid for `allocation`.
+    pub fn new(plant: &ReceiverPlant, allocation: Allocation) -> Result<Self, DesignError> {
+        let d = &plant.params.design;
+        let grid = Grid2 {
+            v_mps: d.speeds_mps,
+            psi_dot_radps: [
+                d.yaw_rates_dps[0].to_radians(),
+                d.yaw_rates_dps[1].to_radians(),
+            ],
+        };
+        let pt = |iv: usize, ir: usize| {
+            design_point(plant, allocation, grid.v_mps[iv], grid.psi_dot_radps[ir])
+        };
+        Ok(Self {
+            allocation,
+            grid,
+            points: [[pt(0, 0)?, pt(0, 1)?], [pt(1, 0)?, pt(1, 1)?]],
+        })
+    }
+
+    /// The fixed-size scheduled control law.
+    #[must_use]
+    pub fn law(&self) -> ReceiverLaw {
+        let point = |p: &PointDesign| LqiPoint {
+            x_trim: p.trim.x,
+            u_trim: p.trim.u,
+            kx: SMatrix::<f64, N_CONTROLS, N_RIGID>::from_fn(|i, j| p.k_full[(i, j)]),
+            ki: SMatrix::<f64, N_CONTROLS, N_OUTPUTS>::from_fn(|i, j| p.k_full[(i, N_RIGID + j)]),
+        };
+        let [[a, b], [c, d]] = &self.points;
+        ScheduledLqi {
+            grid: self.grid,
+            points: [[point(a), point(b)], [point(c), point(d)]],
+        }
+    }
+
+    /// The design report.
+    #[must_use]
+    pub fn report(&self) -> DesignReport {
+        let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
+            m.row_iter().map(|r| r.iter().copied().collect()).collect()
+        };
+        let points = self
+            .points
+            .iter()
+            .flatten()
+            .map(|p| ReportPoint {
+                v: p.trim.condition.tanker.airspeed_mps,
+                psi_dot: p.trim.condition.tanker.psi_dot_radps.to_degrees(),
+                trim: TrimReport::new(&p.trim, self.allocation),
+                a: rows(&p.lqi.a_aug),
+                b: rows(&p.lqi.b_aug),
+                q: rows(&p.lqi.q),
+                r: rows(&p.lqi.r),
+                k: rows(&p.lqi.k),
+                riccati_relative_residual: p.lqi.riccati_relative_residual,
+                closed_loop_max_real: p.lqi.closed_loop_max_real,
+            })
+            .collect();
+        DesignReport {
+            allocation: self.allocation.number(),
+            points,
+        }
+    }
+}
+
+/// A trim, in the units of the report (degrees for angles).
+#[derive(Debug, Clone, Serialize)]
+pub struct TrimReport {
+    /// Contact position in B_T, m.
+    pub xi_bt_m: [f64; 3],
+    /// Airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Angle of attack, deg.
+    pub alpha_deg: f64,
+    /// Relative z-y-x Euler angles of B_R w.r.t. B_T, deg.
+    pub euler_br_bt_deg: [f64; 3],
+    /// Tanker bank and pitch at this point, deg.
+    pub tanker_phi_theta_deg: [f64; 2],
+    /// Thrust, N.
+    pub thrust_n: f64,
+    /// Trim controls by name (deflections in deg, throttle 0..1), index order.
+    pub controls: Vec<(String, f64)>,
+    /// Order of the columns of B, R and rows of K: the design inputs of this case.
+    pub design_inputs: Vec<String>,
+    /// Infinity norm of the scaled trim residual.
+    pub scaled_residual: f64,
+}
+
+impl TrimReport {
+    fn new(t: &Trim, case: Allocation) -> Self {
+        let x = &t.x;
+        let turn = &t.condition.tanker;
+        Self {
+            xi_bt_m: [x[0], x[1], x[2]],
+            airspeed_mps: x[I_V],
+            alpha_deg: x[I_ALPHA].to_degrees(),
+            euler_br_bt_deg: [
+                x[I_EULER].to_degrees(),
+                x[I_EULER + 1].to_degrees(),
+                x[I_EULER + 2].to_degrees(),
+            ],
+            tanker_phi_theta_deg: [turn.bank_rad().to_degrees(), turn.pitch_rad().to_degrees()],
+            thrust_n: x[I_THRUST],
+            controls: CONTROL_NAMES
+                .iter()
+                .enumerate()
+                .map(|(i, n)| {
+                    let v = if i == THROTTLE {
+                        t.u[i]
+                    } else {
+                        t.u[i].to_degrees()
+                    };
+                    ((*n).to_owned(), v)
+                })
+                .collect(),
+            design_inputs: case
+                .active_inputs()
+                .iter()
+                .map(|&i| CONTROL_NAMES[i].to_owned())
+                .collect(),
+            scaled_residual: t.scaled_residual,
+        }
+    }
+}
+
+/// One point of the design report. JSON keys: V, psi_dot (deg/s), trim, A, B, Q, R, K
+/// (augmented A = [A 0; C 0], B = [B; 0] on the design inputs, K with u = -K z).
+#[derive(Debug, Clone, Serialize)]
+pub struct ReportPoint {
+    /// Tanker airspeed, m/s.
+    #[serde(rename = "V")]
+    pub v: f64,
+    /// Tanker yaw rate, deg/s.
+    pub psi_dot: f64,
+    /// The trim.
+    pub trim: TrimReport,
+    /// Augmented A.
+    #[serde(rename = "A")]
+    pub a: Vec<Vec<f64>>,
+    /// Augmented B.
+    #[serde(rename = "B")]
+    pub b: Vec<Vec<f64>>,
+    /// State weight.
+    #[serde(rename = "Q")]
+    pub q: Vec<Vec<f64>>,
+    /// Input weight.
+    #[serde(rename = "R")]
+    pub r: Vec<Vec<f64>>,
+    /// Full gain on the augmented state.
+    #[serde(rename = "K")]
+    pub k: Vec<Vec<f64>>,
+    /// Riccati residual relative to ||Q|| (table only).
+    #[serde(skip)]
+    pub riccati_relative_residual: f64,
+    /// Largest closed-loop real part, 1/s (table only).
+    #[serde(skip)]
+    pub closed_loop_max_real: f64,
+}
+
+/// The design dump of one allocation case: JSON `{"points":[...]}`.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignReport {
+    /// Allocation case number (table only).
+    #[serde(skip)]
+    pub allocation: u8,
+    /// The four points, `[iv][ir]` order.
+    pub points: Vec<ReportPoint>,
+}
+
+impl DesignReport {
+    /// The report as JSON.
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("plain numbers and strings serialise")
+    }
+
+    /// A human-readable table: trim and design quality per point.
+    #[must_use]
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "receiver design, allocation case {} (inputs: {})",
+            self.allocation,
+            self.points
+                .first()
+                .map(|p| p.trim.design_inputs.join(", "))
+                .unwrap_or_default()
+        );
+        let _ = writeln!(
+            s,
+            "{:>6} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>9}",
+            "V",
+            "psidot",
+            "alpha",
+            "phi",
+            "theta",
+            "psi",
+            "elevon",
+            "flap",
+            "clam",
+            "thr",
+            "trim_res",
+            "ric_res",
+            "max_re"
+        );
+        for p in &self.points {
+            let t = &p.trim;
+            let _ = writeln!(
+                s,
+                "{:>6.1} {:>7.2} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.4} {:>9.2e} {:>9.2e} {:>9.4}",
+                p.v,
+                p.psi_dot,
+                t.alpha_deg,
+                t.euler_br_bt_deg[0],
+                t.euler_br_bt_deg[1],
+                t.euler_br_bt_deg[2],
+                t.controls[ELEVON].1,
+                t.controls[PITCH_FLAP].1,
+                t.controls[CLAMSHELL].1,
+                t.controls[THROTTLE].1,
+                t.scaled_residual,
+                p.riccati_relative_residual,
+                p.closed_loop_max_real
+            );
+        }
+        let _ = writeln!(
+            s,
+            "(angles deg, psidot deg/s, V m/s; max_re: largest closed-loop real part, 1/s)"
+        );
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    use crate::params::ReceiverParams;
+
+    /// Issue test 2: trim residuals < 1e-8, small Riccati residual, stable closed loop
+    /// at every point and case; the JSON has exactly the agreed keys.
+    #[test]
+    fn every_point_and_case_is_trimmed_and_stable() {
+        let plant = ReceiverPlant::new(ReceiverParams::load_default().unwrap());
+        for case in [Allocation::Case1, Allocation::Case2, Allocation::Case3] {
+            let d = ReceiverDesign::new(&plant, case).unwrap();
+            let rep = d.report();
+            eprintln!("{}", rep.table());
+            assert_eq!(rep.points.len(), 4);
+            for p in &rep.points {
+                assert!(p.trim.scaled_residual < 1e-8, "{}", p.trim.scaled_residual);
+                assert!(
+                    p.riccati_relative_residual < 1e-8,
+                    "{}",
+                    p.riccati_relative_residual
+                );
+                assert!(p.closed_loop_max_real < -1e-3, "{}", p.closed_loop_max_real);
+                assert_eq!(p.k.len(), case.active_inputs().len());
+                assert_eq!(p.k[0].len(), N_AUG);
+            }
+            for pd in d.points.iter().flatten() {
+                for &h in case.held_inputs() {
+                    assert!(pd.k_full.row(h).iter().all(|&k| k == 0.0));
+                }
+            }
+            let json: serde_json::Value = serde_json::from_str(&rep.to_json()).unwrap();
+            let obj = json.as_object().unwrap();
+            assert_eq!(obj.keys().collect::<Vec<_>>(), ["points"]);
+            let mut keys: Vec<_> = json["points"][0]
+                .as_object()
+                .unwrap()
+                .keys()
+                .cloned()
+                .collect();
+            keys.sort();
+            assert_eq!(keys, ["A", "B", "K", "Q", "R", "V", "psi_dot", "trim"]);
+        }
+    }
+
+    #[test]
+    fn unknown_allocation_is_a_clear_error() {
+        let e = Allocation::from_number(4).unwrap_err().to_string();
+        assert!(e.contains("4") && e.contains("1, 2 or 3"), "{e}");
+    }
+
+    #[test]
+    fn every_input_is_active_or_held_exactly_once() {
+        for case in [Allocation::Case1, Allocation::Case2, Allocation::Case3] {
+            let mut seen = [0; N_CONTROLS];
+            for &i in case.active_inputs().iter().chain(case.held_inputs()) {
+                seen[i] += 1;
+            }
+            assert_eq!(seen, [1; N_CONTROLS], "{case:?}");
+        }
+    }
+}
