@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod autopilot;
+pub mod design;
 pub mod linearise;
 pub mod params;
 pub mod plant;
