@@ -23,7 +23,7 @@ pub fn write_percentiles<W: Write>(
         "Value", "Percentile", "TotalCount", "1/(1-Percentile)"
     )?;
     let mut total: u64 = 0;
-    if hist.len() > 0 {
+    if !hist.is_empty() {
         for v in hist.iter_quantiles(ticks_per_half_distance) {
             total += v.count_since_last_iteration();
             let value = v.value_iterated_to() as f64 / unit_ratio;

@@ -27,6 +27,9 @@ struct Args {
     /// Point-count multipliers of the default set.
     #[arg(long, value_delimiter = ',', default_value = "1,2,5,10")]
     scales: Vec<usize>,
+    /// Pin the benchmark thread to this CPU (none: leave it to the scheduler).
+    #[arg(long)]
+    core: Option<usize>,
     /// Core clock in GHz for the peak (default: the first "cpu MHz" of /proc/cpuinfo).
     #[arg(long)]
     ghz: Option<f64>,
@@ -81,6 +84,9 @@ struct Row {
 
 fn main() {
     let args = Args::parse();
+    if let Some(core) = args.core {
+        refuel_bench::pinning::pin_current_thread(core).expect("pinning the benchmark thread");
+    }
     let ghz = args.ghz.unwrap_or_else(cpu_ghz);
     // One core: 2 FMA pipes x 4 f64 lanes (AVX2) x 2 flops per FMA.
     let peak_gflops = 2.0 * 4.0 * 2.0 * ghz;
