@@ -13,4 +13,6 @@ pub mod controller;
 pub mod design;
 pub mod params;
 pub mod plant;
+pub mod reference;
+pub mod sim;
 pub mod trim;

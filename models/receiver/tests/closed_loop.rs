@@ -1,0 +1,232 @@
+//! Issue 4, tests 3-5: the closed-loop approach without wake, the held effectors of
+//! allocation cases 2 and 3, and the actuator limits.
+
+use nalgebra::Vector3;
+use refuel_receiver::actuators::{
+    Controls, CLAMSHELL, CONTROL_NAMES, N_DEFLECTIONS, PITCH_FLAP, THROTTLE, TV_DY, TV_DZ,
+};
+use refuel_receiver::controller::{ReceiverController, ScheduleCommand};
+use refuel_receiver::design::{Allocation, ReceiverDesign};
+use refuel_receiver::params::ReceiverParams;
+use refuel_receiver::plant::{ReceiverPlant, WindInput, I_DEFL};
+use refuel_receiver::reference::Reference;
+use refuel_receiver::sim::{simulate, state_at_trim, straight_approach, Trace};
+use refuel_receiver::trim::{trim, TrimCondition};
+
+const DT: f64 = 0.01;
+/// A deflection within 0.05 deg of its limit counts as sitting on it (the servo approaches
+/// a clamped command exponentially).
+const ON_LIMIT_TOL_RAD: f64 = 0.05 * std::f64::consts::PI / 180.0;
+
+fn plant() -> ReceiverPlant {
+    ReceiverPlant::new(ReceiverParams::load_default().unwrap())
+}
+
+fn contact() -> Vector3<f64> {
+    Vector3::from(Reference::paper().params.contact_bt_m)
+}
+
+/// Largest |xi - contact| for t >= t_from.
+fn hold_error(trace: &Trace, t_from: f64) -> f64 {
+    trace
+        .rows
+        .iter()
+        .filter(|r| r.t_s >= t_from)
+        .map(|r| (r.x.fixed_rows::<3>(0) - contact()).norm())
+        .fold(0.0, f64::max)
+}
+
+/// Position and rate limits hold at every step; returns the longest time any
+/// deflection spent on its position limit, s.
+fn check_limits(plant: &ReceiverPlant, trace: &Trace) -> f64 {
+    let a = &plant.actuators;
+    let mut on_limit_steps = [0u64; N_DEFLECTIONS];
+    let mut longest = 0u64;
+    for w in trace.rows.windows(2) {
+        for i in 0..N_DEFLECTIONS {
+            let (p0, p1) = (w[0].x[I_DEFL + i], w[1].x[I_DEFL + i]);
+            assert!(
+                p1.abs() <= a.limit_rad[i],
+                "{} at {} s: {p1}",
+                CONTROL_NAMES[i],
+                w[1].t_s
+            );
+            let rate = (p1 - p0).abs() / DT;
+            assert!(
+                rate <= a.rate_limit_radps[i] * (1.0 + 1e-9),
+                "{} rate {rate} rad/s at {} s",
+                CONTROL_NAMES[i],
+                w[1].t_s
+            );
+            if a.on_limit(i, p1, ON_LIMIT_TOL_RAD) {
+                on_limit_steps[i] += 1;
+                longest = longest.max(on_limit_steps[i]);
+            } else {
+                on_limit_steps[i] = 0;
+            }
+        }
+    }
+    longest as f64 * DT
+}
+
+fn summary(name: &str, trace: &Trace) {
+    let mut max_track = 0.0f64;
+    let mut max_defl = [0.0f64; N_DEFLECTIONS];
+    let (mut thr_min, mut thr_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    for r in &trace.rows {
+        max_track = max_track.max((r.x.fixed_rows::<3>(0) - r.xi_ref_bt_m).norm());
+        for (i, m) in max_defl.iter_mut().enumerate() {
+            *m = m.max(r.x[I_DEFL + i].abs().to_degrees());
+        }
+        thr_min = thr_min.min(r.u[THROTTLE]);
+        thr_max = thr_max.max(r.u[THROTTLE]);
+    }
+    eprintln!(
+        "{name}: max tracking error {max_track:.3} m, hold error after 230 s {:.2e} m, \
+         max |deflection| deg {:?}, throttle {thr_min:.3}..{thr_max:.3}",
+        hold_error(trace, 230.0),
+        max_defl.map(|d| (d * 100.0).round() / 100.0)
+    );
+}
+
+/// Issue tests 3 and 5: without wake the case-1 approach reaches contact and holds it
+/// within 0.1 m once settled; no actuator exceeds its limits, none sits on a limit > 1 s.
+#[test]
+fn case1_approach_reaches_and_holds_contact() {
+    let p = plant();
+    let trace = straight_approach(&p, Allocation::Case1, 200.0, 300.0).unwrap();
+    summary("case 1", &trace);
+    assert!(
+        hold_error(&trace, 230.0) < 0.1,
+        "{}",
+        hold_error(&trace, 230.0)
+    );
+    assert!(check_limits(&p, &trace) <= 1.0);
+}
+
+/// Issue test 4 (case 2) and 5: thrust vectoring stays exactly 0, commanded and actual.
+#[test]
+fn case2_keeps_thrust_vectoring_exactly_zero() {
+    let p = plant();
+    let trace = straight_approach(&p, Allocation::Case2, 200.0, 300.0).unwrap();
+    summary("case 2", &trace);
+    for r in &trace.rows {
+        for i in [TV_DY, TV_DZ] {
+            assert_eq!(r.u[i], 0.0, "command {} at {} s", CONTROL_NAMES[i], r.t_s);
+            assert_eq!(
+                r.x[I_DEFL + i],
+                0.0,
+                "position {} at {} s",
+                CONTROL_NAMES[i],
+                r.t_s
+            );
+        }
+    }
+    assert!(hold_error(&trace, 230.0) < 0.1);
+    assert!(check_limits(&p, &trace) <= 1.0);
+}
+
+/// Issue test 4 (case 3) and 5: pitch flap and clamshell stay exactly at the trim.
+#[test]
+fn case3_keeps_pitch_flap_and_clamshell_exactly_at_trim() {
+    let p = plant();
+    let trace = straight_approach(&p, Allocation::Case3, 200.0, 300.0).unwrap();
+    summary("case 3", &trace);
+    let t = trim(&p, &TrimCondition::design_point(&p, 200.0, 0.0)).unwrap();
+    for r in &trace.rows {
+        for i in [PITCH_FLAP, CLAMSHELL] {
+            assert_eq!(
+                r.u[i], t.u[i],
+                "command {} at {} s",
+                CONTROL_NAMES[i], r.t_s
+            );
+            assert_eq!(
+                r.x[I_DEFL + i],
+                t.u[i],
+                "position {} at {} s",
+                CONTROL_NAMES[i],
+                r.t_s
+            );
+        }
+    }
+    assert!(hold_error(&trace, 230.0) < 0.1);
+    assert!(check_limits(&p, &trace) <= 1.0);
+}
+
+/// Case 3 in a steady tanker turn with the yaw-rate schedule moving through the
+/// 1/(10s+1) filter: the held effectors follow the scheduled trim bit-exactly, and the
+/// receiver keeps contact.
+#[test]
+fn case3_in_a_turn_holds_effectors_at_the_scheduled_trim() {
+    let p = plant();
+    let design = ReceiverDesign::new(&p, Allocation::Case3).unwrap();
+    let law = design.law();
+    let r_dps = 1.7f64.to_radians();
+    let cond = TrimCondition::design_point(&p, 200.0, r_dps);
+    let x0 = state_at_trim(&trim(&p, &cond).unwrap());
+    let reference = Reference::new(refuel_receiver::reference::ReferenceParams {
+        observation_bt_m: cond.xi_bt_m.into(),
+        lateral_start_s: 1000.0,
+        forward_start_s: 1100.0,
+        flyaway_start_s: 1200.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut ctl = ReceiverController::new(law.clone(), Allocation::Case3, 10.0, 0.5 * r_dps);
+    let sched = ScheduleCommand {
+        tanker_speed_mps: 200.0,
+        yaw_rate_radps: r_dps,
+    };
+    let turn = cond.tanker;
+    let trace = simulate(
+        &p,
+        &mut ctl,
+        &reference,
+        x0,
+        DT,
+        6000,
+        |t| turn.at(t),
+        |_| sched,
+        |_, _, _| WindInput::default(),
+    );
+    for r in &trace.rows {
+        let u_trim = law
+            .blend(200.0, r.controller.schedule_yaw_rate_radps)
+            .u_trim;
+        assert_eq!(r.u[PITCH_FLAP], u_trim[PITCH_FLAP]);
+        assert_eq!(r.u[CLAMSHELL], u_trim[CLAMSHELL]);
+    }
+    let last = trace.rows.last().unwrap();
+    assert!((last.x.fixed_rows::<3>(0) - cond.xi_bt_m).norm() < 0.1);
+    assert!(check_limits(&p, &trace) <= 1.0);
+}
+
+/// Issue test 5, the limits themselves: violent bang-bang commands far beyond every
+/// limit never move a deflection past its position or rate limit.
+#[test]
+fn actuators_enforce_limits_under_violent_commands() {
+    let p = plant();
+    let cond = TrimCondition::design_point(&p, 200.0, 0.0);
+    let mut x = state_at_trim(&trim(&p, &cond).unwrap());
+    let mut rows = Vec::new();
+    for k in 0..600u64 {
+        let t = k as f64 * DT;
+        let sign = if (k / 150) % 2 == 0 { 1.0 } else { -1.0 };
+        let mut u = Controls::from_element(5.0 * sign);
+        u[THROTTLE] = 0.3;
+        rows.push(refuel_receiver::sim::TraceRow {
+            t_s: t,
+            x,
+            u,
+            xi_ref_bt_m: Vector3::zeros(),
+            controller: Default::default(),
+        });
+        x = p.step(&x, &u, &WindInput::default(), DT, |tau| {
+            cond.tanker.at(t + tau)
+        });
+    }
+    let trace = Trace { rows };
+    let longest = check_limits(&p, &trace);
+    // The commands do drive the deflections onto their limits.
+    assert!(longest > 0.3, "{longest}");
+}
