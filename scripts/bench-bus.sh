@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Bus latency benchmark: builds release, runs the raw baselines (futex/park ping-pong,
+# iceoryx2 pub-sub spin and event round trips) on one core and split over cores 0/1,
+# and writes bench/results/bus-baselines.md plus one .hgrm file per histogram.
+#
+# Each benchmark binary appends its rows to $OUT/summary.tsv; render_table turns that file
+# into markdown. To add a runtime measurement later: write a function that runs it (its
+# binary appends to summary.tsv through refuel_bench::report), call it from main, and name
+# its floor with `set_floor <label> <floor-label>` so the table prints p50 as a ratio.
+#
+# Usage: scripts/bench-bus.sh            (env: OUT=dir, SCALE=fraction of the iterations)
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+OUT=${OUT:-$ROOT/bench/results}
+BIN=$ROOT/target/release
+SCALE=${SCALE:-1}
+
+# iterations scaled by $SCALE (at least 10)
+n() { awk -v n="$1" -v s="$SCALE" 'BEGIN { v = int(n * s); print (v < 10 ? 10 : v) }'; }
+
+build() {
+    (cd "$ROOT" && cargo build --release -p refuel-bench --bin baseline_futex --bin baseline_iceoryx2)
+}
+
+# run <binary> <iterations> <warmup> <cores> [args...]
+run() {
+    local bin=$1 iters=$2 warmup=$3 cores=$4
+    shift 4
+    "$BIN/$bin" --iterations "$(n "$iters")" --warmup "$(n "$warmup")" --cores "$cores" --out "$OUT" "$@"
+}
+
+# Blocking hand-offs across cores wake a halted vCPU (tens of us): fewer iterations there.
+baseline_futex() {
+    local kind
+    for kind in process thread; do
+        run baseline_futex 100000 10000 0,0 --kind "$kind"
+        run baseline_futex 20000 2000 0,1 --kind "$kind"
+    done
+}
+
+# Spinning on one core hands over only at the end of a scheduler time slice (ms): a few
+# hundred round trips show it.
+baseline_iceoryx2_pubsub() {
+    run baseline_iceoryx2 200 20 0,0 --kind pubsub
+    run baseline_iceoryx2 200000 20000 0,1 --kind pubsub
+}
+
+baseline_iceoryx2_event() {
+    run baseline_iceoryx2 50000 5000 0,0 --kind event
+    run baseline_iceoryx2 20000 2000 0,1 --kind event
+}
+
+# set_floor <label> <floor-label>: print <label>'s p50 as a ratio to <floor-label>'s p50.
+set_floor() { printf '%s\t%s\n' "$1" "$2" >>"$OUT/floors.tsv"; }
+
+# Markdown table of summary.tsv (ns -> us), with the ratio to the floor where one is set.
+render_table() {
+    echo "# Bus latency baselines"
+    echo
+    echo "Measured $(date -u +%Y-%m-%dT%H:%MZ) at git $(git -C "$ROOT" rev-parse --short HEAD)" \
+        "on $(nproc) vCPU ($(uname -r)), load average $(cut -d' ' -f1-3 /proc/loadavg) at the end."
+    echo "Latencies in us. One way = responder to initiator, from a CLOCK_MONOTONIC stamp."
+    echo "Reproduce: \`scripts/bench-bus.sh\`; percentile files: \`bench/results/<label>.hgrm\`."
+    echo
+    echo "| mechanism | placement | metric | p50 | p90 | p99 | p99.9 | max | round trips/s | p50 / floor |"
+    echo "|---|---|---|---:|---:|---:|---:|---:|---:|---:|"
+    awk -F'\t' '
+        FILENAME == ARGV[1] { floor[$1] = $2; next }
+        FNR == 1 { next }
+        { label[FNR] = $1; row[FNR] = $0; p50[$1] = $6; last = FNR }
+        END {
+            for (i = 2; i <= last; i++) {
+                split(row[i], f, "\t")
+                ratio = "-"
+                if (f[1] in floor && floor[f[1]] in p50 && p50[floor[f[1]]] > 0)
+                    ratio = sprintf("%.2fx %s", f[6] / p50[floor[f[1]]], floor[f[1]])
+                printf "| %s | %s | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %s |\n",
+                    f[2], f[3], f[4], f[6] / 1000, f[7] / 1000, f[8] / 1000, f[9] / 1000,
+                    f[10] / 1000, f[11], ratio
+            }
+        }' "$OUT/floors.tsv" "$OUT/summary.tsv"
+}
+
+main() {
+    build
+    mkdir -p "$OUT"
+    rm -f "$OUT"/summary.tsv "$OUT"/floors.tsv "$OUT"/*.hgrm
+    touch "$OUT/floors.tsv"
+    baseline_futex
+    baseline_iceoryx2_pubsub
+    baseline_iceoryx2_event
+    render_table >"$OUT/bus-baselines.md"
+    echo "wrote $OUT/bus-baselines.md"
+}
+
+main "$@"
