@@ -6,3 +6,4 @@
 
 pub mod chart;
 pub mod paper;
+pub mod tanker;
