@@ -107,35 +107,108 @@ impl TurnTrace {
     }
 }
 
+/// The closed loop one step at a time: what the bus services do between them, in one
+/// process. Its complete state is the plant state, the autopilot's integrators, the turn
+/// filter's states and the step counter; [`ClosedLoop::from_parts`] resumes from them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoop {
+    /// Plant state.
+    pub state: TankerState,
+    /// The autopilot.
+    pub autopilot: Autopilot,
+    /// The yaw-rate command generator.
+    pub turn: TurnCommand,
+    /// Next step index k (t = k dt).
+    pub k: u64,
+    /// Commanded airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Commanded altitude, m.
+    pub altitude_m: f64,
+    /// Step, s.
+    pub dt_s: f64,
+}
+
+impl ClosedLoop {
+    /// Resume from published parts.
+    #[must_use]
+    pub fn from_parts(
+        state: TankerState,
+        autopilot: Autopilot,
+        turn: TurnCommand,
+        k: u64,
+        cfg: &SimConfig,
+    ) -> Self {
+        Self {
+            state,
+            autopilot,
+            turn,
+            k,
+            airspeed_mps: cfg.airspeed_mps,
+            altitude_m: cfg.altitude_m,
+            dt_s: cfg.dt_s,
+        }
+    }
+
+    /// Start of `cfg` in trimmed straight level flight with zero integrators.
+    pub fn new(
+        params: &TankerParams,
+        autopilot: &Autopilot,
+        cfg: &SimConfig,
+    ) -> Result<Self, TrimError> {
+        let start = trim(
+            params,
+            &TrimCondition {
+                airspeed_mps: cfg.airspeed_mps,
+                altitude_m: cfg.altitude_m,
+                yaw_rate_radps: 0.0,
+            },
+        )?;
+        Ok(Self::from_parts(
+            start.state,
+            autopilot.clone(),
+            TurnCommand::new(cfg.case, cfg.t_on_s),
+            0,
+            cfg,
+        ))
+    }
+
+    /// The autopilot's command at the current step.
+    #[must_use]
+    pub fn command(&self) -> TankerCommand {
+        TankerCommand {
+            airspeed_mps: self.airspeed_mps,
+            altitude_m: self.altitude_m,
+            yaw_rate_radps: self.turn.yaw_rate_radps(),
+        }
+    }
+
+    /// Advance one step; returns the command and the (unsaturated) input applied over it.
+    pub fn step(&mut self, params: &TankerParams) -> (TankerCommand, TankerInput) {
+        let cmd = self.command();
+        let u = self.autopilot.command(&self.state, &cmd);
+        let x_next = step(params, &self.state, &u, self.dt_s);
+        self.autopilot.advance(&self.state, &cmd, self.dt_s);
+        self.turn.advance(self.k, self.dt_s);
+        self.state = x_next;
+        self.k += 1;
+        (cmd, u)
+    }
+}
+
 /// Run one case closed loop from trimmed straight level flight.
 pub fn simulate(
     params: &TankerParams,
     autopilot: &Autopilot,
     cfg: &SimConfig,
 ) -> Result<TurnTrace, TrimError> {
-    let start = trim(
-        params,
-        &TrimCondition {
-            airspeed_mps: cfg.airspeed_mps,
-            altitude_m: cfg.altitude_m,
-            yaw_rate_radps: 0.0,
-        },
-    )?;
-    let mut x = start.state;
-    let mut ap = autopilot.clone();
-    let mut turn = TurnCommand::new(cfg.case, cfg.t_on_s);
+    let mut cl = ClosedLoop::new(params, autopilot, cfg)?;
     let mut trace = TurnTrace {
         throttle_range: [f64::INFINITY, f64::NEG_INFINITY],
         ..TurnTrace::default()
     };
     for k in 0..cfg.steps {
-        let t = k as f64 * cfg.dt_s;
-        let cmd = TankerCommand {
-            airspeed_mps: cfg.airspeed_mps,
-            altitude_m: cfg.altitude_m,
-            yaw_rate_radps: turn.yaw_rate_radps(),
-        };
-        let u = ap.command(&x, &cmd);
+        let x = cl.state;
+        let (cmd, u) = cl.step(params);
         let surfaces = [u.aileron_rad, u.elevator_rad, u.rudder_rad];
         for (peak, s) in trace.peak_surface_rad.iter_mut().zip(surfaces) {
             *peak = peak.max(s.abs());
@@ -143,13 +216,9 @@ pub fn simulate(
         trace.throttle_range[0] = trace.throttle_range[0].min(u.throttle);
         trace.throttle_range[1] = trace.throttle_range[1].max(u.throttle);
         if k % cfg.record_every == 0 {
-            trace.push(t, &x, &cmd, &u);
+            trace.push(k as f64 * cfg.dt_s, &x, &cmd, &u);
         }
-        let x_next = step(params, &x, &u, cfg.dt_s);
-        ap.advance(&x, &cmd, cfg.dt_s);
-        turn.advance(k, cfg.dt_s);
-        x = x_next;
     }
-    trace.final_state = Some(x);
+    trace.final_state = Some(cl.state);
     Ok(trace)
 }

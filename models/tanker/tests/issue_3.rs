@@ -274,3 +274,38 @@ fn show5_free_rigid_body_conserves_energy_and_momentum() {
     let rot = |w: Vector3<f64>| 0.5 * w.dot(&(inertia * w));
     assert!(((rot(w1) - rot(w0)) / rot(w0)).abs() < 1e-9);
 }
+
+/// Contract 3 (state on the bus): a loop rebuilt mid-turn from the plant state, the
+/// autopilot state and the turn-filter state continues bit-identically.
+#[test]
+fn closed_loop_resumes_bit_exactly_from_published_state() {
+    use refuel_tanker::autopilot::Autopilot;
+    use refuel_tanker::sim::ClosedLoop;
+    use refuel_tanker::turn::TurnCommand;
+    let p = TankerParams::kc135r();
+    let ap = AutopilotDesign::paper(&p).unwrap().autopilot();
+    let cfg = SimConfig::paper(TankerCase::One, 1.0);
+    let mut a = ClosedLoop::new(&p, &ap, &cfg).unwrap();
+    for _ in 0..3_000 {
+        a.step(&p);
+    }
+    // Publish plain data only, then rebuild from it.
+    let (x, ap_state, turn_state, k) = (a.state.x, a.autopilot.state(), a.turn.state(), a.k);
+    let mut b = ClosedLoop::from_parts(
+        TankerState { x },
+        Autopilot::from_state(ap.schedule().clone(), ap_state),
+        TurnCommand::from_state(TankerCase::One, 1.0, turn_state),
+        k,
+        &cfg,
+    );
+    assert!(a.state.phi_rad().to_degrees() > 5.0, "resumed mid-turn");
+    for _ in 0..2_000 {
+        let ua = a.step(&p).1;
+        let ub = b.step(&p).1;
+        assert_eq!(
+            ua.to_vector().map(f64::to_bits),
+            ub.to_vector().map(f64::to_bits)
+        );
+    }
+    assert_eq!(a, b);
+}
