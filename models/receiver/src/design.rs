@@ -287,6 +287,13 @@ impl ReceiverDesign {
     }
 }
 
+/// The report behind `refuel design receiver --allocation N [--json]`: design case
+/// `allocation` (1, 2 or 3) with `params`; print `to_json()` or `table()`.
+pub fn design_report(params: &ReceiverParams, allocation: u8) -> Result<DesignReport, DesignError> {
+    let case = Allocation::from_number(allocation)?;
+    Ok(ReceiverDesign::new(&ReceiverPlant::new(*params), case)?.report())
+}
+
 /// A trim, in the units of the report (degrees for angles).
 #[derive(Debug, Clone, Serialize)]
 pub struct TrimReport {
@@ -469,7 +476,7 @@ mod tests {
         let plant = ReceiverPlant::new(ReceiverParams::load_default().unwrap());
         for case in [Allocation::Case1, Allocation::Case2, Allocation::Case3] {
             let d = ReceiverDesign::new(&plant, case).unwrap();
-            let rep = d.report();
+            let rep = design_report(&plant.params, case.number()).unwrap();
             eprintln!("{}", rep.table());
             assert_eq!(rep.points.len(), 4);
             for p in &rep.points {

@@ -5,6 +5,16 @@
 //! - [`actuators`]: rate- and position-limited servos, first-order engine.
 //! - [`aero`]: constant-derivative aerodynamic and thrust-vectoring loads.
 //! - [`plant`]: Eqs. (5)-(8) relative to the tanker body frame B_T.
+//! - [`trim`]: trim behind a straight or steadily turning tanker, and linearisation.
+//! - [`design`]: LQR + integral design in the three allocation cases, design report.
+//! - [`controller`]: the gain-scheduled controller with plain-data state.
+//! - [`mod@reference`]: the C2 approach / stationkeeping / fly-away reference in B_T.
+//! - [`sim`]: closed-loop simulation against a given tanker motion.
+//!
+//! Known limitations: constant derivatives, every one an estimate (no public ICE set);
+//! the clamshell drag is quadratic in deflection (a smooth stand-in for |delta|);
+//! servos are first order (design treats them as ideal); density follows ISA at the
+//! receiver's altitude; wind is held constant over a plant step.
 #![warn(missing_docs)]
 
 pub mod actuators;

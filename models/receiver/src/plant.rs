@@ -1,7 +1,7 @@
 //! The receiver's equations of motion relative to the tanker (paper Eqs. 5-8).
 //!
 //! Sign convention: the paper writes S(a) b for b x a (its Eq. 7 reads
-//! R R_dot^T = -S(omega), which fixes S(a) = -[a]x). Below every cross product is
+//! R R_dot^T = -S(omega), which fixes S(a) b = -(a x b)). Below every cross product is
 //! written out with the usual `a.cross(&b)` = a x b, so the code reads
 //! - Eq. (5): xi_dot = R_BRBT^T (R_BRWR V_w + W) - R_BTI r_dot_BT - omega_BT x xi
 //! - Eq. (6): E^-1 [ -omega_BR x (R_BRWR V_w + W) - W_dot

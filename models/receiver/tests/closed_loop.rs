@@ -230,3 +230,76 @@ fn actuators_enforce_limits_under_violent_commands() {
     // The commands do drive the deflections onto their limits.
     assert!(longest > 0.3, "{longest}");
 }
+
+/// Issue test 2, on the real plant: the controller closed around the full plant (servo
+/// lags and engine included, nonlinear Eqs. 5-8 linearised numerically) is stable at
+/// every scheduling point in every allocation case.
+#[test]
+fn full_plant_closed_loop_is_stable_at_every_point_and_case() {
+    use nalgebra::DVector;
+    use refuel_models::numerics::jacobian_central;
+    use refuel_receiver::controller::ControllerState;
+    use refuel_receiver::plant::{StateVector, N_STATE};
+    let p = plant();
+    for case in [Allocation::Case1, Allocation::Case2, Allocation::Case3] {
+        let law = ReceiverDesign::new(&p, case).unwrap().law();
+        for v in [180.0, 200.0] {
+            for r_dps in [0.0f64, 1.7] {
+                let r = r_dps.to_radians();
+                let cond = TrimCondition::design_point(&p, v, r);
+                let x_trim = state_at_trim(&trim(&p, &cond).unwrap());
+                let motion = cond.tanker.at(0.0);
+                let sched = ScheduleCommand {
+                    tanker_speed_mps: v,
+                    yaw_rate_radps: r,
+                };
+                let f = |z: &DVector<f64>| {
+                    let x = StateVector::from_iterator(z.rows(0, N_STATE).iter().copied());
+                    let s = ControllerState {
+                        error_integral_m_s: [z[N_STATE], z[N_STATE + 1], z[N_STATE + 2]],
+                        schedule_yaw_rate_radps: r,
+                    };
+                    let ctl = ReceiverController::from_state(law.clone(), case, 10.0, &s);
+                    let u = ctl.command(&x, &cond.xi_bt_m, &sched);
+                    let dx = p.derivative(&x, &u, &motion, &WindInput::default());
+                    let e = x.fixed_rows::<3>(0) - cond.xi_bt_m;
+                    DVector::from_iterator(N_STATE + 3, dx.iter().chain(e.iter()).copied())
+                };
+                let z0 =
+                    DVector::from_iterator(N_STATE + 3, x_trim.iter().copied().chain([0.0; 3]));
+                let j = jacobian_central(f, &z0, 1e-7);
+                let max_re = j
+                    .complex_eigenvalues()
+                    .iter()
+                    .map(|e| e.re)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                eprintln!(
+                    "case {} V {v} psi_dot {r_dps}: max Re {max_re:.4} 1/s",
+                    case.number()
+                );
+                assert!(max_re < -1e-3, "case {case:?} V {v} r {r_dps}: {max_re}");
+            }
+        }
+    }
+}
+
+/// Handover: a controller rebuilt from `state()` continues bit-identically, and two
+/// runs of the same approach are bit-identical (determinism).
+#[test]
+fn controller_handover_and_runs_are_bit_exact() {
+    let p = plant();
+    let a = straight_approach(&p, Allocation::Case1, 200.0, 60.0).unwrap();
+    let b = straight_approach(&p, Allocation::Case1, 200.0, 60.0).unwrap();
+    assert_eq!(a, b);
+    let law = ReceiverDesign::new(&p, Allocation::Case1).unwrap().law();
+    let row = &a.rows[3000];
+    let sched = ScheduleCommand {
+        tanker_speed_mps: 200.0,
+        yaw_rate_radps: 0.0,
+    };
+    let mut resumed = ReceiverController::from_state(law, Allocation::Case1, 10.0, &row.controller);
+    assert_eq!(resumed.state(), row.controller);
+    let u = resumed.step(&row.x, &row.xi_ref_bt_m, &sched, DT);
+    assert_eq!(u, row.u);
+    assert_eq!(resumed.state(), a.rows[3001].controller);
+}

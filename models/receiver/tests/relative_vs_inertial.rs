@@ -99,6 +99,8 @@ struct InertialReceiver<'a> {
     defl: Deflections,
     thrust_n: f64,
     inertia: Matrix3<f64>,
+    /// Constant inertial wind (air velocity over the ground) in I, m/s.
+    wind_i_mps: Vector3<f64>,
 }
 
 impl InertialReceiver<'_> {
@@ -113,7 +115,7 @@ impl InertialReceiver<'_> {
         let r_i_b = Self::r_i_b(s);
         let vel_i = Vector3::new(s[3], s[4], s[5]);
         let omega = Vector3::new(s[10], s[11], s[12]);
-        let v_b = r_i_b.transpose() * vel_i;
+        let v_b = r_i_b.transpose() * (vel_i - self.wind_i_mps);
         let (v, alpha, beta) = wind_from_body_velocity(&v_b);
         let air = AirData {
             airspeed_mps: v,
@@ -204,6 +206,7 @@ fn run(dt: f64, t_end: f64) -> Errors {
         defl,
         thrust_n: thrust,
         inertia: params.inertia(),
+        wind_i_mps: Vector3::zeros(),
     };
     let mut x: StateVector = s0.to_vector();
     let n = (t_end / dt).round() as u64;
@@ -302,4 +305,118 @@ fn relative_equations_match_inertial_integration_over_a_climbing_turn() {
     // Truncation, not modelling: halving dt divides the difference by about 2^4 = 16.
     let ratio = coarse.position_m / fine.position_m;
     assert!((10.0..24.0).contains(&ratio), "dt-halving ratio {ratio}");
+}
+
+/// Relative coordinates (xi, V, beta, alpha, euler, omega_rel) of an inertial state.
+fn relative_of(s: &Inertial, m: &TankerMotion, wind_i: &Vector3<f64>) -> [f64; 12] {
+    let e = m.euler_bt_i_rad;
+    let r_bt_i = r_b_ref_from_euler_zyx(e.x, e.y, e.z);
+    let r_i_b = InertialReceiver::r_i_b(s);
+    let xi = r_bt_i * (Vector3::new(s[0], s[1], s[2]) - m.pos_i_m);
+    let r_br_bt = r_i_b.transpose() * r_bt_i.transpose();
+    let (phi, theta, psi) = refuel_models::frames::euler_zyx_from_r_b_ref(&r_br_bt);
+    let (v, alpha, beta) =
+        wind_from_body_velocity(&(r_i_b.transpose() * (Vector3::new(s[3], s[4], s[5]) - wind_i)));
+    let w_rel = Vector3::new(s[10], s[11], s[12]) - r_br_bt * m.omega_bt_radps;
+    [
+        xi.x, xi.y, xi.z, v, beta, alpha, phi, theta, psi, w_rel.x, w_rel.y, w_rel.z,
+    ]
+}
+
+/// The wind terms of Eqs. (5)-(6) (W and W_dot) and every transport term of Eqs.
+/// (5)-(8) at one instant: the relative derivative equals the time derivative of the
+/// relative coordinates of an inertial motion in a uniform steady wind (central
+/// differences of RK4 sub-steps of the inertial model, h = 1e-3 s).
+#[test]
+fn relative_derivative_with_wind_matches_inertial_motion() {
+    let params = ReceiverParams::load_default().unwrap();
+    let plant = ReceiverPlant::new(params);
+    let tanker = AnalyticTanker {
+        speed_mps: 200.0,
+        turn_radps: 1.7f64.to_radians(),
+        climb_rad: 0.03,
+        altitude0_m: 7010.0,
+    };
+    let wind_i = Vector3::new(4.0, -3.0, 1.5);
+    let t0 = 7.3;
+    let m0 = tanker.at(t0);
+    let mut defl = Deflections::zeros();
+    defl[PITCH_FLAP] = -0.01;
+    defl[refuel_receiver::actuators::ELEVON] = 0.02;
+    let thrust = 20_000.0;
+    let euler = Vector3::new(-0.3, 0.05, 0.1);
+    let omega_rel = Vector3::new(0.02, -0.01, 0.015);
+    let (v, alpha, beta) = (195.0, 0.07, 0.02);
+    // Relative side.
+    let e = m0.euler_bt_i_rad;
+    let r_bt_i = r_b_ref_from_euler_zyx(e.x, e.y, e.z);
+    let r_br_bt = r_b_ref_from_euler_zyx(euler.x, euler.y, euler.z);
+    let r_br_i = r_br_bt * r_bt_i;
+    let omega_br = omega_rel + r_br_bt * m0.omega_bt_radps;
+    let w_br = r_br_i * wind_i;
+    let wind = WindInput {
+        wind_br_mps: w_br,
+        // B_R components of a constant inertial vector rotate at -omega_BR.
+        wind_dot_br_mps2: -omega_br.cross(&w_br),
+        omega_wind_br_radps: Vector3::zeros(),
+    };
+    let s = ReceiverState {
+        xi_bt_m: Vector3::new(-30.0, 8.0, 5.0),
+        airspeed_mps: v,
+        beta_rad: beta,
+        alpha_rad: alpha,
+        euler_br_bt_rad: euler,
+        omega_br_bt_radps: omega_rel,
+        thrust_n: thrust,
+        deflections_rad: defl,
+    };
+    let mut cmd = Controls::zeros();
+    cmd.fixed_rows_mut::<5>(0).copy_from(&defl);
+    cmd[THROTTLE] = thrust / params.engine.max_thrust_n;
+    let d_rel = plant.derivative(&s.to_vector(), &cmd, &m0, &wind);
+    // Inertial side, same physical state.
+    let va_br = refuel_models::frames::body_velocity_from_wind(v, alpha, beta);
+    let q0 =
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r_br_i.transpose()));
+    let mut si = Inertial::zeros();
+    si.fixed_rows_mut::<3>(0)
+        .copy_from(&(m0.pos_i_m + r_bt_i.transpose() * s.xi_bt_m));
+    si.fixed_rows_mut::<3>(3)
+        .copy_from(&(r_br_i.transpose() * (va_br + w_br)));
+    si[6] = q0.w;
+    si[7] = q0.i;
+    si[8] = q0.j;
+    si[9] = q0.k;
+    si.fixed_rows_mut::<3>(10).copy_from(&omega_br);
+    let inertial = InertialReceiver {
+        params: &params,
+        defl,
+        thrust_n: thrust,
+        inertia: params.inertia(),
+        wind_i_mps: wind_i,
+    };
+    let h = 1e-3;
+    let fwd = refuel_models::integrate::rk4_step(&si, h, |x| inertial.derivative(x));
+    let back = refuel_models::integrate::rk4_step(&si, -h, |x| inertial.derivative(x));
+    let (rp, rm) = (
+        relative_of(&fwd, &tanker.at(t0 + h), &wind_i),
+        relative_of(&back, &tanker.at(t0 - h), &wind_i),
+    );
+    let r0 = relative_of(&si, &m0, &wind_i);
+    for i in 0..12 {
+        // The state itself maps back exactly.
+        assert!(
+            (r0[i] - s.to_vector()[i]).abs() < 1e-9,
+            "state {i}: {} vs {}",
+            r0[i],
+            s.to_vector()[i]
+        );
+        let fd = (rp[i] - rm[i]) / (2.0 * h);
+        let tol = 1e-6 * (1.0 + d_rel[i].abs());
+        assert!(
+            (fd - d_rel[i]).abs() < tol,
+            "rate {i}: inertial {fd} vs relative {}",
+            d_rel[i]
+        );
+    }
 }
