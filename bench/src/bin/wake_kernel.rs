@@ -8,8 +8,9 @@
 use clap::Parser;
 use hdrhistogram::Histogram;
 use refuel_wake::core_profile::BurnhamHallock;
-use refuel_wake::kernel::{self, Horseshoes, Points, VelocitiesMut, FLOPS_PER_POINT};
+use refuel_wake::kernel::{self, Horseshoes, Points, VelocitiesMut};
 use refuel_wake::kernel_glam;
+use refuel_wake::kernel_horseshoe::{self, HorseshoeSoa};
 use refuel_wake::nalgebra::Vector3;
 use refuel_wake::{glam, Wake, WakeParams};
 use std::hint::black_box;
@@ -55,12 +56,12 @@ fn time_calls(calls: u64, warmup: u64, mut f: impl FnMut()) -> Histogram<u64> {
     for _ in 0..warmup {
         f();
     }
-    let mut h = Histogram::<u64>::new_with_bounds(1, 10_000_000, 3).expect("histogram bounds");
+    let mut h = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3).expect("histogram bounds");
     for _ in 0..calls {
         let t = Instant::now();
         f();
         let ns = t.elapsed().as_nanos() as u64;
-        h.record(ns.max(1)).expect("in range");
+        h.saturating_record(ns.max(1));
     }
     h
 }
@@ -106,106 +107,101 @@ fn main() {
         p.receiver.fin_points *= scale;
         let mut wake = Wake::new(p);
         let n = wake.points().len();
-        let kernel_flops = n as u64 * (FLOPS_PER_POINT + AVERAGE_FLOPS_PER_POINT);
+        let hs_flops = n as u64 * (kernel_horseshoe::FLOPS_PER_POINT + AVERAGE_FLOPS_PER_POINT);
+        let gen_flops = n as u64 * (kernel::FLOPS_PER_POINT + AVERAGE_FLOPS_PER_POINT);
         let h_br: Horseshoes = wake.horseshoes_br(&motion, &xi, &euler, t);
-
-        if scale == 1 {
-            let hist = time_calls(args.calls, args.warmup, || {
-                black_box(wake.effective_wind(
-                    black_box(&motion),
-                    black_box(&xi),
-                    black_box(&euler),
-                    t,
-                ));
-            });
-            let mean = mean_ns(args.calls, || {
-                black_box(wake.effective_wind(
-                    black_box(&motion),
-                    black_box(&xi),
-                    black_box(&euler),
-                    t,
-                ));
-            });
+        let mut push = |name: &'static str, flops: u64, f: &mut dyn FnMut()| {
+            let hist = time_calls(args.calls, args.warmup, &mut *f);
+            let mean = mean_ns(args.calls, &mut *f);
             rows.push(Row {
-                name: "effective_wind (build + kernel + average)",
+                name,
                 points: n,
                 hist,
                 mean_ns: mean,
-                flops: kernel_flops,
+                flops,
             });
-        }
-        let hist = time_calls(args.calls, args.warmup, || {
-            black_box(wake.evaluate::<BurnhamHallock>(black_box(&h_br)));
-        });
-        let mean = mean_ns(args.calls, || {
-            black_box(wake.evaluate::<BurnhamHallock>(black_box(&h_br)));
-        });
-        rows.push(Row {
-            name: if avx2 {
-                "SoA kernel + average (AVX2 dispatch)"
-            } else {
-                "SoA kernel + average (SSE2)"
-            },
-            points: n,
-            hist,
-            mean_ns: mean,
-            flops: kernel_flops,
-        });
-
-        // Baseline SSE2 build of the same SoA kernel.
-        let sp = wake.points().clone();
-        let (mut u, mut v, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut sse2 = || {
-            kernel::induced_velocities_portable::<BurnhamHallock>(
-                black_box(&h_br),
-                Points {
-                    x: &sp.x_m,
-                    y: &sp.y_m,
-                    z: &sp.z_m,
-                },
-                VelocitiesMut {
-                    u: &mut u,
-                    v: &mut v,
-                    w: &mut w,
+        };
+        if scale == 1 {
+            push(
+                "effective_wind: build + horseshoe kernel + average",
+                hs_flops,
+                &mut || {
+                    black_box(wake.effective_wind(
+                        black_box(&motion),
+                        black_box(&xi),
+                        black_box(&euler),
+                        t,
+                    ));
                 },
             );
-            black_box(sp.average(&u, &v, &w));
-        };
-        let hist = time_calls(args.calls, args.warmup, &mut sse2);
-        let mean = mean_ns(args.calls, &mut sse2);
-        rows.push(Row {
-            name: "SoA kernel + average (SSE2 baseline)",
-            points: n,
-            hist,
-            mean_ns: mean,
-            flops: kernel_flops,
-        });
-
-        // glam AoS, same maths (kernel only, plus the same averaging on copied components).
+        }
+        push(
+            "horseshoe SoA kernel + average (Wake::evaluate, AVX2 dispatch)",
+            hs_flops,
+            &mut || {
+                black_box(wake.evaluate::<BurnhamHallock>(black_box(&h_br)));
+            },
+        );
+        let sp = wake.points().clone();
+        let (mut u, mut v, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        push(
+            "horseshoe SoA kernel + average (SSE2 baseline)",
+            hs_flops,
+            &mut || {
+                kernel_horseshoe::induced_velocities_portable::<BurnhamHallock>(
+                    &HorseshoeSoa::from_horseshoes(black_box(&h_br)),
+                    Points {
+                        x: &sp.x_m,
+                        y: &sp.y_m,
+                        z: &sp.z_m,
+                    },
+                    VelocitiesMut {
+                        u: &mut u,
+                        v: &mut v,
+                        w: &mut w,
+                    },
+                );
+                black_box(sp.average(&u, &v, &w));
+            },
+        );
+        push(
+            "general SoA kernel, 8 filaments + average (AVX2 dispatch)",
+            gen_flops,
+            &mut || {
+                kernel::induced_velocities::<BurnhamHallock>(
+                    black_box(&h_br),
+                    Points {
+                        x: &sp.x_m,
+                        y: &sp.y_m,
+                        z: &sp.z_m,
+                    },
+                    VelocitiesMut {
+                        u: &mut u,
+                        v: &mut v,
+                        w: &mut w,
+                    },
+                );
+                black_box(sp.average(&u, &v, &w));
+            },
+        );
         let fil = kernel_glam::from_horseshoes(&h_br);
         let pts: Vec<glam::DVec3> = (0..n)
             .map(|i| glam::DVec3::new(sp.x_m[i], sp.y_m[i], sp.z_m[i]))
             .collect();
         let mut out = vec![glam::DVec3::ZERO; n];
-        let (mut gu, mut gv, mut gw) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut glam_call = || {
-            kernel_glam::induced_velocities::<BurnhamHallock>(black_box(&fil), &pts, &mut out);
-            for (i, o) in out.iter().enumerate() {
-                gu[i] = o.x;
-                gv[i] = o.y;
-                gw[i] = o.z;
-            }
-            black_box(sp.average(&gu, &gv, &gw));
-        };
-        let hist = time_calls(args.calls, args.warmup, &mut glam_call);
-        let mean = mean_ns(args.calls, &mut glam_call);
-        rows.push(Row {
-            name: "glam DVec3 AoS kernel + average",
-            points: n,
-            hist,
-            mean_ns: mean,
-            flops: kernel_flops,
-        });
+        push(
+            "general glam DVec3 AoS kernel, 8 filaments + average",
+            gen_flops,
+            &mut || {
+                kernel_glam::induced_velocities::<BurnhamHallock>(black_box(&fil), &pts, &mut out);
+                for (i, o) in out.iter().enumerate() {
+                    u[i] = o.x;
+                    v[i] = o.y;
+                    w[i] = o.z;
+                }
+                black_box(sp.average(&u, &v, &w));
+            },
+        );
     }
 
     println!(

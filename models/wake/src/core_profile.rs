@@ -18,6 +18,8 @@ pub trait CoreKernel {
     /// `(num/den) K(h2)` with `h2` the squared distance from the filament axis and `rc2`
     /// the squared core radius (m^2, `rc2 > 0`).
     fn scaled(num: f64, den: f64, h2: f64, rc2: f64) -> f64;
+    /// `K(h2)` as a ratio `(kn, kd)` with `kd > 0`, for kernels that merge divisions.
+    fn ratio(h2: f64, rc2: f64) -> (f64, f64);
 }
 
 /// Burnham-Hallock: `K = 1/(h^2 + rc^2)`, i.e. V = Gamma/(2 pi r) r^2/(r^2 + rc^2).
@@ -29,6 +31,10 @@ impl CoreKernel for BurnhamHallock {
     #[inline(always)]
     fn scaled(num: f64, den: f64, h2: f64, rc2: f64) -> f64 {
         num / (den * (h2 + rc2))
+    }
+    #[inline(always)]
+    fn ratio(h2: f64, rc2: f64) -> (f64, f64) {
+        (1.0, h2 + rc2)
     }
 }
 
@@ -46,6 +52,16 @@ impl CoreKernel for LambOseen {
             num * LAMB_OSEEN_ALPHA / (den * rc2)
         }
     }
+    #[inline(always)]
+    fn ratio(h2: f64, rc2: f64) -> (f64, f64) {
+        // Below 1e-12 rc^2 the series limit alpha/rc^2 is exact to rounding (and keeps kd
+        // away from underflow when several denominators are multiplied).
+        if h2 > 1e-12 * rc2 {
+            (-(-LAMB_OSEEN_ALPHA * h2 / rc2).exp_m1(), h2)
+        } else {
+            (LAMB_OSEEN_ALPHA, rc2)
+        }
+    }
 }
 
 /// Rankine: `K = 1/max(h^2, rc^2)` (solid-body rotation inside the core).
@@ -57,6 +73,10 @@ impl CoreKernel for Rankine {
     #[inline(always)]
     fn scaled(num: f64, den: f64, h2: f64, rc2: f64) -> f64 {
         num / (den * if h2 > rc2 { h2 } else { rc2 })
+    }
+    #[inline(always)]
+    fn ratio(h2: f64, rc2: f64) -> (f64, f64) {
+        (1.0, if h2 > rc2 { h2 } else { rc2 })
     }
 }
 

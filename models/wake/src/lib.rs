@@ -5,7 +5,9 @@
 //! - [`params`]: [`WakeParams`] from `data/wake.toml` (every number tagged S/C/E).
 //! - [`model`]: [`Wake`], horseshoes from a [`refuel_models::motion::TankerMotion`] and the
 //!   evaluation at a receiver (`effective_wind`, `induced_velocity_bt`).
-//! - [`kernel`]: the allocation-free struct-of-arrays Biot-Savart hot path.
+//! - [`kernel`]: the general allocation-free struct-of-arrays Biot-Savart kernel (any filaments).
+//! - [`kernel_horseshoe`]: the step-path kernel, specialised to two horseshoes (shared roots,
+//!   one division per point and surface).
 //! - [`core_profile`]: Burnham-Hallock (default), Lamb-Oseen, Rankine.
 //! - [`averaging`]: sample points, weights, [`EffectiveWind`].
 //! - [`decay`], [`switch_on`]: age decay and the ramp in time.
@@ -19,6 +21,7 @@ pub mod core_profile;
 pub mod decay;
 pub mod kernel;
 pub mod kernel_glam;
+pub mod kernel_horseshoe;
 pub mod model;
 pub mod nominal;
 pub mod params;

@@ -12,6 +12,7 @@
 use crate::averaging::{EffectiveWind, SamplePoints};
 use crate::core_profile::{BurnhamHallock, CoreKernel, LambOseen, Rankine};
 use crate::kernel::{self, FilamentSoa, Horseshoes, Points, VelocitiesMut};
+use crate::kernel_horseshoe::{self, HorseshoeSoa};
 use crate::params::{CoreProfile, LiftingSurface, WakeParams};
 use nalgebra::Vector3;
 use refuel_models::frames::{r_b_ref_from_euler_zyx, r_b_w};
@@ -24,10 +25,46 @@ const INV_4PI: f64 = 0.25 * std::f64::consts::FRAC_1_PI;
 #[derive(Debug, Clone)]
 pub struct Wake {
     params: WakeParams,
+    surfaces: [SurfaceGeometry; 2],
     points: SamplePoints,
     u: Vec<f64>,
     v: Vec<f64>,
     w: Vec<f64>,
+}
+
+/// Constant horseshoe geometry of one surface in B_T (computed once: no trigonometry per call).
+#[derive(Debug, Clone, Copy)]
+struct SurfaceGeometry {
+    stb: [f64; 3],
+    port: [f64; 3],
+    apex: [f64; 3],
+    d_in: [f64; 3],
+    l_in: f64,
+    d_out: [f64; 3],
+    l_out: f64,
+    b0_m: f64,
+    rc0_m: f64,
+}
+
+impl SurfaceGeometry {
+    fn new(s: &LiftingSurface) -> Self {
+        let stb = s.starboard_tip_bt_m();
+        let port = [stb[0], -stb[1], stb[2]];
+        let apex = s.apex_bt_m();
+        let (d_in, l_in) = direction(&port, &apex);
+        let (d_out, l_out) = direction(&apex, &stb);
+        Self {
+            stb,
+            port,
+            apex,
+            d_in,
+            l_in,
+            d_out,
+            l_out,
+            b0_m: s.vortex_span_m(),
+            rc0_m: s.core_radius_m(),
+        }
+    }
 }
 
 /// Row-major copy of a nalgebra 3x3 matrix.
@@ -67,6 +104,10 @@ impl Wake {
         let n = points.len();
         Self {
             params,
+            surfaces: [
+                SurfaceGeometry::new(&params.wing),
+                SurfaceGeometry::new(&params.tail),
+            ],
             points,
             u: vec![0.0; n],
             v: vec![0.0; n],
@@ -109,29 +150,29 @@ impl Wake {
         let e = Self::trailing_direction_bt(motion);
         let mut h = Horseshoes::default();
         let wing_load = motion.lift_n - motion.tail_lift_n;
-        let surfaces = [
-            (&self.params.wing, wing_load),
-            (&self.params.tail, motion.tail_lift_n),
-        ];
-        for (k, (s, load_n)) in surfaces.into_iter().enumerate() {
-            let (g4pi, rc2) = self.strength(s, load_n, ramp, motion, &e, age_point_bt_m);
-            let stb = s.starboard_tip_bt_m();
-            let port = [stb[0], -stb[1], stb[2]];
-            let apex = s.apex_bt_m();
-            set(&mut h.trailing, 2 * k, &stb, &e, f64::INFINITY, g4pi, rc2);
+        let loads = [wing_load, motion.tail_lift_n];
+        for (k, (g, load_n)) in self.surfaces.iter().zip(loads).enumerate() {
+            let (g4pi, rc2) = self.strength(g, load_n, ramp, motion, &e, age_point_bt_m);
+            set(&mut h.trailing, 2 * k, &g.stb, &e, f64::INFINITY, g4pi, rc2);
             set(
                 &mut h.trailing,
                 2 * k + 1,
-                &port,
+                &g.port,
                 &e,
                 f64::INFINITY,
                 -g4pi,
                 rc2,
             );
-            let (d_in, l_in) = direction(&port, &apex);
-            let (d_out, l_out) = direction(&apex, &stb);
-            set(&mut h.bound, 2 * k, &port, &d_in, l_in, g4pi, rc2);
-            set(&mut h.bound, 2 * k + 1, &apex, &d_out, l_out, g4pi, rc2);
+            set(&mut h.bound, 2 * k, &g.port, &g.d_in, g.l_in, g4pi, rc2);
+            set(
+                &mut h.bound,
+                2 * k + 1,
+                &g.apex,
+                &g.d_out,
+                g.l_out,
+                g4pi,
+                rc2,
+            );
         }
         h
     }
@@ -140,20 +181,19 @@ impl Wake {
     /// the decay at the age of `age_point` behind the surface's tips.
     fn strength(
         &self,
-        s: &LiftingSurface,
+        g: &SurfaceGeometry,
         load_n: f64,
         ramp: f64,
         motion: &TankerMotion,
         e: &[f64; 3],
         age_point: &[f64; 3],
     ) -> (f64, f64) {
-        let b0 = s.vortex_span_m();
+        let b0 = g.b0_m;
         // Distance behind the midpoint of the tips (on the centreline), along the filaments.
-        let tip = s.starboard_tip_bt_m();
-        let mid = [tip[0], 0.0, tip[2]];
+        let mid = [g.stb[0], 0.0, g.stb[2]];
         let behind_m = (0..3).map(|i| (age_point[i] - mid[i]) * e[i]).sum::<f64>();
         let tau_s = behind_m.max(0.0) / motion.airspeed_mps;
-        let rc2 = self.params.decay.core_radius2_m2(tau_s, s.core_radius_m());
+        let rc2 = self.params.decay.core_radius2_m2(tau_s, g.rc0_m);
         if ramp == 0.0 {
             return (0.0, rc2);
         }
@@ -218,8 +258,8 @@ impl Wake {
     /// Kernel plus averaging for filaments already expressed in B_R about the receiver c.g.
     pub fn evaluate<C: CoreKernel>(&mut self, h_br: &Horseshoes) -> EffectiveWind {
         let p = &self.points;
-        kernel::induced_velocities::<C>(
-            h_br,
+        kernel_horseshoe::induced_velocities::<C>(
+            &HorseshoeSoa::from_horseshoes(h_br),
             Points {
                 x: &p.x_m,
                 y: &p.y_m,

@@ -145,39 +145,142 @@ fn the_glam_variant_agrees_with_the_soa_kernel() {
     }
 }
 
-#[test]
-fn the_avx2_and_baseline_builds_of_the_kernel_are_bit_identical() {
-    use refuel_wake::kernel::{
-        induced_velocities, induced_velocities_portable, Points, VelocitiesMut,
-    };
+/// Horseshoes of the shipped wake and a cloud of points around the receiver's region,
+/// including points on the filament axes and at the vertices.
+fn shipped_case() -> (refuel_wake::kernel::Horseshoes, [Vec<f64>; 3]) {
     let p = refuel_wake::WakeParams::project_default();
     let m = p.nominal_tanker.motion();
     let wake = refuel_wake::Wake::new(p);
     let h = wake.horseshoes_bt(&m, 100.0, &[-25.0, 0.0, 6.0]);
     let n = 37; // not a multiple of the vector width: exercises the remainder loop
-    let x: Vec<f64> = (0..n).map(|i| -30.0 + 0.37 * i as f64).collect();
-    let y: Vec<f64> = (0..n).map(|i| -20.0 + 1.1 * i as f64).collect();
-    let z: Vec<f64> = (0..n).map(|i| 8.0 - 0.3 * i as f64).collect();
-    let run = |dispatch: bool| {
-        let (mut u, mut v, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let pts = Points {
-            x: &x,
-            y: &y,
-            z: &z,
-        };
-        let out = VelocitiesMut {
-            u: &mut u,
-            v: &mut v,
-            w: &mut w,
-        };
-        if dispatch {
-            induced_velocities::<BurnhamHallock>(&h, pts, out);
-        } else {
-            induced_velocities_portable::<BurnhamHallock>(&h, pts, out);
-        }
-        [u, v, w].map(|c| c.iter().map(|f| f.to_bits()).collect::<Vec<_>>())
+    let mut x: Vec<f64> = (0..n).map(|i| -30.0 + 0.37 * i as f64).collect();
+    let mut y: Vec<f64> = (0..n).map(|i| -20.0 + 1.1 * i as f64).collect();
+    let mut z: Vec<f64> = (0..n).map(|i| 8.0 - 0.3 * i as f64).collect();
+    let t = &h.trailing;
+    for f in 0..4 {
+        // A vertex, and a point on a trailing axis 30 m behind it.
+        x.extend([t.ax[f], t.ax[f] + 30.0 * t.ex[f]]);
+        y.extend([t.ay[f], t.ay[f] + 30.0 * t.ey[f]]);
+        z.extend([t.az[f], t.az[f] + 30.0 * t.ez[f]]);
+    }
+    x.push(h.bound.ax[1]);
+    y.push(h.bound.ay[1]);
+    z.push(h.bound.az[1]);
+    (h, [x, y, z])
+}
+
+fn run_general<C: refuel_wake::core_profile::CoreKernel>(
+    h: &refuel_wake::kernel::Horseshoes,
+    p: &[Vec<f64>; 3],
+    dispatch: bool,
+) -> [Vec<f64>; 3] {
+    use refuel_wake::kernel::{
+        induced_velocities, induced_velocities_portable, Points, VelocitiesMut,
     };
-    let (a, b) = (run(true), run(false));
-    assert_eq!(a, b, "dispatching and baseline kernels differ");
-    assert!(f64::from_bits(a[2][0]).abs() > 0.1, "non-trivial field");
+    let n = p[0].len();
+    let (mut u, mut v, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let pts = Points {
+        x: &p[0],
+        y: &p[1],
+        z: &p[2],
+    };
+    let out = VelocitiesMut {
+        u: &mut u,
+        v: &mut v,
+        w: &mut w,
+    };
+    if dispatch {
+        induced_velocities::<C>(h, pts, out);
+    } else {
+        induced_velocities_portable::<C>(h, pts, out);
+    }
+    [u, v, w]
+}
+
+fn run_horseshoe<C: refuel_wake::core_profile::CoreKernel>(
+    h: &refuel_wake::kernel::Horseshoes,
+    p: &[Vec<f64>; 3],
+    dispatch: bool,
+) -> [Vec<f64>; 3] {
+    use refuel_wake::kernel::{Points, VelocitiesMut};
+    use refuel_wake::kernel_horseshoe::{
+        induced_velocities, induced_velocities_portable, HorseshoeSoa,
+    };
+    let hs = HorseshoeSoa::from_horseshoes(h);
+    let n = p[0].len();
+    let (mut u, mut v, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let pts = Points {
+        x: &p[0],
+        y: &p[1],
+        z: &p[2],
+    };
+    let out = VelocitiesMut {
+        u: &mut u,
+        v: &mut v,
+        w: &mut w,
+    };
+    if dispatch {
+        induced_velocities::<C>(&hs, pts, out);
+    } else {
+        induced_velocities_portable::<C>(&hs, pts, out);
+    }
+    [u, v, w]
+}
+
+fn bits(v: &[Vec<f64>; 3]) -> Vec<u64> {
+    v.iter().flatten().map(|f| f.to_bits()).collect()
+}
+
+#[test]
+fn the_horseshoe_kernel_equals_the_general_kernel_for_every_profile() {
+    let (h, p) = shipped_case();
+    fn check<C: refuel_wake::core_profile::CoreKernel>(
+        h: &refuel_wake::kernel::Horseshoes,
+        p: &[Vec<f64>; 3],
+    ) {
+        let a = run_general::<C>(h, p, true);
+        let b = run_horseshoe::<C>(h, p, true);
+        for c in 0..3 {
+            for i in 0..p[0].len() {
+                let (x, y) = (a[c][i], b[c][i]);
+                assert!(
+                    x.is_finite() && y.is_finite(),
+                    "{:?} finite at point {i}",
+                    C::PROFILE
+                );
+                assert!(
+                    (x - y).abs() <= 1e-12 * (1.0 + x.abs()),
+                    "{:?} comp {c} point {i}: {x:e} vs {y:e}",
+                    C::PROFILE
+                );
+            }
+        }
+    }
+    check::<BurnhamHallock>(&h, &p);
+    check::<LambOseen>(&h, &p);
+    check::<Rankine>(&h, &p);
+}
+
+#[test]
+fn the_avx2_and_baseline_builds_of_both_kernels_are_bit_identical() {
+    let (h, p) = shipped_case();
+    let (a, b) = (
+        run_general::<BurnhamHallock>(&h, &p, true),
+        run_general::<BurnhamHallock>(&h, &p, false),
+    );
+    assert_eq!(
+        bits(&a),
+        bits(&b),
+        "general kernel: dispatching and baseline differ"
+    );
+    let (c, d) = (
+        run_horseshoe::<BurnhamHallock>(&h, &p, true),
+        run_horseshoe::<BurnhamHallock>(&h, &p, false),
+    );
+    assert_eq!(
+        bits(&c),
+        bits(&d),
+        "horseshoe kernel: dispatching and baseline differ"
+    );
+    assert!(a[2][0].abs() > 0.1, "non-trivial field");
 }
