@@ -309,7 +309,9 @@ pub fn evaluate(
         // r x P_T with the thrust line at (0, 0, Delta_z_T): nose-up for a low thrust line.
         moment_b_nm.y += params.engine.moment_arm_z_m * thrust_n * c_dt;
     }
-    // Eq. (4): I omega_dot = M - omega x (I omega).
+    // Eq. (4): I omega_dot = M - omega x (I omega). (The paper prints "+ I^-1 S(omega) I omega";
+    // with S(omega) x = omega x x the physical sign is minus; the free rigid-body test,
+    // which conserves angular momentum in I, pins it.)
     let inertia = params.inertia();
     let omega_dot = params.inertia_inverse() * (moment_b_nm - omega.cross(&(inertia * omega)));
     // Euler form of Eq. (3), and Eq. (1) in still air.
@@ -375,6 +377,9 @@ pub fn step(
 }
 
 /// What the receiver and the wake need from the tanker at this instant (omega_dot from Eq. 4).
+///
+/// `lift_n` is the total lift L_T of Eq. (2) (wing and tail); `tail_lift_n` is the
+/// [`tail_lift_n`] estimate, so the wing's share is `lift_n - tail_lift_n`.
 #[must_use]
 pub fn motion(params: &TankerParams, state: &TankerState, input: &TankerInput) -> TankerMotion {
     let e = evaluate(params, state, input, Forces::ALL);
