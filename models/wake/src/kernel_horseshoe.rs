@@ -78,10 +78,10 @@ impl HorseshoeSoa {
     }
 }
 
-/// Flops per point of [`induced_velocities`] (sqrt and division counted as one each):
-/// per surface 9 (three r) + 21 (three q) + 2 x 22 (trailing legs) + 2 x 26 (bound legs)
-/// + 16 (merged division and four scale factors) + 24 (accumulation) = 166, for
-/// Burnham-Hallock (its `kn = 1` multiplies fold away).
+/// Flops per point of [`induced_velocities`] (sqrt and division counted as one each),
+/// per surface: three r (9), three q (21), two trailing legs (2 x 22), two bound legs
+/// (2 x 26), the merged division and four scale factors (16), accumulation (24): 166,
+/// for Burnham-Hallock (its `kn = 1` multiplies fold away).
 pub const FLOPS_PER_POINT: u64 = N_SURF as u64 * 166;
 
 /// Writes the velocity induced by the horseshoes at every point (overwrites `out`).
