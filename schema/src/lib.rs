@@ -15,7 +15,7 @@ pub mod topic;
 
 pub use field::{Field, FieldKind, FieldType, Value};
 pub use layout::{layout_hash, layout_text, split_type_name, TypeNameParts};
-pub use topic::{first_non_finite, visit_values, Topic};
+pub use topic::{check_type_name, first_non_finite, visit_values, Topic};
 
 #[doc(hidden)]
 pub use iceoryx2;

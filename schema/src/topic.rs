@@ -172,3 +172,24 @@ macro_rules! topic {
         }
     };
 }
+
+/// Checks that the hash in `T`'s type name is the one its field table gives; the error names
+/// the type and both hashes.
+pub fn check_type_name<T: Topic>() -> Result<(), String> {
+    let parts = split_type_name(T::TYPE_NAME).ok_or_else(|| {
+        format!(
+            "type name {} does not end in /<16 hex digits>",
+            T::TYPE_NAME
+        )
+    })?;
+    let computed = format!("{:016x}", T::computed_layout_hash());
+    if parts.hash_hex == computed {
+        Ok(())
+    } else {
+        Err(format!(
+            "stale layout hash in type name {}: the name says {}, the field table gives {computed}",
+            T::TYPE_NAME,
+            parts.hash_hex
+        ))
+    }
+}

@@ -1,2 +1,4 @@
 //! The `refuel` command line.
-fn main() {}
+fn main() -> std::process::ExitCode {
+    refuel::cli::main_with(&refuel::product_registry())
+}

@@ -1,0 +1,126 @@
+//! The internal verbs `refuel service` and `refuel scheduler`, spawned by the launcher.
+
+use crate::runtime::assemble::{build_recorder, build_role};
+use crate::runtime::bus::BusIsolation;
+use crate::runtime::control::pin_to_cpu;
+use crate::runtime::registry::Registry;
+use crate::runtime::scheduler::{install_signal_handlers, Scheduler};
+use crate::runtime::service_loop::{run_participant, LoopEnd};
+use crate::runtime::wait::WaitStrategy;
+use crate::scenario::{Overrides, Scenario};
+use iceoryx2::prelude::*;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// What every spawned process is told.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Common {
+    /// Scenario file.
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// iceoryx2 prefix of the run.
+    #[arg(long)]
+    pub prefix: String,
+    /// iceoryx2 root path of the run.
+    #[arg(long)]
+    pub root: PathBuf,
+    /// Run directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Wait strategy.
+    #[arg(long, value_enum)]
+    pub wait: WaitStrategy,
+    /// Run length override, s.
+    #[arg(long = "t-end")]
+    pub t_end: Option<f64>,
+}
+
+/// Arguments of `refuel service`.
+#[derive(Debug, clap::Args)]
+pub struct ServiceArgs {
+    /// Role to serve (`recorder` for the recorder).
+    #[arg(long)]
+    pub role: String,
+    /// Shared arguments.
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// Arguments of `refuel scheduler`.
+#[derive(Debug, clap::Args)]
+pub struct SchedulerArgs {
+    /// Shared arguments.
+    #[command(flatten)]
+    pub common: Common,
+}
+
+fn setup(registry: &Registry, c: &Common, role: &str) -> anyhow::Result<(Scenario, BusIsolation)> {
+    let scenario = Scenario::load(
+        &c.scenario,
+        registry,
+        Overrides {
+            t_end_s: c.t_end,
+            wait: Some(c.wait),
+        },
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    if let Some(cpu) = scenario.run.pinning.get(role) {
+        pin_to_cpu(*cpu).map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
+    }
+    Ok((
+        scenario,
+        BusIsolation {
+            prefix: c.prefix.clone(),
+            root: c.root.clone(),
+        },
+    ))
+}
+
+/// Serves one role until the run stops.
+pub fn run_service(registry: &Registry, args: &ServiceArgs) -> anyhow::Result<ExitCode> {
+    // SAFETY: ignoring SIGINT: Ctrl-C goes to the launcher, which stops the run in order.
+    unsafe { libc::signal(libc::SIGINT, libc::SIG_IGN) };
+    let (scenario, isolation) = setup(registry, &args.common, &args.role)?;
+    let role = args.role.as_str();
+    let record_dir = args.common.out.join("record");
+    let end = run_participant(
+        role,
+        &isolation,
+        scenario.run.wait,
+        scenario.run.hybrid_spin,
+        |config| {
+            if role == "recorder" {
+                build_recorder::<ipc::Service>(&scenario, registry, config, &record_dir)
+            } else {
+                build_role::<ipc::Service>(&scenario, registry, role, config)
+            }
+        },
+    )
+    .map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
+    match end {
+        LoopEnd::Stopped => Ok(ExitCode::SUCCESS),
+        LoopEnd::Aborted => Ok(ExitCode::from(3)),
+        LoopEnd::Faulted(e) => {
+            eprintln!("refuel service `{role}`: {e}");
+            Ok(ExitCode::from(2))
+        }
+    }
+}
+
+/// Drives the run.
+pub fn run_scheduler(registry: &Registry, args: &SchedulerArgs) -> anyhow::Result<ExitCode> {
+    install_signal_handlers();
+    let (scenario, isolation) = setup(registry, &args.common, "scheduler")?;
+    let mut scheduler =
+        Scheduler::new(&scenario, &isolation).map_err(|e| anyhow::anyhow!("scheduler: {e}"))?;
+    match scheduler.run() {
+        Ok(n) => {
+            eprintln!("refuel scheduler: completed {n} steps");
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(fault) => {
+            eprintln!("refuel scheduler: run held at step {}: {fault}", fault.step);
+            Ok(ExitCode::from(2))
+        }
+    }
+}

@@ -1,0 +1,14 @@
+//! The bus runtime: iceoryx2 plumbing, the participant trait, steppers, the record,
+//! the registry and the wait strategies.
+
+pub mod assemble;
+pub mod bus;
+pub mod control;
+pub mod in_process;
+pub mod participant;
+pub mod record;
+pub mod registry;
+pub mod scheduler;
+pub mod service_loop;
+pub mod stepper;
+pub mod wait;

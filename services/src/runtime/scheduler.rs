@@ -1,0 +1,308 @@
+//! The scheduler process: virtual time k, stage barriers, stamps, watchdog, dead peers.
+//!
+//! Per step k and stage s: tick every role of s, then wait until each acks (a barrier).
+//! The recorder is the last stage. A fault (reported by a participant, a missed deadline,
+//! a dead node, a signal) holds virtual time at k: every remaining role gets an abort tick
+//! (the recorder flushes what it has), and the run ends naming role, step and reason.
+
+use crate::fault::{Fault, FaultKind};
+use crate::runtime::bus::{self, BusIsolation};
+use crate::runtime::control::send_tick;
+use crate::runtime::wait::{Doorbell, Waiter};
+use crate::scenario::Scenario;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use refuel_schema::control::{
+    ack_service, phase, read_text, status, tick_service, wake_service, Ack, Tick,
+    SCHEDULER_WAKE_SERVICE,
+};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Set by SIGTERM; checked while waiting.
+pub static TERMINATE: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_terminate(_: libc::c_int) {
+    TERMINATE.store(true, Ordering::SeqCst);
+}
+
+/// Installs the SIGTERM handler (and ignores SIGINT: the launcher owns Ctrl-C).
+pub fn install_signal_handlers() {
+    // SAFETY: the handler only stores to an atomic.
+    unsafe {
+        libc::signal(
+            libc::SIGTERM,
+            on_terminate as *const () as libc::sighandler_t,
+        );
+        libc::signal(libc::SIGINT, libc::SIG_IGN);
+    }
+}
+
+/// The binding of a role to the process that serves it (a swap rebinds it at a step boundary).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RoleBinding {
+    /// Role name.
+    pub role: String,
+    /// Service name (`recorder` for the recorder).
+    pub service: String,
+    /// Stage index (the recorder: one past the last).
+    pub stage: usize,
+    /// Pid of the bound participant (from its hello).
+    pub pid: u64,
+    /// Binding epoch: 0 at start, +1 per rebinding.
+    pub epoch: u32,
+}
+
+struct Slot {
+    binding: RoleBinding,
+    ticks: Publisher<ipc::Service, Tick, ()>,
+    acks: Subscriber<ipc::Service, Ack, ()>,
+    bell: Doorbell<ipc::Service>,
+    done: bool,
+}
+
+/// The scheduler's state: role table and ports.
+pub struct Scheduler {
+    slots: Vec<Slot>,
+    stages: Vec<Vec<usize>>,
+    waiter: Waiter<ipc::Service>,
+    config: iceoryx2::config::Config,
+    stage_timeout: Duration,
+    connect_timeout: Duration,
+    n_steps: u64,
+    _node: Node<ipc::Service>,
+}
+
+impl Scheduler {
+    /// Creates the scheduler of a scenario: one tick/ack/bell per role plus the recorder.
+    pub fn new(scenario: &Scenario, isolation: &BusIsolation) -> Result<Self, String> {
+        let config = isolation.config()?;
+        let node = bus::create_node::<ipc::Service>("scheduler", &config)?;
+        let wait = scenario.run.wait;
+        let mut slots = Vec::new();
+        let mut stages = Vec::new();
+        let mut add = |role: &str, service: &str, stage: usize| -> Result<usize, String> {
+            slots.push(Slot {
+                binding: RoleBinding {
+                    role: role.into(),
+                    service: service.into(),
+                    stage,
+                    pid: 0,
+                    epoch: 0,
+                },
+                ticks: bus::publisher(&node, &tick_service(role), true)?,
+                acks: bus::subscriber(&node, &ack_service(role), true)?,
+                bell: Doorbell::new(&node, wait, &wake_service(role))?,
+                done: false,
+            });
+            Ok(slots.len() - 1)
+        };
+        for (s, stage) in scenario.stages.iter().enumerate() {
+            let ids = stage
+                .iter()
+                .map(|r| add(r, &scenario.roles[r].service, s))
+                .collect::<Result<Vec<_>, _>>()?;
+            stages.push(ids);
+        }
+        stages.push(vec![add("recorder", "recorder", scenario.stages.len())?]);
+        let waiter = Waiter::new(
+            &node,
+            wait,
+            scenario.run.hybrid_spin,
+            SCHEDULER_WAKE_SERVICE,
+        )?;
+        Ok(Self {
+            slots,
+            stages,
+            waiter,
+            config,
+            stage_timeout: scenario.run.stage_timeout,
+            connect_timeout: scenario.run.connect_timeout,
+            n_steps: scenario.run.n_steps,
+            _node: node,
+        })
+    }
+
+    /// The role table.
+    #[must_use]
+    pub fn bindings(&self) -> Vec<RoleBinding> {
+        self.slots.iter().map(|s| s.binding.clone()).collect()
+    }
+
+    /// Runs hello, init, every step and stop. On a fault, aborts every role and returns it.
+    pub fn run(&mut self) -> Result<u64, Fault> {
+        let result = self.run_phases();
+        if result.is_err() {
+            self.abort_all();
+        }
+        result
+    }
+
+    fn run_phases(&mut self) -> Result<u64, Fault> {
+        self.hello()?;
+        let all: Vec<usize> = (0..self.slots.len()).collect();
+        for stage in 0..self.stages.len() {
+            self.barrier(stage, 0, phase::INIT)?;
+        }
+        for k in 0..self.n_steps {
+            for stage in 0..self.stages.len() {
+                self.barrier(stage, k, phase::STEP)?;
+            }
+        }
+        self.tick_and_wait(&all, self.n_steps, phase::STOP, self.stage_timeout)?;
+        Ok(self.n_steps)
+    }
+
+    /// Waits for every role's hello, repeating the hello tick until each answers.
+    fn hello(&mut self) -> Result<(), Fault> {
+        let deadline = Instant::now() + self.connect_timeout;
+        loop {
+            let mut all_done = true;
+            for slot in &mut self.slots {
+                if slot.done {
+                    continue;
+                }
+                while let Ok(Some(ack)) = slot.acks.receive() {
+                    if ack.phase == phase::HELLO {
+                        if ack.status != status::OK {
+                            return Err(Fault::new(
+                                &slot.binding.role,
+                                0,
+                                FaultKind::Reported(read_text(&ack.message).to_string()),
+                            ));
+                        }
+                        slot.binding.pid = ack.pid;
+                        slot.done = true;
+                        break;
+                    }
+                }
+                if !slot.done {
+                    all_done = false;
+                    let _ = send_tick(&slot.ticks, 0, phase::HELLO, slot.binding.epoch);
+                    let _ = slot.bell.ring();
+                }
+            }
+            if all_done {
+                return Ok(());
+            }
+            if Instant::now() > deadline {
+                let missing = self
+                    .slots
+                    .iter()
+                    .find(|s| !s.done)
+                    .map_or("?", |s| s.binding.role.as_str());
+                return Err(Fault::new(
+                    missing,
+                    0,
+                    FaultKind::Reported(format!(
+                        "did not connect within {} s",
+                        self.connect_timeout.as_secs_f64()
+                    )),
+                ));
+            }
+            if TERMINATE.load(Ordering::SeqCst) {
+                return Err(Fault::new("scheduler", 0, FaultKind::Interrupted));
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    fn barrier(&mut self, stage: usize, k: u64, ph: u32) -> Result<(), Fault> {
+        let ids = std::mem::take(&mut self.stages[stage]);
+        let result = self.tick_and_wait(&ids, k, ph, self.stage_timeout);
+        self.stages[stage] = ids;
+        result
+    }
+
+    fn tick_and_wait(
+        &mut self,
+        ids: &[usize],
+        k: u64,
+        ph: u32,
+        timeout: Duration,
+    ) -> Result<(), Fault> {
+        for &i in ids {
+            let slot = &mut self.slots[i];
+            slot.done = false;
+            send_tick(&slot.ticks, k, ph, slot.binding.epoch)
+                .and_then(|()| slot.bell.ring())
+                .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
+        }
+        let deadline = Instant::now() + timeout;
+        let slots = &mut self.slots;
+        let config = &self.config;
+        let mut pending = ids.len();
+        let mut last_dead_check = Instant::now();
+        let poll_slots = std::cell::RefCell::new(slots);
+        self.waiter.wait(
+            || {
+                let mut slots = poll_slots.borrow_mut();
+                for &i in ids {
+                    let slot = &mut slots[i];
+                    if slot.done {
+                        continue;
+                    }
+                    while let Ok(Some(ack)) = slot.acks.receive() {
+                        if ack.phase == phase::HELLO {
+                            continue;
+                        }
+                        if ack.status != status::OK {
+                            return Err(Fault::new(&slot.binding.role, k, FaultKind::Reported(read_text(&ack.message).to_string())));
+                        }
+                        if ack.phase != ph || ack.step != k {
+                            return Err(Fault::new(&slot.binding.role, k, FaultKind::Reported(format!(
+                                "acknowledged phase {} of step {}, expected phase {ph} of step {k}", ack.phase, ack.step))));
+                        }
+                        slot.done = true;
+                        pending -= 1;
+                        break;
+                    }
+                }
+                Ok((pending == 0).then_some(()))
+            },
+            || {
+                let slots = poll_slots.borrow();
+                let waiting = ids.iter().map(|&i| &slots[i]).find(|s| !s.done);
+                let role = waiting.map_or("scheduler", |s| s.binding.role.as_str());
+                if TERMINATE.load(Ordering::SeqCst) {
+                    return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
+                }
+                if last_dead_check.elapsed() >= Duration::from_millis(20) {
+                    last_dead_check = Instant::now();
+                    let dead = bus::dead_roles(config);
+                    if let Some(d) = slots.iter().find(|s| dead.contains(&s.binding.role)) {
+                        return Err(Fault::new(&d.binding.role, k, FaultKind::Dead(format!(
+                            "its iceoryx2 node is dead; pid {}", d.binding.pid))));
+                    }
+                }
+                if Instant::now() > deadline {
+                    return Err(Fault::new(role, k, FaultKind::Deadline { deadline_s: timeout.as_secs_f64() }));
+                }
+                Ok(())
+            },
+        )
+    }
+
+    /// Sends an abort tick to every role (the recorder flushes) and waits briefly for acks.
+    fn abort_all(&mut self) {
+        for slot in &mut self.slots {
+            slot.done = false;
+            let _ = send_tick(&slot.ticks, 0, phase::ABORT, slot.binding.epoch);
+            let _ = slot.bell.ring();
+        }
+        let deadline = Instant::now() + Duration::from_secs(1);
+        let recorder = self.slots.len() - 1;
+        while Instant::now() < deadline {
+            while let Ok(Some(ack)) = self.slots[recorder].acks.receive() {
+                if ack.phase == phase::ABORT {
+                    self.slots[recorder].done = true;
+                }
+            }
+            if self.slots[recorder].done {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+}

@@ -1,0 +1,98 @@
+//! The participant process loop, shared by every service: wait for a tick, run the phase on
+//! the stepper, publish the ack, ring the scheduler.
+
+use crate::runtime::bus::{self, BusIsolation};
+use crate::runtime::control::send_ack;
+use crate::runtime::stepper::Stepper;
+use crate::runtime::wait::{Doorbell, WaitStrategy, Waiter};
+use iceoryx2::prelude::*;
+use refuel_schema::control::{
+    ack_service, phase, status, tick_service, wake_service, Tick, SCHEDULER_WAKE_SERVICE,
+};
+use std::time::Duration;
+
+/// How a participant process ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LoopEnd {
+    /// The run completed (stop tick).
+    Stopped,
+    /// The scheduler aborted the run.
+    Aborted,
+    /// This participant faulted (the scheduler was told).
+    Faulted(String),
+}
+
+/// Runs the participant of `role` until stop, abort or fault. `stepper` is the result of
+/// building it: an error (e.g. a refused layout) is reported in the hello and ends the loop.
+pub fn run_participant(
+    role: &str,
+    isolation: &BusIsolation,
+    wait: WaitStrategy,
+    spin_budget: Duration,
+    stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
+) -> Result<LoopEnd, String> {
+    let config = isolation.config()?;
+    let node = bus::create_node::<ipc::Service>(role, &config)?;
+    let ticks = bus::subscriber::<ipc::Service, Tick>(&node, &tick_service(role), true)?;
+    let acks = bus::publisher::<ipc::Service, refuel_schema::control::Ack>(
+        &node,
+        &ack_service(role),
+        true,
+    )?;
+    let waiter = Waiter::new(&node, wait, spin_budget, &wake_service(role))?;
+    let bell = Doorbell::new(&node, wait, SCHEDULER_WAKE_SERVICE)?;
+    let mut stepper = stepper(&config);
+    let parent = unsafe { libc::getppid() };
+
+    loop {
+        let tick = waiter.wait(
+            || {
+                ticks
+                    .receive()
+                    .map(|s| s.map(|s| *s.payload()))
+                    .map_err(|e| format!("receiving a tick failed: {e:?}"))
+            },
+            || {
+                // The launcher is our parent; if it is gone, nobody will stop us.
+                if unsafe { libc::getppid() } == parent {
+                    Ok(())
+                } else {
+                    Err("the launcher is gone".to_string())
+                }
+            },
+        )?;
+        let (result, end) = match (&mut stepper, tick.phase) {
+            (Err(e), _) => (Err(e.clone()), Some(LoopEnd::Faulted(e.clone()))),
+            (Ok(s), phase::HELLO) => (Ok(s.hello()), None),
+            (Ok(s), phase::INIT) => (
+                s.init().map(|()| String::new()).map_err(|e| e.to_string()),
+                None,
+            ),
+            (Ok(s), phase::STEP) => (
+                s.step(tick.step)
+                    .map(|()| String::new())
+                    .map_err(|e| e.to_string()),
+                None,
+            ),
+            (Ok(s), phase::STOP) => (
+                s.stop(tick.step)
+                    .map(|()| String::new())
+                    .map_err(|e| e.to_string()),
+                Some(LoopEnd::Stopped),
+            ),
+            (Ok(s), _) => {
+                s.abort();
+                (Ok(String::new()), Some(LoopEnd::Aborted))
+            }
+        };
+        let (code, text, end) = match result {
+            Ok(text) => (status::OK, text, end),
+            Err(e) => (status::FAULT, e.clone(), Some(LoopEnd::Faulted(e))),
+        };
+        send_ack(&acks, tick.step, tick.phase, code, &text)?;
+        bell.ring()?;
+        if let Some(end) = end {
+            return Ok(end);
+        }
+    }
+}

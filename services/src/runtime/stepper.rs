@@ -1,0 +1,191 @@
+//! Steppers: a participant (or the recorder) with its ports, driven one phase at a time.
+//! The same stepper runs under the process loop (`service_loop`) and the in-process runner.
+
+use crate::fault::FaultKind;
+use crate::runtime::bus;
+use crate::runtime::participant::{BuildContext, InputSet, Participant};
+use crate::runtime::record::RecordTap;
+use iceoryx2::config::Config;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::prelude::*;
+use refuel_schema::{first_non_finite, Topic};
+
+/// One participant with its ports, driven phase by phase.
+pub trait Stepper {
+    /// The port list announced in the hello: `w <topic> <type>` / `r <topic> <type>` lines.
+    fn hello(&self) -> String;
+    /// Init phase: a leading participant publishes its initial state stamped 0.
+    fn init(&mut self) -> Result<(), FaultKind>;
+    /// Step k.
+    fn step(&mut self, k: u64) -> Result<(), FaultKind>;
+    /// End of run after `k_end` steps (the recorder records the final state and flushes).
+    fn stop(&mut self, k_end: u64) -> Result<(), FaultKind>;
+    /// The run failed elsewhere: keep what is there (the recorder flushes).
+    fn abort(&mut self);
+}
+
+/// The role's read and write topics, as the scenario binds them.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RoleBindingSpec {
+    /// Topics read, in the order of the participant's input tuple.
+    pub reads: Vec<String>,
+    /// Topic written.
+    pub writes: String,
+}
+
+/// A [`Participant`] on transport `S`.
+pub struct ParticipantStepper<P: Participant, S: Service> {
+    participant: P,
+    spec: RoleBindingSpec,
+    input: P::Input,
+    subs: <P::Input as InputSet>::Subs<S>,
+    publisher: Publisher<S, P::Output, ()>,
+    _node: Node<S>,
+}
+
+impl<P: Participant, S: Service> ParticipantStepper<P, S> {
+    /// Builds the participant and its ports on a node named after the role.
+    pub fn new(
+        ctx: &BuildContext,
+        spec: &RoleBindingSpec,
+        config: &Config,
+    ) -> Result<Self, String> {
+        let participant = P::build(ctx).map_err(|e| e.to_string())?;
+        let node = bus::create_node::<S>(&ctx.role, config)?;
+        let publisher = bus::publisher::<S, P::Output>(&node, &spec.writes, false)?;
+        let subs = P::Input::subscribe::<S>(&node, &spec.reads)?;
+        Ok(Self {
+            participant,
+            spec: spec.clone(),
+            input: P::Input::default(),
+            subs,
+            publisher,
+            _node: node,
+        })
+    }
+
+    /// The participant (for tests that inspect it).
+    pub fn participant(&self) -> &P {
+        &self.participant
+    }
+
+    fn publish(
+        &mut self,
+        stamp: u64,
+        write: impl FnOnce(
+            &mut P,
+            &P::Input,
+            &mut P::Output,
+        ) -> Result<(), crate::runtime::participant::StepError>,
+    ) -> Result<(), FaultKind> {
+        let topic = &self.spec.writes;
+        let loaned = self
+            .publisher
+            .loan_uninit()
+            .map_err(|e| FaultKind::Transport(format!("loan on `{topic}`: {e:?}")))?;
+        let mut sample = loaned.write_payload(P::Output::default());
+        let out = sample.payload_mut();
+        out.set_stamp(stamp);
+        write(&mut self.participant, &self.input, out).map_err(|e| FaultKind::Step(e.0))?;
+        if let Some((field, i)) = first_non_finite(sample.payload()) {
+            let mut value = f64::NAN;
+            refuel_schema::visit_values(sample.payload(), |f, j, v| {
+                if f.name == field.name && j == i {
+                    if let refuel_schema::Value::F64(x) = v {
+                        value = x;
+                    }
+                }
+            });
+            let name = if field.kind.len() > 1 {
+                format!("{}[{i}]", field.name)
+            } else {
+                field.name.to_string()
+            };
+            return Err(FaultKind::NonFinite {
+                topic: topic.clone(),
+                field: name,
+                value: value.to_string(),
+            });
+        }
+        sample
+            .send()
+            .map_err(|e| FaultKind::Transport(format!("send on `{topic}`: {e:?}")))?;
+        Ok(())
+    }
+}
+
+impl<P: Participant, S: Service> Stepper for ParticipantStepper<P, S> {
+    fn hello(&self) -> String {
+        let mut text = format!("w {} {}\n", self.spec.writes, P::Output::TYPE_NAME);
+        for (topic, ty) in self.spec.reads.iter().zip(P::Input::type_names()) {
+            text.push_str(&format!("r {topic} {ty}\n"));
+        }
+        text
+    }
+
+    fn init(&mut self) -> Result<(), FaultKind> {
+        if P::LEADS {
+            self.publish(0, |p, _, out| p.init(out))
+        } else {
+            Ok(())
+        }
+    }
+
+    fn step(&mut self, k: u64) -> Result<(), FaultKind> {
+        self.input.receive::<S>(&self.subs, &self.spec.reads, k)?;
+        let stamp = if P::LEADS { k + 1 } else { k };
+        self.publish(stamp, |p, input, out| p.step(k, input, out))
+    }
+
+    fn stop(&mut self, _k_end: u64) -> Result<(), FaultKind> {
+        Ok(())
+    }
+
+    fn abort(&mut self) {}
+}
+
+/// The recorder: one [`RecordTap`] per topic, all on one node.
+pub struct RecorderStepper<S: Service> {
+    taps: Vec<(String, Box<dyn RecordTap>)>,
+    _node: Node<S>,
+}
+
+impl<S: Service> RecorderStepper<S> {
+    /// A recorder over the given taps (created on `node`).
+    #[must_use]
+    pub fn new(node: Node<S>, taps: Vec<(String, Box<dyn RecordTap>)>) -> Self {
+        Self { taps, _node: node }
+    }
+
+    fn flush_all(&mut self) -> Result<(), FaultKind> {
+        self.taps.iter_mut().try_for_each(|(_, t)| t.flush())
+    }
+}
+
+impl<S: Service> Stepper for RecorderStepper<S> {
+    fn hello(&self) -> String {
+        self.taps
+            .iter()
+            .map(|(topic, _)| format!("r {topic} *\n"))
+            .collect()
+    }
+
+    fn init(&mut self) -> Result<(), FaultKind> {
+        Ok(())
+    }
+
+    fn step(&mut self, k: u64) -> Result<(), FaultKind> {
+        self.taps.iter_mut().try_for_each(|(_, t)| t.record(k))
+    }
+
+    fn stop(&mut self, k_end: u64) -> Result<(), FaultKind> {
+        self.taps
+            .iter_mut()
+            .try_for_each(|(_, t)| t.record_last(k_end))?;
+        self.flush_all()
+    }
+
+    fn abort(&mut self) {
+        let _ = self.flush_all();
+    }
+}

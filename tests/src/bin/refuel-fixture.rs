@@ -1,0 +1,17 @@
+//! `refuel-fixture`: the `refuel` CLI with the test fixtures registered (test-only binary).
+//!
+//! With `REFUEL_FIXTURE_REORDERED_ROLE=<role>`, the process serving that role is built with
+//! the reordered plant layout, as a participant compiled from another source would be.
+
+fn main() -> std::process::ExitCode {
+    let args: Vec<String> = std::env::args().collect();
+    let reordered = std::env::var("REFUEL_FIXTURE_REORDERED_ROLE")
+        .ok()
+        .is_some_and(|role| args.windows(2).any(|w| w[0] == "--role" && w[1] == role));
+    let registry = if reordered {
+        refuel_tests::registry_with_reordered_plant()
+    } else {
+        refuel_tests::registry()
+    };
+    refuel::cli::main_with(&registry)
+}

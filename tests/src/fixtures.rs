@@ -1,0 +1,267 @@
+//! The fixture participants and topics.
+
+use refuel::runtime::participant::{BuildContext, BuildError, Participant, StepError};
+use refuel::runtime::registry::Registry;
+use serde::Deserialize;
+
+refuel_schema::topic! {
+    /// Fixture: reference position of the test mass.
+    pub struct FixReference = "refuel::FixReference/v1/26a910aada0209bc" {
+        /// Reference position along the inertial x axis.
+        pos_ref_m: f64 = "m",
+    }
+}
+
+refuel_schema::topic! {
+    /// Fixture: force commanded on the test mass.
+    pub struct FixControl = "refuel::FixControl/v1/02b0f13c6bd1f2c0" {
+        /// Commanded force along the inertial x axis.
+        force_n: f64 = "N",
+        /// 1 if the command hit the force limit, else 0.
+        saturated: u32 = "1",
+    }
+}
+
+refuel_schema::topic! {
+    /// Fixture: state of the test mass (the plant publishes x_{k+1} stamped k+1).
+    pub struct FixPlantState = "refuel::FixPlantState/v1/ff5be025bebba1a3" {
+        /// Position along the inertial x axis.
+        pos_m: f64 = "m",
+        /// Velocity along the inertial x axis.
+        vel_mps: f64 = "m/s",
+        /// Position and velocity again as an array (exercises array fields).
+        state: [f64; 2] = "m, m/s",
+    }
+}
+
+refuel_schema::topic! {
+    /// Fixture: the same type as [`FixPlantState`] with two fields swapped: a participant
+    /// "built from another layout". Its hash differs; the bus must refuse it.
+    pub struct FixPlantStateReordered = "refuel::FixPlantState/v1/a046c6d99e9d9db7" {
+        /// Velocity along the inertial x axis.
+        vel_mps: f64 = "m/s",
+        /// Position along the inertial x axis.
+        pos_m: f64 = "m",
+        /// Position and velocity as an array.
+        state: [f64; 2] = "m, m/s",
+    }
+}
+
+/// Reference parameters.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceParams {
+    /// Amplitude of the sine, m.
+    pub amplitude_m: f64,
+    /// Angular frequency, rad/s.
+    pub omega_radps: f64,
+}
+
+/// Reference generator: pos_ref = A sin(omega k dt).
+pub struct Reference {
+    params: ReferenceParams,
+    dt_s: f64,
+}
+
+impl Participant for Reference {
+    type Input = ();
+    type Output = FixReference;
+
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        Ok(Self {
+            params: ctx.params()?,
+            dt_s: ctx.dt_s,
+        })
+    }
+    fn init(&mut self, _: &mut FixReference) -> Result<(), StepError> {
+        Ok(())
+    }
+    fn step(&mut self, k: u64, (): &(), out: &mut FixReference) -> Result<(), StepError> {
+        out.pos_ref_m =
+            self.params.amplitude_m * (self.params.omega_radps * (k as f64 * self.dt_s)).sin();
+        Ok(())
+    }
+    fn restore(&mut self, _: &FixReference) -> Result<(), StepError> {
+        Ok(())
+    }
+}
+
+/// PD controller parameters.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PdParams {
+    /// Proportional gain, N/m.
+    pub kp_npm: f64,
+    /// Derivative gain, N s/m.
+    pub kd_nspm: f64,
+    /// Force limit, N.
+    pub max_force_n: f64,
+    /// Fault injection: publish NaN at this step.
+    pub nan_at_step: Option<u64>,
+}
+
+/// PD controller: F = clamp(kp (ref - x) - kd v).
+pub struct PdController {
+    params: PdParams,
+}
+
+impl Participant for PdController {
+    type Input = (FixPlantState, FixReference);
+    type Output = FixControl;
+
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        Ok(Self {
+            params: ctx.params()?,
+        })
+    }
+    fn init(&mut self, _: &mut FixControl) -> Result<(), StepError> {
+        Ok(())
+    }
+    fn step(
+        &mut self,
+        k: u64,
+        (x, r): &(FixPlantState, FixReference),
+        out: &mut FixControl,
+    ) -> Result<(), StepError> {
+        let p = &self.params;
+        let f = p.kp_npm * (r.pos_ref_m - x.pos_m) - p.kd_nspm * x.vel_mps;
+        out.force_n = f.clamp(-p.max_force_n, p.max_force_n);
+        out.saturated = u32::from(f.abs() > p.max_force_n);
+        if p.nan_at_step == Some(k) {
+            out.force_n = f64::NAN;
+        }
+        Ok(())
+    }
+    fn restore(&mut self, _: &FixControl) -> Result<(), StepError> {
+        Ok(())
+    }
+}
+
+/// Plant parameters.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantParams {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Initial position, m.
+    pub pos0_m: f64,
+    /// Initial velocity, m/s.
+    pub vel0_mps: f64,
+    /// Fault injection: stamp the output of this step one too high.
+    pub wrong_stamp_at_step: Option<u64>,
+}
+
+/// How a plant state layout is written (two layouts of the same type).
+pub trait PlantLayout: refuel_schema::Topic {
+    /// Writes position and velocity.
+    fn set(&mut self, pos_m: f64, vel_mps: f64);
+    /// Reads position and velocity.
+    fn get(&self) -> (f64, f64);
+}
+
+impl PlantLayout for FixPlantState {
+    fn set(&mut self, pos_m: f64, vel_mps: f64) {
+        (self.pos_m, self.vel_mps, self.state) = (pos_m, vel_mps, [pos_m, vel_mps]);
+    }
+    fn get(&self) -> (f64, f64) {
+        (self.pos_m, self.vel_mps)
+    }
+}
+
+impl PlantLayout for FixPlantStateReordered {
+    fn set(&mut self, pos_m: f64, vel_mps: f64) {
+        (self.pos_m, self.vel_mps, self.state) = (pos_m, vel_mps, [pos_m, vel_mps]);
+    }
+    fn get(&self) -> (f64, f64) {
+        (self.pos_m, self.vel_mps)
+    }
+}
+
+/// Double integrator m x'' = F, exact zero-order-hold step:
+/// x_{k+1} = x_k + v_k dt + F dt^2 / (2 m), v_{k+1} = v_k + F dt / m.
+pub struct DoubleIntegrator<L: PlantLayout> {
+    params: PlantParams,
+    dt_s: f64,
+    pos_m: f64,
+    vel_mps: f64,
+    _layout: core::marker::PhantomData<L>,
+}
+
+impl<L: PlantLayout> DoubleIntegrator<L> {
+    /// The ZOH step (shared with the tests that check the record against it).
+    #[must_use]
+    pub fn advance(pos_m: f64, vel_mps: f64, force_n: f64, mass_kg: f64, dt_s: f64) -> (f64, f64) {
+        let acc = force_n / mass_kg;
+        (
+            pos_m + vel_mps * dt_s + 0.5 * acc * dt_s * dt_s,
+            vel_mps + acc * dt_s,
+        )
+    }
+}
+
+impl<L: PlantLayout> Participant for DoubleIntegrator<L> {
+    type Input = (FixControl,);
+    type Output = L;
+    const LEADS: bool = true;
+
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        let params: PlantParams = ctx.params()?;
+        if !(params.mass_kg.is_finite() && params.mass_kg > 0.0) {
+            return Err(BuildError(format!(
+                "[roles.{}.params] mass_kg must be > 0, got {}",
+                ctx.role, params.mass_kg
+            )));
+        }
+        let (pos_m, vel_mps) = (params.pos0_m, params.vel0_mps);
+        Ok(Self {
+            params,
+            dt_s: ctx.dt_s,
+            pos_m,
+            vel_mps,
+            _layout: core::marker::PhantomData,
+        })
+    }
+    fn init(&mut self, out: &mut L) -> Result<(), StepError> {
+        out.set(self.pos_m, self.vel_mps);
+        Ok(())
+    }
+    fn step(&mut self, k: u64, (u,): &(FixControl,), out: &mut L) -> Result<(), StepError> {
+        (self.pos_m, self.vel_mps) = Self::advance(
+            self.pos_m,
+            self.vel_mps,
+            u.force_n,
+            self.params.mass_kg,
+            self.dt_s,
+        );
+        out.set(self.pos_m, self.vel_mps);
+        if self.params.wrong_stamp_at_step == Some(k) {
+            out.set_stamp(k + 2);
+        }
+        Ok(())
+    }
+    fn restore(&mut self, last: &L) -> Result<(), StepError> {
+        (self.pos_m, self.vel_mps) = last.get();
+        Ok(())
+    }
+}
+
+/// The fixture registry: `reference`, `pd-controller`, `double-integrator`.
+#[must_use]
+pub fn registry() -> Registry {
+    let mut r = Registry::new();
+    r.register::<Reference>("reference")
+        .register::<PdController>("pd-controller")
+        .register::<DoubleIntegrator<FixPlantState>>("double-integrator");
+    r
+}
+
+/// As [`registry`], but `double-integrator` publishes the reordered layout (a process built
+/// from a different source of the same type).
+#[must_use]
+pub fn registry_with_reordered_plant() -> Registry {
+    let mut r = Registry::new();
+    r.register::<Reference>("reference")
+        .register::<PdController>("pd-controller")
+        .register::<DoubleIntegrator<FixPlantStateReordered>>("double-integrator");
+    r
+}

@@ -1,0 +1,119 @@
+//! Show 1: the multi-process record is byte-identical to the in-process one, for every wait
+//! strategy, also with the other core loaded by a busy process; and the record obeys the
+//! plant's exact update.
+
+use refuel_tests::fixtures::{DoubleIntegrator, FixPlantState};
+use refuel_tests::harness::{
+    csv, fixture_scenario, manifest, read_record, run, scratch, stderr, write_scenario,
+};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::{Child, Command};
+
+const EXE: &str = env!("CARGO_BIN_EXE_refuel-fixture");
+
+fn record_of(dir: &Path, scenario: &Path, name: &str, extra: &[&str]) -> BTreeMap<String, Vec<u8>> {
+    let out = dir.join(name);
+    let o = run(EXE, scenario, &out, extra);
+    assert!(o.status.success(), "run {name} failed: {}", stderr(&o));
+    let prefix = manifest(&out)["iceoryx2"]["prefix"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        refuel::runtime::bus::shm_files_with_prefix(&prefix).is_empty(),
+        "run {name} left /dev/shm files"
+    );
+    read_record(&out)
+}
+
+struct Busy(Child);
+
+impl Busy {
+    fn start() -> Self {
+        Self(
+            Command::new("sh")
+                .arg("-c")
+                .arg("while :; do :; done")
+                .spawn()
+                .expect("busy loop"),
+        )
+    }
+}
+
+impl Drop for Busy {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn multi_process_records_equal_in_process_for_every_wait_strategy_also_under_load() {
+    let dir = scratch("determinism");
+    let scenario = write_scenario(&dir, "bus-fixture", &fixture_scenario());
+    let reference = record_of(&dir, &scenario, "in-process", &["--in-process"]);
+    assert_eq!(reference.len(), 3, "one CSV per topic");
+    for wait in ["block", "spin", "hybrid"] {
+        let rec = record_of(&dir, &scenario, wait, &["--wait", wait]);
+        assert!(
+            rec == reference,
+            "wait {wait}: the multi-process record differs from the in-process one"
+        );
+    }
+    let _busy = Busy::start();
+    for wait in ["block", "spin", "hybrid"] {
+        let rec = record_of(
+            &dir,
+            &scenario,
+            &format!("{wait}-loaded"),
+            &["--wait", wait, "--t-end", "10"],
+        );
+        let short = record_of(
+            &dir,
+            &scenario,
+            &format!("{wait}-loaded-ip"),
+            &["--in-process", "--t-end", "10"],
+        );
+        assert!(
+            rec == short,
+            "wait {wait} under load: the multi-process record differs from the in-process one"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn record_obeys_the_plant_update_and_covers_every_step() {
+    let dir = scratch("physics");
+    let scenario = write_scenario(&dir, "bus-fixture", &fixture_scenario());
+    let rec = record_of(&dir, &scenario, "ip", &["--in-process"]);
+    let (xh, xs) = csv(&rec["fix_plant-state.csv"]);
+    let (uh, us) = csv(&rec["fix_control.csv"]);
+    assert_eq!(xh, ["step", "t", "pos_m", "vel_mps", "state_0", "state_1"]);
+    assert_eq!(uh, ["step", "t", "force_n", "saturated"]);
+    // 2000 steps: controls for k = 0..1999, states for k = 0..2000 (the final state too).
+    assert_eq!(us.len(), 2000);
+    assert_eq!(xs.len(), 2001);
+    let f = |s: &str| s.parse::<f64>().unwrap();
+    for (k, u) in us.iter().enumerate() {
+        assert_eq!(u[0], k.to_string());
+        assert_eq!(
+            f(&u[1]).to_bits(),
+            (k as f64 * 0.01).to_bits(),
+            "t = k * dt, not accumulated"
+        );
+        let (x0, v0) = (f(&xs[k][2]), f(&xs[k][3]));
+        let (x1, v1) = DoubleIntegrator::<FixPlantState>::advance(x0, v0, f(&u[2]), 2.0, 0.01);
+        assert_eq!(
+            (f(&xs[k + 1][2]).to_bits(), f(&xs[k + 1][3]).to_bits()),
+            (x1.to_bits(), v1.to_bits()),
+            "step {k}"
+        );
+    }
+    // PD closes the loop: the mass ends near the reference.
+    let (_, rs) = csv(&rec["fix_reference.csv"]);
+    let err = (f(&xs[1999][2]) - f(&rs[1999][2])).abs();
+    assert!(err < 0.5, "tracking error {err} m");
+    let _ = std::fs::remove_dir_all(&dir);
+}
