@@ -269,7 +269,7 @@ impl ReceiverDesign {
             .flatten()
             .map(|p| ReportPoint {
                 v: p.trim.condition.tanker.airspeed_mps,
-                psi_dot: p.trim.condition.tanker.psi_dot_radps.to_degrees(),
+                psi_dot: p.trim.condition.tanker.psi_dot_radps,
                 trim: TrimReport::new(&p.trim, self.allocation),
                 a: rows(&p.lqi.a_aug),
                 b: rows(&p.lqi.b_aug),
@@ -294,74 +294,111 @@ pub fn design_report(params: &ReceiverParams, allocation: u8) -> Result<DesignRe
     Ok(ReceiverDesign::new(&ReceiverPlant::new(*params), case)?.report())
 }
 
-/// A trim, in the units of the report (degrees for angles).
-#[derive(Debug, Clone, Serialize)]
+/// Names of the 13 design-model states (rows/columns of A before the 3 integrals).
+pub const DESIGN_STATE_NAMES: [&str; N_RIGID] = [
+    "x_m",
+    "y_m",
+    "z_m",
+    "V_mps",
+    "beta_rad",
+    "alpha_rad",
+    "phi_rad",
+    "theta_rad",
+    "psi_rad",
+    "p_radps",
+    "q_radps",
+    "r_radps",
+    "thrust_n",
+];
+
+/// The trim of one design point (SI units, radians, as the tanker's report).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrimReport {
-    /// Contact position in B_T, m.
-    pub xi_bt_m: [f64; 3],
+    /// Contact position x in B_T, m.
+    pub x_m: f64,
+    /// Contact position y in B_T, m.
+    pub y_m: f64,
+    /// Contact position z in B_T, m.
+    pub z_m: f64,
     /// Airspeed, m/s.
     pub airspeed_mps: f64,
-    /// Angle of attack, deg.
-    pub alpha_deg: f64,
-    /// Relative z-y-x Euler angles of B_R w.r.t. B_T, deg.
-    pub euler_br_bt_deg: [f64; 3],
-    /// Tanker bank and pitch at this point, deg.
-    pub tanker_phi_theta_deg: [f64; 2],
+    /// Sideslip, rad (0 by choice: coordinated).
+    pub beta_rad: f64,
+    /// Angle of attack, rad.
+    pub alpha_rad: f64,
+    /// Relative roll of B_R w.r.t. B_T, rad.
+    pub phi_rad: f64,
+    /// Relative pitch, rad.
+    pub theta_rad: f64,
+    /// Relative yaw, rad.
+    pub psi_rad: f64,
+    /// Tanker bank at this point, rad.
+    pub tanker_phi_rad: f64,
+    /// Tanker pitch at this point, rad.
+    pub tanker_theta_rad: f64,
     /// Thrust, N.
     pub thrust_n: f64,
-    /// Trim controls by name (deflections in deg, throttle 0..1), index order.
-    pub controls: Vec<(String, f64)>,
-    /// Order of the columns of B, R and rows of K: the design inputs of this case.
+    /// Elevon (antisymmetric), rad.
+    pub elevon_rad: f64,
+    /// Pitch flap, rad.
+    pub pitch_flap_rad: f64,
+    /// Clamshell, rad.
+    pub clamshell_rad: f64,
+    /// Thrust-vector angle delta_y, rad.
+    pub delta_y_rad: f64,
+    /// Thrust-vector angle delta_z, rad.
+    pub delta_z_rad: f64,
+    /// Throttle, 1.
+    pub throttle: f64,
+    /// Scaled trim residual (infinity norm).
+    pub residual: f64,
+    /// The design inputs of this case: the order of the columns of B and R and the rows of K.
     pub design_inputs: Vec<String>,
-    /// Infinity norm of the scaled trim residual.
-    pub scaled_residual: f64,
 }
 
 impl TrimReport {
     fn new(t: &Trim, case: Allocation) -> Self {
-        let x = &t.x;
+        let (x, u) = (&t.x, &t.u);
         let turn = &t.condition.tanker;
         Self {
-            xi_bt_m: [x[0], x[1], x[2]],
+            x_m: x[0],
+            y_m: x[1],
+            z_m: x[2],
             airspeed_mps: x[I_V],
-            alpha_deg: x[I_ALPHA].to_degrees(),
-            euler_br_bt_deg: [
-                x[I_EULER].to_degrees(),
-                x[I_EULER + 1].to_degrees(),
-                x[I_EULER + 2].to_degrees(),
-            ],
-            tanker_phi_theta_deg: [turn.bank_rad().to_degrees(), turn.pitch_rad().to_degrees()],
+            beta_rad: x[I_BETA],
+            alpha_rad: x[I_ALPHA],
+            phi_rad: x[I_EULER],
+            theta_rad: x[I_EULER + 1],
+            psi_rad: x[I_EULER + 2],
+            tanker_phi_rad: turn.bank_rad(),
+            tanker_theta_rad: turn.pitch_rad(),
             thrust_n: x[I_THRUST],
-            controls: CONTROL_NAMES
-                .iter()
-                .enumerate()
-                .map(|(i, n)| {
-                    let v = if i == THROTTLE {
-                        t.u[i]
-                    } else {
-                        t.u[i].to_degrees()
-                    };
-                    ((*n).to_owned(), v)
-                })
-                .collect(),
+            elevon_rad: u[ELEVON],
+            pitch_flap_rad: u[PITCH_FLAP],
+            clamshell_rad: u[CLAMSHELL],
+            delta_y_rad: u[TV_DY],
+            delta_z_rad: u[TV_DZ],
+            throttle: u[THROTTLE],
+            residual: t.scaled_residual,
             design_inputs: case
                 .active_inputs()
                 .iter()
                 .map(|&i| CONTROL_NAMES[i].to_owned())
                 .collect(),
-            scaled_residual: t.scaled_residual,
         }
     }
 }
 
-/// One point of the design report. JSON keys: V, psi_dot (deg/s), trim, A, B, Q, R, K
-/// (augmented A = [A 0; C 0], B = [B; 0] on the design inputs, K with u = -K z).
+/// One point of the design report. JSON keys: V (m/s), psi_dot (rad/s), trim, A, B, Q,
+/// R, K: augmented A = [A 0; C 0] (16 x 16, states in [`DESIGN_STATE_NAMES`] order then
+/// the x, y, z error integrals), B = [B; 0] on the design inputs (`trim.design_inputs`),
+/// K the full gain with du = -K z. SI units, radians.
 #[derive(Debug, Clone, Serialize)]
 pub struct ReportPoint {
     /// Tanker airspeed, m/s.
     #[serde(rename = "V")]
     pub v: f64,
-    /// Tanker yaw rate, deg/s.
+    /// Tanker yaw rate, rad/s.
     pub psi_dot: f64,
     /// The trim.
     pub trim: TrimReport,
@@ -437,20 +474,21 @@ impl DesignReport {
         );
         for p in &self.points {
             let t = &p.trim;
+            let deg = f64::to_degrees;
             let _ = writeln!(
                 s,
                 "{:>6.1} {:>7.2} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.4} {:>9.2e} {:>9.2e} {:>9.4}",
                 p.v,
-                p.psi_dot,
-                t.alpha_deg,
-                t.euler_br_bt_deg[0],
-                t.euler_br_bt_deg[1],
-                t.euler_br_bt_deg[2],
-                t.controls[ELEVON].1,
-                t.controls[PITCH_FLAP].1,
-                t.controls[CLAMSHELL].1,
-                t.controls[THROTTLE].1,
-                t.scaled_residual,
+                deg(p.psi_dot),
+                deg(t.alpha_rad),
+                deg(t.phi_rad),
+                deg(t.theta_rad),
+                deg(t.psi_rad),
+                deg(t.elevon_rad),
+                deg(t.pitch_flap_rad),
+                deg(t.clamshell_rad),
+                t.throttle,
+                t.residual,
                 p.riccati_relative_residual,
                 p.closed_loop_max_real
             );
@@ -480,7 +518,7 @@ mod tests {
             eprintln!("{}", rep.table());
             assert_eq!(rep.points.len(), 4);
             for p in &rep.points {
-                assert!(p.trim.scaled_residual < 1e-8, "{}", p.trim.scaled_residual);
+                assert!(p.trim.residual < 1e-8, "{}", p.trim.residual);
                 assert!(
                     p.riccati_relative_residual < 1e-8,
                     "{}",
