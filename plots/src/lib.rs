@@ -7,3 +7,4 @@
 pub mod chart;
 pub mod paper;
 pub mod tanker;
+pub mod wake;
