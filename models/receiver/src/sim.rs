@@ -104,6 +104,19 @@ pub fn straight_approach(
     v_mps: f64,
     duration_s: f64,
 ) -> Result<Trace, ScenarioError> {
+    straight_approach_with_wind(plant, case, v_mps, duration_s, |_, _, _| {
+        WindInput::default()
+    })
+}
+
+/// [`straight_approach`] with a wind input `wind(t, x, tanker)` (e.g. the wake model's).
+pub fn straight_approach_with_wind(
+    plant: &ReceiverPlant,
+    case: Allocation,
+    v_mps: f64,
+    duration_s: f64,
+    wind: impl FnMut(f64, &StateVector, &TankerMotion) -> WindInput,
+) -> Result<Trace, ScenarioError> {
     let design = ReceiverDesign::new(plant, case)?;
     let reference = Reference::paper();
     let mut cond = TrimCondition::design_point(plant, v_mps, 0.0);
@@ -136,6 +149,6 @@ pub fn straight_approach(
         (duration_s / dt).round() as u64,
         |t| tanker.at(t),
         |_| sched,
-        |_, _, _| WindInput::default(),
+        wind,
     ))
 }

@@ -303,3 +303,61 @@ fn controller_handover_and_runs_are_bit_exact() {
     assert_eq!(u, row.u);
     assert_eq!(resumed.state(), a.rows[3001].controller);
 }
+
+/// Time after which |xi - contact| stays below `tol`, s.
+fn settle_time(trace: &Trace, tol: f64) -> f64 {
+    trace
+        .rows
+        .iter()
+        .rev()
+        .find(|r| (r.x.fixed_rows::<3>(0) - contact()).norm() >= tol)
+        .map_or(0.0, |r| r.t_s)
+}
+
+/// A steady uniform downwash of 5 m/s (the wake's value at contact, MODEL-DATA.md),
+/// ramped on smoothly from 10 s: the integrators still hold contact within 0.1 m, and
+/// the steady thrust rises by about W w / V (the lift tilts back by w / V), which is
+/// MODEL-DATA.md's 3.7 kN.
+#[test]
+fn downwash_raises_thrust_by_weight_times_w_over_v_and_contact_holds() {
+    use refuel_receiver::plant::I_THRUST;
+    use refuel_receiver::sim::straight_approach_with_wind;
+    let p = plant();
+    let w = 5.0;
+    // Smoothstep ramp over 10..20 s, with its exact derivative as W_dot.
+    let ramp = |t: f64| {
+        let u = ((t - 10.0) / 10.0).clamp(0.0, 1.0);
+        let du = if (0.0..1.0).contains(&((t - 10.0) / 10.0)) {
+            0.1
+        } else {
+            0.0
+        };
+        (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u) * du)
+    };
+    let calm = straight_approach(&p, Allocation::Case1, 200.0, 300.0).unwrap();
+    let windy = straight_approach_with_wind(&p, Allocation::Case1, 200.0, 300.0, |t, x, _| {
+        let (s, sd) = ramp(t);
+        // Downwash along the tanker's z axis, expressed in B_R.
+        let e = x.fixed_rows::<3>(refuel_receiver::plant::I_EULER);
+        let r_br_bt = refuel_models::frames::r_b_ref_from_euler_zyx(e[0], e[1], e[2]);
+        WindInput {
+            wind_br_mps: r_br_bt * Vector3::new(0.0, 0.0, w * s),
+            wind_dot_br_mps2: r_br_bt * Vector3::new(0.0, 0.0, w * sd),
+            omega_wind_br_radps: Vector3::zeros(),
+        }
+    })
+    .unwrap();
+    summary("case 1, 5 m/s downwash", &windy);
+    let (ts_calm, ts_windy) = (settle_time(&calm, 0.1), settle_time(&windy, 0.1));
+    eprintln!("settle to 0.1 m: calm {ts_calm:.2} s, downwash {ts_windy:.2} s");
+    assert!(
+        hold_error(&windy, 230.0) < 0.1,
+        "{}",
+        hold_error(&windy, 230.0)
+    );
+    let dt_n = windy.rows.last().unwrap().x[I_THRUST] - calm.rows.last().unwrap().x[I_THRUST];
+    let expect = p.params.mass.mass_kg * refuel_models::G0 * w / 200.0;
+    eprintln!("thrust rise {dt_n:.0} N, W w / V = {expect:.0} N");
+    assert!((dt_n / expect - 1.0).abs() < 0.05, "{dt_n} vs {expect}");
+    assert!(check_limits(&p, &windy) <= 1.0);
+}
