@@ -89,35 +89,54 @@ pub struct EngineParams {
     pub time_constant_s: f64,
 }
 
-/// Constant nondimensional stability and control derivatives, per rad (rates
-/// nondimensionalised by b/2V for p, r and c/2V for q). All E.
+/// Constant nondimensional stability and control derivatives (paper Sec. III: constant
+/// derivatives). Forces in wind axes, moments in body axes about the c.g.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
 pub struct AeroParams {
+    /// Lift coefficient at zero alpha and deflections, 1 (E).
     pub cl0: f64,
+    /// Lift slope, per rad (E).
     pub cl_alpha: f64,
+    /// Lift due to pitch rate, per unit q c / 2V (E).
     pub cl_q: f64,
+    /// Lift due to pitch flap, per rad (E).
     pub cl_pitch_flap: f64,
+    /// Zero-lift drag coefficient, 1 (E).
     pub cd0: f64,
-    /// Induced drag factor K in CD = CD0 + K CL^2.
+    /// Induced drag factor K in CD = CD0 + K CL^2, 1 (C from e and AR).
     pub k_induced: f64,
-    /// Clamshell drag per rad^2.
+    /// Clamshell drag, per rad^2: CD += cd_clamshell2 delta_c^2 (E).
     pub cd_clamshell2: f64,
+    /// Side force due to sideslip, per rad (E).
     pub cy_beta: f64,
+    /// Rolling moment due to sideslip, per rad (E).
     pub cl_beta: f64,
+    /// Roll damping, per unit p b / 2V (E).
     pub cl_p: f64,
+    /// Rolling moment due to yaw rate, per unit r b / 2V (E).
     pub cl_r: f64,
+    /// Rolling moment due to the antisymmetric elevon, per rad (E).
     pub cl_elevon: f64,
+    /// Rolling moment due to the clamshell, per rad (E).
     pub cl_clamshell: f64,
+    /// Pitching moment at zero alpha and deflections, 1 (E).
     pub cm0: f64,
+    /// Pitch stiffness, per rad (E).
     pub cm_alpha: f64,
+    /// Pitch damping, per unit q c / 2V (E).
     pub cm_q: f64,
+    /// Pitching moment due to pitch flap, per rad (E).
     pub cm_pitch_flap: f64,
+    /// Directional stability, per rad (E).
     pub cn_beta: f64,
+    /// Yawing moment due to roll rate, per unit p b / 2V (E).
     pub cn_p: f64,
+    /// Yaw damping, per unit r b / 2V (E).
     pub cn_r: f64,
+    /// Yawing moment due to the antisymmetric elevon, per rad (E).
     pub cn_elevon: f64,
+    /// Yawing moment due to the clamshell, per rad (E).
     pub cn_clamshell: f64,
 }
 

@@ -192,6 +192,18 @@ mod tests {
         }
     }
 
+    /// Scenario files give only what they change; unknown keys are rejected by name.
+    #[test]
+    fn scenario_toml_overrides_defaults_and_rejects_typos() {
+        let p: ReferenceParams = toml::from_str("flyaway_start_s = 400.0").unwrap();
+        assert_eq!(p.flyaway_start_s, 400.0);
+        assert_eq!(p.contact_bt_m, ReferenceParams::default().contact_bt_m);
+        let e = toml::from_str::<ReferenceParams>("fly_away_start_s = 400.0")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("fly_away_start_s"), "{e}");
+    }
+
     #[test]
     fn overlapping_moves_are_rejected() {
         let p = ReferenceParams {
