@@ -76,26 +76,31 @@ fn setup(registry: &Registry, c: &Common, role: &str) -> anyhow::Result<(Scenari
     ))
 }
 
-/// Serves one role until the run stops.
+/// Serves one role until the run stops. A scenario this build cannot accept (e.g. a
+/// foreign layout of a topic) is answered in the hello, so the scheduler names the role.
 pub fn run_service(registry: &Registry, args: &ServiceArgs) -> anyhow::Result<ExitCode> {
     // SAFETY: ignoring SIGINT: Ctrl-C goes to the launcher, which stops the run in order.
     unsafe { libc::signal(libc::SIGINT, libc::SIG_IGN) };
-    let (scenario, isolation) = setup(registry, &args.common, &args.role)?;
+    let c = &args.common;
     let role = args.role.as_str();
-    let record_dir = args.common.out.join("record");
-    let end = run_participant(
-        role,
-        &isolation,
-        scenario.run.wait,
-        scenario.run.hybrid_spin,
-        |config| {
-            if role == "recorder" {
-                build_recorder::<ipc::Service>(&scenario, registry, config, &record_dir)
-            } else {
-                build_role::<ipc::Service>(&scenario, registry, role, config)
-            }
-        },
-    )
+    let isolation = BusIsolation {
+        prefix: c.prefix.clone(),
+        root: c.root.clone(),
+    };
+    let setup = setup(registry, c, role);
+    let (wait, spin) = setup
+        .as_ref()
+        .map_or((c.wait, std::time::Duration::from_micros(50)), |(s, _)| {
+            (s.run.wait, s.run.hybrid_spin)
+        });
+    let record_dir = c.out.join("record");
+    let end = run_participant(role, &isolation, wait, spin, |config| match &setup {
+        Err(e) => Err(format!("{e:#}")),
+        Ok((scenario, _)) if role == "recorder" => {
+            build_recorder::<ipc::Service>(scenario, registry, config, &record_dir)
+        }
+        Ok((scenario, _)) => build_role::<ipc::Service>(scenario, registry, role, config),
+    })
     .map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
     match end {
         LoopEnd::Stopped => Ok(ExitCode::SUCCESS),

@@ -146,6 +146,9 @@ impl Scheduler {
             self.barrier(stage, 0, phase::INIT)?;
         }
         for k in 0..self.n_steps {
+            if TERMINATE.load(Ordering::Relaxed) {
+                return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
+            }
             for stage in 0..self.stages.len() {
                 self.barrier(stage, k, phase::STEP)?;
             }
