@@ -45,7 +45,8 @@ pub fn diverging(t: f64) -> RGBColor {
 }
 
 /// Draws `field` as a colour map (z down the page, y across, seen from behind the tanker)
-/// with a symmetric colour bar labelled `unit_label`, into a PNG at `path`.
+/// with a symmetric colour bar labelled `unit_label`, into a PNG at `path`. The colour
+/// scale spans +-`limit` (default: the largest magnitude); values beyond it saturate.
 ///
 /// # Errors
 /// If the grid is inconsistent or the file cannot be written.
@@ -55,6 +56,7 @@ pub fn plane_map(
     field: &PlaneField<'_>,
     unit_label: &str,
     markers: &[Marker],
+    limit: Option<f64>,
 ) -> Result<()> {
     let (ny, nz) = (field.y_m.len(), field.z_m.len());
     ensure!(
@@ -72,6 +74,7 @@ pub fn plane_map(
         .filter(|v| v.is_finite())
         .fold(0.0_f64, |a, v| a.max(v.abs()))
         .max(1e-9);
+    let vmax = limit.filter(|l| *l > 0.0).unwrap_or(vmax);
     let root = BitMapBackend::new(path, (960, 640)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(title, ("sans-serif", 22))?;
@@ -119,23 +122,27 @@ pub fn plane_map(
                 )
             }),
     )?;
+    // Markers; a marker with an empty label gets no legend entry.
     for m in markers {
-        let (p, label) = ((m.y_m, m.z_m), m.label.clone());
+        let p = (m.y_m, m.z_m);
         if m.filled {
-            chart
-                .draw_series(std::iter::once(Circle::new(p, 5, BLACK.filled())))?
-                .label(label)
-                .legend(|(x, y)| Circle::new((x + 8, y), 5, BLACK.filled()));
+            let a = chart.draw_series(std::iter::once(Circle::new(p, 5, BLACK.filled())))?;
+            if !m.label.is_empty() {
+                a.label(m.label.clone())
+                    .legend(|(x, y)| Circle::new((x + 8, y), 5, BLACK.filled()));
+            }
         } else {
-            chart
-                .draw_series(std::iter::once(Cross::new(p, 7, BLACK.stroke_width(3))))?
-                .label(label)
-                .legend(|(x, y)| Cross::new((x + 8, y), 6, BLACK.stroke_width(3)));
+            let a = chart.draw_series(std::iter::once(Cross::new(p, 7, BLACK.stroke_width(3))))?;
+            if !m.label.is_empty() {
+                a.label(m.label.clone())
+                    .legend(|(x, y)| Cross::new((x + 8, y), 6, BLACK.stroke_width(3)));
+            }
         }
     }
-    if !markers.is_empty() {
+    if markers.iter().any(|m| !m.label.is_empty()) {
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 14))
@@ -263,13 +270,13 @@ mod tests {
             filled: false,
         }];
         let path = dir.join("map.png");
-        plane_map(&path, "test", &field, "w (m/s)", &m).unwrap();
+        plane_map(&path, "test", &field, "w (m/s)", &m, Some(10.0)).unwrap();
         assert_eq!(png_size(&path), (960, 640));
         let bad = PlaneField {
             values: &values[1..],
             ..field
         };
-        assert!(plane_map(&dir.join("bad.png"), "bad", &bad, "w", &[]).is_err());
+        assert!(plane_map(&dir.join("bad.png"), "bad", &bad, "w", &[], None).is_err());
         let s: Vec<f64> = (0..50).map(|i| i as f64 / 50.0).collect();
         let path = dir.join("sweep.png");
         lateral_sweep(&path, "t", &s, [&s, &s, &s], [&s, &s, &s]).unwrap();
