@@ -90,6 +90,27 @@ impl TankerMotion {
     }
 }
 
+/// Body angular acceleration from z-y-x Euler angles `e = (phi, theta, psi)` and their
+/// first and second time derivatives: the time derivative of
+/// p = phi_dot - psi_dot sin(theta), q = theta_dot cos(phi) + psi_dot sin(phi) cos(theta),
+/// r = -theta_dot sin(phi) + psi_dot cos(phi) cos(theta).
+#[must_use]
+pub fn body_rate_derivative(
+    e: &Vector3<f64>,
+    e_dot: &Vector3<f64>,
+    e_ddot: &Vector3<f64>,
+) -> Vector3<f64> {
+    let (sf, cf) = e.x.sin_cos();
+    let (st, ct) = e.y.sin_cos();
+    let (fd, td, pd) = (e_dot.x, e_dot.y, e_dot.z);
+    let (fdd, tdd, pdd) = (e_ddot.x, e_ddot.y, e_ddot.z);
+    Vector3::new(
+        fdd - pdd * st - pd * td * ct,
+        tdd * cf - td * fd * sf + pdd * sf * ct + pd * fd * cf * ct - pd * td * sf * st,
+        -tdd * sf - td * fd * cf + pdd * cf * ct - pd * fd * sf * ct - pd * td * cf * st,
+    )
+}
+
 /// Inertial velocity (I frame) of a motion: R_BT_I^T vel_bt.
 #[must_use]
 pub fn inertial_velocity(m: &TankerMotion) -> Vector3<f64> {
@@ -117,6 +138,18 @@ mod tests {
     fn bank_matches_the_coordinated_turn() {
         let t = turn(1.7f64.to_radians());
         assert!((t.bank_rad().to_degrees() - 31.2).abs() < 0.05);
+    }
+
+    /// The body-rate derivative matches a central difference of the body rates.
+    #[test]
+    fn body_rate_derivative_matches_finite_difference() {
+        let e = |t: f64| Vector3::new(0.3 * (0.7 * t).sin(), 0.1 + 0.05 * t.cos(), 0.2 * t);
+        let ed = |t: f64| Vector3::new(0.21 * (0.7 * t).cos(), -0.05 * t.sin(), 0.2);
+        let edd = |t: f64| Vector3::new(-0.147 * (0.7 * t).sin(), -0.05 * t.cos(), 0.0);
+        let w = |t: f64| crate::frames::body_rates_from_euler_rates(e(t).x, e(t).y, &ed(t));
+        let (t, h) = (1.3, 1e-5);
+        let fd = (w(t + h) - w(t - h)) / (2.0 * h);
+        assert!((fd - body_rate_derivative(&e(t), &ed(t), &edd(t))).norm() < 1e-9);
     }
 
     /// Velocity is horizontal along the heading and equals the position derivative.

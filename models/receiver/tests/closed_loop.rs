@@ -361,3 +361,146 @@ fn downwash_raises_thrust_by_weight_times_w_over_v_and_contact_holds() {
     assert!((dt_n / expect - 1.0).abs() < 0.05, "{dt_n} vs {expect}");
     assert!(check_limits(&p, &windy) <= 1.0);
 }
+
+/// A kinematic tanker entering a coordinated level turn: yaw rate rises from 0 to
+/// `r_radps` by a minimum-jerk blend over [t0, t0 + dur]; bank tan(phi) = V psi_dot / g,
+/// pitch tan(theta) = cos(phi) tan(alpha) keep the flight path level. Exact angular
+/// rates and accelerations; the position is not tracked (only the altitude matters to
+/// the receiver plant).
+struct TurnEntry {
+    v_mps: f64,
+    alpha_rad: f64,
+    r_radps: f64,
+    t0_s: f64,
+    dur_s: f64,
+    altitude_m: f64,
+}
+
+impl TurnEntry {
+    fn at(&self, t: f64) -> refuel_models::motion::TankerMotion {
+        use refuel_models::frames::body_rates_from_euler_rates;
+        use refuel_models::motion_builders::body_rate_derivative;
+        let u = ((t - self.t0_s) / self.dur_s).clamp(0.0, 1.0);
+        let inside = t > self.t0_s && t < self.t0_s + self.dur_s;
+        let (r, d) = (self.r_radps, self.dur_s);
+        // psi and its derivatives: s(u) = 10u^3 - 15u^4 + 6u^5 scales the yaw rate.
+        let psi = if t <= self.t0_s + d {
+            r * d * u.powi(4) * (2.5 - 3.0 * u + u * u)
+        } else {
+            r * (0.5 * d + t - self.t0_s - d)
+        };
+        let pd = r * u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+        let (pdd, pddd) = if inside {
+            (
+                r * 30.0 * u * u * (1.0 - u) * (1.0 - u) / d,
+                r * 60.0 * u * (1.0 - 3.0 * u + 2.0 * u * u) / (d * d),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        // phi = atan(k psi_dot).
+        let k = self.v_mps / refuel_models::G0;
+        let a = 1.0 + k * k * pd * pd;
+        let phi = (k * pd).atan();
+        let fd = k * pdd / a;
+        let fdd = k * pddd / a - 2.0 * k * k * k * pd * pdd * pdd / (a * a);
+        // theta = atan(g), g = cos(phi) tan(alpha).
+        let ta = self.alpha_rad.tan();
+        let (sf, cf) = phi.sin_cos();
+        let g = cf * ta;
+        let gd = -sf * fd * ta;
+        let gdd = -(cf * fd * fd + sf * fdd) * ta;
+        let b = 1.0 + g * g;
+        let theta = g.atan();
+        let td = gd / b;
+        let tdd = gdd / b - 2.0 * g * gd * gd / (b * b);
+        let e = Vector3::new(phi, theta, psi);
+        let ed = Vector3::new(fd, td, pd);
+        let edd = Vector3::new(fdd, tdd, pdd);
+        refuel_models::motion::TankerMotion {
+            pos_i_m: Vector3::new(0.0, 0.0, -self.altitude_m),
+            vel_bt_mps: self.v_mps * Vector3::new(self.alpha_rad.cos(), 0.0, self.alpha_rad.sin()),
+            euler_bt_i_rad: e,
+            omega_bt_radps: body_rates_from_euler_rates(phi, theta, &ed),
+            omega_dot_bt_radps2: body_rate_derivative(&e, &ed, &edd),
+            airspeed_mps: self.v_mps,
+            alpha_rad: self.alpha_rad,
+            ..Default::default()
+        }
+    }
+}
+
+/// Stationkeeping while the tanker enters a 1.7 deg/s turn (no wake), every allocation
+/// case: deviations from contact stay bounded during the entry and vanish in the steady
+/// turn (the integrators and the scheduled trim take the new condition).
+#[test]
+fn stationkeeping_through_a_turn_entry_in_every_case() {
+    let p = plant();
+    let r = 1.7f64.to_radians();
+    let straight = TrimCondition::design_point(&p, 200.0, 0.0);
+    let turning = TrimCondition::design_point(&p, 200.0, r);
+    let tanker = TurnEntry {
+        v_mps: 200.0,
+        alpha_rad: straight.tanker.alpha_rad,
+        r_radps: r,
+        t0_s: 10.0,
+        dur_s: 40.0,
+        altitude_m: 7010.0,
+    };
+    // The entry ends on the design point's steady turn (up to the tanker's alpha).
+    let end = tanker.at(60.0);
+    assert!((end.euler_bt_i_rad.x - turning.tanker.bank_rad()).abs() < 1e-12);
+    let reference = Reference::new(refuel_receiver::reference::ReferenceParams {
+        observation_bt_m: straight.xi_bt_m.into(),
+        lateral_start_s: 1000.0,
+        forward_start_s: 1100.0,
+        flyaway_start_s: 1200.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let x0 = state_at_trim(&trim(&p, &straight).unwrap());
+    for case in [Allocation::Case1, Allocation::Case2, Allocation::Case3] {
+        let law = ReceiverDesign::new(&p, case).unwrap().law();
+        let mut ctl = ReceiverController::new(law, case, 10.0, 0.0);
+        let trace = simulate(
+            &p,
+            &mut ctl,
+            &reference,
+            x0,
+            DT,
+            25_000,
+            |t| tanker.at(t),
+            |t| ScheduleCommand {
+                tanker_speed_mps: 200.0,
+                yaw_rate_radps: if t >= tanker.t0_s { r } else { 0.0 },
+            },
+            |_, _, _| WindInput::default(),
+        );
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for row in &trace.rows {
+            for i in 0..3 {
+                let d = row.x[i] - straight.xi_bt_m[i];
+                lo[i] = lo[i].min(d);
+                hi[i] = hi[i].max(d);
+            }
+        }
+        let fmt = |i: usize| format!("{:+.3}..{:+.3}", lo[i], hi[i]);
+        eprintln!(
+            "case {} turn entry: dx {} m, dy {} m, dz {} m, hold after 200 s {:.2e} m",
+            case.number(),
+            fmt(0),
+            fmt(1),
+            fmt(2),
+            hold_error(&trace, 200.0)
+        );
+        for i in 0..3 {
+            assert!(hi[i] - lo[i] < 2.0, "case {case:?} axis {i}: {}", fmt(i));
+        }
+        assert!(
+            hold_error(&trace, 200.0) < 0.1,
+            "{}",
+            hold_error(&trace, 200.0)
+        );
+        assert!(check_limits(&p, &trace) <= 1.0);
+    }
+}

@@ -19,6 +19,7 @@ use refuel_models::frames::{
     body_rates_from_euler_rates, r_b_ref_from_euler_zyx, wind_from_body_velocity,
 };
 use refuel_models::motion::TankerMotion;
+use refuel_models::motion_builders::body_rate_derivative;
 use refuel_receiver::actuators::{Controls, Deflections, PITCH_FLAP, THROTTLE};
 use refuel_receiver::aero::{loads, AirData};
 use refuel_receiver::params::ReceiverParams;
@@ -59,17 +60,8 @@ impl AnalyticTanker {
 
     fn at(&self, t: f64) -> TankerMotion {
         let [e, ed, edd] = self.euler(t);
-        let (sf, cf) = e.x.sin_cos();
-        let (st, ct) = e.y.sin_cos();
-        let (fd, td, pd) = (ed.x, ed.y, ed.z);
-        let (fdd, tdd, pdd) = (edd.x, edd.y, edd.z);
         let omega = body_rates_from_euler_rates(e.x, e.y, &ed);
-        // d/dt of p = fd - pd st, q = td cf + pd sf ct, r = -td sf + pd cf ct.
-        let omega_dot = Vector3::new(
-            fdd - pdd * st - pd * td * ct,
-            tdd * cf - td * fd * sf + pdd * sf * ct + pd * fd * cf * ct - pd * td * sf * st,
-            -tdd * sf - td * fd * cf + pdd * cf * ct - pd * fd * sf * ct - pd * td * cf * st,
-        );
+        let omega_dot = body_rate_derivative(&e, &ed, &edd);
         let (v, w, g) = (self.speed_mps, self.turn_radps, self.climb_rad);
         let chi = w * t;
         let vel_i = v * Vector3::new(g.cos() * chi.cos(), g.cos() * chi.sin(), -g.sin());
