@@ -127,6 +127,8 @@ fn write_manifest(
 pub fn run(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunReport> {
     let scenario = Scenario::load(&opts.scenario, registry, opts.overrides)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
+    crate::runtime::assemble::check_roles(&scenario, registry)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     let out = opts.out.clone().unwrap_or_else(|| {
         PathBuf::from("runs").join(format!("{}-{}", utc_timestamp(), scenario.name))
     });

@@ -193,6 +193,31 @@ pub struct Overrides {
     pub wait: Option<WaitStrategy>,
 }
 
+/// The dotted key at byte `offset`: the enclosing `[table]` plus the key on that line (or
+/// `field`, for an unknown field reported by name).
+fn key_at(source: &str, offset: usize, field: Option<&str>) -> String {
+    let offset = offset.min(source.len());
+    let line_start = source[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = source[line_start..].lines().next().unwrap_or("");
+    let table = source[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let on_line = line
+        .split_once('=')
+        .map(|(k, _)| k.trim().to_string())
+        .filter(|k| !k.is_empty() && !k.starts_with('['));
+    let key = field.map(str::to_string).or(on_line);
+    match (table, key) {
+        (Some(t), Some(k)) => format!("{t}.{k}"),
+        (None, Some(k)) => k,
+        (Some(t), None) => t,
+        (None, None) => "-".to_string(),
+    }
+}
+
 fn line_of(source: &str, offset: usize) -> usize {
     source[..offset.min(source.len())]
         .bytes()
@@ -232,8 +257,12 @@ impl Scenario {
                 message,
             };
         let file: ScenarioFile = toml::from_str(source).map_err(|e| {
-            let key = e.message().split('`').nth(1).unwrap_or("-").to_string();
-            err(e.span(), &key, e.message().trim().to_string())
+            let at = e.span().map_or(0, |s| s.start);
+            let message = e.message().trim().to_string();
+            let unknown = message
+                .strip_prefix("unknown field `")
+                .and_then(|m| m.split('`').next());
+            err(e.span(), &key_at(source, at, unknown), message)
         })?;
 
         // [run]

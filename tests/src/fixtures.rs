@@ -137,6 +137,51 @@ impl Participant for PdController {
     }
 }
 
+/// Lag parameters.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LagParams {
+    /// Smoothing factor per step, in (0, 1].
+    pub alpha: f64,
+}
+
+/// First-order lag on a force command: y_k = y_{k-1} + alpha (u_k - y_{k-1}) (same-step output).
+pub struct ControlLag {
+    alpha: f64,
+    y_n: f64,
+}
+
+impl Participant for ControlLag {
+    type Input = (FixControl,);
+    type Output = FixControl;
+
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        let p: LagParams = ctx.params()?;
+        Ok(Self {
+            alpha: p.alpha,
+            y_n: 0.0,
+        })
+    }
+    fn init(&mut self, _: &mut FixControl) -> Result<(), StepError> {
+        Ok(())
+    }
+    fn step(
+        &mut self,
+        _: u64,
+        (u,): &(FixControl,),
+        out: &mut FixControl,
+    ) -> Result<(), StepError> {
+        self.y_n += self.alpha * (u.force_n - self.y_n);
+        out.force_n = self.y_n;
+        out.saturated = u.saturated;
+        Ok(())
+    }
+    fn restore(&mut self, last: &FixControl) -> Result<(), StepError> {
+        self.y_n = last.force_n;
+        Ok(())
+    }
+}
+
 /// Plant parameters.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -245,12 +290,13 @@ impl<L: PlantLayout> Participant for DoubleIntegrator<L> {
     }
 }
 
-/// The fixture registry: `reference`, `pd-controller`, `double-integrator`.
+/// The fixture registry: `reference`, `pd-controller`, `control-lag`, `double-integrator`.
 #[must_use]
 pub fn registry() -> Registry {
     let mut r = Registry::new();
     r.register::<Reference>("reference")
         .register::<PdController>("pd-controller")
+        .register::<ControlLag>("control-lag")
         .register::<DoubleIntegrator<FixPlantState>>("double-integrator");
     r
 }
@@ -262,6 +308,7 @@ pub fn registry_with_reordered_plant() -> Registry {
     let mut r = Registry::new();
     r.register::<Reference>("reference")
         .register::<PdController>("pd-controller")
+        .register::<ControlLag>("control-lag")
         .register::<DoubleIntegrator<FixPlantStateReordered>>("double-integrator");
     r
 }

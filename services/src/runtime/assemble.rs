@@ -7,6 +7,27 @@ use crate::scenario::Scenario;
 use iceoryx2::config::Config;
 use std::path::Path;
 
+fn context(scenario: &Scenario, role: &str, r: &crate::scenario::Role) -> BuildContext {
+    BuildContext {
+        role: role.to_string(),
+        dt_s: scenario.run.dt_s,
+        scenario_path: scenario.path.clone(),
+        params: r.params.clone(),
+    }
+}
+
+/// Builds every role's participant once without ports: bad parameters are refused before
+/// anything starts.
+pub fn check_roles(scenario: &Scenario, registry: &Registry) -> Result<(), String> {
+    for (role, r) in &scenario.roles {
+        let entry = registry
+            .get(&r.service)
+            .ok_or_else(|| format!("unknown service `{}`", r.service))?;
+        entry.check(&context(scenario, role, r))?;
+    }
+    Ok(())
+}
+
 /// Builds the participant bound to `role` on transport `S`.
 pub fn build_role<S: Transport + 'static>(
     scenario: &Scenario,
@@ -21,12 +42,7 @@ pub fn build_role<S: Transport + 'static>(
     let entry = registry
         .get(&r.service)
         .ok_or_else(|| format!("unknown service `{}`", r.service))?;
-    let ctx = BuildContext {
-        role: role.to_string(),
-        dt_s: scenario.run.dt_s,
-        scenario_path: scenario.path.clone(),
-        params: r.params.clone(),
-    };
+    let ctx = context(scenario, role, r);
     let spec = RoleBindingSpec {
         reads: r.reads.clone(),
         writes: r.writes.clone(),

@@ -37,6 +37,14 @@ pub struct ServiceEntry {
     pub leads: bool,
     build_ipc: BuildFn,
     build_local: BuildFn,
+    check: fn(&BuildContext) -> Result<(), String>,
+}
+
+impl ServiceEntry {
+    /// Builds the participant once without ports, to refuse bad parameters before a run starts.
+    pub fn check(&self, ctx: &BuildContext) -> Result<(), String> {
+        (self.check)(ctx)
+    }
 }
 
 /// The transports a stepper can be built on.
@@ -73,6 +81,10 @@ fn build<P: Participant, S: Service + 'static>(
     Ok(Box::new(ParticipantStepper::<P, S>::new(
         ctx, spec, config,
     )?))
+}
+
+fn check<P: Participant>(ctx: &BuildContext) -> Result<(), String> {
+    P::build(ctx).map(|_| ()).map_err(|e| e.to_string())
 }
 
 fn tap<S: Service + 'static, T: Topic>(
@@ -132,6 +144,7 @@ impl Registry {
             leads: P::LEADS,
             build_ipc: build::<P, ipc::Service>,
             build_local: build::<P, local::Service>,
+            check: check::<P>,
         });
         self
     }
