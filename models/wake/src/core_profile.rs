@@ -79,17 +79,3 @@ impl CoreKernel for Rankine {
         (1.0, if h2 > rc2 { h2 } else { rc2 })
     }
 }
-
-/// Tangential speed of an infinite straight vortex of circulation `gamma_m2ps` at radius
-/// `r_m` with core radius `rc_m`, m/s: the profile's closed form, for checks and plots.
-#[must_use]
-pub fn tangential_speed_mps(profile: CoreProfile, gamma_m2ps: f64, r_m: f64, rc_m: f64) -> f64 {
-    let h2 = r_m * r_m;
-    let rc2 = rc_m * rc_m;
-    let k = match profile {
-        CoreProfile::BurnhamHallock => BurnhamHallock::scaled(1.0, 1.0, h2, rc2),
-        CoreProfile::LambOseen => LambOseen::scaled(1.0, 1.0, h2, rc2),
-        CoreProfile::Rankine => Rankine::scaled(1.0, 1.0, h2, rc2),
-    };
-    gamma_m2ps / (2.0 * std::f64::consts::PI) * r_m * k
-}

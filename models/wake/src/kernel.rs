@@ -1,7 +1,8 @@
-//! The hot path: Biot-Savart velocity of straight vortex filaments at many points, as a
-//! pure function on struct-of-arrays data. No allocation, no branch on the profile
-//! inside the loops (the profile is a type parameter), points in the inner loop so the
-//! compiler vectorises across points.
+//! The general kernel: Biot-Savart velocity of any straight vortex filaments at many
+//! points, as a pure function on struct-of-arrays data. No allocation, no branch on the
+//! profile inside the loops (the profile is a type parameter), points in the inner loop
+//! so the compiler vectorises across points. The step path uses its horseshoe-specialised
+//! form, [`crate::kernel_horseshoe`], which the tests check against this one.
 //!
 //! Semi-infinite filament from A along the unit vector e, at P (MODEL-DATA.md, Sec. IV
 //! of the paper): with r = P - A, s = r.e, c = e x r, h^2 = |c|^2,
