@@ -6,7 +6,7 @@
 //! `cargo run --release -p refuel-bench --bin wake_kernel -- --calls 200000`
 
 use clap::Parser;
-use hdrhistogram::Histogram;
+use refuel_bench::latency::LatencyHistogram;
 use refuel_wake::core_profile::BurnhamHallock;
 use refuel_wake::kernel::{self, Horseshoes, Points, VelocitiesMut};
 use refuel_wake::kernel_glam;
@@ -51,17 +51,16 @@ fn cpu_ghz() -> f64 {
         .map_or(2.0, |mhz| mhz / 1000.0)
 }
 
-/// Per-call latency histogram (ns) of `f`, after `warmup` untimed calls.
-fn time_calls(calls: u64, warmup: u64, mut f: impl FnMut()) -> Histogram<u64> {
+/// Per-call latencies (ns) of `f`, after `warmup` untimed calls.
+fn time_calls(calls: u64, warmup: u64, mut f: impl FnMut()) -> LatencyHistogram {
     for _ in 0..warmup {
         f();
     }
-    let mut h = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3).expect("histogram bounds");
+    let mut h = LatencyHistogram::new();
     for _ in 0..calls {
         let t = Instant::now();
         f();
-        let ns = t.elapsed().as_nanos() as u64;
-        h.saturating_record(ns.max(1));
+        h.record_ns(t.elapsed().as_nanos() as u64);
     }
     h
 }
@@ -78,7 +77,7 @@ fn mean_ns(calls: u64, mut f: impl FnMut()) -> f64 {
 struct Row {
     name: &'static str,
     points: usize,
-    hist: Histogram<u64>,
+    hist: LatencyHistogram,
     mean_ns: f64,
     flops: u64,
 }
@@ -122,6 +121,18 @@ fn main() {
             });
         };
         if scale == 1 {
+            push(
+                "build only: horseshoes_br (trig, decay, transform)",
+                0,
+                &mut || {
+                    black_box(wake.horseshoes_br(
+                        black_box(&motion),
+                        black_box(&xi),
+                        black_box(&euler),
+                        t,
+                    ));
+                },
+            );
             push(
                 "effective_wind: build + horseshoe kernel + average",
                 hs_flops,
@@ -211,8 +222,8 @@ fn main() {
     );
     println!(
         "timer overhead (empty call): p50 {} ns, p99 {} ns (included in every per-call figure below)",
-        timer.value_at_quantile(0.5),
-        timer.value_at_quantile(0.99)
+        timer.histogram().value_at_quantile(0.5),
+        timer.histogram().value_at_quantile(0.99)
     );
     println!();
     println!("| implementation | points | p50 ns | p99 ns | max ns | mean ns (batch) | ns/point | flops/call | GFLOP/s | % of peak |");
@@ -223,9 +234,9 @@ fn main() {
             "| {} | {} | {} | {} | {} | {:.0} | {:.1} | {} | {:.2} | {:.1} |",
             r.name,
             r.points,
-            r.hist.value_at_quantile(0.5),
-            r.hist.value_at_quantile(0.99),
-            r.hist.max(),
+            r.hist.histogram().value_at_quantile(0.5),
+            r.hist.histogram().value_at_quantile(0.99),
+            r.hist.histogram().max(),
             r.mean_ns,
             r.mean_ns / r.points as f64,
             r.flops,

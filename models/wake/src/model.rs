@@ -14,7 +14,7 @@ use crate::core_profile::{BurnhamHallock, CoreKernel, LambOseen, Rankine};
 use crate::kernel::{self, FilamentSoa, Horseshoes, Points, VelocitiesMut};
 use crate::kernel_horseshoe::{self, HorseshoeSoa};
 use crate::params::{CoreProfile, LiftingSurface, WakeParams};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use refuel_models::frames::{r_b_ref_from_euler_zyx, r_b_w};
 use refuel_models::motion::TankerMotion;
 
@@ -68,7 +68,7 @@ impl SurfaceGeometry {
 }
 
 /// Row-major copy of a nalgebra 3x3 matrix.
-fn rows(m: &nalgebra::Matrix3<f64>) -> [[f64; 3]; 3] {
+fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
     [
         [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
         [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
@@ -231,11 +231,24 @@ impl Wake {
         euler_br_bt_rad: &Vector3<f64>,
         t_s: f64,
     ) -> Horseshoes {
-        let xi = [xi_bt_m.x, xi_bt_m.y, xi_bt_m.z];
         let r_br_bt =
             r_b_ref_from_euler_zyx(euler_br_bt_rad.x, euler_br_bt_rad.y, euler_br_bt_rad.z);
+        self.horseshoes_br_with_rotation(motion, xi_bt_m, &r_br_bt, t_s)
+    }
+
+    /// As [`Self::horseshoes_br`], with the rotation `r_br_bt` (B_T to B_R) given instead
+    /// of the Euler angles (the receiver has it from Eqs. 5-8; saves three sin/cos pairs).
+    #[must_use]
+    pub fn horseshoes_br_with_rotation(
+        &self,
+        motion: &TankerMotion,
+        xi_bt_m: &Vector3<f64>,
+        r_br_bt: &Matrix3<f64>,
+        t_s: f64,
+    ) -> Horseshoes {
+        let xi = [xi_bt_m.x, xi_bt_m.y, xi_bt_m.z];
         self.horseshoes_bt(motion, t_s, &xi)
-            .transformed(&rows(&r_br_bt), &xi)
+            .transformed(&rows(r_br_bt), &xi)
     }
 
     /// The effective wind on a receiver at `xi_bt_m` with attitude `euler_br_bt_rad`
@@ -247,7 +260,21 @@ impl Wake {
         euler_br_bt_rad: &Vector3<f64>,
         t_s: f64,
     ) -> EffectiveWind {
-        let h = self.horseshoes_br(motion, xi_bt_m, euler_br_bt_rad, t_s);
+        let r_br_bt =
+            r_b_ref_from_euler_zyx(euler_br_bt_rad.x, euler_br_bt_rad.y, euler_br_bt_rad.z);
+        self.effective_wind_with_rotation(motion, xi_bt_m, &r_br_bt, t_s)
+    }
+
+    /// As [`Self::effective_wind`], with the rotation `r_br_bt` (B_T to B_R) given.
+    /// Allocation-free.
+    pub fn effective_wind_with_rotation(
+        &mut self,
+        motion: &TankerMotion,
+        xi_bt_m: &Vector3<f64>,
+        r_br_bt: &Matrix3<f64>,
+        t_s: f64,
+    ) -> EffectiveWind {
+        let h = self.horseshoes_br_with_rotation(motion, xi_bt_m, r_br_bt, t_s);
         match self.params.core.profile {
             CoreProfile::BurnhamHallock => self.evaluate::<BurnhamHallock>(&h),
             CoreProfile::LambOseen => self.evaluate::<LambOseen>(&h),
