@@ -1,0 +1,150 @@
+//! Show 6: the steady-state step loop of every service allocates nothing of its own (a
+//! counting global allocator, counting per thread).
+//!
+//! iceoryx2 0.10 itself allocates one small block per loaned sample (the `Arc` of
+//! `ChunkMutSharedState::new`, iceoryx2/src/port/details/chunk_mut_shared_state.rs:102), on
+//! both transports; `send_copy` loans too. The tests measure that cost on a bare publisher and
+//! require every step of every stepper (participants and recorder) to allocate exactly
+//! that per published sample and nothing more: if iceoryx2 drops the allocation, the
+//! requirement becomes zero.
+
+use iceoryx2::prelude::*;
+use refuel::runtime::bus::BusIsolation;
+use refuel::runtime::in_process::InProcessRun;
+use refuel::runtime::registry::Transport;
+use refuel::scenario::{Overrides, Scenario};
+use refuel_tests::harness::{fixture_scenario, scratch};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::path::Path;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn count() {
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(Cell::get)
+}
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn scenario(dir: &Path, t_end_s: f64) -> Scenario {
+    let path = refuel_tests::harness::write_scenario(dir, "alloc", &fixture_scenario());
+    Scenario::load(
+        &path,
+        &refuel_tests::registry(),
+        Overrides {
+            t_end_s: Some(t_end_s),
+            wait: None,
+        },
+    )
+    .unwrap()
+}
+
+fn steady_state_allocations<S: Transport + 'static>(name: &str) -> u64 {
+    let dir = scratch(name);
+    let sc = scenario(&dir, 20.0);
+    let iso = BusIsolation::fresh();
+    let mut run = InProcessRun::with_transport::<S>(
+        &sc,
+        &refuel_tests::registry(),
+        &iso,
+        &dir.join("record"),
+    )
+    .unwrap();
+    run.init().unwrap();
+    (0..200).for_each(|k| run.step(k).unwrap());
+    let before = allocations();
+    (200..2000).for_each(|k| run.step(k).unwrap());
+    let during = allocations() - before;
+    run.stop().unwrap();
+    drop(run);
+    iso.remove_files();
+    during
+}
+
+/// Allocations iceoryx2 makes per loan-and-send of one sample on transport `S`.
+fn iceoryx2_allocations_per_sample<S: Service>() -> u64 {
+    use refuel::runtime::bus::{create_node, publisher, subscriber};
+    use refuel_tests::fixtures::FixControl;
+    let iso = BusIsolation::fresh();
+    let node = create_node::<S>("alloc-probe", &iso.config().unwrap()).unwrap();
+    let p = publisher::<S, FixControl>(&node, "probe", false).unwrap();
+    let s = subscriber::<S, FixControl>(&node, "probe", false).unwrap();
+    let once = || {
+        p.loan_uninit()
+            .unwrap()
+            .write_payload(FixControl::default())
+            .send()
+            .unwrap();
+        s.receive().unwrap().unwrap();
+    };
+    (0..10).for_each(|_| once());
+    let before = allocations();
+    (0..1000).for_each(|_| once());
+    let per_1000 = allocations() - before;
+    drop((p, s, node));
+    iso.remove_files();
+    assert_eq!(
+        per_1000 % 1000,
+        0,
+        "iceoryx2 allocates a whole number of blocks per sample"
+    );
+    per_1000 / 1000
+}
+
+/// Samples published per step by the fixture scenario: reference, control, plant state.
+const SAMPLES_PER_STEP: u64 = 3;
+const MEASURED_STEPS: u64 = 1800;
+
+#[test]
+fn every_stepper_allocates_nothing_of_its_own_per_step_on_the_local_transport() {
+    let per_sample = iceoryx2_allocations_per_sample::<local::Service>();
+    assert!(
+        per_sample <= 1,
+        "iceoryx2 local loan cost changed: {per_sample}"
+    );
+    assert_eq!(
+        steady_state_allocations::<local::Service>("alloc-local"),
+        MEASURED_STEPS * SAMPLES_PER_STEP * per_sample
+    );
+}
+
+#[test]
+fn every_stepper_allocates_nothing_of_its_own_per_step_on_shared_memory() {
+    let per_sample = iceoryx2_allocations_per_sample::<ipc::Service>();
+    assert!(
+        per_sample <= 1,
+        "iceoryx2 ipc loan cost changed: {per_sample}"
+    );
+    assert_eq!(
+        steady_state_allocations::<ipc::Service>("alloc-ipc"),
+        MEASURED_STEPS * SAMPLES_PER_STEP * per_sample
+    );
+}
