@@ -7,6 +7,12 @@
 
 /* service "refuel/tick/{role}" carries Tick */
 /* service "refuel/ack/{role}" carries Ack */
+/* service "reference" carries Reference */
+/* service "tanker-control" carries TankerControl */
+/* service "tanker-state" carries TankerState */
+/* service "receiver-control" carries ReceiverControl */
+/* service "receiver-state" carries ReceiverState */
+/* service "wake" carries Wake */
 
 /* Scheduler to participant: run `phase` of step `step`. */
 #define REFUEL_TICK_TYPE_NAME "refuel::Tick/v1/3afa0f9403351b09"
@@ -35,5 +41,145 @@ _Static_assert(offsetof(Ack, phase) == 8, "layout of Ack.phase");
 _Static_assert(offsetof(Ack, status) == 12, "layout of Ack.status");
 _Static_assert(offsetof(Ack, pid) == 16, "layout of Ack.pid");
 _Static_assert(offsetof(Ack, message) == 24, "layout of Ack.message");
+
+/* Reference and command generator at step k: the tanker's commands (paper Sec. VI, the three turn cases) and the receiver's reference trajectory in B_T. */
+#define REFUEL_REFERENCE_TYPE_NAME "refuel::Reference/v1/203f9913ad6e83b5"
+typedef struct Reference {
+    uint64_t step; /* [step] Step stamp: the virtual step k this sample belongs to (t = k * dt). */
+    double tanker_airspeed_cmd_mps; /* [m/s] Commanded tanker airspeed V_T. */
+    double tanker_altitude_cmd_m; /* [m] Commanded tanker altitude. */
+    double tanker_yaw_rate_cmd_radps; /* [rad/s] Commanded tanker yaw rate: the turn step through the case's filter. */
+    double yaw_rate_step_radps; /* [rad/s] The unfiltered turn step (the receiver schedules on it through 1/(10s+1)). */
+    double turn_lags_radps[4]; /* [rad/s] Turn-command filter states after step k, input side first. */
+    double xi_ref_bt_m[3]; /* [m] Receiver reference position (x, y, z) in B_T. */
+    double xi_ref_vel_bt_mps[3]; /* [m/s] Receiver reference velocity in B_T. */
+} Reference;
+_Static_assert(sizeof(Reference) == 120, "layout of Reference");
+_Static_assert(offsetof(Reference, step) == 0, "layout of Reference.step");
+_Static_assert(offsetof(Reference, tanker_airspeed_cmd_mps) == 8, "layout of Reference.tanker_airspeed_cmd_mps");
+_Static_assert(offsetof(Reference, tanker_altitude_cmd_m) == 16, "layout of Reference.tanker_altitude_cmd_m");
+_Static_assert(offsetof(Reference, tanker_yaw_rate_cmd_radps) == 24, "layout of Reference.tanker_yaw_rate_cmd_radps");
+_Static_assert(offsetof(Reference, yaw_rate_step_radps) == 32, "layout of Reference.yaw_rate_step_radps");
+_Static_assert(offsetof(Reference, turn_lags_radps) == 40, "layout of Reference.turn_lags_radps");
+_Static_assert(offsetof(Reference, xi_ref_bt_m) == 72, "layout of Reference.xi_ref_bt_m");
+_Static_assert(offsetof(Reference, xi_ref_vel_bt_mps) == 96, "layout of Reference.xi_ref_vel_bt_mps");
+
+/* Tanker autopilot output at step k (LQR + integral, Sec. V) and its integrators. */
+#define REFUEL_TANKERCONTROL_TYPE_NAME "refuel::TankerControl/v1/3fcd7702e0c8cb0b"
+typedef struct TankerControl {
+    uint64_t step; /* [step] Step stamp: the virtual step k this sample belongs to (t = k * dt). */
+    double aileron_rad; /* [rad] Aileron command (positive: right trailing edge down), before saturation. */
+    double elevator_rad; /* [rad] Elevator command, before saturation. */
+    double rudder_rad; /* [rad] Rudder command, before saturation. */
+    double throttle; /* [1] Throttle command, 0..1. */
+    double error_integrals[3]; /* [m, m s, rad] Integrals of the airspeed, altitude and yaw-rate errors after step k. */
+} TankerControl;
+_Static_assert(sizeof(TankerControl) == 64, "layout of TankerControl");
+_Static_assert(offsetof(TankerControl, step) == 0, "layout of TankerControl.step");
+_Static_assert(offsetof(TankerControl, aileron_rad) == 8, "layout of TankerControl.aileron_rad");
+_Static_assert(offsetof(TankerControl, elevator_rad) == 16, "layout of TankerControl.elevator_rad");
+_Static_assert(offsetof(TankerControl, rudder_rad) == 24, "layout of TankerControl.rudder_rad");
+_Static_assert(offsetof(TankerControl, throttle) == 32, "layout of TankerControl.throttle");
+_Static_assert(offsetof(TankerControl, error_integrals) == 40, "layout of TankerControl.error_integrals");
+
+/* Tanker plant state x_T (Eqs. 1-4) and the motion the receiver and the wake need. */
+#define REFUEL_TANKERSTATE_TYPE_NAME "refuel::TankerState/v1/2cf4bc82aa29d6b9"
+typedef struct TankerState {
+    uint64_t step; /* [step] Step stamp: the virtual step k this sample belongs to (t = k * dt). */
+    double airspeed_mps; /* [m/s] Airspeed V_T. */
+    double beta_rad; /* [rad] Sideslip beta_T. */
+    double alpha_rad; /* [rad] Angle of attack alpha_T. */
+    double omega_bt_radps[3]; /* [rad/s] Body rates (p_T, q_T, r_T) in B_T. */
+    double euler_bt_i_rad[3]; /* [rad] z-y-x Euler angles (phi_T, theta_T, psi_T) of B_T relative to I. */
+    double pos_i_m[3]; /* [m] Position (north, east, down) in I. */
+    double thrust_n; /* [N] Engine thrust T_T. */
+    double vel_bt_mps[3]; /* [m/s] Inertial velocity expressed in B_T. */
+    double omega_dot_bt_radps2[3]; /* [rad/s^2] Body angular acceleration in B_T. */
+    double lift_n; /* [N] Total lift L_T. */
+    double tail_lift_n; /* [N] Horizontal-tail lift (negative: download). */
+    double density_kgpm3; /* [kg/m^3] Air density at the tanker. */
+} TankerState;
+_Static_assert(sizeof(TankerState) == 184, "layout of TankerState");
+_Static_assert(offsetof(TankerState, step) == 0, "layout of TankerState.step");
+_Static_assert(offsetof(TankerState, airspeed_mps) == 8, "layout of TankerState.airspeed_mps");
+_Static_assert(offsetof(TankerState, beta_rad) == 16, "layout of TankerState.beta_rad");
+_Static_assert(offsetof(TankerState, alpha_rad) == 24, "layout of TankerState.alpha_rad");
+_Static_assert(offsetof(TankerState, omega_bt_radps) == 32, "layout of TankerState.omega_bt_radps");
+_Static_assert(offsetof(TankerState, euler_bt_i_rad) == 56, "layout of TankerState.euler_bt_i_rad");
+_Static_assert(offsetof(TankerState, pos_i_m) == 80, "layout of TankerState.pos_i_m");
+_Static_assert(offsetof(TankerState, thrust_n) == 104, "layout of TankerState.thrust_n");
+_Static_assert(offsetof(TankerState, vel_bt_mps) == 112, "layout of TankerState.vel_bt_mps");
+_Static_assert(offsetof(TankerState, omega_dot_bt_radps2) == 136, "layout of TankerState.omega_dot_bt_radps2");
+_Static_assert(offsetof(TankerState, lift_n) == 160, "layout of TankerState.lift_n");
+_Static_assert(offsetof(TankerState, tail_lift_n) == 168, "layout of TankerState.tail_lift_n");
+_Static_assert(offsetof(TankerState, density_kgpm3) == 176, "layout of TankerState.density_kgpm3");
+
+/* Receiver controller output at step k (LQR + integral, Sec. V) and its state. */
+#define REFUEL_RECEIVERCONTROL_TYPE_NAME "refuel::ReceiverControl/v1/fd9ed798f805f776"
+typedef struct ReceiverControl {
+    uint64_t step; /* [step] Step stamp: the virtual step k this sample belongs to (t = k * dt). */
+    double deflection_cmd_rad[5]; /* [rad] Commands: elevon, pitch flap, clamshell, thrust-vectoring delta_y, delta_z (rad). */
+    double throttle_cmd; /* [1] Throttle command, 0..1. */
+    double error_integral_m_s[3]; /* [m s] Integrals of the x, y, z errors after step k. */
+    double schedule_yaw_rate_radps; /* [rad/s] Scheduling yaw-rate filter output after step k. */
+    uint32_t allocation; /* [1] Allocation case of the controller that produced this sample (1, 2 or 3). */
+} ReceiverControl;
+_Static_assert(sizeof(ReceiverControl) == 96, "layout of ReceiverControl");
+_Static_assert(offsetof(ReceiverControl, step) == 0, "layout of ReceiverControl.step");
+_Static_assert(offsetof(ReceiverControl, deflection_cmd_rad) == 8, "layout of ReceiverControl.deflection_cmd_rad");
+_Static_assert(offsetof(ReceiverControl, throttle_cmd) == 48, "layout of ReceiverControl.throttle_cmd");
+_Static_assert(offsetof(ReceiverControl, error_integral_m_s) == 56, "layout of ReceiverControl.error_integral_m_s");
+_Static_assert(offsetof(ReceiverControl, schedule_yaw_rate_radps) == 80, "layout of ReceiverControl.schedule_yaw_rate_radps");
+_Static_assert(offsetof(ReceiverControl, allocation) == 88, "layout of ReceiverControl.allocation");
+
+/* Receiver plant state (Eqs. 5-8, relative to the tanker) and the tanker motion it integrated over (kept to extrapolate the tanker across the next step). */
+#define REFUEL_RECEIVERSTATE_TYPE_NAME "refuel::ReceiverState/v1/0c77a736d412824e"
+typedef struct ReceiverState {
+    uint64_t step; /* [step] Step stamp: the virtual step k this sample belongs to (t = k * dt). */
+    double xi_bt_m[3]; /* [m] Relative position xi = (x, y, z) in B_T. */
+    double airspeed_mps; /* [m/s] Airspeed V. */
+    double beta_rad; /* [rad] Sideslip beta. */
+    double alpha_rad; /* [rad] Angle of attack alpha. */
+    double euler_br_bt_rad[3]; /* [rad] z-y-x Euler angles (phi, theta, psi) of B_R relative to B_T. */
+    double omega_br_bt_radps[3]; /* [rad/s] Body rates (p, q, r) of B_R relative to B_T, in B_R. */
+    double thrust_n; /* [N] Engine thrust. */
+    double deflection_rad[5]; /* [rad] Actual deflections: elevon, pitch flap, clamshell, delta_y, delta_z. */
+    double prev_tanker_pos_i_m[3]; /* [m] Tanker position in I at the start of the step just integrated. */
+    double prev_tanker_vel_bt_mps[3]; /* [m/s] Tanker velocity in B_T at the start of the step just integrated. */
+    double prev_tanker_euler_rad[3]; /* [rad] Tanker Euler angles at the start of the step just integrated. */
+    double prev_tanker_omega_radps[3]; /* [rad/s] Tanker body rates at the start of the step just integrated. */
+    double prev_tanker_omega_dot_radps2[3]; /* [rad/s^2] Tanker angular acceleration at the start of the step just integrated. */
+} ReceiverState;
+_Static_assert(sizeof(ReceiverState) == 272, "layout of ReceiverState");
+_Static_assert(offsetof(ReceiverState, step) == 0, "layout of ReceiverState.step");
+_Static_assert(offsetof(ReceiverState, xi_bt_m) == 8, "layout of ReceiverState.xi_bt_m");
+_Static_assert(offsetof(ReceiverState, airspeed_mps) == 32, "layout of ReceiverState.airspeed_mps");
+_Static_assert(offsetof(ReceiverState, beta_rad) == 40, "layout of ReceiverState.beta_rad");
+_Static_assert(offsetof(ReceiverState, alpha_rad) == 48, "layout of ReceiverState.alpha_rad");
+_Static_assert(offsetof(ReceiverState, euler_br_bt_rad) == 56, "layout of ReceiverState.euler_br_bt_rad");
+_Static_assert(offsetof(ReceiverState, omega_br_bt_radps) == 80, "layout of ReceiverState.omega_br_bt_radps");
+_Static_assert(offsetof(ReceiverState, thrust_n) == 104, "layout of ReceiverState.thrust_n");
+_Static_assert(offsetof(ReceiverState, deflection_rad) == 112, "layout of ReceiverState.deflection_rad");
+_Static_assert(offsetof(ReceiverState, prev_tanker_pos_i_m) == 152, "layout of ReceiverState.prev_tanker_pos_i_m");
+_Static_assert(offsetof(ReceiverState, prev_tanker_vel_bt_mps) == 176, "layout of ReceiverState.prev_tanker_vel_bt_mps");
+_Static_assert(offsetof(ReceiverState, prev_tanker_euler_rad) == 200, "layout of ReceiverState.prev_tanker_euler_rad");
+_Static_assert(offsetof(ReceiverState, prev_tanker_omega_radps) == 224, "layout of ReceiverState.prev_tanker_omega_radps");
+_Static_assert(offsetof(ReceiverState, prev_tanker_omega_dot_radps2) == 248, "layout of ReceiverState.prev_tanker_omega_dot_radps2");
+
+/* Effective wind of the tanker's wake on the receiver at step k (Sec. IV), in B_R. */
+#define REFUEL_WAKE_TYPE_NAME "refuel::Wake/v1/d18fb82e462e0d24"
+typedef struct Wake {
+    uint64_t step; /* [step] Step stamp: the virtual step k this sample belongs to (t = k * dt). */
+    double w_br_mps[3]; /* [m/s] W = (Wx, Wy, Wz): line-averaged induced velocity. */
+    double w_dot_br_mps2[3]; /* [m/s^2] W_dot by backward difference (Eq. 6). */
+    double pqr_w_radps[3]; /* [rad/s] Rotational wind (P_w, Q_w, R_w): least-squares slopes of the induced field. */
+    double ramp; /* [1] Switch-on ramp factor, 0..1. */
+} Wake;
+_Static_assert(sizeof(Wake) == 88, "layout of Wake");
+_Static_assert(offsetof(Wake, step) == 0, "layout of Wake.step");
+_Static_assert(offsetof(Wake, w_br_mps) == 8, "layout of Wake.w_br_mps");
+_Static_assert(offsetof(Wake, w_dot_br_mps2) == 32, "layout of Wake.w_dot_br_mps2");
+_Static_assert(offsetof(Wake, pqr_w_radps) == 56, "layout of Wake.pqr_w_radps");
+_Static_assert(offsetof(Wake, ramp) == 80, "layout of Wake.ramp");
 
 #endif /* REFUEL_SCHEMA_H */

@@ -39,8 +39,150 @@ class Ack(ctypes.Structure):
 assert ctypes.sizeof(Ack) == 1048
 
 
+class Reference(ctypes.Structure):
+    """Reference and command generator at step k: the tanker's commands (paper Sec. VI, the three turn cases) and the receiver's reference trajectory in B_T."""
+
+    _fields_ = [
+        ("step", ctypes.c_uint64),  # [step] Step stamp: the virtual step k this sample belongs to (t = k * dt).
+        ("tanker_airspeed_cmd_mps", ctypes.c_double),  # [m/s] Commanded tanker airspeed V_T.
+        ("tanker_altitude_cmd_m", ctypes.c_double),  # [m] Commanded tanker altitude.
+        ("tanker_yaw_rate_cmd_radps", ctypes.c_double),  # [rad/s] Commanded tanker yaw rate: the turn step through the case's filter.
+        ("yaw_rate_step_radps", ctypes.c_double),  # [rad/s] The unfiltered turn step (the receiver schedules on it through 1/(10s+1)).
+        ("turn_lags_radps", ctypes.c_double * 4),  # [rad/s] Turn-command filter states after step k, input side first.
+        ("xi_ref_bt_m", ctypes.c_double * 3),  # [m] Receiver reference position (x, y, z) in B_T.
+        ("xi_ref_vel_bt_mps", ctypes.c_double * 3),  # [m/s] Receiver reference velocity in B_T.
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "refuel::Reference/v1/203f9913ad6e83b5"
+
+
+assert ctypes.sizeof(Reference) == 120
+
+
+class TankerControl(ctypes.Structure):
+    """Tanker autopilot output at step k (LQR + integral, Sec. V) and its integrators."""
+
+    _fields_ = [
+        ("step", ctypes.c_uint64),  # [step] Step stamp: the virtual step k this sample belongs to (t = k * dt).
+        ("aileron_rad", ctypes.c_double),  # [rad] Aileron command (positive: right trailing edge down), before saturation.
+        ("elevator_rad", ctypes.c_double),  # [rad] Elevator command, before saturation.
+        ("rudder_rad", ctypes.c_double),  # [rad] Rudder command, before saturation.
+        ("throttle", ctypes.c_double),  # [1] Throttle command, 0..1.
+        ("error_integrals", ctypes.c_double * 3),  # [m, m s, rad] Integrals of the airspeed, altitude and yaw-rate errors after step k.
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "refuel::TankerControl/v1/3fcd7702e0c8cb0b"
+
+
+assert ctypes.sizeof(TankerControl) == 64
+
+
+class TankerState(ctypes.Structure):
+    """Tanker plant state x_T (Eqs. 1-4) and the motion the receiver and the wake need."""
+
+    _fields_ = [
+        ("step", ctypes.c_uint64),  # [step] Step stamp: the virtual step k this sample belongs to (t = k * dt).
+        ("airspeed_mps", ctypes.c_double),  # [m/s] Airspeed V_T.
+        ("beta_rad", ctypes.c_double),  # [rad] Sideslip beta_T.
+        ("alpha_rad", ctypes.c_double),  # [rad] Angle of attack alpha_T.
+        ("omega_bt_radps", ctypes.c_double * 3),  # [rad/s] Body rates (p_T, q_T, r_T) in B_T.
+        ("euler_bt_i_rad", ctypes.c_double * 3),  # [rad] z-y-x Euler angles (phi_T, theta_T, psi_T) of B_T relative to I.
+        ("pos_i_m", ctypes.c_double * 3),  # [m] Position (north, east, down) in I.
+        ("thrust_n", ctypes.c_double),  # [N] Engine thrust T_T.
+        ("vel_bt_mps", ctypes.c_double * 3),  # [m/s] Inertial velocity expressed in B_T.
+        ("omega_dot_bt_radps2", ctypes.c_double * 3),  # [rad/s^2] Body angular acceleration in B_T.
+        ("lift_n", ctypes.c_double),  # [N] Total lift L_T.
+        ("tail_lift_n", ctypes.c_double),  # [N] Horizontal-tail lift (negative: download).
+        ("density_kgpm3", ctypes.c_double),  # [kg/m^3] Air density at the tanker.
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "refuel::TankerState/v1/2cf4bc82aa29d6b9"
+
+
+assert ctypes.sizeof(TankerState) == 184
+
+
+class ReceiverControl(ctypes.Structure):
+    """Receiver controller output at step k (LQR + integral, Sec. V) and its state."""
+
+    _fields_ = [
+        ("step", ctypes.c_uint64),  # [step] Step stamp: the virtual step k this sample belongs to (t = k * dt).
+        ("deflection_cmd_rad", ctypes.c_double * 5),  # [rad] Commands: elevon, pitch flap, clamshell, thrust-vectoring delta_y, delta_z (rad).
+        ("throttle_cmd", ctypes.c_double),  # [1] Throttle command, 0..1.
+        ("error_integral_m_s", ctypes.c_double * 3),  # [m s] Integrals of the x, y, z errors after step k.
+        ("schedule_yaw_rate_radps", ctypes.c_double),  # [rad/s] Scheduling yaw-rate filter output after step k.
+        ("allocation", ctypes.c_uint32),  # [1] Allocation case of the controller that produced this sample (1, 2 or 3).
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "refuel::ReceiverControl/v1/fd9ed798f805f776"
+
+
+assert ctypes.sizeof(ReceiverControl) == 96
+
+
+class ReceiverState(ctypes.Structure):
+    """Receiver plant state (Eqs. 5-8, relative to the tanker) and the tanker motion it integrated over (kept to extrapolate the tanker across the next step)."""
+
+    _fields_ = [
+        ("step", ctypes.c_uint64),  # [step] Step stamp: the virtual step k this sample belongs to (t = k * dt).
+        ("xi_bt_m", ctypes.c_double * 3),  # [m] Relative position xi = (x, y, z) in B_T.
+        ("airspeed_mps", ctypes.c_double),  # [m/s] Airspeed V.
+        ("beta_rad", ctypes.c_double),  # [rad] Sideslip beta.
+        ("alpha_rad", ctypes.c_double),  # [rad] Angle of attack alpha.
+        ("euler_br_bt_rad", ctypes.c_double * 3),  # [rad] z-y-x Euler angles (phi, theta, psi) of B_R relative to B_T.
+        ("omega_br_bt_radps", ctypes.c_double * 3),  # [rad/s] Body rates (p, q, r) of B_R relative to B_T, in B_R.
+        ("thrust_n", ctypes.c_double),  # [N] Engine thrust.
+        ("deflection_rad", ctypes.c_double * 5),  # [rad] Actual deflections: elevon, pitch flap, clamshell, delta_y, delta_z.
+        ("prev_tanker_pos_i_m", ctypes.c_double * 3),  # [m] Tanker position in I at the start of the step just integrated.
+        ("prev_tanker_vel_bt_mps", ctypes.c_double * 3),  # [m/s] Tanker velocity in B_T at the start of the step just integrated.
+        ("prev_tanker_euler_rad", ctypes.c_double * 3),  # [rad] Tanker Euler angles at the start of the step just integrated.
+        ("prev_tanker_omega_radps", ctypes.c_double * 3),  # [rad/s] Tanker body rates at the start of the step just integrated.
+        ("prev_tanker_omega_dot_radps2", ctypes.c_double * 3),  # [rad/s^2] Tanker angular acceleration at the start of the step just integrated.
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "refuel::ReceiverState/v1/0c77a736d412824e"
+
+
+assert ctypes.sizeof(ReceiverState) == 272
+
+
+class Wake(ctypes.Structure):
+    """Effective wind of the tanker's wake on the receiver at step k (Sec. IV), in B_R."""
+
+    _fields_ = [
+        ("step", ctypes.c_uint64),  # [step] Step stamp: the virtual step k this sample belongs to (t = k * dt).
+        ("w_br_mps", ctypes.c_double * 3),  # [m/s] W = (Wx, Wy, Wz): line-averaged induced velocity.
+        ("w_dot_br_mps2", ctypes.c_double * 3),  # [m/s^2] W_dot by backward difference (Eq. 6).
+        ("pqr_w_radps", ctypes.c_double * 3),  # [rad/s] Rotational wind (P_w, Q_w, R_w): least-squares slopes of the induced field.
+        ("ramp", ctypes.c_double),  # [1] Switch-on ramp factor, 0..1.
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "refuel::Wake/v1/d18fb82e462e0d24"
+
+
+assert ctypes.sizeof(Wake) == 88
+
+
 # Service name ('{role}' stands for a role name) -> Structure it carries.
 SERVICES = {
     "refuel/tick/{role}": Tick,
     "refuel/ack/{role}": Ack,
+    "reference": Reference,
+    "tanker-control": TankerControl,
+    "tanker-state": TankerState,
+    "receiver-control": ReceiverControl,
+    "receiver-state": ReceiverState,
+    "wake": Wake,
 }

@@ -6,6 +6,7 @@
 
 use crate::control::{Ack, Tick};
 use crate::field::{Field, FieldKind};
+use crate::physics::{ReceiverControl, ReceiverState, Reference, TankerControl, TankerState, Wake};
 use crate::topic::Topic;
 use core::fmt::Write as _;
 
@@ -41,13 +42,31 @@ impl TopicInfo {
 /// Every sample type the product puts on the bus.
 #[must_use]
 pub fn product_topics() -> Vec<TopicInfo> {
-    vec![TopicInfo::of::<Tick>(), TopicInfo::of::<Ack>()]
+    vec![
+        TopicInfo::of::<Tick>(),
+        TopicInfo::of::<Ack>(),
+        TopicInfo::of::<Reference>(),
+        TopicInfo::of::<TankerControl>(),
+        TopicInfo::of::<TankerState>(),
+        TopicInfo::of::<ReceiverControl>(),
+        TopicInfo::of::<ReceiverState>(),
+        TopicInfo::of::<Wake>(),
+    ]
 }
 
 /// Every product service name (`{role}` stands for a role name) with its struct name.
 #[must_use]
 pub fn product_services() -> Vec<(&'static str, &'static str)> {
-    vec![("refuel/tick/{role}", "Tick"), ("refuel/ack/{role}", "Ack")]
+    vec![
+        ("refuel/tick/{role}", "Tick"),
+        ("refuel/ack/{role}", "Ack"),
+        ("reference", "Reference"),
+        ("tanker-control", "TankerControl"),
+        ("tanker-state", "TankerState"),
+        ("receiver-control", "ReceiverControl"),
+        ("receiver-state", "ReceiverState"),
+        ("wake", "Wake"),
+    ]
 }
 
 fn one_line(text: &str) -> String {

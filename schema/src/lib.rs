@@ -11,6 +11,7 @@ pub mod control;
 pub mod field;
 pub mod generate;
 pub mod layout;
+pub mod physics;
 pub mod topic;
 
 pub use field::{Field, FieldKind, FieldType, Value};

@@ -8,11 +8,14 @@
 pub mod cli;
 pub mod fault;
 pub mod launcher;
+pub mod physics;
 pub mod runtime;
 pub mod scenario;
 
 /// The product's services (the physics services of issue 6 register here).
 #[must_use]
 pub fn product_registry() -> runtime::registry::Registry {
-    runtime::registry::Registry::new()
+    let mut r = runtime::registry::Registry::new();
+    physics::register(&mut r);
+    r
 }

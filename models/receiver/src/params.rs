@@ -221,6 +221,9 @@ pub struct ReceiverParams {
     pub design: DesignParams,
 }
 
+/// The shipped data file's text.
+pub const ICE_TOML: &str = include_str!("../../../data/aircraft/ice.toml");
+
 /// Path of the shipped data file, resolved from this crate's manifest directory.
 #[must_use]
 pub fn default_data_path() -> std::path::PathBuf {
@@ -248,9 +251,10 @@ impl ReceiverParams {
         Self::from_toml_str(&text, &shown)
     }
 
-    /// Load the shipped `data/aircraft/ice.toml`.
+    /// The shipped `data/aircraft/ice.toml`, embedded at compile time (so the binary
+    /// needs no source tree at run time).
     pub fn load_default() -> Result<Self, ParamsError> {
-        Self::from_file(&default_data_path())
+        Self::from_toml_str(ICE_TOML, "data/aircraft/ice.toml")
     }
 
     fn validate(&self, path: &str) -> Result<(), ParamsError> {

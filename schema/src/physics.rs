@@ -1,0 +1,138 @@
+//! The physics topics of the paper's simulation (issue 6): one sample per service per step.
+//!
+//! Stage order of one step k (see README): `reference` -> `tanker-control`,
+//! `receiver-control`, `vortex` -> `tanker-plant`, `receiver-plant` (-> recorder). Every
+//! input read at step k is stamped k; the plants publish x_{k+1} stamped k+1. Each sample is
+//! the publisher's complete state (contract 3): the controllers and the reference publish
+//! their integrator and filter states *after* step k, so a fresh process resumes from the
+//! last sample bit-exactly.
+
+crate::topic! {
+    /// Reference and command generator at step k: the tanker's commands (paper Sec. VI, the
+    /// three turn cases) and the receiver's reference trajectory in B_T.
+    pub struct Reference = "refuel::Reference/v1/203f9913ad6e83b5" {
+        /// Commanded tanker airspeed V_T.
+        tanker_airspeed_cmd_mps: f64 = "m/s",
+        /// Commanded tanker altitude.
+        tanker_altitude_cmd_m: f64 = "m",
+        /// Commanded tanker yaw rate: the turn step through the case's filter.
+        tanker_yaw_rate_cmd_radps: f64 = "rad/s",
+        /// The unfiltered turn step (the receiver schedules on it through 1/(10s+1)).
+        yaw_rate_step_radps: f64 = "rad/s",
+        /// Turn-command filter states after step k, input side first.
+        turn_lags_radps: [f64; 4] = "rad/s",
+        /// Receiver reference position (x, y, z) in B_T.
+        xi_ref_bt_m: [f64; 3] = "m",
+        /// Receiver reference velocity in B_T.
+        xi_ref_vel_bt_mps: [f64; 3] = "m/s",
+    }
+}
+
+crate::topic! {
+    /// Tanker autopilot output at step k (LQR + integral, Sec. V) and its integrators.
+    pub struct TankerControl = "refuel::TankerControl/v1/3fcd7702e0c8cb0b" {
+        /// Aileron command (positive: right trailing edge down), before saturation.
+        aileron_rad: f64 = "rad",
+        /// Elevator command, before saturation.
+        elevator_rad: f64 = "rad",
+        /// Rudder command, before saturation.
+        rudder_rad: f64 = "rad",
+        /// Throttle command, 0..1.
+        throttle: f64 = "1",
+        /// Integrals of the airspeed, altitude and yaw-rate errors after step k.
+        error_integrals: [f64; 3] = "m, m s, rad",
+    }
+}
+
+crate::topic! {
+    /// Tanker plant state x_T (Eqs. 1-4) and the motion the receiver and the wake need.
+    pub struct TankerState = "refuel::TankerState/v1/2cf4bc82aa29d6b9" {
+        /// Airspeed V_T.
+        airspeed_mps: f64 = "m/s",
+        /// Sideslip beta_T.
+        beta_rad: f64 = "rad",
+        /// Angle of attack alpha_T.
+        alpha_rad: f64 = "rad",
+        /// Body rates (p_T, q_T, r_T) in B_T.
+        omega_bt_radps: [f64; 3] = "rad/s",
+        /// z-y-x Euler angles (phi_T, theta_T, psi_T) of B_T relative to I.
+        euler_bt_i_rad: [f64; 3] = "rad",
+        /// Position (north, east, down) in I.
+        pos_i_m: [f64; 3] = "m",
+        /// Engine thrust T_T.
+        thrust_n: f64 = "N",
+        /// Inertial velocity expressed in B_T.
+        vel_bt_mps: [f64; 3] = "m/s",
+        /// Body angular acceleration in B_T.
+        omega_dot_bt_radps2: [f64; 3] = "rad/s^2",
+        /// Total lift L_T.
+        lift_n: f64 = "N",
+        /// Horizontal-tail lift (negative: download).
+        tail_lift_n: f64 = "N",
+        /// Air density at the tanker.
+        density_kgpm3: f64 = "kg/m^3",
+    }
+}
+
+crate::topic! {
+    /// Receiver controller output at step k (LQR + integral, Sec. V) and its state.
+    pub struct ReceiverControl = "refuel::ReceiverControl/v1/fd9ed798f805f776" {
+        /// Commands: elevon, pitch flap, clamshell, thrust-vectoring delta_y, delta_z (rad).
+        deflection_cmd_rad: [f64; 5] = "rad",
+        /// Throttle command, 0..1.
+        throttle_cmd: f64 = "1",
+        /// Integrals of the x, y, z errors after step k.
+        error_integral_m_s: [f64; 3] = "m s",
+        /// Scheduling yaw-rate filter output after step k.
+        schedule_yaw_rate_radps: f64 = "rad/s",
+        /// Allocation case of the controller that produced this sample (1, 2 or 3).
+        allocation: u32 = "1",
+    }
+}
+
+crate::topic! {
+    /// Receiver plant state (Eqs. 5-8, relative to the tanker) and the tanker motion it
+    /// integrated over (kept to extrapolate the tanker across the next step).
+    pub struct ReceiverState = "refuel::ReceiverState/v1/0c77a736d412824e" {
+        /// Relative position xi = (x, y, z) in B_T.
+        xi_bt_m: [f64; 3] = "m",
+        /// Airspeed V.
+        airspeed_mps: f64 = "m/s",
+        /// Sideslip beta.
+        beta_rad: f64 = "rad",
+        /// Angle of attack alpha.
+        alpha_rad: f64 = "rad",
+        /// z-y-x Euler angles (phi, theta, psi) of B_R relative to B_T.
+        euler_br_bt_rad: [f64; 3] = "rad",
+        /// Body rates (p, q, r) of B_R relative to B_T, in B_R.
+        omega_br_bt_radps: [f64; 3] = "rad/s",
+        /// Engine thrust.
+        thrust_n: f64 = "N",
+        /// Actual deflections: elevon, pitch flap, clamshell, delta_y, delta_z.
+        deflection_rad: [f64; 5] = "rad",
+        /// Tanker position in I at the start of the step just integrated.
+        prev_tanker_pos_i_m: [f64; 3] = "m",
+        /// Tanker velocity in B_T at the start of the step just integrated.
+        prev_tanker_vel_bt_mps: [f64; 3] = "m/s",
+        /// Tanker Euler angles at the start of the step just integrated.
+        prev_tanker_euler_rad: [f64; 3] = "rad",
+        /// Tanker body rates at the start of the step just integrated.
+        prev_tanker_omega_radps: [f64; 3] = "rad/s",
+        /// Tanker angular acceleration at the start of the step just integrated.
+        prev_tanker_omega_dot_radps2: [f64; 3] = "rad/s^2",
+    }
+}
+
+crate::topic! {
+    /// Effective wind of the tanker's wake on the receiver at step k (Sec. IV), in B_R.
+    pub struct Wake = "refuel::Wake/v1/d18fb82e462e0d24" {
+        /// W = (Wx, Wy, Wz): line-averaged induced velocity.
+        w_br_mps: [f64; 3] = "m/s",
+        /// W_dot by backward difference (Eq. 6).
+        w_dot_br_mps2: [f64; 3] = "m/s^2",
+        /// Rotational wind (P_w, Q_w, R_w): least-squares slopes of the induced field.
+        pqr_w_radps: [f64; 3] = "rad/s",
+        /// Switch-on ramp factor, 0..1.
+        ramp: f64 = "1",
+    }
+}

@@ -1,0 +1,239 @@
+//! `receiver-plant` (Eqs. 5-8 relative to the tanker, RK4) and `receiver-lqi` (the
+//! gain-scheduled LQR + integral stationkeeping controller in one allocation case).
+//!
+//! The tanker's motion inside one receiver step: the tanker plant publishes its state at
+//! t_k (stamped k); the receiver plant extrapolates linearly from the motion at t_{k-1}
+//! (kept in its own published state) through the motion at t_k over [t_k, t_{k+1}]
+//! (zero slope at k = 0). Second-order accurate, and it keeps the stamp rule: no stage of
+//! step k reads a sample stamped k+1.
+
+use super::convert::{
+    prev_tanker, receiver_vector, tanker_motion, write_prev_tanker, write_receiver_state,
+};
+use super::{build_error, check_range};
+use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
+use nalgebra::Vector3;
+use refuel_models::atmosphere::Atmosphere;
+use refuel_models::motion_builders::SteadyLevelTurn;
+use refuel_receiver::actuators::Controls;
+use refuel_receiver::controller::{ControllerState, ReceiverController, ScheduleCommand};
+use refuel_receiver::design::{Allocation, ReceiverDesign};
+use refuel_receiver::params::ReceiverParams;
+use refuel_receiver::plant::{ReceiverPlant, StateVector, WindInput};
+use refuel_receiver::reference::ReferenceParams;
+use refuel_receiver::sim::state_at_trim;
+use refuel_receiver::trim::{trim, TrimCondition};
+use refuel_schema::physics::{ReceiverControl, ReceiverState, Reference, TankerState, Wake};
+use refuel_tanker::params::TankerParams;
+use serde::Deserialize;
+
+fn load_receiver(
+    ctx: &BuildContext,
+    aircraft: &Option<String>,
+) -> Result<ReceiverParams, BuildError> {
+    match aircraft {
+        Some(f) => {
+            ReceiverParams::from_file(&super::resolve(ctx, f)).map_err(|e| build_error(ctx, e))
+        }
+        None => ReceiverParams::load_default().map_err(|e| build_error(ctx, e)),
+    }
+}
+
+/// `[roles.receiver-plant.params]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReceiverPlantParams {
+    /// Receiver data file (relative to the scenario; default: data/aircraft/ice.toml).
+    pub aircraft: Option<String>,
+    /// Tanker data file for the initial trim (default: the embedded kc135r.toml).
+    pub tanker_aircraft: Option<String>,
+    /// Tanker airspeed of the initial trim, m/s (default 200).
+    pub airspeed_mps: Option<f64>,
+    /// Altitude of the initial trim, m (default 7010).
+    pub altitude_m: Option<f64>,
+    /// Initial position in B_T, m (default: the paper's observation point).
+    pub xi0_bt_m: Option<[f64; 3]>,
+}
+
+/// The receiver plant: reads u_k, the tanker at t_k and the wake at t_k; publishes x_{k+1}.
+pub struct ReceiverPlantService {
+    plant: ReceiverPlant,
+    x: StateVector,
+    last: ReceiverState,
+    dt_s: f64,
+}
+
+impl Participant for ReceiverPlantService {
+    type Input = (ReceiverControl, TankerState, Wake);
+    type Output = ReceiverState;
+    const LEADS: bool = true;
+
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        let p: ReceiverPlantParams = ctx.params()?;
+        let plant = ReceiverPlant::new(load_receiver(ctx, &p.aircraft)?);
+        let tanker = match &p.tanker_aircraft {
+            Some(f) => {
+                TankerParams::from_file(&super::resolve(ctx, f)).map_err(|e| build_error(ctx, e))?
+            }
+            None => TankerParams::kc135r(),
+        };
+        let v = p.airspeed_mps.unwrap_or(200.0);
+        let h = p.altitude_m.unwrap_or(7010.0);
+        check_range(ctx, "airspeed_mps", v, 150.0, 250.0)?;
+        check_range(ctx, "altitude_m", h, 0.0, 11_000.0)?;
+        let t_trim = refuel_tanker::trim::trim(
+            &tanker,
+            &refuel_tanker::trim::TrimCondition {
+                airspeed_mps: v,
+                altitude_m: h,
+                yaw_rate_radps: 0.0,
+            },
+        )
+        .map_err(|e| build_error(ctx, format!("tanker trim for the initial condition: {e}")))?;
+        let cond = TrimCondition {
+            tanker: SteadyLevelTurn {
+                airspeed_mps: v,
+                psi_dot_radps: 0.0,
+                alpha_rad: t_trim.state.alpha_rad(),
+                altitude_m: h,
+                density_kgpm3: Atmosphere::isa(h).density_kgpm3,
+                weight_n: tanker.mass.mass_kg * refuel_models::G0,
+            },
+            xi_bt_m: Vector3::from(
+                p.xi0_bt_m
+                    .unwrap_or(ReferenceParams::default().observation_bt_m),
+            ),
+        };
+        let r_trim = trim(&plant, &cond)
+            .map_err(|e| build_error(ctx, format!("initial receiver trim: {e}")))?;
+        Ok(Self {
+            plant,
+            x: state_at_trim(&r_trim),
+            last: ReceiverState::default(),
+            dt_s: ctx.dt_s,
+        })
+    }
+
+    fn init(&mut self, out: &mut ReceiverState) -> Result<(), StepError> {
+        write_receiver_state(out, &self.x);
+        self.last = *out;
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        k: u64,
+        (u, ts, w): &(ReceiverControl, TankerState, Wake),
+        out: &mut ReceiverState,
+    ) -> Result<(), StepError> {
+        let now = tanker_motion(ts);
+        let prev = if k == 0 {
+            now
+        } else {
+            prev_tanker(&self.last, &now)
+        };
+        let mut cmd = Controls::zeros();
+        for (i, d) in u.deflection_cmd_rad.iter().enumerate() {
+            cmd[i] = *d;
+        }
+        cmd[5] = u.throttle_cmd;
+        let wind = WindInput {
+            wind_br_mps: Vector3::from(w.w_br_mps),
+            wind_dot_br_mps2: Vector3::from(w.w_dot_br_mps2),
+            omega_wind_br_radps: Vector3::from(w.pqr_w_radps),
+        };
+        let dt = self.dt_s;
+        self.x = self.plant.step(&self.x, &cmd, &wind, dt, |tau| {
+            prev.lerp(&now, 1.0 + tau / dt)
+        });
+        write_receiver_state(out, &self.x);
+        write_prev_tanker(out, &now);
+        self.last = *out;
+        Ok(())
+    }
+
+    fn restore(&mut self, last: &ReceiverState) -> Result<(), StepError> {
+        self.x = receiver_vector(last);
+        self.last = *last;
+        Ok(())
+    }
+}
+
+/// `[roles.receiver-control.params]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReceiverControlParams {
+    /// Allocation case: 1 effectors + thrust vectoring, 2 effectors only, 3 elevon + thrust vectoring.
+    pub allocation: u8,
+    /// Receiver data file the controller is designed on (default: data/aircraft/ice.toml).
+    pub aircraft: Option<String>,
+}
+
+/// The receiver controller: reads x_k and the reference, publishes u_k and its state.
+pub struct ReceiverControlService {
+    controller: ReceiverController,
+    tau_s: f64,
+    dt_s: f64,
+}
+
+impl Participant for ReceiverControlService {
+    type Input = (ReceiverState, Reference);
+    type Output = ReceiverControl;
+
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        let p: ReceiverControlParams = ctx.params()?;
+        let case = Allocation::from_number(p.allocation)
+            .map_err(|e| build_error(ctx, format!("`allocation`: {e}")))?;
+        let plant = ReceiverPlant::new(load_receiver(ctx, &p.aircraft)?);
+        let design = ReceiverDesign::new(&plant, case)
+            .map_err(|e| build_error(ctx, format!("receiver design: {e}")))?;
+        let tau_s = plant.params.controller.schedule_filter_tau_s;
+        Ok(Self {
+            controller: ReceiverController::new(design.law(), case, tau_s, 0.0),
+            tau_s,
+            dt_s: ctx.dt_s,
+        })
+    }
+
+    fn init(&mut self, _: &mut ReceiverControl) -> Result<(), StepError> {
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        _k: u64,
+        (s, r): &(ReceiverState, Reference),
+        out: &mut ReceiverControl,
+    ) -> Result<(), StepError> {
+        let sched = ScheduleCommand {
+            tanker_speed_mps: r.tanker_airspeed_cmd_mps,
+            yaw_rate_radps: r.yaw_rate_step_radps,
+        };
+        let u = self.controller.step(
+            &receiver_vector(s),
+            &Vector3::from(r.xi_ref_bt_m),
+            &sched,
+            self.dt_s,
+        );
+        for (i, d) in out.deflection_cmd_rad.iter_mut().enumerate() {
+            *d = u[i];
+        }
+        out.throttle_cmd = u[5];
+        let st = self.controller.state();
+        out.error_integral_m_s = st.error_integral_m_s;
+        out.schedule_yaw_rate_radps = st.schedule_yaw_rate_radps;
+        out.allocation = u32::from(self.controller.allocation().number());
+        Ok(())
+    }
+
+    fn restore(&mut self, last: &ReceiverControl) -> Result<(), StepError> {
+        let state = ControllerState {
+            error_integral_m_s: last.error_integral_m_s,
+            schedule_yaw_rate_radps: last.schedule_yaw_rate_radps,
+        };
+        let law = self.controller.law().clone();
+        self.controller =
+            ReceiverController::from_state(law, self.controller.allocation(), self.tau_s, &state);
+        Ok(())
+    }
+}

@@ -1,0 +1,163 @@
+//! `tanker-plant` (Eqs. 1-4, RK4) and `tanker-autopilot` (gain-scheduled LQR + integral).
+
+use super::build_error;
+use super::convert::{tanker_model_state, write_tanker_state};
+use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
+use refuel_schema::physics::{Reference, TankerControl, TankerState};
+use refuel_tanker::autopilot::{Autopilot, AutopilotDesign, AutopilotState, TankerCommand};
+use refuel_tanker::params::TankerParams;
+use refuel_tanker::plant::{self, TankerInput, TankerState as TankerModelState};
+use refuel_tanker::trim::{trim, TrimCondition};
+use serde::Deserialize;
+
+/// `[roles.tanker-plant.params]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankerPlantParams {
+    /// Aircraft data file (relative to the scenario; default: the embedded kc135r.toml).
+    pub aircraft: Option<String>,
+    /// Airspeed of the initial straight-level trim, m/s (default 200).
+    pub airspeed_mps: Option<f64>,
+    /// Altitude of the initial trim, m (default 7010).
+    pub altitude_m: Option<f64>,
+}
+
+/// `[roles.tanker-control.params]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankerControlParams {
+    /// Aircraft data file the autopilot is designed on (default: the embedded kc135r.toml).
+    pub aircraft: Option<String>,
+}
+
+fn load_params(ctx: &BuildContext, aircraft: &Option<String>) -> Result<TankerParams, BuildError> {
+    match aircraft {
+        Some(f) => {
+            TankerParams::from_file(&super::resolve(ctx, f)).map_err(|e| build_error(ctx, e))
+        }
+        None => Ok(TankerParams::kc135r()),
+    }
+}
+
+/// The tanker plant: reads u_k, publishes x_{k+1} and the motion at t_{k+1}.
+pub struct TankerPlantService {
+    params: TankerParams,
+    x: TankerModelState,
+    u0: TankerInput,
+    dt_s: f64,
+}
+
+impl Participant for TankerPlantService {
+    type Input = (TankerControl,);
+    type Output = TankerState;
+    const LEADS: bool = true;
+
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        let p: TankerPlantParams = ctx.params()?;
+        let params = load_params(ctx, &p.aircraft)?;
+        let cond = TrimCondition {
+            airspeed_mps: p.airspeed_mps.unwrap_or(200.0),
+            altitude_m: p.altitude_m.unwrap_or(7010.0),
+            yaw_rate_radps: 0.0,
+        };
+        super::check_range(ctx, "airspeed_mps", cond.airspeed_mps, 150.0, 250.0)?;
+        super::check_range(ctx, "altitude_m", cond.altitude_m, 0.0, 11_000.0)?;
+        let t = trim(&params, &cond).map_err(|e| build_error(ctx, format!("initial trim: {e}")))?;
+        Ok(Self {
+            params,
+            x: t.state,
+            u0: t.input,
+            dt_s: ctx.dt_s,
+        })
+    }
+
+    fn init(&mut self, out: &mut TankerState) -> Result<(), StepError> {
+        write_tanker_state(
+            out,
+            &self.x,
+            &plant::motion(&self.params, &self.x, &self.u0),
+        );
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        _k: u64,
+        (u,): &(TankerControl,),
+        out: &mut TankerState,
+    ) -> Result<(), StepError> {
+        let input = TankerInput {
+            aileron_rad: u.aileron_rad,
+            elevator_rad: u.elevator_rad,
+            rudder_rad: u.rudder_rad,
+            throttle: u.throttle,
+        };
+        self.x = plant::step(&self.params, &self.x, &input, self.dt_s);
+        write_tanker_state(out, &self.x, &plant::motion(&self.params, &self.x, &input));
+        Ok(())
+    }
+
+    fn restore(&mut self, last: &TankerState) -> Result<(), StepError> {
+        self.x = tanker_model_state(last);
+        Ok(())
+    }
+}
+
+/// The tanker autopilot: reads x_k and the commands, publishes u_k and its integrators.
+pub struct TankerAutopilotService {
+    autopilot: Autopilot,
+    dt_s: f64,
+}
+
+impl Participant for TankerAutopilotService {
+    type Input = (TankerState, Reference);
+    type Output = TankerControl;
+
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        let p: TankerControlParams = ctx.params()?;
+        let params = load_params(ctx, &p.aircraft)?;
+        let design = AutopilotDesign::paper(&params)
+            .map_err(|e| build_error(ctx, format!("autopilot design: {e}")))?;
+        Ok(Self {
+            autopilot: design.autopilot(),
+            dt_s: ctx.dt_s,
+        })
+    }
+
+    fn init(&mut self, _: &mut TankerControl) -> Result<(), StepError> {
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        _k: u64,
+        (s, r): &(TankerState, Reference),
+        out: &mut TankerControl,
+    ) -> Result<(), StepError> {
+        let x = tanker_model_state(s);
+        let cmd = TankerCommand {
+            airspeed_mps: r.tanker_airspeed_cmd_mps,
+            altitude_m: r.tanker_altitude_cmd_m,
+            yaw_rate_radps: r.tanker_yaw_rate_cmd_radps,
+        };
+        let u = self.autopilot.command(&x, &cmd);
+        self.autopilot.advance(&x, &cmd, self.dt_s);
+        out.aileron_rad = u.aileron_rad;
+        out.elevator_rad = u.elevator_rad;
+        out.rudder_rad = u.rudder_rad;
+        out.throttle = u.throttle;
+        out.error_integrals = self.autopilot.state().error_integrals;
+        Ok(())
+    }
+
+    fn restore(&mut self, last: &TankerControl) -> Result<(), StepError> {
+        let schedule = self.autopilot.schedule().clone();
+        self.autopilot = Autopilot::from_state(
+            schedule,
+            AutopilotState {
+                error_integrals: last.error_integrals,
+            },
+        );
+        Ok(())
+    }
+}

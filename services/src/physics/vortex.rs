@@ -1,0 +1,82 @@
+//! `wake-vortex`: the tanker's wing and tail vortex pairs evaluated on the receiver through
+//! the averaging kernel (Sec. IV): effective wind W, W_dot and the rotational wind terms.
+
+use super::build_error;
+use super::convert::tanker_motion;
+use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
+use nalgebra::Vector3;
+use refuel_schema::physics::{ReceiverState, TankerState, Wake as WakeSample};
+use refuel_wake::{Wake, WakeParams, WindRate};
+use serde::Deserialize;
+
+/// `[roles.vortex.params]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VortexParams {
+    /// Wake data file (relative to the scenario; default: the project's data/wake.toml).
+    pub wake: Option<String>,
+    /// Override of the switch-on time, s (paper: 10).
+    pub on_time_s: Option<f64>,
+}
+
+/// The vortex service.
+pub struct WakeVortexService {
+    wake: Wake,
+    rate: WindRate,
+    dt_s: f64,
+}
+
+impl Participant for WakeVortexService {
+    type Input = (TankerState, ReceiverState);
+    type Output = WakeSample;
+
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        let p: VortexParams = ctx.params()?;
+        let mut params = match &p.wake {
+            Some(f) => {
+                WakeParams::from_file(&super::resolve(ctx, f)).map_err(|e| build_error(ctx, e))?
+            }
+            None => WakeParams::project_default(),
+        };
+        if let Some(t) = p.on_time_s {
+            super::check_range(ctx, "on_time_s", t, 0.0, 1.0e6)?;
+            params.switch.on_time_s = t;
+        }
+        Ok(Self {
+            wake: Wake::new(params),
+            rate: WindRate::new(ctx.dt_s),
+            dt_s: ctx.dt_s,
+        })
+    }
+
+    fn init(&mut self, _: &mut WakeSample) -> Result<(), StepError> {
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        k: u64,
+        (ts, rs): &(TankerState, ReceiverState),
+        out: &mut WakeSample,
+    ) -> Result<(), StepError> {
+        let t = k as f64 * self.dt_s;
+        let m = tanker_motion(ts);
+        let ew = self.wake.effective_wind(
+            &m,
+            &Vector3::from(rs.xi_bt_m),
+            &Vector3::from(rs.euler_br_bt_rad),
+            t,
+        );
+        out.w_br_mps = ew.w_br_mps;
+        out.w_dot_br_mps2 = self.rate.update(ew.w_br_mps);
+        out.pqr_w_radps = ew.pqr_w_radps;
+        out.ramp = self.wake.params().switch.factor(t);
+        Ok(())
+    }
+
+    fn restore(&mut self, last: &WakeSample) -> Result<(), StepError> {
+        self.rate.prev_w_br_mps = last.w_br_mps;
+        self.rate.primed = true;
+        Ok(())
+    }
+}
