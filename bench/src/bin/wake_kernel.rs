@@ -133,6 +133,21 @@ fn main() {
                     ));
                 },
             );
+            let r_br_bt =
+                *refuel_wake::nalgebra::Rotation3::from_euler_angles(euler.x, euler.y, euler.z)
+                    .matrix();
+            push(
+                "effective_wind_with_rotation (R_BR_BT given)",
+                hs_flops,
+                &mut || {
+                    black_box(wake.effective_wind_with_rotation(
+                        black_box(&motion),
+                        black_box(&xi),
+                        black_box(&r_br_bt),
+                        t,
+                    ));
+                },
+            );
             push(
                 "effective_wind: build + horseshoe kernel + average",
                 hs_flops,
