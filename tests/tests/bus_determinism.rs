@@ -1,6 +1,6 @@
 //! Show 1: the multi-process record is byte-identical to the in-process one, for every wait
-//! strategy, also with the other core loaded by a busy process; and the record obeys the
-//! plant's exact update.
+//! strategy, pinned or not, also with the other core loaded by a busy process; and the
+//! record obeys the plant's exact update.
 
 use refuel_tests::fixtures::{DoubleIntegrator, FixPlantState};
 use refuel_tests::harness::{
@@ -54,15 +54,41 @@ fn multi_process_records_equal_in_process_for_every_wait_strategy_also_under_loa
     let scenario = write_scenario(&dir, "bus-fixture", &fixture_scenario());
     let reference = record_of(&dir, &scenario, "in-process", &["--in-process"]);
     assert_eq!(reference.len(), 3, "one CSV per topic");
-    for wait in ["block", "spin", "hybrid"] {
+    for wait in ["block", "spin", "hybrid", "futex"] {
         let rec = record_of(&dir, &scenario, wait, &["--wait", wait]);
         assert!(
             rec == reference,
             "wait {wait}: the multi-process record differs from the in-process one"
         );
     }
+    // Pinned: every process on CPU 0, or split over CPUs 0 and 1.
+    for (name, pins) in [
+        (
+            "pinned-one-core",
+            "{ scheduler = 0, reference = 0, controller = 0, plant = 0, recorder = 0 }",
+        ),
+        (
+            "pinned-split",
+            "{ scheduler = 0, reference = 1, controller = 0, plant = 1, recorder = 0 }",
+        ),
+    ] {
+        let text = fixture_scenario().replace(
+            "stage_timeout_s = 5.0",
+            &format!("stage_timeout_s = 5.0\npinning = {pins}"),
+        );
+        let pinned = write_scenario(&dir, name, &text);
+        let rec = record_of(&dir, &pinned, name, &["--wait", "futex"]);
+        assert!(
+            rec == reference,
+            "{name}: the multi-process record differs from the in-process one"
+        );
+        assert_eq!(
+            manifest(&dir.join(name))["pinning"]["plant"],
+            if name == "pinned-split" { 1 } else { 0 }
+        );
+    }
     let _busy = Busy::start();
-    for wait in ["block", "spin", "hybrid"] {
+    for wait in ["block", "spin", "hybrid", "futex"] {
         let rec = record_of(
             &dir,
             &scenario,

@@ -4,6 +4,7 @@
 pub mod assemble;
 pub mod bus;
 pub mod control;
+pub mod futex;
 pub mod in_process;
 pub mod participant;
 pub mod record;

@@ -4,14 +4,19 @@
 //!   than cores still make progress (spinning is for one process per core).
 //! * `block`: sleep on an iceoryx2 event (`Listener::timed_wait`), woken by the sender's
 //!   `Notifier::notify` after it published.
-//! * `hybrid`: spin for a bounded time (`hybrid_spin_us`), then block.
+//! * `hybrid`: spin for a bounded time (`hybrid_spin_us`), then block as `block` does.
+//! * `futex`: sleep on a futex word in the run's shared doorbell segment
+//!   ([`crate::runtime::futex`]): the same hand-off as `block` without the socket.
 //!
-//! Payloads always travel in iceoryx2 samples; the event only wakes. A wake-up sent before
-//! the wait starts is kept by the event, so no hand-off is lost.
+//! Payloads always travel in iceoryx2 samples; the wake-up only wakes. A wake-up sent before
+//! the wait starts is kept (the event queues it; the futex word has moved on), so no
+//! hand-off is lost.
 
+use crate::runtime::futex::{self, DoorbellSegment};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
+use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 /// How a process waits.
@@ -24,8 +29,10 @@ pub enum WaitStrategy {
     Spin,
     /// Sleep on an iceoryx2 event.
     Block,
-    /// Spin a bounded time, then sleep.
+    /// Spin a bounded time, then sleep on the iceoryx2 event.
     Hybrid,
+    /// Sleep on a futex word in the run's shared doorbell segment.
+    Futex,
 }
 
 impl WaitStrategy {
@@ -36,48 +43,58 @@ impl WaitStrategy {
             WaitStrategy::Spin => "spin",
             WaitStrategy::Block => "block",
             WaitStrategy::Hybrid => "hybrid",
+            WaitStrategy::Futex => "futex",
         }
-    }
-
-    /// Whether senders must ring the event after publishing.
-    #[must_use]
-    pub fn uses_events(self) -> bool {
-        !matches!(self, WaitStrategy::Spin)
     }
 }
 
 /// Period at which a waiting process runs its housekeeping check (deadline, dead peers).
 pub const CHECK_PERIOD: Duration = Duration::from_millis(20);
 
-/// The waiting side: a strategy and, unless spinning, the listener to sleep on.
+enum Sleep<S: Service> {
+    None,
+    Event(Listener<S>),
+    Futex(DoorbellSegment, usize),
+}
+
+/// The waiting side: a strategy and what it sleeps on.
 pub struct Waiter<S: Service> {
     strategy: WaitStrategy,
     spin_budget: Duration,
-    listener: Option<Listener<S>>,
+    sleep: Sleep<S>,
+}
+
+fn prefix_of<S: Service>(node: &Node<S>) -> String {
+    node.config().global.prefix.to_string()
 }
 
 impl<S: Service> Waiter<S> {
-    /// A waiter on event service `wake` (ignored for `spin`).
+    /// A waiter woken through `wake` (an event service name, or a doorbell word name).
     pub fn new(
         node: &Node<S>,
         strategy: WaitStrategy,
         spin_budget: Duration,
         wake: &str,
     ) -> Result<Self, String> {
-        let listener = if strategy.uses_events() {
-            let ev = crate::runtime::bus::open_event(node, wake)?;
-            Some(
-                ev.listener_builder()
-                    .create()
-                    .map_err(|e| format!("cannot create listener on `{wake}`: {e:?}"))?,
-            )
-        } else {
-            None
+        let sleep = match strategy {
+            WaitStrategy::Spin => Sleep::None,
+            WaitStrategy::Block | WaitStrategy::Hybrid => {
+                let ev = crate::runtime::bus::open_event(node, wake)?;
+                Sleep::Event(
+                    ev.listener_builder()
+                        .create()
+                        .map_err(|e| format!("cannot create listener on `{wake}`: {e:?}"))?,
+                )
+            }
+            WaitStrategy::Futex => Sleep::Futex(
+                DoorbellSegment::open(&prefix_of(node))?,
+                DoorbellSegment::index(wake),
+            ),
         };
         Ok(Self {
             strategy,
             spin_budget,
-            listener,
+            sleep,
         })
     }
 
@@ -88,6 +105,13 @@ impl<S: Service> Waiter<S> {
         mut poll: impl FnMut() -> Result<Option<T>, E>,
         mut check: impl FnMut() -> Result<(), E>,
     ) -> Result<T, E> {
+        let word = match &self.sleep {
+            Sleep::Futex(seg, i) => Some(seg.word(*i)),
+            _ => None,
+        };
+        // Read the doorbell before polling: a ring after this read changes the word, so the
+        // sleep below returns at once.
+        let mut seen = word.map_or(0, |w| w.load(Ordering::Acquire));
         if let Some(v) = poll()? {
             return Ok(v);
         }
@@ -98,11 +122,16 @@ impl<S: Service> Waiter<S> {
             let spinning = match self.strategy {
                 WaitStrategy::Spin => true,
                 WaitStrategy::Hybrid => start.elapsed() < self.spin_budget,
-                WaitStrategy::Block => false,
+                WaitStrategy::Block | WaitStrategy::Futex => false,
             };
-            match (&self.listener, spinning) {
-                (Some(listener), false) => {
+            match (&self.sleep, spinning) {
+                (Sleep::Event(listener), false) => {
                     let _ = listener.timed_wait(|_| {}, CHECK_PERIOD);
+                }
+                (Sleep::Futex(..), false) => {
+                    let w = word.expect("futex word");
+                    futex::wait(w, seen, CHECK_PERIOD);
+                    seen = w.load(Ordering::Acquire);
                 }
                 _ => {
                     polls = polls.wrapping_add(1);
@@ -124,35 +153,50 @@ impl<S: Service> Waiter<S> {
     }
 }
 
-/// The sending side: rings the receiver's event after publishing (no-op when spinning).
+enum Ring<S: Service> {
+    None,
+    Event(Notifier<S>),
+    Futex(DoorbellSegment, usize),
+}
+
+/// The sending side: wakes the receiver after publishing (no-op when spinning).
 pub struct Doorbell<S: Service> {
-    notifier: Option<Notifier<S>>,
+    ring: Ring<S>,
 }
 
 impl<S: Service> Doorbell<S> {
-    /// A doorbell on event service `wake` (nothing for `spin`).
+    /// A doorbell on `wake` (nothing for `spin`).
     pub fn new(node: &Node<S>, strategy: WaitStrategy, wake: &str) -> Result<Self, String> {
-        let notifier = if strategy.uses_events() {
-            let ev = crate::runtime::bus::open_event(node, wake)?;
-            Some(
-                ev.notifier_builder()
-                    .create()
-                    .map_err(|e| format!("cannot create notifier on `{wake}`: {e:?}"))?,
-            )
-        } else {
-            None
+        let ring = match strategy {
+            WaitStrategy::Spin => Ring::None,
+            WaitStrategy::Block | WaitStrategy::Hybrid => {
+                let ev = crate::runtime::bus::open_event(node, wake)?;
+                Ring::Event(
+                    ev.notifier_builder()
+                        .create()
+                        .map_err(|e| format!("cannot create notifier on `{wake}`: {e:?}"))?,
+                )
+            }
+            WaitStrategy::Futex => Ring::Futex(
+                DoorbellSegment::open(&prefix_of(node))?,
+                DoorbellSegment::index(wake),
+            ),
         };
-        Ok(Self { notifier })
+        Ok(Self { ring })
     }
 
     /// Wakes the receiver.
     pub fn ring(&self) -> Result<(), String> {
-        match &self.notifier {
-            Some(n) => n
+        match &self.ring {
+            Ring::None => Ok(()),
+            Ring::Event(n) => n
                 .notify()
                 .map(|_| ())
                 .map_err(|e| format!("notify failed: {e:?}")),
-            None => Ok(()),
+            Ring::Futex(seg, i) => {
+                futex::ring(seg.word(*i));
+                Ok(())
+            }
         }
     }
 }
