@@ -47,7 +47,9 @@ pub fn palette(i: usize) -> RGBColor {
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
@@ -56,7 +58,13 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Draw `panels` stacked vertically into a PNG at `path` (`width` x `height_per_panel * n` pixels).
-pub fn stacked(path: &Path, title: &str, panels: &[Panel<'_>], width: u32, height_per_panel: u32) -> Result<()> {
+pub fn stacked(
+    path: &Path,
+    title: &str,
+    panels: &[Panel<'_>],
+    width: u32,
+    height_per_panel: u32,
+) -> Result<()> {
     let height = height_per_panel * panels.len().max(1) as u32 + 40;
     let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -86,9 +94,9 @@ pub fn stacked(path: &Path, title: &str, panels: &[Panel<'_>], width: u32, heigh
             } else {
                 chart.draw_series(LineSeries::new(pts, style))?
             };
-            drawn
-                .label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            drawn.label(s.label.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
         }
         if panel.series.iter().any(|s| !s.label.is_empty()) {
             chart
@@ -99,7 +107,8 @@ pub fn stacked(path: &Path, title: &str, panels: &[Panel<'_>], width: u32, heigh
                 .draw()?;
         }
     }
-    root.present().with_context(|| format!("writing {}", path.display()))?;
+    root.present()
+        .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
 
@@ -118,7 +127,12 @@ mod tests {
             title: "sine".into(),
             x_label: "t (s)".into(),
             y_label: "y (-)".into(),
-            series: vec![Series { label: "sin".into(), x: &x, y: &y, dashed: false }],
+            series: vec![Series {
+                label: "sin".into(),
+                x: &x,
+                y: &y,
+                dashed: false,
+            }],
         }];
         stacked(&path, "test", &panels, 640, 240).unwrap();
         let bytes = std::fs::read(&path).unwrap();

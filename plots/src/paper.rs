@@ -48,14 +48,28 @@ pub struct RunSeries {
 const W: u32 = 1000;
 const H: u32 = 260;
 
-fn lines<'a>(runs: &'a [RunSeries], pick: impl Fn(&'a RunSeries) -> &'a [f64], suffix: &str) -> Vec<Series<'a>> {
+fn lines<'a>(
+    runs: &'a [RunSeries],
+    pick: impl Fn(&'a RunSeries) -> &'a [f64],
+    suffix: &str,
+) -> Vec<Series<'a>> {
     runs.iter()
-        .map(|r| Series { label: format!("{}{suffix}", r.label), x: &r.t_s, y: pick(r), dashed: false })
+        .map(|r| Series {
+            label: format!("{}{suffix}", r.label),
+            x: &r.t_s,
+            y: pick(r),
+            dashed: false,
+        })
         .collect()
 }
 
 fn panel<'a>(title: &str, y_label: &str, series: Vec<Series<'a>>) -> Panel<'a> {
-    Panel { title: title.into(), x_label: "t (s)".into(), y_label: y_label.into(), series }
+    Panel {
+        title: title.into(),
+        x_label: "t (s)".into(),
+        y_label: y_label.into(),
+        series,
+    }
 }
 
 /// Write every figure into `dir`; returns the paths written.
@@ -71,7 +85,12 @@ pub fn write_all(runs: &[RunSeries], dir: &Path) -> Result<Vec<PathBuf>> {
 
     let track: Vec<Series<'_>> = runs
         .iter()
-        .map(|r| Series { label: r.label.clone(), x: &r.tanker_east_m, y: &r.tanker_north_m, dashed: false })
+        .map(|r| Series {
+            label: r.label.clone(),
+            x: &r.tanker_east_m,
+            y: &r.tanker_north_m,
+            dashed: false,
+        })
         .collect();
     let turn_t: Vec<Series<'_>> = runs
         .iter()
@@ -86,7 +105,12 @@ pub fn write_all(runs: &[RunSeries], dir: &Path) -> Result<Vec<PathBuf>> {
         "fig01_tanker_track_altitude.png",
         "Fig. 1: tanker track and altitude during the turn",
         vec![
-            Panel { title: "x-y track".into(), x_label: "east (m)".into(), y_label: "north (m)".into(), series: track },
+            Panel {
+                title: "x-y track".into(),
+                x_label: "east (m)".into(),
+                y_label: "north (m)".into(),
+                series: track,
+            },
             panel("altitude during the turn", "h (m)", turn_t),
         ],
     )?;
@@ -94,49 +118,107 @@ pub fn write_all(runs: &[RunSeries], dir: &Path) -> Result<Vec<PathBuf>> {
         "fig02_tanker_pitch_bank.png",
         "Fig. 2: tanker pitch and bank",
         vec![
-            panel("pitch", "theta_T (deg)", lines(runs, |r| &r.tanker_theta_deg, "")),
-            panel("bank", "phi_T (deg)", lines(runs, |r| &r.tanker_phi_deg, "")),
+            panel(
+                "pitch",
+                "theta_T (deg)",
+                lines(runs, |r| &r.tanker_theta_deg, ""),
+            ),
+            panel(
+                "bank",
+                "phi_T (deg)",
+                lines(runs, |r| &r.tanker_phi_deg, ""),
+            ),
         ],
     )?;
     let axis = ["x", "y", "z"];
     let fig3: Vec<Panel<'_>> = (0..3)
         .map(|i| {
             let mut s = lines(runs, move |r| &r.xi_m[i], "");
-            s.push(Series { label: "command".into(), x: &runs[0].t_s, y: &runs[0].xi_ref_m[i], dashed: true });
-            panel(&format!("{} in B_T", axis[i]), &format!("{} (m)", axis[i]), s)
+            s.push(Series {
+                label: "command".into(),
+                x: &runs[0].t_s,
+                y: &runs[0].xi_ref_m[i],
+                dashed: true,
+            });
+            panel(
+                &format!("{} in B_T", axis[i]),
+                &format!("{} (m)", axis[i]),
+                s,
+            )
         })
         .collect();
-    emit("fig03_position.png", "Fig. 3: commanded and actual position of the receiver in B_T", fig3)?;
+    emit(
+        "fig03_position.png",
+        "Fig. 3: commanded and actual position of the receiver in B_T",
+        fig3,
+    )?;
     let names = ["elevon", "pitch flap", "clamshell"];
     emit(
         "fig04_effectors.png",
         "Fig. 4: control effector deflections",
-        (0..3).map(|i| panel(names[i], "deg", lines(runs, move |r| &r.effectors_deg[i], ""))).collect(),
+        (0..3)
+            .map(|i| {
+                panel(
+                    names[i],
+                    "deg",
+                    lines(runs, move |r| &r.effectors_deg[i], ""),
+                )
+            })
+            .collect(),
     )?;
     let tv = ["delta_y (to the x-y plane)", "delta_z (to the x-z plane)"];
     emit(
         "fig05_thrust_vectoring.png",
         "Fig. 5: thrust-vectoring angles",
-        (0..2).map(|i| panel(tv[i], "deg", lines(runs, move |r| &r.tv_deg[i], ""))).collect(),
+        (0..2)
+            .map(|i| panel(tv[i], "deg", lines(runs, move |r| &r.tv_deg[i], "")))
+            .collect(),
     )?;
-    emit("fig06_throttle.png", "Fig. 6: throttle", vec![panel("throttle", "xi (-)", lines(runs, |r| &r.throttle, ""))])?;
+    emit(
+        "fig06_throttle.png",
+        "Fig. 6: throttle",
+        vec![panel(
+            "throttle",
+            "xi (-)",
+            lines(runs, |r| &r.throttle, ""),
+        )],
+    )?;
     let eul = ["phi (bank)", "theta (pitch)", "psi (yaw)"];
     emit(
         "fig07_relative_orientation.png",
         "Fig. 7: orientation of the receiver relative to the tanker",
-        (0..3).map(|i| panel(eul[i], "deg", lines(runs, move |r| &r.rel_euler_deg[i], ""))).collect(),
+        (0..3)
+            .map(|i| panel(eul[i], "deg", lines(runs, move |r| &r.rel_euler_deg[i], "")))
+            .collect(),
     )?;
     let wn = ["Wx", "Wy", "Wz"];
     let gn = ["P_w (rolling)", "Q_w (pitching)", "R_w (yawing)"];
-    let mut fig8: Vec<Panel<'_>> =
-        (0..3).map(|i| panel(wn[i], "m/s", lines(runs, move |r| &r.wind_mps[i], ""))).collect();
-    fig8.extend((0..3).map(|i| panel(gn[i], "rad/s", lines(runs, move |r| &r.wind_pqr_radps[i], ""))));
-    emit("fig08_wind.png", "Fig. 8: effective wind and gradients on the receiver", fig8)?;
+    let mut fig8: Vec<Panel<'_>> = (0..3)
+        .map(|i| panel(wn[i], "m/s", lines(runs, move |r| &r.wind_mps[i], "")))
+        .collect();
+    fig8.extend((0..3).map(|i| {
+        panel(
+            gn[i],
+            "rad/s",
+            lines(runs, move |r| &r.wind_pqr_radps[i], ""),
+        )
+    }));
+    emit(
+        "fig08_wind.png",
+        "Fig. 8: effective wind and gradients on the receiver",
+        fig8,
+    )?;
 
     let dev = |r: &RunSeries, i: usize| -> Vec<f64> {
-        r.turn.clone().map(|k| r.xi_m[i][k] - r.xi_ref_m[i][k]).collect()
+        r.turn
+            .clone()
+            .map(|k| r.xi_m[i][k] - r.xi_ref_m[i][k])
+            .collect()
     };
-    let devs: Vec<[Vec<f64>; 3]> = runs.iter().map(|r| [dev(r, 0), dev(r, 1), dev(r, 2)]).collect();
+    let devs: Vec<[Vec<f64>; 3]> = runs
+        .iter()
+        .map(|r| [dev(r, 0), dev(r, 1), dev(r, 2)])
+        .collect();
     let phase = |a: usize, b: usize| -> Panel<'_> {
         Panel {
             title: format!("{} vs {} deviation", axis[b], axis[a]),
@@ -145,11 +227,20 @@ pub fn write_all(runs: &[RunSeries], dir: &Path) -> Result<Vec<PathBuf>> {
             series: runs
                 .iter()
                 .zip(devs.iter())
-                .map(|(r, d)| Series { label: r.label.clone(), x: &d[a], y: &d[b], dashed: false })
+                .map(|(r, d)| Series {
+                    label: r.label.clone(),
+                    x: &d[a],
+                    y: &d[b],
+                    dashed: false,
+                })
                 .collect(),
         }
     };
-    emit("fig09_position_deviation.png", "Fig. 9: position deviation during the tanker turn", vec![phase(1, 0), phase(1, 2)])?;
+    emit(
+        "fig09_position_deviation.png",
+        "Fig. 9: position deviation during the tanker turn",
+        vec![phase(1, 0), phase(1, 2)],
+    )?;
     let odev: Vec<[Vec<f64>; 3]> = runs
         .iter()
         .map(|r| std::array::from_fn(|i| r.turn.clone().map(|k| r.rel_euler_deg[i][k]).collect()))
@@ -162,7 +253,12 @@ pub fn write_all(runs: &[RunSeries], dir: &Path) -> Result<Vec<PathBuf>> {
             series: runs
                 .iter()
                 .zip(odev.iter())
-                .map(|(r, d)| Series { label: r.label.clone(), x: &d[a], y: &d[b], dashed: false })
+                .map(|(r, d)| Series {
+                    label: r.label.clone(),
+                    x: &d[a],
+                    y: &d[b],
+                    dashed: false,
+                })
                 .collect(),
         }
     };
@@ -202,7 +298,17 @@ mod tests {
             turn: 10..40,
         };
         let dir = std::env::temp_dir().join(format!("refuel-paper-figs-{}", std::process::id()));
-        let paths = write_all(&[run.clone(), RunSeries { label: "other".into(), ..run }], &dir).unwrap();
+        let paths = write_all(
+            &[
+                run.clone(),
+                RunSeries {
+                    label: "other".into(),
+                    ..run
+                },
+            ],
+            &dir,
+        )
+        .unwrap();
         assert_eq!(paths.len(), 10);
         for p in &paths {
             assert_eq!(&std::fs::read(p).unwrap()[1..4], b"PNG", "{}", p.display());

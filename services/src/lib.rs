@@ -9,6 +9,7 @@ pub mod cli;
 pub mod fault;
 pub mod launcher;
 pub mod physics;
+pub mod report;
 pub mod runtime;
 pub mod scenario;
 

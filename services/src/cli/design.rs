@@ -58,27 +58,44 @@ pub enum Which {
 /// Runs `refuel design`.
 pub fn run(args: DesignArgs) -> Result<ExitCode> {
     match args.which {
-        Which::Tanker { json, aircraft, figures, turn_on } => {
+        Which::Tanker {
+            json,
+            aircraft,
+            figures,
+            turn_on,
+        } => {
             let params = match aircraft {
                 Some(p) => TankerParams::from_file(&p)?,
                 None => TankerParams::kc135r(),
             };
             let design = AutopilotDesign::paper(&params)?;
             let report = DesignReport::new(&design);
-            emit(if json { report.to_json() + "\n" } else { report.table() })?;
+            emit(if json {
+                report.to_json() + "\n"
+            } else {
+                report.table()
+            })?;
             if let Some(dir) = figures {
                 for line in tanker_figures(&params, &design, turn_on, &dir)? {
                     eprintln!("{line}");
                 }
             }
         }
-        Which::Receiver { allocation, json, aircraft } => {
+        Which::Receiver {
+            allocation,
+            json,
+            aircraft,
+        } => {
             let params = match aircraft {
                 Some(p) => ReceiverParams::from_file(&p)?,
                 None => ReceiverParams::load_default()?,
             };
             let report = design_report(&params, allocation)?;
-            emit(if json { report.to_json() + "\n" } else { report.table() })?;
+            emit(if json {
+                report.to_json() + "\n"
+            } else {
+                report.table()
+            })?;
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -95,19 +112,27 @@ fn emit(text: String) -> Result<()> {
 
 /// Flies the three tanker cases (turn on at `t_on_s`) and writes Figs. 1-2 into `dir`;
 /// returns one summary line per case and one per file written.
-fn tanker_figures(params: &TankerParams, design: &AutopilotDesign, t_on_s: f64, dir: &Path) -> Result<Vec<String>> {
+fn tanker_figures(
+    params: &TankerParams,
+    design: &AutopilotDesign,
+    t_on_s: f64,
+    dir: &Path,
+) -> Result<Vec<String>> {
     let autopilot = design.autopilot();
     let mut series = Vec::new();
     let mut lines = Vec::new();
     for case in TankerCase::ALL {
         let cfg = SimConfig::paper(case, t_on_s);
-        let tr = simulate(params, &autopilot, &cfg).with_context(|| format!("tanker case {}", case.number()))?;
+        let tr = simulate(params, &autopilot, &cfg)
+            .with_context(|| format!("tanker case {}", case.number()))?;
         let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
         let (h_lo, h_hi) = tr
             .altitude_m
             .iter()
             .map(|h| h - cfg.altitude_m)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
         let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let n = tr.t_s.len();
         lines.push(format!(
@@ -117,9 +142,17 @@ fn tanker_figures(params: &TankerParams, design: &AutopilotDesign, t_on_s: f64, 
             max_abs(&tr.phi_rad).to_degrees(),
             max_abs(&tr.theta_rad).to_degrees(),
         ));
-        let filter = if case == TankerCase::Three { "1/(10s+1)^2" } else { "1/((10s+1)^3 (s+1))" };
+        let filter = if case == TankerCase::Three {
+            "1/(10s+1)^2"
+        } else {
+            "1/((10s+1)^3 (s+1))"
+        };
         series.push(TurnSeries {
-            label: format!("case {}: {:.1} deg/s, {filter}", case.number(), case.yaw_rate_radps().to_degrees()),
+            label: format!(
+                "case {}: {:.1} deg/s, {filter}",
+                case.number(),
+                case.yaw_rate_radps().to_degrees()
+            ),
             t_s: tr.t_s.clone(),
             north_m: tr.north_m.clone(),
             east_m: tr.east_m.clone(),
