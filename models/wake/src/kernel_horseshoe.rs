@@ -80,9 +80,10 @@ impl HorseshoeSoa {
 
 /// Flops per point of [`induced_velocities`] (sqrt and division counted as one each),
 /// per surface: three r (9), three q (21), two trailing legs (2 x 22), two bound legs
-/// (2 x 26), the merged division and four scale factors (16), accumulation (24): 166,
-/// for Burnham-Hallock (its `kn = 1` multiplies fold away).
-pub const FLOPS_PER_POINT: u64 = N_SURF as u64 * 166;
+/// (2 x 26), the merged division and four scale factors (16), the sum of the four legs
+/// (21): 163; plus 3 to add the two surfaces. For Burnham-Hallock (its `kn = 1`
+/// multiplies fold away).
+pub const FLOPS_PER_POINT: u64 = N_SURF as u64 * 163 + 3;
 
 /// Writes the velocity induced by the horseshoes at every point (overwrites `out`).
 ///
@@ -135,6 +136,87 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// One horseshoe's constants, hoisted out of the point loop.
+#[derive(Clone, Copy)]
+struct Surface {
+    v0: [f64; 3],
+    v1: [f64; 3],
+    v2: [f64; 3],
+    e: [f64; 3],
+    da: [f64; 3],
+    db: [f64; 3],
+    la: f64,
+    lb: f64,
+    g: f64,
+    rc2: f64,
+}
+
+impl Surface {
+    #[inline(always)]
+    fn of(h: &HorseshoeSoa, k: usize) -> Self {
+        let col = |m: &[[f64; N_SURF]; 3]| [m[0][k], m[1][k], m[2][k]];
+        Self {
+            v0: [h.vx[0][k], h.vy[0][k], h.vz[0][k]],
+            v1: [h.vx[1][k], h.vy[1][k], h.vz[1][k]],
+            v2: [h.vx[2][k], h.vy[2][k], h.vz[2][k]],
+            e: col(&h.e),
+            da: col(&h.da),
+            db: col(&h.db),
+            la: h.la_m[k],
+            lb: h.lb_m[k],
+            g: h.g4pi_m2ps[k],
+            rc2: h.rc2_m2[k],
+        }
+    }
+
+    /// Velocity induced at `pt` by this horseshoe.
+    #[inline(always)]
+    fn velocity<C: CoreKernel>(&self, pt: [f64; 3]) -> [f64; 3] {
+        let (v0, v1, v2, e, da, db) = (self.v0, self.v1, self.v2, self.e, self.da, self.db);
+        let (la, lb, g, rc2) = (self.la, self.lb, self.g, self.rc2);
+        let r0 = [pt[0] - v0[0], pt[1] - v0[1], pt[2] - v0[2]];
+        let r1 = [pt[0] - v1[0], pt[1] - v1[1], pt[2] - v1[2]];
+        let r2 = [pt[0] - v2[0], pt[1] - v2[1], pt[2] - v2[2]];
+        let q0 = (dot(r0, r0) + rc2).sqrt();
+        let q1 = (dot(r1, r1) + rc2).sqrt();
+        let q2 = (dot(r2, r2) + rc2).sqrt();
+        // Starboard trailing leg from v2 along e (+Gamma): N = q2 + s, D = q2 kd.
+        let (ct, ht) = cross(e, r2);
+        let (knt, kdt) = C::ratio(ht, rc2);
+        let nt = (q2 + dot(e, r2)) * knt;
+        let dt = q2 * kdt;
+        // Port trailing leg from v0 along e (-Gamma).
+        let (cp, hp) = cross(e, r0);
+        let (knp, kdp) = C::ratio(hp, rc2);
+        let np = -(q0 + dot(e, r0)) * knp;
+        let dp = q0 * kdp;
+        // Bound leg v0 -> v1: N = s1 q1 - (s1 - la) q0, D = q0 q1 kd.
+        let (ca, ha) = cross(da, r0);
+        let (kna, kda) = C::ratio(ha, rc2);
+        let sa = dot(da, r0);
+        let na = (sa * q1 - (sa - la) * q0) * kna;
+        let d_a = q0 * q1 * kda;
+        // Bound leg v1 -> v2.
+        let (cb, hb) = cross(db, r1);
+        let (knb, kdb) = C::ratio(hb, rc2);
+        let sb = dot(db, r1);
+        let nb = (sb * q2 - (sb - lb) * q1) * knb;
+        let d_b = q1 * q2 * kdb;
+        // One division for the four quotients.
+        let (dtp, dab) = (dt * dp, d_a * d_b);
+        let inv = g / (dtp * dab);
+        let kt = nt * dp * dab * inv;
+        let kp = np * dt * dab * inv;
+        let ka = na * d_b * dtp * inv;
+        let kb = nb * d_a * dtp * inv;
+        [
+            kt * ct[0] + kp * cp[0] + ka * ca[0] + kb * cb[0],
+            kt * ct[1] + kp * cp[1] + ka * ca[1] + kb * cb[1],
+            kt * ct[2] + kp * cp[2] + ka * ca[2] + kb * cb[2],
+        ]
+    }
+}
+
 /// [`induced_velocities`] for the build's baseline target (SSE2 on x86_64).
 ///
 /// # Panics
@@ -156,58 +238,15 @@ pub fn induced_velocities_portable<C: CoreKernel>(
     );
     let (px, py, pz) = (&p.x[..n], &p.y[..n], &p.z[..n]);
     let (u, v, w) = (&mut out.u[..n], &mut out.v[..n], &mut out.w[..n]);
-    // Surfaces outer, points inner: the inner loop vectorises across points (measured:
-    // the transposed order, points outer, runs 1.9x slower). Sum order: 0 + wing + tail.
-    u.fill(0.0);
-    v.fill(0.0);
-    w.fill(0.0);
-    for k in 0..N_SURF {
-        let vert = |j: usize| [h.vx[j][k], h.vy[j][k], h.vz[j][k]];
-        let (v0, v1, v2) = (vert(0), vert(1), vert(2));
-        let e = [h.e[0][k], h.e[1][k], h.e[2][k]];
-        let da = [h.da[0][k], h.da[1][k], h.da[2][k]];
-        let db = [h.db[0][k], h.db[1][k], h.db[2][k]];
-        let (la, lb, g, rc2) = (h.la_m[k], h.lb_m[k], h.g4pi_m2ps[k], h.rc2_m2[k]);
-        for i in 0..n {
-            let pt = [px[i], py[i], pz[i]];
-            let r0 = [pt[0] - v0[0], pt[1] - v0[1], pt[2] - v0[2]];
-            let r1 = [pt[0] - v1[0], pt[1] - v1[1], pt[2] - v1[2]];
-            let r2 = [pt[0] - v2[0], pt[1] - v2[1], pt[2] - v2[2]];
-            let q0 = (dot(r0, r0) + rc2).sqrt();
-            let q1 = (dot(r1, r1) + rc2).sqrt();
-            let q2 = (dot(r2, r2) + rc2).sqrt();
-            // Starboard trailing leg from v2 along e (+Gamma): N = q2 + s, D = q2 kd.
-            let (ct, ht) = cross(e, r2);
-            let (knt, kdt) = C::ratio(ht, rc2);
-            let nt = (q2 + dot(e, r2)) * knt;
-            let dt = q2 * kdt;
-            // Port trailing leg from v0 along e (-Gamma).
-            let (cp, hp) = cross(e, r0);
-            let (knp, kdp) = C::ratio(hp, rc2);
-            let np = -(q0 + dot(e, r0)) * knp;
-            let dp = q0 * kdp;
-            // Bound leg v0 -> v1: N = s1 q1 - (s1 - la) q0, D = q0 q1 kd.
-            let (ca, ha) = cross(da, r0);
-            let (kna, kda) = C::ratio(ha, rc2);
-            let sa = dot(da, r0);
-            let na = (sa * q1 - (sa - la) * q0) * kna;
-            let d_a = q0 * q1 * kda;
-            // Bound leg v1 -> v2.
-            let (cb, hb) = cross(db, r1);
-            let (knb, kdb) = C::ratio(hb, rc2);
-            let sb = dot(db, r1);
-            let nb = (sb * q2 - (sb - lb) * q1) * knb;
-            let d_b = q1 * q2 * kdb;
-            // One division for the four quotients.
-            let (dtp, dab) = (dt * dp, d_a * d_b);
-            let inv = g / (dtp * dab);
-            let kt = nt * dp * dab * inv;
-            let kp = np * dt * dab * inv;
-            let ka = na * d_b * dtp * inv;
-            let kb = nb * d_a * dtp * inv;
-            u[i] += kt * ct[0] + kp * cp[0] + ka * ca[0] + kb * cb[0];
-            v[i] += kt * ct[1] + kp * cp[1] + ka * ca[1] + kb * cb[1];
-            w[i] += kt * ct[2] + kp * cp[2] + ka * ca[2] + kb * cb[2];
-        }
+    // Both horseshoes in one pass over the points (constants hoisted, points vectorised):
+    // each output written once, sum order wing + tail.
+    let (wing, tail) = (Surface::of(h, 0), Surface::of(h, 1));
+    for i in 0..n {
+        let pt = [px[i], py[i], pz[i]];
+        let a = wing.velocity::<C>(pt);
+        let b = tail.velocity::<C>(pt);
+        u[i] = a[0] + b[0];
+        v[i] = a[1] + b[1];
+        w[i] = a[2] + b[2];
     }
 }
