@@ -8,6 +8,7 @@
 pub mod cli;
 pub mod fault;
 pub mod launcher;
+pub mod paper;
 pub mod physics;
 pub mod report;
 pub mod runtime;

@@ -1,18 +1,34 @@
-//! `refuel run`: validate a scenario, run it, write `manifest.json` and `record/`.
+//! `refuel run`: validate a scenario, run it, write `manifest.json`, `record/`, and for the
+//! paper's scenarios `summary.md` and `figures/`.
+//!
+//! Without `--scenario` it runs one of the paper's nine embedded scenarios (default: tanker
+//! case 1, allocation case 1); `--all` runs the nine and writes one comparison table.
 
 use crate::launcher::{self, RunOptions};
+use crate::paper;
+use crate::report::{figures, summary};
 use crate::runtime::registry::Registry;
 use crate::runtime::wait::WaitStrategy;
 use crate::scenario::Overrides;
-use std::path::PathBuf;
+use anyhow::{bail, Context};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Arguments of `refuel run`.
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
-    /// Scenario file.
+    /// Scenario file (default: the paper's scenario for --tanker-case and --allocation).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
+    /// The paper's tanker turn case: 1 (1.7 deg/s, 4th-order filter), 2 (2.2 deg/s), 3 (1.7 deg/s, 2nd order).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3), conflicts_with = "scenario")]
+    pub tanker_case: Option<u8>,
+    /// The receiver's allocation case: 1 effectors + thrust vectoring, 2 effectors only, 3 elevon + thrust vectoring.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3), conflicts_with = "scenario")]
+    pub allocation: Option<u8>,
+    /// Run all nine paper cases into DIR/<case>/ and write DIR/comparison.md.
+    #[arg(long, requires = "out", conflicts_with_all = ["scenario", "tanker_case", "allocation"])]
+    pub all: bool,
     /// Output directory (default `runs/<UTC timestamp>-<scenario>/`).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -25,27 +41,127 @@ pub struct RunArgs {
     /// Run every service in this process (same code, process-local transport).
     #[arg(long)]
     pub in_process: bool,
+    /// Skip the PNG figures of a paper run (summary.md is still written).
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
-/// Runs the scenario.
+/// Runs the scenario (or the nine paper cases).
 pub fn run(registry: &Registry, args: &RunArgs) -> anyhow::Result<ExitCode> {
-    let Some(scenario) = args.scenario.clone() else {
-        anyhow::bail!("no default scenario yet: pass --scenario FILE (the paper's cases arrive with the physics services)");
+    let overrides = Overrides {
+        t_end_s: args.t_end,
+        wait: args.wait,
     };
-    let opts = RunOptions {
-        scenario,
-        out: args.out.clone(),
-        overrides: Overrides {
-            t_end_s: args.t_end,
-            wait: args.wait,
+    if args.all {
+        let dir = args.out.clone().context("--all needs --out DIR")?;
+        return run_all(registry, args, overrides, &dir);
+    }
+    let (scenario, out) = match &args.scenario {
+        Some(s) => (s.clone(), args.out.clone()),
+        None => {
+            let (t, a) = (args.tanker_case.unwrap_or(1), args.allocation.unwrap_or(1));
+            let out = args
+                .out
+                .clone()
+                .unwrap_or_else(|| default_out(&paper::scenario_name(t, a)));
+            (write_embedded(&out, t, a)?, Some(out))
+        }
+    };
+    let report = launcher::run(
+        registry,
+        &RunOptions {
+            scenario,
+            out,
+            overrides,
+            in_process: args.in_process,
         },
-        in_process: args.in_process,
-    };
-    let report = launcher::run(registry, &opts)?;
+    )?;
     println!(
         "refuel run: {} steps, record in {}",
         report.n_steps,
         report.out.join("record").display()
     );
+    finish_paper_run(&report.out, !args.no_figures)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn default_out(name: &str) -> PathBuf {
+    PathBuf::from("runs").join(format!("{}-{name}", launcher::utc_timestamp()))
+}
+
+/// Writes the embedded paper scenario (t, a) as `<out>/scenario.toml` and returns its path.
+fn write_embedded(out: &Path, t: u8, a: u8) -> anyhow::Result<PathBuf> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let path = out.join("scenario.toml");
+    std::fs::write(&path, paper::scenario_text(t, a)?)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
+}
+
+/// If the run in `dir` is a paper scenario: summary.md, figures, and a line on stdout.
+fn finish_paper_run(dir: &Path, figures_too: bool) -> anyhow::Result<Option<paper::RunReport>> {
+    let text = std::fs::read_to_string(dir.join("scenario.toml")).unwrap_or_default();
+    if paper::tanker_case_of(&text).is_none() {
+        return Ok(None);
+    }
+    let r = paper::report_run(dir, figures_too)?;
+    println!("{}", paper::one_line(&r));
+    println!("summary: {}", dir.join("summary.md").display());
+    Ok(Some(r))
+}
+
+fn run_all(
+    registry: &Registry,
+    args: &RunArgs,
+    overrides: Overrides,
+    dir: &Path,
+) -> anyhow::Result<ExitCode> {
+    let mut reports = Vec::new();
+    for t in 1..=3u8 {
+        for a in 1..=3u8 {
+            let out = dir.join(paper::scenario_name(t, a));
+            if out.exists() {
+                bail!("{} exists: --all writes fresh run directories; remove it or choose another --out", out.display());
+            }
+            let scenario = write_embedded(&out, t, a)?;
+            eprintln!("refuel run --all: tanker case {t}, allocation {a}");
+            launcher::run(
+                registry,
+                &RunOptions {
+                    scenario,
+                    out: Some(out.clone()),
+                    overrides,
+                    in_process: args.in_process,
+                },
+            )?;
+            let r = paper::report_run(&out, !args.no_figures)?;
+            println!("{}", paper::one_line(&r));
+            reports.push(r);
+        }
+    }
+    let rows: Vec<(u8, &crate::report::RunMeasures)> = reports
+        .iter()
+        .map(|r| (r.tanker_case, &r.measures))
+        .collect();
+    let mut md = String::from("# refuel: the paper's nine cases\n\nStationkeeping deviation during the tanker turn (min .. max), beside the paper's envelopes (Sec. VI; the paper gives x and y for tanker cases 1 and 2 only).\n\n");
+    md.push_str(&summary::comparison(&rows));
+    std::fs::write(dir.join("comparison.md"), &md).context("writing comparison.md")?;
+    if !args.no_figures {
+        for t in 1..=3u8 {
+            let runs: Vec<_> = reports
+                .iter()
+                .filter(|r| r.tanker_case == t)
+                .map(|r| {
+                    (
+                        r.dir.join("record"),
+                        format!("allocation {}", r.measures.allocation),
+                        r.measures.clone(),
+                    )
+                })
+                .collect();
+            figures::write(&runs, &dir.join(format!("figures-tanker-case-{t}")))?;
+        }
+    }
+    println!("comparison: {}", dir.join("comparison.md").display());
     Ok(ExitCode::SUCCESS)
 }

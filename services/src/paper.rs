@@ -1,0 +1,158 @@
+//! The paper's nine scenarios (tanker case 1-3 x allocation case 1-3), embedded so that
+//! `refuel run` needs no files, and the post-run report of a paper run.
+
+use crate::report::{figures, summary, RunMeasures};
+use anyhow::{Context, Result};
+use refuel_receiver::params::ReceiverParams;
+use std::path::{Path, PathBuf};
+
+/// `scenarios/paper-t<T>-a<A>.toml`, by (tanker case, allocation case).
+pub const SCENARIOS: [[&str; 3]; 3] = [
+    [
+        include_str!("../../scenarios/paper-t1-a1.toml"),
+        include_str!("../../scenarios/paper-t1-a2.toml"),
+        include_str!("../../scenarios/paper-t1-a3.toml"),
+    ],
+    [
+        include_str!("../../scenarios/paper-t2-a1.toml"),
+        include_str!("../../scenarios/paper-t2-a2.toml"),
+        include_str!("../../scenarios/paper-t2-a3.toml"),
+    ],
+    [
+        include_str!("../../scenarios/paper-t3-a1.toml"),
+        include_str!("../../scenarios/paper-t3-a2.toml"),
+        include_str!("../../scenarios/paper-t3-a3.toml"),
+    ],
+];
+
+/// The embedded scenario text of tanker case `t` and allocation `a` (both 1..=3).
+pub fn scenario_text(t: u8, a: u8) -> Result<&'static str> {
+    anyhow::ensure!(
+        (1..=3).contains(&t),
+        "--tanker-case {t} is out of range: allowed 1, 2 or 3"
+    );
+    anyhow::ensure!(
+        (1..=3).contains(&a),
+        "--allocation {a} is out of range: allowed 1, 2 or 3"
+    );
+    Ok(SCENARIOS[usize::from(t - 1)][usize::from(a - 1)])
+}
+
+/// Name of the embedded scenario `(t, a)`.
+#[must_use]
+pub fn scenario_name(t: u8, a: u8) -> String {
+    format!("paper-t{t}-a{a}")
+}
+
+/// The tanker case a scenario's `[roles.reference.params]` names, if it is a paper scenario.
+#[must_use]
+pub fn tanker_case_of(scenario_text: &str) -> Option<u8> {
+    let v: toml::Table = toml::from_str(scenario_text).ok()?;
+    let roles = v.get("roles")?.as_table()?;
+    roles.values().find_map(|r| {
+        let r = r.as_table()?;
+        if r.get("service")?.as_str()? != "paper-reference" {
+            return None;
+        }
+        u8::try_from(r.get("params")?.get("tanker_case")?.as_integer()?).ok()
+    })
+}
+
+/// What the report of one run found.
+pub struct RunReport {
+    /// The run directory.
+    pub dir: PathBuf,
+    /// Tanker case.
+    pub tanker_case: u8,
+    /// The measures.
+    pub measures: RunMeasures,
+}
+
+/// Measures a finished paper run in `dir`, writes `summary.md` and (unless `figures` is
+/// false) the figures into `dir/figures/`.
+pub fn report_run(dir: &Path, figures_too: bool) -> Result<RunReport> {
+    let text = std::fs::read_to_string(dir.join("scenario.toml"))
+        .with_context(|| format!("reading {}/scenario.toml", dir.display()))?;
+    let tanker_case = tanker_case_of(&text)
+        .context("the run's scenario has no `paper-reference` role: not a paper scenario")?;
+    let receiver = ReceiverParams::load_default()?;
+    let record = dir.join("record");
+    let m = RunMeasures::from_record(&record, &receiver)?;
+    let name = dir
+        .file_name()
+        .map_or_else(|| "run".to_string(), |n| n.to_string_lossy().into_owned());
+    std::fs::write(
+        dir.join("summary.md"),
+        summary::one_run(&name, tanker_case, &m),
+    )
+    .context("writing summary.md")?;
+    if figures_too {
+        let label = format!("tanker {tanker_case}, allocation {}", m.allocation);
+        figures::write(&[(record, label, m.clone())], &dir.join("figures"))?;
+    }
+    Ok(RunReport {
+        dir: dir.to_path_buf(),
+        tanker_case,
+        measures: m,
+    })
+}
+
+/// The one-line summary printed at the end of a run.
+#[must_use]
+pub fn one_line(r: &RunReport) -> String {
+    let m = &r.measures;
+    let dev = |i: usize| format!("{:+.2}..{:+.2}", m.turn_dev_m[i].min, m.turn_dev_m[i].max);
+    format!(
+        "tanker case {}, allocation {}: contact at {}, turn deviation x {} y {} z {} m, longest limit dwell {:.2} s",
+        r.tanker_case,
+        m.allocation,
+        m.t_contact_s.map_or("never".into(), |t| format!("{t:.1} s")),
+        dev(0),
+        dev(1),
+        dev(2),
+        m.limit_dwell_s.iter().fold(0.0f64, |a, &b| a.max(b)),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The nine files differ from the default only in their name, tanker case, allocation
+    /// and header comments (so a fix to one is a fix to all).
+    #[test]
+    fn the_nine_scenarios_differ_only_in_case_numbers() {
+        let base: toml::Table = toml::from_str(SCENARIOS[0][0]).unwrap();
+        for t in 1..=3u8 {
+            for a in 1..=3u8 {
+                let mut v: toml::Table = toml::from_str(scenario_text(t, a).unwrap()).unwrap();
+                assert_eq!(tanker_case_of(scenario_text(t, a).unwrap()), Some(t));
+                let roles = v["roles"].as_table_mut().unwrap();
+                assert_eq!(
+                    roles["receiver-control"]["params"]["allocation"].as_integer(),
+                    Some(i64::from(a))
+                );
+                roles.get_mut("receiver-control").unwrap()["params"]["allocation"] =
+                    toml::Value::Integer(1);
+                roles.get_mut("reference").unwrap()["params"]["tanker_case"] =
+                    toml::Value::Integer(1);
+                assert_eq!(
+                    v["run"]["name"].as_str(),
+                    Some(scenario_name(t, a).as_str())
+                );
+                v["run"]
+                    .as_table_mut()
+                    .unwrap()
+                    .insert("name".into(), base["run"]["name"].clone());
+                assert_eq!(
+                    v, base,
+                    "paper-t{t}-a{a}.toml drifted from paper-t1-a1.toml"
+                );
+            }
+        }
+        assert!(scenario_text(4, 1)
+            .unwrap_err()
+            .to_string()
+            .contains("allowed 1, 2 or 3"));
+    }
+}
