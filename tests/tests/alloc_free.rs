@@ -9,10 +9,14 @@
 //! requirement becomes zero.
 
 use iceoryx2::prelude::*;
+use refuel::runtime::assemble::{build_recorder, build_role};
 use refuel::runtime::bus::BusIsolation;
 use refuel::runtime::in_process::InProcessRun;
 use refuel::runtime::registry::Transport;
+use refuel::runtime::scheduler::Scheduler;
+use refuel::runtime::service_loop::{run_participant_probed, LoopEnd};
 use refuel::scenario::{Overrides, Scenario};
+use refuel_schema::control::phase;
 use refuel_tests::harness::{fixture_scenario, scratch};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -147,4 +151,105 @@ fn every_stepper_allocates_nothing_of_its_own_per_step_on_shared_memory() {
         steady_state_allocations::<ipc::Service>("alloc-ipc"),
         MEASURED_STEPS * SAMPLES_PER_STEP * per_sample
     );
+}
+
+/// Allocations of each thread between the start of step `FROM` and the start of step `TO`,
+/// in a threaded run of the real participant loops and the scheduler over shared memory.
+fn loop_allocations(wait: refuel::runtime::wait::WaitStrategy) -> Vec<(String, u64)> {
+    const FROM: u64 = 200;
+    const TO: u64 = 1200;
+    let dir = scratch("alloc-loops");
+    let mut sc = scenario(&dir, 15.0);
+    sc.run.wait = wait;
+    let iso = BusIsolation::fresh();
+    let registry = refuel_tests::registry();
+    let mut roles: Vec<String> = sc.stages.iter().flatten().cloned().collect();
+    roles.push("recorder".into());
+    let record = dir.join("record");
+    let counts = std::thread::scope(|scope| {
+        let participants: Vec<_> = roles
+            .iter()
+            .map(|role| {
+                let (sc, iso, registry, record) = (&sc, &iso, &registry, &record);
+                scope.spawn(move || {
+                    let (mut at_from, mut at_to) = (0, 0);
+                    let end = run_participant_probed(
+                        role,
+                        iso,
+                        sc.run.wait,
+                        sc.run.hybrid_spin,
+                        |config| {
+                            if role == "recorder" {
+                                build_recorder::<ipc::Service>(sc, registry, config, record)
+                            } else {
+                                build_role::<ipc::Service>(sc, registry, role, config)
+                            }
+                        },
+                        // After answering step k: record at the ends of steps FROM-1 and TO-1.
+                        &mut |tick| match (tick.phase, tick.step + 1) {
+                            (phase::STEP, FROM) => at_from = allocations(),
+                            (phase::STEP, TO) => at_to = allocations(),
+                            _ => {}
+                        },
+                    )
+                    .unwrap();
+                    assert_eq!(end, LoopEnd::Stopped);
+                    (role.clone(), at_to - at_from)
+                })
+            })
+            .collect();
+        let scheduler = scope.spawn(|| {
+            let mut s = Scheduler::new(&sc, &iso).unwrap();
+            let (mut at_from, mut at_to) = (0, 0);
+            s.run_probed(&mut |k| match k {
+                FROM => at_from = allocations(),
+                TO => at_to = allocations(),
+                _ => {}
+            })
+            .unwrap();
+            ("scheduler".to_string(), at_to - at_from)
+        });
+        let mut counts: Vec<_> = participants
+            .into_iter()
+            .map(|h| h.join().unwrap())
+            .collect();
+        counts.push(scheduler.join().unwrap());
+        counts
+    });
+    iso.remove_files();
+    let per_sample = iceoryx2_allocations_per_sample::<ipc::Service>();
+    // Per step: a participant publishes its sample and its ack, the recorder its ack, the
+    // scheduler one tick per role; each sample costs iceoryx2 `per_sample` allocations.
+    let steps = TO - FROM;
+    let expected: Vec<(String, u64)> = roles
+        .iter()
+        .map(|r| {
+            (
+                r.clone(),
+                steps * per_sample * if r == "recorder" { 1 } else { 2 },
+            )
+        })
+        .chain([(
+            "scheduler".to_string(),
+            steps * per_sample * roles.len() as u64,
+        )])
+        .collect();
+    assert_eq!(
+        counts, expected,
+        "{wait:?}: allocations per thread over {steps} steps"
+    );
+    counts
+}
+
+#[test]
+fn participant_loops_and_scheduler_allocate_nothing_of_their_own_per_step() {
+    use refuel::runtime::wait::WaitStrategy;
+    for wait in [
+        WaitStrategy::Futex,
+        WaitStrategy::Block,
+        WaitStrategy::Hybrid,
+        WaitStrategy::Spin,
+    ] {
+        loop_allocations(wait);
+    }
 }

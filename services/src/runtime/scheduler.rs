@@ -17,7 +17,8 @@ use refuel_schema::control::{
     ack_service, phase, read_text, status, tick_service, wake_service, Ack, Tick,
     SCHEDULER_WAKE_SERVICE,
 };
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Set by SIGTERM; checked while waiting.
@@ -62,12 +63,61 @@ struct Slot {
     done: bool,
 }
 
+/// Dead-peer watch: a thread lists the run's iceoryx2 nodes every
+/// [`DEAD_WATCH_PERIOD`] and publishes the first role whose node is dead (index + 1) in
+/// an atomic, which the scheduler reads while it waits (no allocation in its loop).
+struct DeadWatch {
+    dead: Arc<AtomicUsize>,
+    stop: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+/// Period of the dead-peer watch.
+pub const DEAD_WATCH_PERIOD: Duration = Duration::from_millis(20);
+
+impl DeadWatch {
+    fn start(config: iceoryx2::config::Config, roles: Vec<String>) -> Self {
+        let dead = Arc::new(AtomicUsize::new(0));
+        let stop = Arc::new(AtomicBool::new(false));
+        let (d, s) = (dead.clone(), stop.clone());
+        let thread = std::thread::spawn(move || {
+            while !s.load(Ordering::Relaxed) {
+                let names = bus::dead_roles(&config);
+                if let Some(i) = roles.iter().position(|r| names.contains(r)) {
+                    d.store(i + 1, Ordering::Release);
+                    return;
+                }
+                std::thread::sleep(DEAD_WATCH_PERIOD);
+            }
+        });
+        Self {
+            dead,
+            stop,
+            thread: Some(thread),
+        }
+    }
+
+    /// Index of a dead role, if any.
+    fn dead(&self) -> Option<usize> {
+        self.dead.load(Ordering::Acquire).checked_sub(1)
+    }
+}
+
+impl Drop for DeadWatch {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
 /// The scheduler's state: role table and ports.
 pub struct Scheduler {
     slots: Vec<Slot>,
     stages: Vec<Vec<usize>>,
     waiter: Waiter<ipc::Service>,
-    config: iceoryx2::config::Config,
+    watch: DeadWatch,
     stage_timeout: Duration,
     connect_timeout: Duration,
     n_steps: u64,
@@ -112,11 +162,15 @@ impl Scheduler {
             scenario.run.hybrid_spin,
             SCHEDULER_WAKE_SERVICE,
         )?;
+        let watch = DeadWatch::start(
+            config,
+            slots.iter().map(|s| s.binding.role.clone()).collect(),
+        );
         Ok(Self {
             slots,
             stages,
             waiter,
-            config,
+            watch,
             stage_timeout: scenario.run.stage_timeout,
             connect_timeout: scenario.run.connect_timeout,
             n_steps: scenario.run.n_steps,
@@ -132,20 +186,27 @@ impl Scheduler {
 
     /// Runs hello, init, every step and stop. On a fault, aborts every role and returns it.
     pub fn run(&mut self) -> Result<u64, Fault> {
-        let result = self.run_phases();
+        self.run_probed(&mut |_| {})
+    }
+
+    /// As [`Scheduler::run`], calling `probe(k)` at the start of every step k (tests use it
+    /// to count allocations in the steady state).
+    pub fn run_probed(&mut self, probe: &mut dyn FnMut(u64)) -> Result<u64, Fault> {
+        let result = self.run_phases(probe);
         if result.is_err() {
             self.abort_all();
         }
         result
     }
 
-    fn run_phases(&mut self) -> Result<u64, Fault> {
+    fn run_phases(&mut self, probe: &mut dyn FnMut(u64)) -> Result<u64, Fault> {
         self.hello()?;
         let all: Vec<usize> = (0..self.slots.len()).collect();
         for stage in 0..self.stages.len() {
             self.barrier(stage, 0, phase::INIT)?;
         }
         for k in 0..self.n_steps {
+            probe(k);
             if TERMINATE.load(Ordering::Relaxed) {
                 return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
             }
@@ -207,6 +268,13 @@ impl Scheduler {
             if TERMINATE.load(Ordering::SeqCst) {
                 return Err(Fault::new("scheduler", 0, FaultKind::Interrupted));
             }
+            if let Some(d) = self.watch.dead() {
+                return Err(Fault::new(
+                    &self.slots[d].binding.role,
+                    0,
+                    FaultKind::Dead("its iceoryx2 node is dead before it said hello".into()),
+                ));
+            }
             std::thread::sleep(Duration::from_millis(5));
         }
     }
@@ -234,9 +302,8 @@ impl Scheduler {
         }
         let deadline = Instant::now() + timeout;
         let slots = &mut self.slots;
-        let config = &self.config;
+        let watch = &self.watch;
         let mut pending = ids.len();
-        let mut last_dead_check = Instant::now();
         let poll_slots = std::cell::RefCell::new(slots);
         self.waiter.wait(
             || {
@@ -271,13 +338,9 @@ impl Scheduler {
                 if TERMINATE.load(Ordering::SeqCst) {
                     return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
                 }
-                if last_dead_check.elapsed() >= Duration::from_millis(20) {
-                    last_dead_check = Instant::now();
-                    let dead = bus::dead_roles(config);
-                    if let Some(d) = slots.iter().find(|s| dead.contains(&s.binding.role)) {
-                        return Err(Fault::new(&d.binding.role, k, FaultKind::Dead(format!(
-                            "its iceoryx2 node is dead; pid {}", d.binding.pid))));
-                    }
+                if let Some(d) = watch.dead().map(|i| &slots[i]) {
+                    return Err(Fault::new(&d.binding.role, k, FaultKind::Dead(format!(
+                        "its iceoryx2 node is dead; pid {}", d.binding.pid))));
                 }
                 if Instant::now() > deadline {
                     return Err(Fault::new(role, k, FaultKind::Deadline { deadline_s: timeout.as_secs_f64() }));

@@ -31,6 +31,19 @@ pub fn run_participant(
     spin_budget: Duration,
     stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
 ) -> Result<LoopEnd, String> {
+    run_participant_probed(role, isolation, wait, spin_budget, stepper, &mut |_| {})
+}
+
+/// As [`run_participant`], calling `probe(tick)` after every answered tick (tests use it to
+/// count allocations in the steady state).
+pub fn run_participant_probed(
+    role: &str,
+    isolation: &BusIsolation,
+    wait: WaitStrategy,
+    spin_budget: Duration,
+    stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
+    probe: &mut dyn FnMut(&Tick),
+) -> Result<LoopEnd, String> {
     let config = isolation.config()?;
     let node = bus::create_node::<ipc::Service>(role, &config)?;
     let ticks = bus::subscriber::<ipc::Service, Tick>(&node, &tick_service(role), true)?;
@@ -91,6 +104,7 @@ pub fn run_participant(
         };
         send_ack(&acks, tick.step, tick.phase, code, &text)?;
         bell.ring()?;
+        probe(&tick);
         if let Some(end) = end {
             return Ok(end);
         }
