@@ -18,6 +18,9 @@ class Tick(ctypes.Structure):
 
 
 assert ctypes.sizeof(Tick) == 16
+assert Tick.step.offset == 0
+assert Tick.phase.offset == 8
+assert Tick.epoch.offset == 12
 
 
 class Ack(ctypes.Structure):
@@ -37,6 +40,11 @@ class Ack(ctypes.Structure):
 
 
 assert ctypes.sizeof(Ack) == 1048
+assert Ack.step.offset == 0
+assert Ack.phase.offset == 8
+assert Ack.status.offset == 12
+assert Ack.pid.offset == 16
+assert Ack.message.offset == 24
 
 
 class Reference(ctypes.Structure):
@@ -59,6 +67,14 @@ class Reference(ctypes.Structure):
 
 
 assert ctypes.sizeof(Reference) == 120
+assert Reference.step.offset == 0
+assert Reference.tanker_airspeed_cmd_mps.offset == 8
+assert Reference.tanker_altitude_cmd_m.offset == 16
+assert Reference.tanker_yaw_rate_cmd_radps.offset == 24
+assert Reference.yaw_rate_step_radps.offset == 32
+assert Reference.turn_lags_radps.offset == 40
+assert Reference.xi_ref_bt_m.offset == 72
+assert Reference.xi_ref_vel_bt_mps.offset == 96
 
 
 class TankerControl(ctypes.Structure):
@@ -79,6 +95,12 @@ class TankerControl(ctypes.Structure):
 
 
 assert ctypes.sizeof(TankerControl) == 64
+assert TankerControl.step.offset == 0
+assert TankerControl.aileron_rad.offset == 8
+assert TankerControl.elevator_rad.offset == 16
+assert TankerControl.rudder_rad.offset == 24
+assert TankerControl.throttle.offset == 32
+assert TankerControl.error_integrals.offset == 40
 
 
 class TankerState(ctypes.Structure):
@@ -106,6 +128,19 @@ class TankerState(ctypes.Structure):
 
 
 assert ctypes.sizeof(TankerState) == 184
+assert TankerState.step.offset == 0
+assert TankerState.airspeed_mps.offset == 8
+assert TankerState.beta_rad.offset == 16
+assert TankerState.alpha_rad.offset == 24
+assert TankerState.omega_bt_radps.offset == 32
+assert TankerState.euler_bt_i_rad.offset == 56
+assert TankerState.pos_i_m.offset == 80
+assert TankerState.thrust_n.offset == 104
+assert TankerState.vel_bt_mps.offset == 112
+assert TankerState.omega_dot_bt_radps2.offset == 136
+assert TankerState.lift_n.offset == 160
+assert TankerState.tail_lift_n.offset == 168
+assert TankerState.density_kgpm3.offset == 176
 
 
 class ReceiverControl(ctypes.Structure):
@@ -126,6 +161,12 @@ class ReceiverControl(ctypes.Structure):
 
 
 assert ctypes.sizeof(ReceiverControl) == 96
+assert ReceiverControl.step.offset == 0
+assert ReceiverControl.deflection_cmd_rad.offset == 8
+assert ReceiverControl.throttle_cmd.offset == 48
+assert ReceiverControl.error_integral_m_s.offset == 56
+assert ReceiverControl.schedule_yaw_rate_radps.offset == 80
+assert ReceiverControl.allocation.offset == 88
 
 
 class ReceiverState(ctypes.Structure):
@@ -154,6 +195,20 @@ class ReceiverState(ctypes.Structure):
 
 
 assert ctypes.sizeof(ReceiverState) == 272
+assert ReceiverState.step.offset == 0
+assert ReceiverState.xi_bt_m.offset == 8
+assert ReceiverState.airspeed_mps.offset == 32
+assert ReceiverState.beta_rad.offset == 40
+assert ReceiverState.alpha_rad.offset == 48
+assert ReceiverState.euler_br_bt_rad.offset == 56
+assert ReceiverState.omega_br_bt_radps.offset == 80
+assert ReceiverState.thrust_n.offset == 104
+assert ReceiverState.deflection_rad.offset == 112
+assert ReceiverState.prev_tanker_pos_i_m.offset == 152
+assert ReceiverState.prev_tanker_vel_bt_mps.offset == 176
+assert ReceiverState.prev_tanker_euler_rad.offset == 200
+assert ReceiverState.prev_tanker_omega_radps.offset == 224
+assert ReceiverState.prev_tanker_omega_dot_radps2.offset == 248
 
 
 class Wake(ctypes.Structure):
@@ -173,6 +228,11 @@ class Wake(ctypes.Structure):
 
 
 assert ctypes.sizeof(Wake) == 88
+assert Wake.step.offset == 0
+assert Wake.w_br_mps.offset == 8
+assert Wake.w_dot_br_mps2.offset == 32
+assert Wake.pqr_w_radps.offset == 56
+assert Wake.ramp.offset == 80
 
 
 # Service name ('{role}' stands for a role name) -> Structure it carries.

@@ -153,6 +153,13 @@ pub fn python_module(topics: &[TopicInfo], services: &[(&str, &str)]) -> String 
             "\n\nassert ctypes.sizeof({}) == {}",
             t.struct_name, t.size
         );
+        for f in t.fields {
+            let _ = writeln!(
+                p,
+                "assert {}.{}.offset == {}",
+                t.struct_name, f.name, f.offset
+            );
+        }
     }
     p.push_str("\n\n# Service name ('{role}' stands for a role name) -> Structure it carries.\nSERVICES = {\n");
     for (service, struct_name) in services {

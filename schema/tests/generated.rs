@@ -33,3 +33,33 @@ fn python_module_is_current() {
         &python_module(&product_topics(), &product_services()),
     );
 }
+
+/// The C header compiles with a C compiler (its `_Static_assert`s check every size and offset).
+#[test]
+fn c_header_compiles_and_its_layout_asserts_hold() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("generated");
+    let o = std::process::Command::new("cc")
+        .args(["-std=c11", "-fsyntax-only", "-Wall", "-Werror", "-x", "c"])
+        .arg(dir.join("refuel.h"))
+        .output()
+        .expect("a C compiler `cc` (needed to link Rust anyway)");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The Python module imports (its asserts check every size and offset against ctypes) and
+/// names the Rust type names.
+#[test]
+fn python_module_imports_and_its_layout_asserts_hold() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("generated");
+    let o = std::process::Command::new("python3")
+        .arg("-c")
+        .arg("import refuel_schema as r; print(r.SERVICES['refuel/tick/{role}'].type_name())")
+        .current_dir(&dir)
+        .output()
+        .expect("python3 (the generated module is for Python clients)");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout).trim(),
+        <refuel_schema::control::Tick as refuel_schema::Topic>::TYPE_NAME
+    );
+}

@@ -55,6 +55,8 @@ pub struct ReferenceParams {
     pub amplitude_m: f64,
     /// Angular frequency, rad/s.
     pub omega_radps: f64,
+    /// Fault injection: sleep this long (s) in this step, as `[step, seconds]`.
+    pub stall: Option<(u64, f64)>,
 }
 
 /// Reference generator: pos_ref = A sin(omega k dt).
@@ -77,6 +79,11 @@ impl Participant for Reference {
         Ok(())
     }
     fn step(&mut self, k: u64, (): &(), out: &mut FixReference) -> Result<(), StepError> {
+        if let Some((at, secs)) = self.params.stall {
+            if at == k {
+                std::thread::sleep(std::time::Duration::from_secs_f64(secs));
+            }
+        }
         out.pos_ref_m =
             self.params.amplitude_m * (self.params.omega_radps * (k as f64 * self.dt_s)).sin();
         Ok(())

@@ -96,6 +96,26 @@ fn non_finite_output_is_refused_naming_the_field() {
 }
 
 #[test]
+fn stalled_participant_misses_the_stage_deadline_and_is_named() {
+    let dir = scratch("deadline");
+    let text = variant(
+        "omega_radps = 0.7 }",
+        "omega_radps = 0.7, stall = [400, 3.0] }",
+    )
+    .replace("stage_timeout_s = 5.0", "stage_timeout_s = 0.5");
+    let s = write_scenario(&dir, "s", &text);
+    let out = dir.join("out");
+    let start = Instant::now();
+    let o = run(EXE, &s, &out, &["--wait", "futex"]);
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("run held at step 400: service `reference` at step 400: missed the stage deadline of 0.5 s"), "{err}");
+    assert!(start.elapsed() < Duration::from_secs(10));
+    assert_eq!(rows(&read_record(&out)["fix_reference.csv"]).len(), 1 + 400);
+    assert_no_shm(&out);
+}
+
+#[test]
 fn participant_built_with_another_layout_is_refused_naming_type_and_both_hashes() {
     let dir = scratch("layout");
     let s = write_scenario(&dir, "s", &fixture_scenario());
