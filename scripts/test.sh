@@ -3,4 +3,5 @@
 # real processes. Sized for 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/setup.sh
 cargo test --workspace --locked "$@"
