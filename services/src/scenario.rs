@@ -19,7 +19,7 @@
 //! ```
 
 use crate::runtime::registry::{Registry, RESERVED_ROLES};
-use crate::runtime::wait::WaitStrategy;
+use crate::runtime::wait::{WaitStrategy, WaitTuning};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -53,6 +53,9 @@ pub struct RunSection {
     pub wait: Option<WaitStrategy>,
     /// Hybrid: how long to spin before blocking, us (default 50).
     pub hybrid_spin_us: Option<u64>,
+    /// Spin and hybrid: polls spun before every further poll yields the core (default 0;
+    /// raise it when every process has its own core).
+    pub spin_pure_polls: Option<u32>,
     /// Watchdog: wall-clock deadline of one stage, s (default 5).
     pub stage_timeout_s: Option<f64>,
     /// Wall-clock deadline for every participant to connect, s (default 30).
@@ -129,8 +132,8 @@ pub struct RunSettings {
     pub n_steps: u64,
     /// Wait strategy.
     pub wait: WaitStrategy,
-    /// Hybrid spin budget.
-    pub hybrid_spin: Duration,
+    /// Spin tuning.
+    pub tuning: WaitTuning,
     /// Stage deadline.
     pub stage_timeout: Duration,
     /// Connect deadline.
@@ -516,7 +519,10 @@ impl Scenario {
                     .wait
                     .or(file.run.wait)
                     .unwrap_or(WaitStrategy::Block),
-                hybrid_spin: Duration::from_micros(file.run.hybrid_spin_us.unwrap_or(50)),
+                tuning: WaitTuning {
+                    hybrid_spin: Duration::from_micros(file.run.hybrid_spin_us.unwrap_or(50)),
+                    pure_spin_polls: file.run.spin_pure_polls.unwrap_or(0),
+                },
                 stage_timeout,
                 connect_timeout,
                 pinning: file.run.pinning.clone(),

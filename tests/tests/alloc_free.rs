@@ -177,7 +177,7 @@ fn loop_allocations(wait: refuel::runtime::wait::WaitStrategy) -> Vec<(String, u
                         role,
                         iso,
                         sc.run.wait,
-                        sc.run.hybrid_spin,
+                        sc.run.tuning,
                         |config| {
                             if role == "recorder" {
                                 build_recorder::<ipc::Service>(sc, registry, config, record)

@@ -88,11 +88,10 @@ pub fn run_service(registry: &Registry, args: &ServiceArgs) -> anyhow::Result<Ex
         root: c.root.clone(),
     };
     let setup = setup(registry, c, role);
-    let (wait, spin) = setup
-        .as_ref()
-        .map_or((c.wait, std::time::Duration::from_micros(50)), |(s, _)| {
-            (s.run.wait, s.run.hybrid_spin)
-        });
+    let (wait, spin) = setup.as_ref().map_or(
+        (c.wait, crate::runtime::wait::WaitTuning::default()),
+        |(s, _)| (s.run.wait, s.run.tuning),
+    );
     let record_dir = c.out.join("record");
     let end = run_participant(role, &isolation, wait, spin, |config| match &setup {
         Err(e) => Err(format!("{e:#}")),
@@ -120,7 +119,12 @@ pub fn run_scheduler(registry: &Registry, args: &SchedulerArgs) -> anyhow::Resul
         Scheduler::new(&scenario, &isolation).map_err(|e| anyhow::anyhow!("scheduler: {e}"))?;
     match scheduler.run() {
         Ok(n) => {
-            eprintln!("refuel scheduler: completed {n} steps");
+            let secs = scheduler.stepping_time().as_secs_f64();
+            eprintln!(
+                "refuel scheduler: completed {n} steps in {secs:.3} s ({:.0} steps/s, wait {})",
+                n as f64 / secs.max(1e-9),
+                scenario.run.wait.as_str()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Err(fault) => {

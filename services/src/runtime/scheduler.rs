@@ -121,6 +121,7 @@ pub struct Scheduler {
     stage_timeout: Duration,
     connect_timeout: Duration,
     n_steps: u64,
+    stepping_time: Duration,
     _node: Node<ipc::Service>,
 }
 
@@ -156,12 +157,7 @@ impl Scheduler {
             stages.push(ids);
         }
         stages.push(vec![add("recorder", "recorder", scenario.stages.len())?]);
-        let waiter = Waiter::new(
-            &node,
-            wait,
-            scenario.run.hybrid_spin,
-            SCHEDULER_WAKE_SERVICE,
-        )?;
+        let waiter = Waiter::new(&node, wait, scenario.run.tuning, SCHEDULER_WAKE_SERVICE)?;
         let watch = DeadWatch::start(
             config,
             slots.iter().map(|s| s.binding.role.clone()).collect(),
@@ -174,8 +170,15 @@ impl Scheduler {
             stage_timeout: scenario.run.stage_timeout,
             connect_timeout: scenario.run.connect_timeout,
             n_steps: scenario.run.n_steps,
+            stepping_time: Duration::ZERO,
             _node: node,
         })
+    }
+
+    /// Wall time of the last run from init to the end of the last step.
+    #[must_use]
+    pub fn stepping_time(&self) -> Duration {
+        self.stepping_time
     }
 
     /// The role table.
@@ -201,6 +204,7 @@ impl Scheduler {
 
     fn run_phases(&mut self, probe: &mut dyn FnMut(u64)) -> Result<u64, Fault> {
         self.hello()?;
+        let stepping = Instant::now();
         let all: Vec<usize> = (0..self.slots.len()).collect();
         for stage in 0..self.stages.len() {
             self.barrier(stage, 0, phase::INIT)?;
@@ -214,6 +218,7 @@ impl Scheduler {
                 self.barrier(stage, k, phase::STEP)?;
             }
         }
+        self.stepping_time = stepping.elapsed();
         self.tick_and_wait(&all, self.n_steps, phase::STOP, self.stage_timeout)?;
         Ok(self.n_steps)
     }

@@ -4,12 +4,11 @@
 use crate::runtime::bus::{self, BusIsolation};
 use crate::runtime::control::send_ack;
 use crate::runtime::stepper::Stepper;
-use crate::runtime::wait::{Doorbell, WaitStrategy, Waiter};
+use crate::runtime::wait::{Doorbell, WaitStrategy, WaitTuning, Waiter};
 use iceoryx2::prelude::*;
 use refuel_schema::control::{
     ack_service, phase, status, tick_service, wake_service, Tick, SCHEDULER_WAKE_SERVICE,
 };
-use std::time::Duration;
 
 /// How a participant process ended.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -28,10 +27,10 @@ pub fn run_participant(
     role: &str,
     isolation: &BusIsolation,
     wait: WaitStrategy,
-    spin_budget: Duration,
+    tuning: WaitTuning,
     stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
 ) -> Result<LoopEnd, String> {
-    run_participant_probed(role, isolation, wait, spin_budget, stepper, &mut |_| {})
+    run_participant_probed(role, isolation, wait, tuning, stepper, &mut |_| {})
 }
 
 /// As [`run_participant`], calling `probe(tick)` after every answered tick (tests use it to
@@ -40,7 +39,7 @@ pub fn run_participant_probed(
     role: &str,
     isolation: &BusIsolation,
     wait: WaitStrategy,
-    spin_budget: Duration,
+    tuning: WaitTuning,
     stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
     probe: &mut dyn FnMut(&Tick),
 ) -> Result<LoopEnd, String> {
@@ -52,7 +51,7 @@ pub fn run_participant_probed(
         &ack_service(role),
         true,
     )?;
-    let waiter = Waiter::new(&node, wait, spin_budget, &wake_service(role))?;
+    let waiter = Waiter::new(&node, wait, tuning, &wake_service(role))?;
     let bell = Doorbell::new(&node, wait, SCHEDULER_WAKE_SERVICE)?;
     let mut stepper = stepper(&config);
     let parent = unsafe { libc::getppid() };

@@ -1,7 +1,8 @@
 //! Wait strategies: how a process waits for the next tick (participant) or ack (scheduler).
 //!
-//! * `spin`: poll the subscriber; yields the core every 256 polls so that more processes
-//!   than cores still make progress (spinning is for one process per core).
+//! * `spin`: poll the subscriber; after a short pure spin every poll yields the core, so
+//!   that more processes than cores still make progress (pure spinning is for one process
+//!   per core).
 //! * `block`: sleep on an iceoryx2 event (`Listener::timed_wait`), woken by the sender's
 //!   `Notifier::notify` after it published.
 //! * `hybrid`: spin for a bounded time (`hybrid_spin_us`), then block as `block` does.
@@ -48,6 +49,28 @@ impl WaitStrategy {
     }
 }
 
+/// Tuning of the spinning strategies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WaitTuning {
+    /// `hybrid`: how long to spin before sleeping.
+    pub hybrid_spin: Duration,
+    /// Polls spun without yielding before every further poll yields the core. 0 (the
+    /// default) suits more processes than cores: yielding hands the core to the process
+    /// that has the work (2 cores, 5 processes, fixture scenario: 15 800 steps/s at 0,
+    /// 5 000 at 128, 390 yielding only every 256th poll). With one process per core a
+    /// few hundred avoid the yield syscall on a hand-off that lands within a microsecond.
+    pub pure_spin_polls: u32,
+}
+
+impl Default for WaitTuning {
+    fn default() -> Self {
+        Self {
+            hybrid_spin: Duration::from_micros(50),
+            pure_spin_polls: 0,
+        }
+    }
+}
+
 /// Period at which a waiting process runs its housekeeping check (deadline, dead peers).
 pub const CHECK_PERIOD: Duration = Duration::from_millis(20);
 
@@ -60,7 +83,7 @@ enum Sleep<S: Service> {
 /// The waiting side: a strategy and what it sleeps on.
 pub struct Waiter<S: Service> {
     strategy: WaitStrategy,
-    spin_budget: Duration,
+    tuning: WaitTuning,
     sleep: Sleep<S>,
 }
 
@@ -73,7 +96,7 @@ impl<S: Service> Waiter<S> {
     pub fn new(
         node: &Node<S>,
         strategy: WaitStrategy,
-        spin_budget: Duration,
+        tuning: WaitTuning,
         wake: &str,
     ) -> Result<Self, String> {
         let sleep = match strategy {
@@ -93,7 +116,7 @@ impl<S: Service> Waiter<S> {
         };
         Ok(Self {
             strategy,
-            spin_budget,
+            tuning,
             sleep,
         })
     }
@@ -121,7 +144,7 @@ impl<S: Service> Waiter<S> {
         loop {
             let spinning = match self.strategy {
                 WaitStrategy::Spin => true,
-                WaitStrategy::Hybrid => start.elapsed() < self.spin_budget,
+                WaitStrategy::Hybrid => start.elapsed() < self.tuning.hybrid_spin,
                 WaitStrategy::Block | WaitStrategy::Futex => false,
             };
             match (&self.sleep, spinning) {
@@ -134,8 +157,8 @@ impl<S: Service> Waiter<S> {
                     seen = w.load(Ordering::Acquire);
                 }
                 _ => {
-                    polls = polls.wrapping_add(1);
-                    if polls.is_multiple_of(256) {
+                    polls = polls.saturating_add(1);
+                    if polls > self.tuning.pure_spin_polls {
                         std::thread::yield_now();
                     } else {
                         core::hint::spin_loop();
@@ -145,7 +168,7 @@ impl<S: Service> Waiter<S> {
             if let Some(v) = poll()? {
                 return Ok(v);
             }
-            if (polls.is_multiple_of(64) || !spinning) && Instant::now() >= next_check {
+            if (polls > self.tuning.pure_spin_polls || !spinning) && Instant::now() >= next_check {
                 check()?;
                 next_check = Instant::now() + CHECK_PERIOD;
             }
