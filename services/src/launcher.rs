@@ -156,10 +156,18 @@ fn run_in_process(
     out: &Path,
 ) -> anyhow::Result<u64> {
     let pids = BTreeMap::from([("in-process".to_string(), std::process::id())]);
+    write_manifest(out, scenario, isolation, "in-process", &pids, "running")?;
     let outcome = InProcessRun::new(scenario, registry, isolation, &out.join("record"))
         .map_err(|e| anyhow::anyhow!("{e}"))
         .and_then(|mut run| {
-            run.run()
+            // SAFETY: the handler only stores to an atomic.
+            unsafe {
+                libc::signal(
+                    libc::SIGINT,
+                    on_interrupt as *const () as libc::sighandler_t,
+                )
+            };
+            run.run_until(&INTERRUPTED)
                 .map_err(|f| anyhow::anyhow!("run held at step {}: {f}", f.step))
         });
     let result = outcome.as_ref().map_or_else(
@@ -247,7 +255,11 @@ fn run_processes(
         reap(&mut procs, Duration::from_secs(2));
         return Err(e);
     }
-    write_manifest(out, scenario, isolation, "multi-process", &pids, "running")?;
+    if let Err(e) = write_manifest(out, scenario, isolation, "multi-process", &pids, "running") {
+        kill_all(&mut procs, libc::SIGKILL);
+        reap(&mut procs, Duration::from_secs(2));
+        return Err(e);
+    }
     let outcome = supervise(&mut procs);
     let result = outcome.as_ref().map_or_else(
         |e| format!("failed: {e}"),

@@ -174,15 +174,17 @@ fn interrupt_run(
     name: &str,
     target_role: &str,
     signal: libc::c_int,
+    extra: &[&str],
 ) -> (String, Duration, std::path::PathBuf) {
     let dir = scratch(name);
-    let s = write_scenario(&dir, "s", &variant("t_end_s = 20.0", "t_end_s = 2000.0"));
+    let s = write_scenario(&dir, "s", &variant("t_end_s = 20.0", "t_end_s = 20000.0"));
     let out = dir.join("out");
     let child = Command::new(EXE)
         .args(["run", "--scenario"])
         .arg(&s)
         .arg("--out")
         .arg(&out)
+        .args(extra)
         .stderr(Stdio::piped())
         .stdout(Stdio::piped())
         .spawn()
@@ -247,7 +249,7 @@ fn assert_record_is_prefix_of_in_process(out: &Path, dir: &Path, k: u64) {
 
 #[test]
 fn sigkill_of_a_participant_stops_the_run_naming_it_and_keeps_the_record() {
-    let (err, took, out) = interrupt_run("sigkill", "plant", libc::SIGKILL);
+    let (err, took, out) = interrupt_run("sigkill", "plant", libc::SIGKILL, &[]);
     eprintln!("SIGKILL -> launcher exit: {took:?}\n{err}");
     assert!(took < STOP_BOUND, "stopping took {took:?}");
     assert!(err.contains("service `plant` at step"), "{err}");
@@ -261,10 +263,15 @@ fn sigkill_of_a_participant_stops_the_run_naming_it_and_keeps_the_record() {
 
 #[test]
 fn ctrl_c_stops_the_run_in_order_with_the_record_flushed() {
-    let (err, took, out) = interrupt_run("sigint", "launcher", libc::SIGINT);
-    assert!(took < STOP_BOUND, "stopping took {took:?}");
-    assert!(err.contains("interrupted"), "{err}");
-    let k = held_step(&err);
-    assert_record_is_prefix_of_in_process(&out, out.parent().unwrap(), k);
-    assert_no_shm(&out);
+    for (name, extra) in [
+        ("sigint", &[][..]),
+        ("sigint-in-process", &["--in-process"][..]),
+    ] {
+        let (err, took, out) = interrupt_run(name, "launcher", libc::SIGINT, extra);
+        assert!(took < STOP_BOUND, "{name}: stopping took {took:?}");
+        assert!(err.contains("interrupted"), "{name}: {err}");
+        let k = held_step(&err);
+        assert_record_is_prefix_of_in_process(&out, out.parent().unwrap(), k);
+        assert_no_shm(&out);
+    }
 }

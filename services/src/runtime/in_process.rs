@@ -9,6 +9,7 @@ use crate::runtime::stepper::Stepper;
 use crate::scenario::Scenario;
 use iceoryx2::prelude::*;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Every stepper of a scenario, in stage order, the recorder last.
 pub struct InProcessRun {
@@ -82,9 +83,26 @@ impl InProcessRun {
 
     /// Runs init, every step and stop; on a fault every stepper is aborted (record flushed).
     pub fn run(&mut self) -> Result<u64, Fault> {
+        self.run_until(&AtomicBool::new(false))
+    }
+
+    /// As [`InProcessRun::run`], holding time at the next step boundary once `stop` is set
+    /// (Ctrl-C); the record is flushed either way.
+    pub fn run_until(&mut self, stop: &AtomicBool) -> Result<u64, Fault> {
         let result = self
             .init()
-            .and_then(|()| (0..self.n_steps).try_for_each(|k| self.step(k)))
+            .and_then(|()| {
+                (0..self.n_steps).try_for_each(|k| {
+                    if stop.load(Ordering::Relaxed) {
+                        return Err(Fault::new(
+                            "in-process",
+                            k,
+                            crate::fault::FaultKind::Interrupted,
+                        ));
+                    }
+                    self.step(k)
+                })
+            })
             .and_then(|()| self.stop());
         if result.is_err() {
             self.steppers.iter_mut().for_each(|(_, s)| s.abort());

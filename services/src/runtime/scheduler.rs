@@ -122,6 +122,7 @@ pub struct Scheduler {
     connect_timeout: Duration,
     n_steps: u64,
     stepping_time: Duration,
+    parent: libc::pid_t,
     _node: Node<ipc::Service>,
 }
 
@@ -171,6 +172,8 @@ impl Scheduler {
             connect_timeout: scenario.run.connect_timeout,
             n_steps: scenario.run.n_steps,
             stepping_time: Duration::ZERO,
+            // SAFETY: getppid has no preconditions.
+            parent: unsafe { libc::getppid() },
             _node: node,
         })
     }
@@ -308,6 +311,7 @@ impl Scheduler {
         let deadline = Instant::now() + timeout;
         let slots = &mut self.slots;
         let watch = &self.watch;
+        let parent = self.parent;
         let mut pending = ids.len();
         let poll_slots = std::cell::RefCell::new(slots);
         self.waiter.wait(
@@ -342,6 +346,9 @@ impl Scheduler {
                 let role = waiting.map_or("scheduler", |s| s.binding.role.as_str());
                 if TERMINATE.load(Ordering::SeqCst) {
                     return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
+                }
+                if unsafe { libc::getppid() } != parent {
+                    return Err(Fault::new("scheduler", k, FaultKind::Reported("the launcher is gone".into())));
                 }
                 if let Some(d) = watch.dead().map(|i| &slots[i]) {
                     return Err(Fault::new(&d.binding.role, k, FaultKind::Dead(format!(
