@@ -27,20 +27,22 @@ _Static_assert(offsetof(Tick, phase) == 8, "layout of Tick.phase");
 _Static_assert(offsetof(Tick, epoch) == 12, "layout of Tick.epoch");
 
 /* Participant to scheduler: `phase` of step `step` is done (or failed, with a message). */
-#define REFUEL_ACK_TYPE_NAME "refuel::Ack/v1/4c5385c47ec87b19"
+#define REFUEL_ACK_TYPE_NAME "refuel::Ack/v1/9415987673cefd27"
 typedef struct Ack {
     uint64_t step; /* [step] Step stamp: the virtual step k this sample belongs to (t = k * dt). */
     uint32_t phase; /* [1] Phase acknowledged (as in [`Tick::phase`]). */
     uint32_t status; /* [1] 0 ok, 1 fault (the message says why). */
+    uint32_t epoch; /* [1] Epoch of the role binding the answering process serves (see [`Tick::epoch`]). */
     uint64_t pid; /* [1] Process id of the participant. */
     uint8_t message[1024]; /* [1] UTF-8 text, NUL-padded: the fault message, or in the hello the port list `w <topic> <type name>` / `r <topic> <type name>`, one per line. */
 } Ack;
-_Static_assert(sizeof(Ack) == 1048, "layout of Ack");
+_Static_assert(sizeof(Ack) == 1056, "layout of Ack");
 _Static_assert(offsetof(Ack, step) == 0, "layout of Ack.step");
 _Static_assert(offsetof(Ack, phase) == 8, "layout of Ack.phase");
 _Static_assert(offsetof(Ack, status) == 12, "layout of Ack.status");
-_Static_assert(offsetof(Ack, pid) == 16, "layout of Ack.pid");
-_Static_assert(offsetof(Ack, message) == 24, "layout of Ack.message");
+_Static_assert(offsetof(Ack, epoch) == 16, "layout of Ack.epoch");
+_Static_assert(offsetof(Ack, pid) == 24, "layout of Ack.pid");
+_Static_assert(offsetof(Ack, message) == 32, "layout of Ack.message");
 
 /* Reference and command generator at step k: the tanker's commands (paper Sec. VI, the three turn cases) and the receiver's reference trajectory in B_T. */
 #define REFUEL_REFERENCE_TYPE_NAME "refuel::Reference/v1/203f9913ad6e83b5"

@@ -30,21 +30,23 @@ class Ack(ctypes.Structure):
         ("step", ctypes.c_uint64),  # [step] Step stamp: the virtual step k this sample belongs to (t = k * dt).
         ("phase", ctypes.c_uint32),  # [1] Phase acknowledged (as in [`Tick::phase`]).
         ("status", ctypes.c_uint32),  # [1] 0 ok, 1 fault (the message says why).
+        ("epoch", ctypes.c_uint32),  # [1] Epoch of the role binding the answering process serves (see [`Tick::epoch`]).
         ("pid", ctypes.c_uint64),  # [1] Process id of the participant.
         ("message", ctypes.c_uint8 * 1024),  # [1] UTF-8 text, NUL-padded: the fault message, or in the hello the port list `w <topic> <type name>` / `r <topic> <type name>`, one per line.
     ]
 
     @staticmethod
     def type_name() -> str:
-        return "refuel::Ack/v1/4c5385c47ec87b19"
+        return "refuel::Ack/v1/9415987673cefd27"
 
 
-assert ctypes.sizeof(Ack) == 1048
+assert ctypes.sizeof(Ack) == 1056
 assert Ack.step.offset == 0
 assert Ack.phase.offset == 8
 assert Ack.status.offset == 12
-assert Ack.pid.offset == 16
-assert Ack.message.offset == 24
+assert Ack.epoch.offset == 16
+assert Ack.pid.offset == 24
+assert Ack.message.offset == 32
 
 
 class Reference(ctypes.Structure):

@@ -15,11 +15,13 @@ crate::topic! {
 
 crate::topic! {
     /// Participant to scheduler: `phase` of step `step` is done (or failed, with a message).
-    pub struct Ack = "refuel::Ack/v1/4c5385c47ec87b19" {
+    pub struct Ack = "refuel::Ack/v1/9415987673cefd27" {
         /// Phase acknowledged (as in [`Tick::phase`]).
         phase: u32 = "1",
         /// 0 ok, 1 fault (the message says why).
         status: u32 = "1",
+        /// Epoch of the role binding the answering process serves (see [`Tick::epoch`]).
+        epoch: u32 = "1",
         /// Process id of the participant.
         pid: u64 = "1",
         /// UTF-8 text, NUL-padded: the fault message, or in the hello the port list
@@ -41,6 +43,9 @@ pub mod phase {
     /// The run failed elsewhere: flush and exit.
     pub const ABORT: u32 = 4;
 }
+
+/// [`Tick::epoch`] of a stop or abort meant for every process on the role's tick topic.
+pub const ALL_EPOCHS: u32 = u32::MAX;
 
 /// Ack status values.
 pub mod status {

@@ -35,8 +35,9 @@ fn hash_changes_when_two_fields_of_the_same_size_swap() {
 fn field_table_matches_struct_offsets_and_stamp_comes_first() {
     assert_eq!(Ack::FIELDS[0].name, "step");
     assert_eq!(Ack::FIELDS[0].offset, 0);
-    assert_eq!(Ack::FIELDS[4].kind, FieldKind::Bytes(1024));
-    assert_eq!(Ack::FIELDS[4].offset, core::mem::offset_of!(Ack, message));
+    let message = Ack::FIELDS.iter().find(|f| f.name == "message").unwrap();
+    assert_eq!(message.kind, FieldKind::Bytes(1024));
+    assert_eq!(message.offset, core::mem::offset_of!(Ack, message));
     let end = Ack::FIELDS
         .iter()
         .map(|f| f.offset + f.kind.len() * f.kind.scalar_size())

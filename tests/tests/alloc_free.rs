@@ -175,6 +175,7 @@ fn loop_allocations(wait: refuel::runtime::wait::WaitStrategy) -> Vec<(String, u
                     let (mut at_from, mut at_to) = (0, 0);
                     let end = run_participant_probed(
                         role,
+                        0,
                         iso,
                         sc.run.wait,
                         sc.run.tuning,

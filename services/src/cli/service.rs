@@ -5,7 +5,7 @@ use crate::runtime::bus::BusIsolation;
 use crate::runtime::control::pin_to_cpu;
 use crate::runtime::registry::Registry;
 use crate::runtime::scheduler::{install_signal_handlers, Scheduler};
-use crate::runtime::service_loop::{run_participant, LoopEnd};
+use crate::runtime::service_loop::{run_participant_probed, LoopEnd};
 use crate::runtime::wait::WaitStrategy;
 use crate::scenario::{Overrides, Scenario};
 use iceoryx2::prelude::*;
@@ -41,6 +41,9 @@ pub struct ServiceArgs {
     /// Role to serve (`recorder` for the recorder).
     #[arg(long)]
     pub role: String,
+    /// Binding epoch this process serves (0 at start; a swapped-in process serves a higher one).
+    #[arg(long, default_value_t = 0)]
+    pub epoch: u32,
     /// Shared arguments.
     #[command(flatten)]
     pub common: Common,
@@ -93,13 +96,21 @@ pub fn run_service(registry: &Registry, args: &ServiceArgs) -> anyhow::Result<Ex
         |(s, _)| (s.run.wait, s.run.tuning),
     );
     let record_dir = c.out.join("record");
-    let end = run_participant(role, &isolation, wait, spin, |config| match &setup {
-        Err(e) => Err(format!("{e:#}")),
-        Ok((scenario, _)) if role == "recorder" => {
-            build_recorder::<ipc::Service>(scenario, registry, config, &record_dir)
-        }
-        Ok((scenario, _)) => build_role::<ipc::Service>(scenario, registry, role, config),
-    })
+    let end = run_participant_probed(
+        role,
+        args.epoch,
+        &isolation,
+        wait,
+        spin,
+        |config| match &setup {
+            Err(e) => Err(format!("{e:#}")),
+            Ok((scenario, _)) if role == "recorder" => {
+                build_recorder::<ipc::Service>(scenario, registry, config, &record_dir)
+            }
+            Ok((scenario, _)) => build_role::<ipc::Service>(scenario, registry, role, config),
+        },
+        &mut |_| {},
+    )
     .map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
     match end {
         LoopEnd::Stopped => Ok(ExitCode::SUCCESS),

@@ -23,6 +23,7 @@ pub fn send_ack<S: Service>(
     step: u64,
     phase: u32,
     status: u32,
+    epoch: u32,
     message: &str,
 ) -> Result<(), String> {
     let sample = publisher
@@ -33,6 +34,7 @@ pub fn send_ack<S: Service>(
     ack.step = step;
     ack.phase = phase;
     ack.status = status;
+    ack.epoch = epoch;
     ack.pid = u64::from(std::process::id());
     write_text(&mut ack.message, message);
     sample

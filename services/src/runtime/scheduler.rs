@@ -14,7 +14,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use refuel_schema::control::{
-    ack_service, phase, read_text, status, tick_service, wake_service, Ack, Tick,
+    ack_service, phase, read_text, status, tick_service, wake_service, Ack, Tick, ALL_EPOCHS,
     SCHEDULER_WAKE_SERVICE,
 };
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -236,6 +236,9 @@ impl Scheduler {
                     continue;
                 }
                 while let Ok(Some(ack)) = slot.acks.receive() {
+                    if ack.epoch != slot.binding.epoch {
+                        continue;
+                    }
                     if ack.phase == phase::HELLO {
                         if ack.status != status::OK {
                             return Err(Fault::new(
@@ -304,7 +307,12 @@ impl Scheduler {
         for &i in ids {
             let slot = &mut self.slots[i];
             slot.done = false;
-            send_tick(&slot.ticks, k, ph, slot.binding.epoch)
+            let epoch = if ph == phase::STOP {
+                ALL_EPOCHS
+            } else {
+                slot.binding.epoch
+            };
+            send_tick(&slot.ticks, k, ph, epoch)
                 .and_then(|()| slot.bell.ring())
                 .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
         }
@@ -323,7 +331,7 @@ impl Scheduler {
                         continue;
                     }
                     while let Ok(Some(ack)) = slot.acks.receive() {
-                        if ack.phase == phase::HELLO {
+                        if ack.phase == phase::HELLO || ack.epoch != slot.binding.epoch {
                             continue;
                         }
                         if ack.status != status::OK {
@@ -366,7 +374,7 @@ impl Scheduler {
     fn abort_all(&mut self) {
         for slot in &mut self.slots {
             slot.done = false;
-            let _ = send_tick(&slot.ticks, 0, phase::ABORT, slot.binding.epoch);
+            let _ = send_tick(&slot.ticks, 0, phase::ABORT, ALL_EPOCHS);
             let _ = slot.bell.ring();
         }
         let deadline = Instant::now() + Duration::from_secs(1);

@@ -7,7 +7,8 @@ use crate::runtime::stepper::Stepper;
 use crate::runtime::wait::{Doorbell, WaitStrategy, WaitTuning, Waiter};
 use iceoryx2::prelude::*;
 use refuel_schema::control::{
-    ack_service, phase, status, tick_service, wake_service, Tick, SCHEDULER_WAKE_SERVICE,
+    ack_service, phase, status, tick_service, wake_service, Tick, ALL_EPOCHS,
+    SCHEDULER_WAKE_SERVICE,
 };
 
 /// How a participant process ended.
@@ -30,13 +31,15 @@ pub fn run_participant(
     tuning: WaitTuning,
     stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
 ) -> Result<LoopEnd, String> {
-    run_participant_probed(role, isolation, wait, tuning, stepper, &mut |_| {})
+    run_participant_probed(role, 0, isolation, wait, tuning, stepper, &mut |_| {})
 }
 
-/// As [`run_participant`], calling `probe(tick)` after every answered tick (tests use it to
-/// count allocations in the steady state).
+/// As [`run_participant`] for binding `epoch` of the role (0 at start; a process swapped in
+/// later serves a higher one and ignores ticks of any other epoch), calling `probe(tick)`
+/// after every answered tick (tests use it to count allocations in the steady state).
 pub fn run_participant_probed(
     role: &str,
+    epoch: u32,
     isolation: &BusIsolation,
     wait: WaitStrategy,
     tuning: WaitTuning,
@@ -73,6 +76,9 @@ pub fn run_participant_probed(
                 }
             },
         )?;
+        if tick.epoch != epoch && tick.epoch != ALL_EPOCHS {
+            continue;
+        }
         let (result, end) = match (&mut stepper, tick.phase) {
             (Err(e), _) => (Err(e.clone()), Some(LoopEnd::Faulted(e.clone()))),
             (Ok(s), phase::HELLO) => (Ok(s.hello()), None),
@@ -101,7 +107,7 @@ pub fn run_participant_probed(
             Ok(text) => (status::OK, text, end),
             Err(e) => (status::FAULT, e.clone(), Some(LoopEnd::Faulted(e))),
         };
-        send_ack(&acks, tick.step, tick.phase, code, &text)?;
+        send_ack(&acks, tick.step, tick.phase, code, epoch, &text)?;
         bell.ring()?;
         probe(&tick);
         if let Some(end) = end {
