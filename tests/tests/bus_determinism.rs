@@ -143,3 +143,18 @@ fn record_obeys_the_plant_update_and_covers_every_step() {
     assert!(err < 0.5, "tracking error {err} m");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_stage_of_two_roles_is_one_barrier_and_stays_deterministic() {
+    let dir = scratch("two-in-a-stage");
+    let text = fixture_scenario().replace("[\"plant\"]]", "[\"plant\", \"lag\"]]")
+        + "\n[roles.lag]\nservice = \"control-lag\"\nreads = [\"fix/control\"]\nwrites = \"fix/lag\"\nparams = { alpha = 0.25 }\n";
+    let scenario = write_scenario(&dir, "two", &text);
+    let ip = record_of(&dir, &scenario, "ip", &["--in-process", "--t-end", "5"]);
+    assert_eq!(ip.len(), 4);
+    for wait in ["futex", "block"] {
+        let mp = record_of(&dir, &scenario, wait, &["--wait", wait, "--t-end", "5"]);
+        assert!(mp == ip, "{wait}: record differs from the in-process one");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
