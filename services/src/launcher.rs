@@ -335,6 +335,11 @@ fn supervise(procs: &mut [Proc]) -> anyhow::Result<()> {
         }
         std::thread::sleep(Duration::from_millis(2));
     }
+    if !procs[sched].exit.is_some_and(|s| s.success()) {
+        // The scheduler is gone without stopping the run: ask the rest to abort (the
+        // recorder flushes) before reaping.
+        kill_all(procs, libc::SIGTERM);
+    }
     reap(procs, Duration::from_secs(3));
     let mut report = String::new();
     for p in procs.iter() {
@@ -358,7 +363,14 @@ fn supervise(procs: &mut [Proc]) -> anyhow::Result<()> {
         (false, Some((_, death))) => {
             bail!("{death}; the run stopped (see the scheduler's report above)")
         }
-        (false, None) => bail!("the run failed (see the scheduler's report above)"),
+        (false, None) => match procs[sched].exit {
+            Some(s) if s.code().is_none() => bail!(
+                "the scheduler (pid {}) {}; the other services were told to stop and flush",
+                procs[sched].child.id(),
+                describe(s)
+            ),
+            _ => bail!("the run failed (see the scheduler's report above)"),
+        },
     }
 }
 

@@ -275,3 +275,18 @@ fn ctrl_c_stops_the_run_in_order_with_the_record_flushed() {
         assert_no_shm(&out);
     }
 }
+
+#[test]
+fn sigkill_of_the_scheduler_stops_every_service_with_the_record_flushed() {
+    let (err, took, out) = interrupt_run("sigkill-scheduler", "scheduler", libc::SIGKILL, &[]);
+    assert!(took < STOP_BOUND, "stopping took {took:?}");
+    assert!(err.contains("the scheduler (pid"), "{err}");
+    assert!(err.contains("was killed by signal 9 (SIGKILL)"), "{err}");
+    // No held step is known; the recorder flushed every step it recorded, the same count
+    // for every topic.
+    let rec = read_record(&out);
+    let n = rows(&rec["fix_control.csv"]).len() as u64 - 1;
+    assert!(n > 0);
+    assert_record_is_prefix_of_in_process(&out, out.parent().unwrap(), n);
+    assert_no_shm(&out);
+}

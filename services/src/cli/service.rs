@@ -84,6 +84,7 @@ fn setup(registry: &Registry, c: &Common, role: &str) -> anyhow::Result<(Scenari
 pub fn run_service(registry: &Registry, args: &ServiceArgs) -> anyhow::Result<ExitCode> {
     // SAFETY: ignoring SIGINT: Ctrl-C goes to the launcher, which stops the run in order.
     unsafe { libc::signal(libc::SIGINT, libc::SIG_IGN) };
+    crate::runtime::service_loop::install_stop_handler();
     let c = &args.common;
     let role = args.role.as_str();
     let isolation = BusIsolation {

@@ -10,6 +10,22 @@ use refuel_schema::control::{
     ack_service, phase, status, tick_service, wake_service, Tick, ALL_EPOCHS,
     SCHEDULER_WAKE_SERVICE,
 };
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set by SIGTERM in a participant process (see [`install_stop_handler`]): the loop aborts
+/// its stepper (the recorder flushes) at its next housekeeping check and returns.
+pub static STOP_REQUESTED: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_stop(_: libc::c_int) {
+    STOP_REQUESTED.store(true, Ordering::SeqCst);
+}
+
+/// Makes SIGTERM request a stop of the participant loop (the launcher sends it when the
+/// scheduler is gone).
+pub fn install_stop_handler() {
+    // SAFETY: the handler only stores to an atomic.
+    unsafe { libc::signal(libc::SIGTERM, on_stop as *const () as libc::sighandler_t) };
+}
 
 /// How a participant process ended.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -69,13 +85,26 @@ pub fn run_participant_probed(
             },
             || {
                 // The launcher is our parent; if it is gone, nobody will stop us.
-                if unsafe { libc::getppid() } == parent {
-                    Ok(())
-                } else {
+                // SAFETY: getppid has no preconditions.
+                if unsafe { libc::getppid() } != parent {
                     Err("the launcher is gone".to_string())
+                } else if STOP_REQUESTED.load(Ordering::Relaxed) {
+                    Err("stopped by SIGTERM (the scheduler is gone)".to_string())
+                } else {
+                    Ok(())
                 }
             },
-        )?;
+        );
+        let tick = match tick {
+            Ok(t) => t,
+            Err(e) => {
+                // Keep what there is (the recorder flushes) before leaving.
+                if let Ok(s) = &mut stepper {
+                    s.abort();
+                }
+                return Err(e);
+            }
+        };
         if tick.epoch != epoch && tick.epoch != ALL_EPOCHS {
             continue;
         }
