@@ -175,7 +175,12 @@ fn interrupt_run(
     target_role: &str,
     signal: libc::c_int,
     extra: &[&str],
-) -> (String, Duration, std::path::PathBuf) {
+) -> (
+    String,
+    Duration,
+    std::path::PathBuf,
+    refuel_tests::harness::Scratch,
+) {
     let dir = scratch(name);
     let s = write_scenario(&dir, "s", &variant("t_end_s = 20.0", "t_end_s = 20000.0"));
     let out = dir.join("out");
@@ -212,7 +217,7 @@ fn interrupt_run(
     let o = child.wait_with_output().unwrap();
     let took = killed.elapsed();
     assert!(!o.status.success(), "the run must fail");
-    (stderr(&o), took, out)
+    (stderr(&o), took, out, dir)
 }
 
 /// Bound on the stop after a participant dies: dead-node polling every 20 ms, the launcher's
@@ -249,7 +254,7 @@ fn assert_record_is_prefix_of_in_process(out: &Path, dir: &Path, k: u64) {
 
 #[test]
 fn sigkill_of_a_participant_stops_the_run_naming_it_and_keeps_the_record() {
-    let (err, took, out) = interrupt_run("sigkill", "plant", libc::SIGKILL, &[]);
+    let (err, took, out, _dir) = interrupt_run("sigkill", "plant", libc::SIGKILL, &[]);
     eprintln!("SIGKILL -> launcher exit: {took:?}\n{err}");
     assert!(took < STOP_BOUND, "stopping took {took:?}");
     assert!(err.contains("service `plant` at step"), "{err}");
@@ -267,7 +272,7 @@ fn ctrl_c_stops_the_run_in_order_with_the_record_flushed() {
         ("sigint", &[][..]),
         ("sigint-in-process", &["--in-process"][..]),
     ] {
-        let (err, took, out) = interrupt_run(name, "launcher", libc::SIGINT, extra);
+        let (err, took, out, _dir) = interrupt_run(name, "launcher", libc::SIGINT, extra);
         assert!(took < STOP_BOUND, "{name}: stopping took {took:?}");
         assert!(err.contains("interrupted"), "{name}: {err}");
         let k = held_step(&err);
@@ -278,7 +283,8 @@ fn ctrl_c_stops_the_run_in_order_with_the_record_flushed() {
 
 #[test]
 fn sigkill_of_the_scheduler_stops_every_service_with_the_record_flushed() {
-    let (err, took, out) = interrupt_run("sigkill-scheduler", "scheduler", libc::SIGKILL, &[]);
+    let (err, took, out, _dir) =
+        interrupt_run("sigkill-scheduler", "scheduler", libc::SIGKILL, &[]);
     assert!(took < STOP_BOUND, "stopping took {took:?}");
     assert!(err.contains("the scheduler (pid"), "{err}");
     assert!(err.contains("was killed by signal 9 (SIGKILL)"), "{err}");
