@@ -66,17 +66,29 @@ pub fn utc_timestamp() -> String {
     )
 }
 
-fn git_revision(dir: &Path) -> String {
+fn git(dir: &Path, args: &[&str]) -> Option<String> {
     Command::new("git")
-        .args(["rev-parse", "HEAD"])
+        .args(args)
         .current_dir(dir)
         .output()
         .ok()
         .filter(|o| o.status.success())
-        .map_or_else(
-            || "unknown".to_string(),
-            |o| String::from_utf8_lossy(&o.stdout).trim().to_string(),
-        )
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+}
+
+/// Revision of the source tree the binary was built from (`+dirty` with uncommitted
+/// changes), or of the scenario's directory when that tree is gone.
+fn git_revision(scenario_dir: &Path) -> String {
+    let source = Path::new(env!("CARGO_MANIFEST_DIR"));
+    [source, scenario_dir]
+        .iter()
+        .find_map(|dir| {
+            let rev = git(dir, &["rev-parse", "HEAD"])?;
+            let dirty = git(dir, &["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|s| !s.is_empty());
+            Some(if dirty { format!("{rev}+dirty") } else { rev })
+        })
+        .unwrap_or_else(|| "unknown".to_string())
 }
 
 /// FNV-1a 64 over the sorted type names of the run's topics.

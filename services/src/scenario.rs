@@ -493,7 +493,18 @@ impl Scenario {
             }
         }
 
-        for role in file.run.pinning.keys() {
+        let cpus = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+        for (role, cpu) in &file.run.pinning {
+            if *cpu >= cpus {
+                return Err(err(
+                    None,
+                    &format!("run.pinning.{role}"),
+                    format!(
+                        "CPU {cpu} does not exist; this machine has CPUs 0..={}",
+                        cpus - 1
+                    ),
+                ));
+            }
             if !roles.contains_key(role) && !RESERVED_ROLES.contains(&role.as_str()) {
                 return Err(err(
                     None,

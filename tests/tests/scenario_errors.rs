@@ -201,3 +201,22 @@ fn cli_refuses_a_bad_scenario_before_anything_starts() {
         "no process may have been spawned: {err}"
     );
 }
+
+#[test]
+fn pinning_to_an_unknown_role_or_a_missing_cpu_is_refused() {
+    let text = variant(
+        "stage_timeout_s = 5.0",
+        "stage_timeout_s = 5.0\npinning = { plnat = 0 }",
+    );
+    assert_eq!(
+        parse(&text).unwrap_err(),
+        "bad.toml: key `run.pinning.plnat`: pinning names `plnat`, which is not a role"
+    );
+    let text = variant(
+        "stage_timeout_s = 5.0",
+        "stage_timeout_s = 5.0\npinning = { plant = 4096 }",
+    );
+    assert!(parse(&text)
+        .unwrap_err()
+        .starts_with("bad.toml: key `run.pinning.plant`: CPU 4096 does not exist"));
+}
