@@ -58,14 +58,14 @@ pub fn one_run(title: &str, tanker_case: u8, m: &RunMeasures) -> String {
         "| effector | max abs deflection (deg) | longest time on a position or rate limit (s) |"
     );
     let _ = writeln!(s, "|---|---|---|");
-    for i in 0..5 {
-        let _ = writeln!(
-            s,
-            "| {} | {:.2} | {:.2} |",
-            EFFECTORS[i], m.max_deflection_deg[i], m.limit_dwell_s[i]
-        );
+    for ((name, defl), dwell) in EFFECTORS
+        .iter()
+        .zip(m.max_deflection_deg)
+        .zip(m.limit_dwell_s)
+    {
+        let _ = writeln!(s, "| {name} | {defl:.2} | {dwell:.2} |");
     }
-    let _ = writeln!(s, "\nLargest thrust-vectoring command {:.3} deg; spread of the pitch-flap and clamshell commands {:.3e} / {:.3e} deg.\n", m.max_tv_cmd_deg, m.held_cmd_spread_deg[0], m.held_cmd_spread_deg[1]);
+    let _ = writeln!(s, "\nLargest thrust-vectoring command {:.3} deg; spread of the pitch-flap and clamshell commands {:.3} / {:.3} deg.\n", m.max_tv_cmd_deg, m.held_cmd_spread_deg[0], m.held_cmd_spread_deg[1]);
     let _ = writeln!(s, "## Stationkeeping during the tanker turn\n");
     match m.turn_s {
         Some((t0, t1)) => {
