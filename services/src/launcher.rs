@@ -4,6 +4,7 @@
 
 use crate::runtime::bus::BusIsolation;
 use crate::runtime::in_process::InProcessRun;
+use crate::runtime::progress::{ProgressView, StepProbe};
 use crate::runtime::registry::Registry;
 use crate::scenario::{Overrides, Scenario};
 use anyhow::{bail, Context};
@@ -24,6 +25,8 @@ pub struct RunOptions {
     pub overrides: Overrides,
     /// Run every service in this process.
     pub in_process: bool,
+    /// Pace: virtual seconds per wall second (None: as fast as possible).
+    pub pace: Option<f64>,
 }
 
 /// A finished run.
@@ -149,7 +152,7 @@ pub fn run(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunReport> 
     std::fs::write(out.join("scenario.toml"), &scenario.source).context("copying the scenario")?;
     let isolation = BusIsolation::fresh();
     let result = if opts.in_process {
-        run_in_process(registry, &scenario, &isolation, &out)
+        run_in_process(registry, &scenario, &isolation, &out, opts.pace)
     } else {
         run_processes(&scenario, &isolation, &out, opts)
     };
@@ -166,9 +169,13 @@ fn run_in_process(
     scenario: &Scenario,
     isolation: &BusIsolation,
     out: &Path,
+    pace: Option<f64>,
 ) -> anyhow::Result<u64> {
     let pids = BTreeMap::from([("in-process".to_string(), std::process::id())]);
     write_manifest(out, scenario, isolation, "in-process", &pids, "running")?;
+    let view = ProgressView::new(scenario.run.n_steps);
+    let mut probe = StepProbe::new(scenario.run.dt_s, scenario.run.n_steps, pace, Some(out))
+        .with_context(|| format!("writing {}", out.join("progress").display()))?;
     let outcome = InProcessRun::new(scenario, registry, isolation, &out.join("record"))
         .map_err(|e| anyhow::anyhow!("{e}"))
         .and_then(|mut run| {
@@ -179,13 +186,17 @@ fn run_in_process(
                     on_interrupt as *const () as libc::sighandler_t,
                 )
             };
-            run.run_until(&INTERRUPTED)
-                .map_err(|f| anyhow::anyhow!("run held at step {}: {f}", f.step))
+            run.run_until_probed(&INTERRUPTED, &mut |k| {
+                probe.at_step(k);
+                view.set(k);
+            })
+            .map_err(|f| anyhow::anyhow!("run held at step {}: {f}", f.step))
         });
     let result = outcome.as_ref().map_or_else(
         |e| format!("failed: {e}"),
         |n| format!("completed {n} steps"),
     );
+    view.finish();
     write_manifest(out, scenario, isolation, "in-process", &pids, &result)?;
     outcome
 }
@@ -246,6 +257,9 @@ fn run_processes(
             cmd.arg("--role").arg(role);
         }
         common(&mut cmd);
+        if let (true, Some(pace)) = (sub == "scheduler", opts.pace) {
+            cmd.arg("--pace").arg(pace.to_string());
+        }
         let child = cmd.spawn().with_context(|| format!("spawning {role}"))?;
         procs.push(Proc {
             role: role.to_string(),
@@ -272,7 +286,9 @@ fn run_processes(
         reap(&mut procs, Duration::from_secs(2));
         return Err(e);
     }
-    let outcome = supervise(&mut procs);
+    let mut view = ProgressView::new(scenario.run.n_steps);
+    let outcome = supervise(&mut procs, &mut || view.update_from(out));
+    view.finish();
     let result = outcome.as_ref().map_or_else(
         |e| format!("failed: {e}"),
         |()| format!("completed {} steps", scenario.run.n_steps),
@@ -309,7 +325,7 @@ fn reap(procs: &mut [Proc], within: Duration) {
 
 /// Watches the children until the scheduler ends; a child that dies first gives the scheduler
 /// [`DEAD_PEER_GRACE`] to report it, then everything is stopped.
-fn supervise(procs: &mut [Proc]) -> anyhow::Result<()> {
+fn supervise(procs: &mut [Proc], tick: &mut dyn FnMut()) -> anyhow::Result<()> {
     let sched = procs.len() - 1;
     let mut first_death: Option<(Instant, String)> = None;
     let mut terminated_at: Option<Instant> = None;
@@ -345,6 +361,7 @@ fn supervise(procs: &mut [Proc]) -> anyhow::Result<()> {
         if terminated_at.is_some_and(|t| t.elapsed() > Duration::from_secs(3)) {
             break;
         }
+        tick();
         std::thread::sleep(Duration::from_millis(2));
     }
     if !procs[sched].exit.is_some_and(|s| s.success()) {

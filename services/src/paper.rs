@@ -4,6 +4,7 @@
 use crate::report::{figures, summary, RunMeasures};
 use anyhow::{Context, Result};
 use refuel_receiver::params::ReceiverParams;
+use refuel_receiver::reference::ReferenceParams;
 use std::path::{Path, PathBuf};
 
 /// `scenarios/paper-t<T>-a<A>.toml`, by (tanker case, allocation case).
@@ -58,6 +59,23 @@ pub fn tanker_case_of(scenario_text: &str) -> Option<u8> {
     })
 }
 
+/// The receiver reference of a paper scenario (`[roles.<r>.params.receiver]` of its
+/// `paper-reference` role; defaults where absent).
+pub fn reference_params_of(scenario_text: &str) -> Result<ReferenceParams> {
+    let v: toml::Table = toml::from_str(scenario_text)?;
+    let found = v.get("roles").and_then(|r| r.as_table()).and_then(|roles| {
+        roles.values().find_map(|r| {
+            let r = r.as_table()?;
+            (r.get("service")?.as_str()? == "paper-reference")
+                .then(|| r.get("params")?.get("receiver").cloned())?
+        })
+    });
+    match found {
+        Some(t) => Ok(t.try_into()?),
+        None => Ok(ReferenceParams::default()),
+    }
+}
+
 /// What the report of one run found.
 pub struct RunReport {
     /// The run directory.
@@ -77,7 +95,7 @@ pub fn report_run(dir: &Path, figures_too: bool) -> Result<RunReport> {
         .context("the run's scenario has no `paper-reference` role: not a paper scenario")?;
     let receiver = ReceiverParams::load_default()?;
     let record = dir.join("record");
-    let m = RunMeasures::from_record(&record, &receiver)?;
+    let m = RunMeasures::from_record(&record, &receiver, reference_params_of(&text)?.contact_bt_m)?;
     let name = dir
         .file_name()
         .map_or_else(|| "run".to_string(), |n| n.to_string_lossy().into_owned());
@@ -102,14 +120,17 @@ pub fn report_run(dir: &Path, figures_too: bool) -> Result<RunReport> {
 pub fn one_line(r: &RunReport) -> String {
     let m = &r.measures;
     let dev = |i: usize| format!("{:+.2}..{:+.2}", m.turn_dev_m[i].min, m.turn_dev_m[i].max);
+    let turn = if m.turn_s.is_some() {
+        format!("turn deviation x {} y {} z {} m", dev(0), dev(1), dev(2))
+    } else {
+        "no tanker turn in this run".to_string()
+    };
     format!(
-        "tanker case {}, allocation {}: contact at {}, turn deviation x {} y {} z {} m, longest limit dwell {:.2} s",
+        "tanker case {}, allocation {}: contact {}, {turn}, longest limit dwell {:.2} s",
         r.tanker_case,
         m.allocation,
-        m.t_contact_s.map_or("never".into(), |t| format!("{t:.1} s")),
-        dev(0),
-        dev(1),
-        dev(2),
+        m.t_contact_s
+            .map_or("not reached".into(), |t| format!("{t:.1} s")),
         m.limit_dwell_s.iter().fold(0.0f64, |a, &b| a.max(b)),
     )
 }

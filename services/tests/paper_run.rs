@@ -186,3 +186,62 @@ fn bad_case_numbers_and_conflicting_flags_are_refused_before_anything_runs() {
         !o.status.success() && String::from_utf8_lossy(&o.stderr).contains("cannot be used with")
     );
 }
+
+/// `--pace` holds wall time to virtual time without changing a bit of the record, and
+/// `refuel status` shows the live run's progress and roles.
+#[test]
+fn paced_run_is_watchable_and_records_the_same_bits() {
+    let (paced, fast) = (scratch("paced"), scratch("fast"));
+    let t0 = std::time::Instant::now();
+    let mut child = Command::new(EXE)
+        .args([
+            "run",
+            "--t-end",
+            "10",
+            "--pace",
+            "5",
+            "--no-figures",
+            "--out",
+            paced.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut seen_live = false;
+    while child.try_wait().unwrap().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let o = refuel(&["status", paced.to_str().unwrap()]);
+        let text = String::from_utf8_lossy(&o.stdout);
+        if text.contains("result    running") && text.contains("progress  step") {
+            assert!(
+                text.contains("receiver-plant") && text.contains("alive"),
+                "{text}"
+            );
+            seen_live = true;
+        }
+    }
+    assert!(child.wait().unwrap().success());
+    // 10 s of virtual time at 5x cannot take less than 2 s of wall time.
+    assert!(
+        t0.elapsed() >= std::time::Duration::from_secs(2),
+        "{:?}",
+        t0.elapsed()
+    );
+    assert!(seen_live, "refuel status never showed the run live");
+    ok(&refuel(&[
+        "run",
+        "--t-end",
+        "10",
+        "--in-process",
+        "--no-figures",
+        "--out",
+        fast.to_str().unwrap(),
+    ]));
+    assert_eq!(record(&paced), record(&fast));
+    let o = refuel(&["run", "--pace", "0", "--t-end", "1"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("must be > 0"));
+    for d in [paced, fast] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}

@@ -44,6 +44,21 @@ pub struct RunArgs {
     /// Skip the PNG figures of a paper run (summary.md is still written).
     #[arg(long)]
     pub no_figures: bool,
+    /// Pace: F virtual seconds per wall second (default: as fast as possible), to watch or
+    /// interact with a live run (`refuel status`, `refuel swap`).
+    #[arg(long, value_name = "F", value_parser = parse_pace)]
+    pub pace: Option<f64>,
+}
+
+fn parse_pace(s: &str) -> Result<f64, String> {
+    let f: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if f.is_finite() && f > 0.0 && f <= 1.0e6 {
+        Ok(f)
+    } else {
+        Err(format!(
+            "{f} is out of range: the pace must be > 0 and <= 1e6 virtual s per wall s"
+        ))
+    }
 }
 
 /// Runs the scenario (or the nine paper cases).
@@ -74,6 +89,7 @@ pub fn run(registry: &Registry, args: &RunArgs) -> anyhow::Result<ExitCode> {
             out,
             overrides,
             in_process: args.in_process,
+            pace: args.pace,
         },
     )?;
     println!(
@@ -132,6 +148,7 @@ fn run_all(
                     out: Some(out.clone()),
                     overrides,
                     in_process: args.in_process,
+                    pace: args.pace,
                 },
             )?;
             let r = paper::report_run(&out, !args.no_figures)?;

@@ -3,6 +3,7 @@
 use crate::runtime::assemble::{build_recorder, build_role};
 use crate::runtime::bus::BusIsolation;
 use crate::runtime::control::pin_to_cpu;
+use crate::runtime::progress::StepProbe;
 use crate::runtime::registry::Registry;
 use crate::runtime::scheduler::{install_signal_handlers, Scheduler};
 use crate::runtime::service_loop::{run_participant_probed, LoopEnd};
@@ -52,6 +53,9 @@ pub struct ServiceArgs {
 /// Arguments of `refuel scheduler`.
 #[derive(Debug, clap::Args)]
 pub struct SchedulerArgs {
+    /// Pace: virtual seconds per wall second (default: as fast as possible).
+    #[arg(long)]
+    pub pace: Option<f64>,
     /// Shared arguments.
     #[command(flatten)]
     pub common: Common,
@@ -129,7 +133,19 @@ pub fn run_scheduler(registry: &Registry, args: &SchedulerArgs) -> anyhow::Resul
     let (scenario, isolation) = setup(registry, &args.common, "scheduler")?;
     let mut scheduler =
         Scheduler::new(&scenario, &isolation).map_err(|e| anyhow::anyhow!("scheduler: {e}"))?;
-    match scheduler.run() {
+    let mut probe = StepProbe::new(
+        scenario.run.dt_s,
+        scenario.run.n_steps,
+        args.pace,
+        Some(&args.common.out),
+    )
+    .map_err(|e| {
+        anyhow::anyhow!(
+            "scheduler: writing progress in {}: {e}",
+            args.common.out.display()
+        )
+    })?;
+    match scheduler.run_probed(&mut |k| probe.at_step(k)) {
         Ok(n) => {
             let secs = scheduler.stepping_time().as_secs_f64();
             eprintln!(

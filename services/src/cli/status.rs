@@ -1,5 +1,7 @@
-//! `refuel status [RUN_DIR]`: prints the manifest of a run (default: the newest under `runs/`).
+//! `refuel status [RUN_DIR]`: a run's scenario, mode, result, live progress (step and
+//! virtual time) and its roles with pids (default: the newest run under `runs/`).
 
+use crate::runtime::progress::Progress;
 use anyhow::Context;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -39,6 +41,36 @@ pub fn run(args: &StatusArgs) -> anyhow::Result<ExitCode> {
         m["wait"].as_str().unwrap_or("?")
     );
     println!("steps     {}  dt {} s", m["n_steps"], m["dt_s"]);
-    println!("result    {}", m["result"].as_str().unwrap_or("?"));
+    let result = m["result"].as_str().unwrap_or("?");
+    println!("result    {result}");
+    if let Some(p) = Progress::read(&dir) {
+        println!(
+            "progress  step {} of {}, t = {:.2} s",
+            p.step, p.n_steps, p.t_s
+        );
+    }
+    if let Some(pids) = m["pids"].as_object() {
+        println!("roles");
+        for (role, pid) in pids {
+            let pid = pid.as_u64().unwrap_or(0);
+            let state = if result != "running" {
+                "-"
+            } else if pid_alive(pid) {
+                "alive"
+            } else {
+                "gone"
+            };
+            println!("  {role:<18} pid {pid:<8} {state}");
+        }
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// True if a process with this pid exists (signal 0 only checks; nothing is sent).
+fn pid_alive(pid: u64) -> bool {
+    let Ok(pid) = libc::pid_t::try_from(pid) else {
+        return false;
+    };
+    // SAFETY: kill with signal 0 performs only the existence and permission check.
+    pid > 0 && unsafe { libc::kill(pid, 0) } == 0
 }

@@ -104,8 +104,13 @@ fn longest_run(flags: impl Iterator<Item = bool>) -> usize {
 }
 
 impl RunMeasures {
-    /// Measures of the run whose record is in `record_dir`; `receiver` gives the actuator limits.
-    pub fn from_record(record_dir: &Path, receiver: &ReceiverParams) -> Result<Self> {
+    /// Measures of the run whose record is in `record_dir`; `receiver` gives the actuator
+    /// limits, `contact_bt_m` the contact point of the run's reference.
+    pub fn from_record(
+        record_dir: &Path,
+        receiver: &ReceiverParams,
+        contact_bt_m: [f64; 3],
+    ) -> Result<Self> {
         let rs = Columns::read(record_dir, "receiver-state")?;
         let rc = Columns::read(record_dir, "receiver-control")?;
         let rf = Columns::read(record_dir, "reference")?;
@@ -131,12 +136,8 @@ impl RunMeasures {
             .map(|i| rf.col(&format!("xi_ref_bt_m_{i}")))
             .collect::<Result<_>>()?;
         let step = rf.col("yaw_rate_step_radps")?;
-        let contact = [xr[0][n - 1], xr[1][n - 1], xr[2][n - 1]];
         let turn_on = (0..n).find(|&k| step[k] != 0.0);
-        let contact_pt = match turn_on {
-            Some(k) => [xr[0][k], xr[1][k], xr[2][k]],
-            None => contact,
-        };
+        let contact_pt = contact_bt_m;
         let t_contact_s = (0..n)
             .find(|&k| {
                 norm3(

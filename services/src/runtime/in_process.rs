@@ -89,6 +89,16 @@ impl InProcessRun {
     /// As [`InProcessRun::run`], holding time at the next step boundary once `stop` is set
     /// (Ctrl-C); the record is flushed either way.
     pub fn run_until(&mut self, stop: &AtomicBool) -> Result<u64, Fault> {
+        self.run_until_probed(stop, &mut |_| {})
+    }
+
+    /// As [`InProcessRun::run_until`], calling `probe(k)` at the start of every step k
+    /// (pacing and progress, see [`crate::runtime::progress`]).
+    pub fn run_until_probed(
+        &mut self,
+        stop: &AtomicBool,
+        probe: &mut dyn FnMut(u64),
+    ) -> Result<u64, Fault> {
         let result = self
             .init()
             .and_then(|()| {
@@ -100,6 +110,7 @@ impl InProcessRun {
                             crate::fault::FaultKind::Interrupted,
                         ));
                     }
+                    probe(k);
                     self.step(k)
                 })
             })

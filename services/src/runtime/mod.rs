@@ -7,6 +7,7 @@ pub mod control;
 pub mod futex;
 pub mod in_process;
 pub mod participant;
+pub mod progress;
 pub mod record;
 pub mod registry;
 pub mod scheduler;
