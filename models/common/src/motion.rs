@@ -24,7 +24,7 @@ pub struct TankerMotion {
     pub alpha_rad: f64,
     /// Sideslip beta_T, rad.
     pub beta_rad: f64,
-    /// Lift L_T, N (sets the wing vortex circulation).
+    /// Total lift L_T of Eq. (2), wing and tail, N (the wing vortex carries `lift_n - tail_lift_n`).
     pub lift_n: f64,
     /// Horizontal-tail lift, N (negative for a download; sets the tail vortex circulation).
     pub tail_lift_n: f64,

@@ -6,8 +6,9 @@
 //! maps: downwash and sidewash on the y-z plane at the contact distance, and W and the
 //! rotational terms along the lateral sweep at contact height (the paper's Fig. 8 story).
 //!
-//! The tanker is the nominal level trim of `data/wake.toml` (`[nominal_tanker]`), with the
-//! wake at full strength (after the switch-on ramp).
+//! The tanker is the KC-135R of `data/aircraft/kc135r.toml` trimmed straight and level at
+//! 200 m/s and 7010 m (the paper's refuelling condition), with the wake at full strength
+//! (after the switch-on ramp).
 
 use anyhow::{ensure, Context};
 use refuel_plots::wake::{lateral_sweep, plane_map, Marker, PlaneField};
@@ -82,9 +83,23 @@ pub struct AtReport {
     pub r: f64,
 }
 
-/// Evaluates the wake at `point_bt_m` for the nominal tanker, at full strength.
+/// The tanker's motion at its straight-level trim at 200 m/s, 7010 m (lift and tail load
+/// from the trimmed model, so the circulation is the one the simulation starts with).
+pub fn trimmed_tanker() -> refuel_models::motion::TankerMotion {
+    let params = refuel_tanker::params::TankerParams::kc135r();
+    let cond = refuel_tanker::trim::TrimCondition {
+        airspeed_mps: 200.0,
+        altitude_m: 7010.0,
+        yaw_rate_radps: 0.0,
+    };
+    let t = refuel_tanker::trim::trim(&params, &cond)
+        .expect("the shipped KC-135R trims at the paper's condition (tested in refuel-tanker)");
+    refuel_tanker::plant::motion(&params, &t.state, &t.input)
+}
+
+/// Evaluates the wake at `point_bt_m` for the trimmed tanker, at full strength.
 pub fn at_report(params: &WakeParams, point_bt_m: [f64; 3]) -> AtReport {
-    let motion = params.nominal_tanker.motion();
+    let motion = trimmed_tanker();
     let t = params.switch.full_on_time_s();
     let mut wake = Wake::new(*params);
     let induced = wake.induced_velocity_bt(&motion, &point_bt_m, t);
@@ -103,7 +118,7 @@ pub fn at_report(params: &WakeParams, point_bt_m: [f64; 3]) -> AtReport {
 /// Writes the three maps into `out` and returns their paths.
 pub fn write_maps(params: &WakeParams, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let motion = params.nominal_tanker.motion();
+    let motion = trimmed_tanker();
     let t = params.switch.full_on_time_s();
     let mut wake = Wake::new(*params);
     let b = params.wing.span_m;
