@@ -1,5 +1,9 @@
-//! Record files: `record/<topic>.csv`, columns `step,t,<fields...>`, floats in Rust's
-//! shortest round-trip formatting so records compare byte for byte.
+//! Record files: `record/<topic>.csv`, columns `step,t,<fields...>`, floats in the
+//! shortest text that parses back to the same bits (`ryu`), so records compare byte for byte.
+//!
+//! `ryu` (and `itoa` for integers) replaced `core::fmt` here for speed: formatting took
+//! about 45 % of an in-process paper run; see `bench/src/bin/record_rows.rs`. Its text
+//! differs from `Display` (`1.0` not `1`, `1e-7` not `0.0000001`) but parses to the same f64.
 
 use crate::fault::FaultKind;
 use iceoryx2::port::subscriber::Subscriber;
@@ -26,22 +30,29 @@ pub fn csv_header<T: Topic>() -> String {
     header
 }
 
-/// Writes one CSV row of `sample` (no allocation: formats straight into the buffer).
+/// Writes one CSV row of `sample` (no allocation: formats on the stack into `out`).
 pub fn write_row<T: Topic>(out: &mut impl Write, sample: &T, dt_s: f64) -> std::io::Result<()> {
+    let mut ints = itoa::Buffer::new();
+    let mut floats = ryu::Buffer::new();
     let k = sample.stamp();
+    out.write_all(ints.format(k).as_bytes())?;
     // t = k * dt, never accumulated (contract 1).
-    write!(out, "{k},{}", k as f64 * dt_s)?;
+    out.write_all(b",")?;
+    out.write_all(floats.format(k as f64 * dt_s).as_bytes())?;
     let mut result = Ok(());
     visit_values(sample, |field, _, value| {
         if result.is_err() || field.offset == 0 {
             return;
         }
-        result = match value {
-            Value::F64(v) => write!(out, ",{v}"),
-            Value::U64(v) => write!(out, ",{v}"),
-            Value::U32(v) => write!(out, ",{v}"),
-            Value::U8(_) => Ok(()),
+        let text = match value {
+            Value::F64(v) => floats.format(v),
+            Value::U64(v) => ints.format(v),
+            Value::U32(v) => ints.format(v),
+            Value::U8(_) => return,
         };
+        result = out
+            .write_all(b",")
+            .and_then(|()| out.write_all(text.as_bytes()));
     });
     result?;
     out.write_all(b"\n")
@@ -125,5 +136,121 @@ impl<S: Service, T: Topic> RecordTap for Tap<S, T> {
 impl<S: Service, T: Topic> Drop for Tap<S, T> {
     fn drop(&mut self) {
         let _ = self.out.flush();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// splitmix64: a fixed pseudo-random sequence of 64-bit patterns.
+    fn splitmix(state: &mut u64) -> u64 {
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    refuel_schema::topic! {
+        /// A test topic of one float, one array and one integer.
+        pub struct Probe = "refuel::Probe/v1/0000000000000000" {
+            /// A float.
+            x: f64 = "1",
+            /// Two floats.
+            a: [f64; 2] = "1",
+            /// An integer.
+            n: u64 = "1",
+        }
+    }
+
+    /// Writes a row of `Probe` with every float `v` and returns its cells.
+    fn cells(v: [f64; 3], n: u64, k: u64) -> Vec<String> {
+        let mut p = Probe {
+            x: v[0],
+            a: [v[1], v[2]],
+            n,
+            ..Probe::default()
+        };
+        p.set_stamp(k);
+        let mut row = Vec::new();
+        write_row(&mut row, &p, 0.01).unwrap();
+        let text = String::from_utf8(row).unwrap();
+        assert!(
+            text.ends_with('\n') && text.matches('\n').count() == 1,
+            "{text:?}"
+        );
+        text.trim_end().split(',').map(str::to_string).collect()
+    }
+
+    fn assert_round_trips(v: [f64; 3]) {
+        let c = cells(v, u64::MAX, 123_456_789);
+        assert_eq!(c.len(), 6, "{c:?}");
+        assert_eq!(c[0], "123456789");
+        assert_eq!(
+            c[1].parse::<f64>().unwrap().to_bits(),
+            (123_456_789.0f64 * 0.01).to_bits()
+        );
+        for (cell, x) in c[2..5].iter().zip(v) {
+            let back: f64 = cell.parse().unwrap();
+            assert_eq!(back.to_bits(), x.to_bits(), "{x:e} written as `{cell}`");
+            // Shortest: never longer than what `Display` prints (which is also exact).
+            assert!(cell.len() <= format!("{x}").len().max(format!("{x:e}").len()));
+        }
+        assert_eq!(c[5], u64::MAX.to_string());
+    }
+
+    #[test]
+    fn floats_round_trip_to_the_same_bits() {
+        let mut state = 0x5eed;
+        let mut finite = 0;
+        while finite < 600_000 {
+            let v = [(); 3].map(|()| f64::from_bits(splitmix(&mut state)));
+            if v.iter().all(|x| x.is_finite()) {
+                assert_round_trips(v);
+                finite += 3;
+            }
+        }
+        // Subnormals: random mantissas under a zero exponent, both signs.
+        for _ in 0..100_000 {
+            let r = splitmix(&mut state);
+            let sub = f64::from_bits(r & 0x800f_ffff_ffff_ffff);
+            assert!(sub == 0.0 || sub.is_subnormal());
+            assert_round_trips([sub, -sub, sub * 0.5]);
+        }
+        let edges = [
+            0.0,
+            -0.0,
+            f64::from_bits(1),
+            -f64::from_bits(1),
+            f64::from_bits(0x000f_ffff_ffff_ffff),
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            1.0,
+            1.0 + f64::EPSILON,
+            1e-7,
+            1e16,
+            1e300,
+            -1e-300,
+            0.1,
+            0.01 * 3.0,
+            123_456_789.012_345_67,
+        ];
+        for w in edges.windows(3) {
+            assert_round_trips([w[0], w[1], w[2]]);
+        }
+        // -0 keeps its sign in the text.
+        assert!(cells([-0.0, 0.0, 1.0], 0, 0)[2].starts_with('-'));
+    }
+
+    #[test]
+    fn header_names_every_column_of_a_row() {
+        assert_eq!(csv_header::<Probe>(), "step,t,x,a_0,a_1,n");
+        assert_eq!(
+            cells([1.5, -2.0, 3.25], 7, 2),
+            ["2", "0.02", "1.5", "-2.0", "3.25", "7"]
+        );
     }
 }
