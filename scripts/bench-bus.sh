@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Bus latency benchmark: builds release, runs the raw baselines (futex/park ping-pong,
-# iceoryx2 pub-sub spin and event round trips) on one core and split over cores 0/1,
-# and writes bench/results/bus-baselines.md plus one .hgrm file per histogram.
+# iceoryx2 pub-sub spin and event round trips) on one core and split over cores 0/1, then
+# the bus runtime itself (bench/src/bin/bus_runtime.rs: launcher, scheduler, participant
+# loops, recorder) for each wait strategy, and writes bench/results/bus-baselines.md plus
+# one .hgrm file per histogram.
 #
 # Each benchmark binary appends its rows to $OUT/summary.tsv; render_table turns that file
 # into markdown. To add a runtime measurement later: write a function that runs it (its
@@ -20,7 +22,7 @@ SCALE=${SCALE:-1}
 n() { awk -v n="$1" -v s="$SCALE" 'BEGIN { v = int(n * s); print (v < 10 ? 10 : v) }'; }
 
 build() {
-    (cd "$ROOT" && cargo build --release -p refuel-bench --bin baseline_futex --bin baseline_iceoryx2)
+    (cd "$ROOT" && cargo build --release -p refuel-bench --bin baseline_futex --bin baseline_iceoryx2 --bin bus_runtime)
 }
 
 # run <binary> <iterations> <warmup> <cores> [args...]
@@ -51,8 +53,33 @@ baseline_iceoryx2_event() {
     run baseline_iceoryx2 20000 2000 0,1 --kind event
 }
 
-# set_floor <label> <floor-label>: print <label>'s p50 as a ratio to <floor-label>'s p50.
-set_floor() { printf '%s\t%s\n' "$1" "$2" >>"$OUT/floors.tsv"; }
+# Bus runtime: a stage hand-off is two hops through the scheduler (participant -> scheduler
+# -> participant), so its floor is the raw round trip of the same placement; a step cycle is
+# three stages (two participants and the recorder), six hops: three round trips. Blocking
+# strategies are compared with the futex ping-pong; spinning ones across cores with the
+# iceoryx2 spin round trip (on one core spinning has no floor of its own: the futex one).
+runtime_bus() {
+    local wait placement floor
+    for wait in futex block hybrid spin; do
+        for placement in core0 split; do
+            "$BIN/bus_runtime" bench --wait "$wait" --placement "$placement" \
+                --steps "$(n 20000)" --warmup "$(n 2000)" --out "$OUT"
+            case $wait-$placement in
+                *-core0) floor=futex-process-rt-core0 ;;
+                spin-split | hybrid-split) floor=iox2-pubsub-spin-rt-cores0-1 ;;
+                *-split) floor=futex-process-rt-cores0-1 ;;
+            esac
+            local slug=core0
+            [[ $placement == split ]] && slug=cores0-1
+            set_floor "runtime-$wait-handoff-$slug" "$floor" 1
+            set_floor "runtime-$wait-cycle-$slug" "$floor" 3
+        done
+    done
+}
+
+# set_floor <label> <floor-label> [multiple]: print <label>'s p50 and p99 as ratios to
+# <multiple> x <floor-label>'s (multiple 1 if not given).
+set_floor() { printf '%s\t%s\t%s\n' "$1" "$2" "${3:-1}" >>"$OUT/floors.tsv"; }
 
 # Markdown table of summary.tsv (ns -> us), with the ratio to the floor where one is set.
 render_table() {
@@ -61,23 +88,31 @@ render_table() {
     echo "Measured $(date -u +%Y-%m-%dT%H:%MZ) at git $(git -C "$ROOT" rev-parse --short HEAD)" \
         "on $(nproc) vCPU ($(uname -r)), load average $(cut -d' ' -f1-3 /proc/loadavg) at the end."
     echo "Latencies in us. One way = responder to initiator, from a CLOCK_MONOTONIC stamp."
+    echo "Bus runtime rows: stage hand-off = participant step to next stage's step through the"
+    echo "scheduler (2 hops), step cycle = step k to k+1 (3 stages incl. the recorder, 6 hops);"
+    echo "placement core 0 = all processes on CPU 0, cores 0/1 = scheduler and recorder on 0,"
+    echo "participants on 1. Rate = round trips/s for the floors, steps/s for the runtime."
     echo "Reproduce: \`scripts/bench-bus.sh\`; percentile files: \`bench/results/<label>.hgrm\`."
     echo
-    echo "| mechanism | placement | metric | p50 | p90 | p99 | p99.9 | max | round trips/s | p50 / floor |"
-    echo "|---|---|---|---:|---:|---:|---:|---:|---:|---:|"
+    echo "| mechanism | placement | metric | p50 | p90 | p99 | p99.9 | max | rate /s | p50 / floor | p99 / floor | floor |"
+    echo "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"
     awk -F'\t' '
-        FILENAME == ARGV[1] { floor[$1] = $2; next }
+        FILENAME == ARGV[1] { floor[$1] = $2; mult[$1] = $3; next }
         FNR == 1 { next }
-        { label[FNR] = $1; row[FNR] = $0; p50[$1] = $6; last = FNR }
+        { label[FNR] = $1; row[FNR] = $0; p50[$1] = $6; p99[$1] = $8; last = FNR }
         END {
             for (i = 2; i <= last; i++) {
                 split(row[i], f, "\t")
-                ratio = "-"
-                if (f[1] in floor && floor[f[1]] in p50 && p50[floor[f[1]]] > 0)
-                    ratio = sprintf("%.2fx %s", f[6] / p50[floor[f[1]]], floor[f[1]])
-                printf "| %s | %s | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %s |\n",
+                r50 = "-"; r99 = "-"; name = "-"
+                if (f[1] in floor && floor[f[1]] in p50 && p50[floor[f[1]]] > 0) {
+                    fl = floor[f[1]]
+                    r50 = sprintf("%.2fx", f[6] / (mult[f[1]] * p50[fl]))
+                    r99 = sprintf("%.2fx", f[8] / (mult[f[1]] * p99[fl]))
+                    name = (mult[f[1]] == 1 ? "" : mult[f[1]] " x ") fl
+                }
+                printf "| %s | %s | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %s | %s | %s |\n",
                     f[2], f[3], f[4], f[6] / 1000, f[7] / 1000, f[8] / 1000, f[9] / 1000,
-                    f[10] / 1000, f[11], ratio
+                    f[10] / 1000, f[11], r50, r99, name
             }
         }' "$OUT/floors.tsv" "$OUT/summary.tsv"
 }
@@ -90,6 +125,7 @@ main() {
     baseline_futex
     baseline_iceoryx2_pubsub
     baseline_iceoryx2_event
+    runtime_bus
     render_table >"$OUT/bus-baselines.md"
     echo "wrote $OUT/bus-baselines.md"
 }

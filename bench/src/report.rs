@@ -19,6 +19,11 @@ pub enum Metric {
     RoundTrip,
     /// Responder to initiator, timed from a stamp the responder wrote just before the hand-off.
     OneWay,
+    /// Bus runtime: one participant's step to the next stage's participant's step, through
+    /// the scheduler (ack, barrier, tick: two hops, as a round trip has).
+    StageHandoff,
+    /// Bus runtime: one participant's step k to its step k+1 (every stage and the recorder).
+    StepCycle,
 }
 
 impl Metric {
@@ -28,6 +33,8 @@ impl Metric {
         match self {
             Metric::RoundTrip => "rt",
             Metric::OneWay => "oneway",
+            Metric::StageHandoff => "handoff",
+            Metric::StepCycle => "cycle",
         }
     }
 
@@ -37,6 +44,8 @@ impl Metric {
         match self {
             Metric::RoundTrip => "round trip",
             Metric::OneWay => "one way",
+            Metric::StageHandoff => "stage hand-off (2 hops)",
+            Metric::StepCycle => "step cycle",
         }
     }
 }
