@@ -6,6 +6,7 @@ use crate::runtime::bus::BusIsolation;
 use crate::runtime::in_process::InProcessRun;
 use crate::runtime::progress::{ProgressView, StepProbe};
 use crate::runtime::registry::Registry;
+use crate::runtime::supervisor::{Death, Supervisor};
 use crate::scenario::{Overrides, Scenario};
 use anyhow::{bail, Context};
 use std::collections::BTreeMap;
@@ -132,6 +133,7 @@ fn write_manifest(
         "iceoryx2": { "prefix": isolation.prefix, "root_path": isolation.root.display().to_string() },
         "pids": pids,
         "result": result,
+        "events": crate::runtime::supervisor::read_events(out),
     });
     let path = out.join("manifest.json");
     std::fs::write(&path, serde_json::to_string_pretty(&manifest)? + "\n")
@@ -205,6 +207,9 @@ struct Proc {
     role: String,
     child: Child,
     exit: Option<std::process::ExitStatus>,
+    /// Its unsuccessful end does not fail the run (restarted after a crash, or a swap
+    /// candidate that was never bound).
+    excused: bool,
 }
 
 fn describe(status: std::process::ExitStatus) -> String {
@@ -265,6 +270,7 @@ fn run_processes(
             role: role.to_string(),
             child,
             exit: None,
+            excused: false,
         });
         Ok(())
     };
@@ -286,13 +292,39 @@ fn run_processes(
         reap(&mut procs, Duration::from_secs(2));
         return Err(e);
     }
+    let mut takeover_args: Vec<std::ffi::OsString> = vec![
+        "--prefix".into(),
+        isolation.prefix.clone().into(),
+        "--root".into(),
+        isolation.root.clone().into(),
+        "--out".into(),
+        out.into(),
+        "--wait".into(),
+        wait.as_str().into(),
+    ];
+    if let Some(t) = opts.overrides.t_end_s {
+        takeover_args.extend(["--t-end".into(), t.to_string().into()]);
+    }
+    let mut supervisor = Supervisor::new(
+        exe.clone(),
+        opts.scenario.clone(),
+        takeover_args,
+        out.to_path_buf(),
+        scenario.run.on_crash == crate::scenario::OnCrash::Restart,
+        scenario.stages.iter().flatten().cloned().collect(),
+    );
     let mut view = ProgressView::new(scenario.run.n_steps);
-    let outcome = supervise(&mut procs, &mut || view.update_from(out));
+    let outcome = supervise(&mut procs, &mut || view.update_from(out), &mut supervisor);
     view.finish();
     let result = outcome.as_ref().map_or_else(
         |e| format!("failed: {e}"),
         |()| format!("completed {} steps", scenario.run.n_steps),
     );
+    // Every process that took a role over, as `<role>@<epoch>`.
+    let mut pids = pids;
+    for p in &supervisor.spawned {
+        pids.insert(format!("{}@{}", p.role, p.epoch), p.pid as u32);
+    }
     write_manifest(out, scenario, isolation, "multi-process", &pids, &result)?;
     outcome.map(|()| scenario.run.n_steps)
 }
@@ -325,15 +357,41 @@ fn reap(procs: &mut [Proc], within: Duration) {
 
 /// Watches the children until the scheduler ends; a child that dies first gives the scheduler
 /// [`DEAD_PEER_GRACE`] to report it, then everything is stopped.
-fn supervise(procs: &mut [Proc], tick: &mut dyn FnMut()) -> anyhow::Result<()> {
+fn supervise(
+    procs: &mut Vec<Proc>,
+    tick: &mut dyn FnMut(),
+    supervisor: &mut Supervisor,
+) -> anyhow::Result<()> {
     let sched = procs.len() - 1;
     let mut first_death: Option<(Instant, String)> = None;
     let mut terminated_at: Option<Instant> = None;
     loop {
+        let mut started = Vec::new();
         for p in procs.iter_mut().filter(|p| p.exit.is_none()) {
             if let Ok(Some(s)) = p.child.try_wait() {
                 p.exit = Some(s);
                 if p.role != "scheduler" && !s.success() && first_death.is_none() {
+                    let replacement = match supervisor.on_death(&p.role, u64::from(p.child.id())) {
+                        Death::Restarted(c) => Some(Some(c)),
+                        Death::Harmless => Some(None),
+                        Death::Fatal => None,
+                    };
+                    if let Some(replacement) = replacement {
+                        eprintln!(
+                            "refuel run: service `{}` (pid {}) {}{}",
+                            p.role,
+                            p.child.id(),
+                            describe(s),
+                            if replacement.is_some() {
+                                "; restarting it"
+                            } else {
+                                ""
+                            }
+                        );
+                        p.excused = true;
+                        started.extend(replacement.map(|c| (p.role.clone(), c)));
+                        continue;
+                    }
                     first_death = Some((
                         Instant::now(),
                         format!(
@@ -346,6 +404,13 @@ fn supervise(procs: &mut [Proc], tick: &mut dyn FnMut()) -> anyhow::Result<()> {
                 }
             }
         }
+        started.extend(supervisor.poll_requests());
+        procs.extend(started.into_iter().map(|(role, child)| Proc {
+            role,
+            child,
+            exit: None,
+            excused: false,
+        }));
         if procs[sched].exit.is_some() {
             break;
         }
@@ -383,7 +448,10 @@ fn supervise(procs: &mut [Proc], tick: &mut dyn FnMut()) -> anyhow::Result<()> {
     }
     eprint!("refuel run: process exits:\n{report}");
     let sched_ok = procs[sched].exit.is_some_and(|s| s.success());
-    let all_ok = procs.iter().all(|p| p.exit.is_some_and(|s| s.success()));
+    let all_ok = procs
+        .iter()
+        .filter(|p| !p.excused)
+        .all(|p| p.exit.is_some_and(|s| s.success()));
     if INTERRUPTED.load(Ordering::SeqCst) {
         bail!("interrupted by Ctrl-C; the record is flushed up to the held step");
     }

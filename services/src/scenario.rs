@@ -60,9 +60,35 @@ pub struct RunSection {
     pub stage_timeout_s: Option<f64>,
     /// Wall-clock deadline for every participant to connect, s (default 30).
     pub connect_timeout_s: Option<f64>,
+    /// What the run does when a service process dies (default `stop`).
+    pub on_crash: Option<OnCrash>,
     /// CPU per role (`scheduler` and `recorder` included).
     #[serde(default)]
     pub pinning: BTreeMap<String, usize>,
+}
+
+/// `[run] on_crash`: what happens when a service process (not the scheduler or the
+/// recorder) dies.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OnCrash {
+    /// Hold the step, abort every role, end the run naming the dead role.
+    #[default]
+    Stop,
+    /// Hold the step, start a new process for the role from its last state on the bus
+    /// (the mailboxes), re-run the step in flight, go on.
+    Restart,
+}
+
+impl OnCrash {
+    /// The scenario spelling.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Stop => "stop",
+            Self::Restart => "restart",
+        }
+    }
 }
 
 /// `[schedule]`.
@@ -138,6 +164,8 @@ pub struct RunSettings {
     pub stage_timeout: Duration,
     /// Connect deadline.
     pub connect_timeout: Duration,
+    /// Crash policy.
+    pub on_crash: OnCrash,
     /// CPU per role.
     pub pinning: BTreeMap<String, usize>,
 }
@@ -536,6 +564,7 @@ impl Scenario {
                 },
                 stage_timeout,
                 connect_timeout,
+                on_crash: file.run.on_crash.unwrap_or_default(),
                 pinning: file.run.pinning.clone(),
             },
             stages,

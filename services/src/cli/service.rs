@@ -6,12 +6,15 @@ use crate::runtime::control::pin_to_cpu;
 use crate::runtime::progress::StepProbe;
 use crate::runtime::registry::Registry;
 use crate::runtime::scheduler::{install_signal_handlers, Scheduler};
-use crate::runtime::service_loop::{run_participant_probed, LoopEnd};
+use crate::runtime::service_loop::{run_participant_with, LoopEnd};
 use crate::runtime::wait::WaitStrategy;
 use crate::scenario::{Overrides, Scenario};
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// File of the run directory the scheduler appends its role events to (one JSON line each).
+pub const EVENT_LOG: &str = "events.jsonl";
 
 /// What every spawned process is told.
 #[derive(Debug, Clone, clap::Args)]
@@ -45,6 +48,10 @@ pub struct ServiceArgs {
     /// Binding epoch this process serves (0 at start; a swapped-in process serves a higher one).
     #[arg(long, default_value_t = 0)]
     pub epoch: u32,
+    /// Join a running run: announce with an unsolicited hello and take the role over from
+    /// its last state on the bus at the step boundary the scheduler binds us at.
+    #[arg(long)]
+    pub takeover: bool,
     /// Shared arguments.
     #[command(flatten)]
     pub common: Common,
@@ -101,9 +108,10 @@ pub fn run_service(registry: &Registry, args: &ServiceArgs) -> anyhow::Result<Ex
         |(s, _)| (s.run.wait, s.run.tuning),
     );
     let record_dir = c.out.join("record");
-    let end = run_participant_probed(
+    let end = run_participant_with(
         role,
         args.epoch,
+        args.takeover,
         &isolation,
         wait,
         spin,
@@ -133,6 +141,7 @@ pub fn run_scheduler(registry: &Registry, args: &SchedulerArgs) -> anyhow::Resul
     let (scenario, isolation) = setup(registry, &args.common, "scheduler")?;
     let mut scheduler =
         Scheduler::new(&scenario, &isolation).map_err(|e| anyhow::anyhow!("scheduler: {e}"))?;
+    scheduler.set_event_log(args.common.out.join(EVENT_LOG));
     let mut probe = StepProbe::new(
         scenario.run.dt_s,
         scenario.run.n_steps,

@@ -96,6 +96,35 @@ pub trait InputSet: Copy + Default + 'static {
         topics: &[String],
         k: u64,
     ) -> Result<(), FaultKind>;
+    /// Last-sample mailboxes of each element (see [`crate::runtime::mailbox`]).
+    type Boxes;
+    /// Opens the mailbox of each read topic.
+    fn open_boxes(prefix: &str, topics: &[String]) -> Result<Self::Boxes, String>;
+    /// Takes over: fills `self` from the mailboxes with the samples stamped `k`.
+    fn fill_from_boxes(
+        &mut self,
+        boxes: &Self::Boxes,
+        topics: &[String],
+        k: u64,
+    ) -> Result<(), FaultKind>;
+    /// Takes over: drops every sample queued on the subscribers (a candidate's queues hold
+    /// whatever arrived before it was bound; the step in flight reads the mailboxes).
+    fn drain<S: Service>(subs: &Self::Subs<S>);
+}
+
+/// The sample stamped `k` of a topic's mailbox.
+pub fn from_box<T: Topic>(
+    mailbox: &crate::runtime::mailbox::Mailbox<T>,
+    topic: &str,
+    k: u64,
+) -> Result<T, FaultKind> {
+    mailbox
+        .read(k)
+        .map(|(s, _)| s)
+        .ok_or_else(|| FaultKind::MissingSample {
+            topic: format!("{topic} (mailbox, takeover)"),
+            expected: k,
+        })
 }
 
 /// Takes the next sample of one topic, requiring stamp `k`.
@@ -137,6 +166,14 @@ impl InputSet for () {
     fn receive<S: Service>(&mut self, _: &(), _: &[String], _: u64) -> Result<(), FaultKind> {
         Ok(())
     }
+    type Boxes = ();
+    fn open_boxes(_: &str, _: &[String]) -> Result<(), String> {
+        Ok(())
+    }
+    fn fill_from_boxes(&mut self, _: &(), _: &[String], _: u64) -> Result<(), FaultKind> {
+        Ok(())
+    }
+    fn drain<S: Service>(_: &()) {}
 }
 
 macro_rules! impl_input_set {
@@ -156,6 +193,17 @@ macro_rules! impl_input_set {
             fn receive<S: Service>(&mut self, subs: &Self::Subs<S>, topics: &[String], k: u64) -> Result<(), FaultKind> {
                 $( self.$i = receive_one(&subs.$i, &topics[$i], k)?; )+
                 Ok(())
+            }
+            type Boxes = ($(crate::runtime::mailbox::Mailbox<$t>,)+);
+            fn open_boxes(prefix: &str, topics: &[String]) -> Result<Self::Boxes, String> {
+                Ok(($(crate::runtime::mailbox::Mailbox::<$t>::open(prefix, &topics[$i])?,)+))
+            }
+            fn fill_from_boxes(&mut self, boxes: &Self::Boxes, topics: &[String], k: u64) -> Result<(), FaultKind> {
+                $( self.$i = from_box(&boxes.$i, &topics[$i], k)?; )+
+                Ok(())
+            }
+            fn drain<S: Service>(subs: &Self::Subs<S>) {
+                $( while let Ok(Some(_)) = subs.$i.receive() {} )+
             }
         }
     };

@@ -9,7 +9,9 @@ use crate::fault::{Fault, FaultKind};
 use crate::runtime::bus::{self, BusIsolation};
 use crate::runtime::control::send_tick;
 use crate::runtime::wait::{Doorbell, Waiter};
+use crate::scenario::OnCrash;
 use crate::scenario::Scenario;
+use iceoryx2::node::NodeView;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
@@ -17,7 +19,7 @@ use refuel_schema::control::{
     ack_service, phase, read_text, status, tick_service, wake_service, Ack, Tick, ALL_EPOCHS,
     SCHEDULER_WAKE_SERVICE,
 };
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -61,15 +63,58 @@ struct Slot {
     acks: Subscriber<ipc::Service, Ack, ()>,
     bell: Doorbell<ipc::Service>,
     done: bool,
+    /// A process of a higher epoch that said hello and waits for the next step boundary
+    /// (a swap candidate): (epoch, pid).
+    candidate: Option<(u32, u64)>,
+    /// A process of a higher epoch that failed its hello: (epoch, pid, why).
+    refused: Option<(u32, u64, String)>,
 }
 
 /// Dead-peer watch: a thread lists the run's iceoryx2 nodes every
-/// [`DEAD_WATCH_PERIOD`] and publishes the first role whose node is dead (index + 1) in
-/// an atomic, which the scheduler reads while it waits (no allocation in its loop).
+/// [`DEAD_WATCH_PERIOD`] and publishes a role whose node is dead (index + 1, and the dead
+/// process's pid) in atomics, which the scheduler reads while it waits (no allocation in
+/// its loop). The watch goes on after a report: the scheduler clears it when it has dealt
+/// with the death (a restart), and each dead node is reported once.
 struct DeadWatch {
     dead: Arc<AtomicUsize>,
+    dead_pid: Arc<AtomicU64>,
     stop: Arc<AtomicBool>,
     thread: Option<std::thread::JoinHandle<()>>,
+}
+
+/// Lists the dead nodes of the run: for each whose name is in `roles` and while no report is
+/// pending, reports it (index + 1 and pid) and removes its stale resources; other dead nodes
+/// are removed at once.
+fn report_dead(
+    config: &iceoryx2::config::Config,
+    roles: &[String],
+    dead: &AtomicUsize,
+    dead_pid: &AtomicU64,
+) {
+    let _ = Node::<ipc::Service>::list(config, |state| {
+        if let NodeState::Dead(view) = state {
+            let role = view
+                .details()
+                .as_ref()
+                .and_then(|d| roles.iter().position(|r| r == d.name().as_str()));
+            let pid = view
+                .id()
+                .pid::<ipc::Service>()
+                .map_or(0, |p| p.value() as u64);
+            match role {
+                Some(i) if dead.load(Ordering::Acquire) == 0 => {
+                    dead_pid.store(pid, Ordering::Relaxed);
+                    dead.store(i + 1, Ordering::Release);
+                    let _ = view.try_remove_stale_resources();
+                }
+                Some(_) => {}
+                None => {
+                    let _ = view.try_remove_stale_resources();
+                }
+            }
+        }
+        CallbackProgression::Continue
+    });
 }
 
 /// Period of the dead-peer watch.
@@ -78,28 +123,32 @@ pub const DEAD_WATCH_PERIOD: Duration = Duration::from_millis(20);
 impl DeadWatch {
     fn start(config: iceoryx2::config::Config, roles: Vec<String>) -> Self {
         let dead = Arc::new(AtomicUsize::new(0));
+        let dead_pid = Arc::new(AtomicU64::new(0));
         let stop = Arc::new(AtomicBool::new(false));
-        let (d, s) = (dead.clone(), stop.clone());
+        let (d, p, s) = (dead.clone(), dead_pid.clone(), stop.clone());
         let thread = std::thread::spawn(move || {
             while !s.load(Ordering::Relaxed) {
-                let names = bus::dead_roles(&config);
-                if let Some(i) = roles.iter().position(|r| names.contains(r)) {
-                    d.store(i + 1, Ordering::Release);
-                    return;
-                }
+                report_dead(&config, &roles, &d, &p);
                 std::thread::sleep(DEAD_WATCH_PERIOD);
             }
         });
         Self {
             dead,
+            dead_pid,
             stop,
             thread: Some(thread),
         }
     }
 
-    /// Index of a dead role, if any.
-    fn dead(&self) -> Option<usize> {
-        self.dead.load(Ordering::Acquire).checked_sub(1)
+    /// Index of a dead role and the dead process's pid, if any.
+    fn dead(&self) -> Option<(usize, u64)> {
+        let i = self.dead.load(Ordering::Acquire).checked_sub(1)?;
+        Some((i, self.dead_pid.load(Ordering::Relaxed)))
+    }
+
+    /// The reported death is dealt with; report the next.
+    fn clear(&self) {
+        self.dead.store(0, Ordering::Release);
     }
 }
 
@@ -123,7 +172,43 @@ pub struct Scheduler {
     n_steps: u64,
     stepping_time: Duration,
     parent: libc::pid_t,
+    on_crash: OnCrash,
+    event_log: Option<std::path::PathBuf>,
+    events: Vec<RoleEvent>,
     _node: Node<ipc::Service>,
+}
+
+/// A change of the role table during the run: a swap, a restart after a crash, a refused
+/// candidate. Written as one JSON line to the event log (`<run>/events.jsonl`) as it happens.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct RoleEvent {
+    /// `swap`, `restart` or `refused`.
+    pub kind: String,
+    /// Role.
+    pub role: String,
+    /// Step boundary: the new process runs step `step` first (for `refused`: the step the
+    /// refusal was seen at).
+    pub step: u64,
+    /// Epoch and pid of the process bound before.
+    pub old_epoch: u32,
+    /// Pid of the process bound before.
+    pub old_pid: u64,
+    /// Epoch of the new process.
+    pub new_epoch: u32,
+    /// Pid of the new process.
+    pub new_pid: u64,
+    /// Why (the refusal message, or what died).
+    pub reason: String,
+    /// Wall clock when the scheduler saw the death or the candidate, ns since the Unix epoch.
+    pub seen_unix_ns: u128,
+    /// Wall clock when the new binding took effect, ns since the Unix epoch.
+    pub bound_unix_ns: u128,
+}
+
+fn unix_ns() -> u128 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos())
 }
 
 impl Scheduler {
@@ -147,6 +232,8 @@ impl Scheduler {
                 acks: bus::subscriber(&node, &ack_service(role), true)?,
                 bell: Doorbell::new(&node, wait, &wake_service(role))?,
                 done: false,
+                candidate: None,
+                refused: None,
             });
             Ok(slots.len() - 1)
         };
@@ -174,8 +261,192 @@ impl Scheduler {
             stepping_time: Duration::ZERO,
             // SAFETY: getppid has no preconditions.
             parent: unsafe { libc::getppid() },
+            on_crash: scenario.run.on_crash,
+            event_log: None,
+            events: Vec::new(),
             _node: node,
         })
+    }
+
+    /// Appends every role event to `path` as a JSON line when it happens.
+    pub fn set_event_log(&mut self, path: std::path::PathBuf) {
+        self.event_log = Some(path);
+    }
+
+    /// The role events of the run so far.
+    #[must_use]
+    pub fn events(&self) -> &[RoleEvent] {
+        &self.events
+    }
+
+    fn log_event(&mut self, event: RoleEvent) {
+        eprintln!(
+            "refuel scheduler: {} of `{}` at step {}: pid {} (epoch {}) -> pid {} (epoch {}){}",
+            event.kind,
+            event.role,
+            event.step,
+            event.old_pid,
+            event.old_epoch,
+            event.new_pid,
+            event.new_epoch,
+            if event.reason.is_empty() {
+                String::new()
+            } else {
+                format!(": {}", event.reason)
+            }
+        );
+        if let Some(path) = &self.event_log {
+            use std::io::Write;
+            let line = serde_json::to_string(&event).unwrap_or_default();
+            let _ = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(path)
+                .and_then(|mut f| writeln!(f, "{line}"));
+        }
+        self.events.push(event);
+    }
+
+    /// At the boundary before step k: logs refused candidates, binds waiting candidates
+    /// (the old process gets a stop tick of its own epoch and exits cleanly). Allocates
+    /// nothing when no candidate waits.
+    fn rebind_at_boundary(&mut self, k: u64) -> Result<(), Fault> {
+        for i in 0..self.slots.len() {
+            if let Some((epoch, pid, why)) = self.slots[i].refused.take() {
+                let slot = &self.slots[i];
+                let _ =
+                    send_tick(&slot.ticks, k, phase::STOP, epoch).and_then(|()| slot.bell.ring());
+                let b = &self.slots[i].binding;
+                let event = RoleEvent {
+                    kind: "refused".into(),
+                    role: b.role.clone(),
+                    step: k,
+                    old_epoch: b.epoch,
+                    old_pid: b.pid,
+                    new_epoch: epoch,
+                    new_pid: pid,
+                    reason: why,
+                    seen_unix_ns: unix_ns(),
+                    bound_unix_ns: 0,
+                };
+                self.log_event(event);
+            }
+            if let Some((epoch, pid)) = self.slots[i].candidate.take() {
+                let seen = unix_ns();
+                let slot = &mut self.slots[i];
+                let (old_epoch, old_pid) = (slot.binding.epoch, slot.binding.pid);
+                send_tick(&slot.ticks, k, phase::STOP, old_epoch)
+                    .and_then(|()| slot.bell.ring())
+                    .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
+                slot.binding.epoch = epoch;
+                slot.binding.pid = pid;
+                let kind = if pid_alive(old_pid) {
+                    "swap"
+                } else {
+                    "restart"
+                };
+                let event = RoleEvent {
+                    kind: kind.into(),
+                    role: slot.binding.role.clone(),
+                    step: k,
+                    old_epoch,
+                    old_pid,
+                    new_epoch: epoch,
+                    new_pid: pid,
+                    reason: if kind == "swap" {
+                        "refuel swap".into()
+                    } else {
+                        format!("pid {old_pid} died between steps")
+                    },
+                    seen_unix_ns: seen,
+                    bound_unix_ns: unix_ns(),
+                };
+                self.log_event(event);
+            }
+        }
+        Ok(())
+    }
+
+    /// Restarts role `d` after its process died at step k (policy `restart`): waits for
+    /// the hello of a higher epoch (the launcher spawned it), binds it, and, if the role was
+    /// in the stage in flight and had not acknowledged, ticks it again (its first step is a
+    /// takeover, see [`crate::runtime::stepper::Stepper::takeover`]).
+    fn recover(&mut self, d: usize, k: u64, ph: u32, cause: Fault) -> Result<(), Fault> {
+        if self.on_crash != OnCrash::Restart || d + 1 == self.slots.len() || ph != phase::STEP {
+            return Err(cause);
+        }
+        let seen = unix_ns();
+        let deadline = Instant::now() + self.connect_timeout;
+        let (old_epoch, old_pid) = (self.slots[d].binding.epoch, self.slots[d].binding.pid);
+        let (epoch, pid) = loop {
+            let slot = &mut self.slots[d];
+            if let Some(c) = slot.candidate.take() {
+                break c;
+            }
+            while let Ok(Some(ack)) = slot.acks.receive() {
+                if ack.phase == phase::HELLO && ack.epoch > old_epoch && ack.epoch != ALL_EPOCHS {
+                    if ack.status != status::OK {
+                        return Err(Fault::new(
+                            &slot.binding.role,
+                            k,
+                            FaultKind::Reported(format!(
+                                "its replacement (pid {}) failed: {}",
+                                ack.pid,
+                                read_text(&ack.message)
+                            )),
+                        ));
+                    }
+                    slot.candidate = Some((ack.epoch, ack.pid));
+                }
+            }
+            if slot.candidate.is_some() {
+                continue;
+            }
+            if TERMINATE.load(Ordering::SeqCst) {
+                return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
+            }
+            if unsafe { libc::getppid() } != self.parent {
+                return Err(Fault::new(
+                    "scheduler",
+                    k,
+                    FaultKind::Reported("the launcher is gone".into()),
+                ));
+            }
+            if Instant::now() > deadline {
+                return Err(Fault::new(
+                    &slot.binding.role,
+                    k,
+                    FaultKind::Reported(format!(
+                        "died ({cause}) and no replacement said hello within {} s",
+                        self.connect_timeout.as_secs_f64()
+                    )),
+                ));
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        };
+        self.watch.clear();
+        let slot = &mut self.slots[d];
+        slot.binding.epoch = epoch;
+        slot.binding.pid = pid;
+        if !slot.done && self.stages[slot.binding.stage].contains(&d) {
+            send_tick(&slot.ticks, k, ph, epoch)
+                .and_then(|()| slot.bell.ring())
+                .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
+        }
+        let event = RoleEvent {
+            kind: "restart".into(),
+            role: slot.binding.role.clone(),
+            step: k,
+            old_epoch,
+            old_pid,
+            new_epoch: epoch,
+            new_pid: pid,
+            reason: format!("{cause}"),
+            seen_unix_ns: seen,
+            bound_unix_ns: unix_ns(),
+        };
+        self.log_event(event);
+        Ok(())
     }
 
     /// Wall time of the last run from init to the end of the last step.
@@ -217,6 +488,7 @@ impl Scheduler {
             if TERMINATE.load(Ordering::Relaxed) {
                 return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
             }
+            self.rebind_at_boundary(k)?;
             for stage in 0..self.stages.len() {
                 self.barrier(stage, k, phase::STEP)?;
             }
@@ -279,7 +551,7 @@ impl Scheduler {
             if TERMINATE.load(Ordering::SeqCst) {
                 return Err(Fault::new("scheduler", 0, FaultKind::Interrupted));
             }
-            if let Some(d) = self.watch.dead() {
+            if let Some((d, _)) = self.watch.dead() {
                 return Err(Fault::new(
                     &self.slots[d].binding.role,
                     0,
@@ -292,7 +564,27 @@ impl Scheduler {
 
     fn barrier(&mut self, stage: usize, k: u64, ph: u32) -> Result<(), Fault> {
         let ids = std::mem::take(&mut self.stages[stage]);
-        let result = self.tick_and_wait(&ids, k, ph, self.stage_timeout);
+        let mut result = self.send_ticks(&ids, k, ph);
+        if result.is_ok() {
+            result = loop {
+                match self.wait_acks(&ids, k, ph, self.stage_timeout) {
+                    Err(f) if matches!(f.kind, FaultKind::Dead(_)) => {
+                        let d = self.slots.iter().position(|s| s.binding.role == f.role);
+                        // The stage's ids are back in place while the role is restarted.
+                        self.stages[stage] = ids.clone();
+                        let r = match d {
+                            Some(d) => self.recover(d, k, ph, f),
+                            None => Err(f),
+                        };
+                        self.stages[stage] = Vec::new();
+                        if let Err(f) = r {
+                            break Err(f);
+                        }
+                    }
+                    other => break other,
+                }
+            };
+        }
         self.stages[stage] = ids;
         result
     }
@@ -304,6 +596,11 @@ impl Scheduler {
         ph: u32,
         timeout: Duration,
     ) -> Result<(), Fault> {
+        self.send_ticks(ids, k, ph)?;
+        self.wait_acks(ids, k, ph, timeout)
+    }
+
+    fn send_ticks(&mut self, ids: &[usize], k: u64, ph: u32) -> Result<(), Fault> {
         for &i in ids {
             let slot = &mut self.slots[i];
             slot.done = false;
@@ -316,11 +613,22 @@ impl Scheduler {
                 .and_then(|()| slot.bell.ring())
                 .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
         }
+        Ok(())
+    }
+
+    /// Waits until every role of `ids` that has not acknowledged yet does.
+    fn wait_acks(
+        &mut self,
+        ids: &[usize],
+        k: u64,
+        ph: u32,
+        timeout: Duration,
+    ) -> Result<(), Fault> {
         let deadline = Instant::now() + timeout;
         let slots = &mut self.slots;
         let watch = &self.watch;
         let parent = self.parent;
-        let mut pending = ids.len();
+        let mut pending = ids.iter().filter(|&&i| !slots[i].done).count();
         let poll_slots = std::cell::RefCell::new(slots);
         self.waiter.wait(
             || {
@@ -331,7 +639,11 @@ impl Scheduler {
                         continue;
                     }
                     while let Ok(Some(ack)) = slot.acks.receive() {
-                        if ack.phase == phase::HELLO || ack.epoch != slot.binding.epoch {
+                        if ack.epoch != slot.binding.epoch {
+                            note_candidate(slot, &ack);
+                            continue;
+                        }
+                        if ack.phase == phase::HELLO {
                             continue;
                         }
                         if ack.status != status::OK {
@@ -358,9 +670,24 @@ impl Scheduler {
                 if unsafe { libc::getppid() } != parent {
                     return Err(Fault::new("scheduler", k, FaultKind::Reported("the launcher is gone".into())));
                 }
-                if let Some(d) = watch.dead().map(|i| &slots[i]) {
+                // iceoryx2 removes a dead node when a new node is created, so a replacement
+                // may clear the evidence before the watch lists it: a candidate's hello while
+                // the bound pid is gone is a death too (the launcher reaps before it spawns).
+                if let Some(d) = ids.iter().map(|&i| &slots[i]).find(|s| {
+                    !s.done && s.candidate.is_some() && !pid_alive(s.binding.pid)
+                }) {
                     return Err(Fault::new(&d.binding.role, k, FaultKind::Dead(format!(
-                        "its iceoryx2 node is dead; pid {}", d.binding.pid))));
+                        "pid {} is gone and a replacement said hello", d.binding.pid))));
+                }
+                if let Some((i, pid)) = watch.dead() {
+                    let d = &slots[i];
+                    if pid != d.binding.pid {
+                        // A process of the role that was not bound (a candidate) died.
+                        watch.clear();
+                    } else {
+                        return Err(Fault::new(&d.binding.role, k, FaultKind::Dead(format!(
+                            "its iceoryx2 node is dead; pid {}", d.binding.pid))));
+                    }
                 }
                 if Instant::now() > deadline {
                     return Err(Fault::new(role, k, FaultKind::Deadline { deadline_s: timeout.as_secs_f64() }));
@@ -391,4 +718,23 @@ impl Scheduler {
             std::thread::sleep(Duration::from_millis(2));
         }
     }
+}
+
+/// An ack of another epoch: a hello of a higher epoch is a candidate (or a refusal, if the
+/// process could not build its role); anything else of another epoch is ignored.
+fn note_candidate(slot: &mut Slot, ack: &Ack) {
+    if ack.phase != phase::HELLO || ack.epoch <= slot.binding.epoch || ack.epoch == ALL_EPOCHS {
+        return;
+    }
+    if ack.status == status::OK {
+        slot.candidate = Some((ack.epoch, ack.pid));
+    } else {
+        slot.refused = Some((ack.epoch, ack.pid, read_text(&ack.message).to_string()));
+    }
+}
+
+/// Whether process `pid` exists (a zombie counts; the launcher reaps its children at once).
+fn pid_alive(pid: u64) -> bool {
+    // SAFETY: signal 0 only checks that the pid exists.
+    pid != 0 && unsafe { libc::kill(pid as libc::pid_t, 0) } == 0
 }

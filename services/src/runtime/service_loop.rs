@@ -62,6 +62,24 @@ pub fn run_participant_probed(
     stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
     probe: &mut dyn FnMut(&Tick),
 ) -> Result<LoopEnd, String> {
+    run_participant_with(role, epoch, false, isolation, wait, tuning, stepper, probe)
+}
+
+/// As [`run_participant_probed`]; with `takeover` the process joins a running run: it
+/// announces itself with an unsolicited hello (the scheduler binds it at a step boundary,
+/// or at once after its predecessor died) and runs its first step as a takeover
+/// ([`Stepper::takeover`]: restore from the mailboxes, re-run the step in flight).
+#[allow(clippy::too_many_arguments)]
+pub fn run_participant_with(
+    role: &str,
+    epoch: u32,
+    takeover: bool,
+    isolation: &BusIsolation,
+    wait: WaitStrategy,
+    tuning: WaitTuning,
+    stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
+    probe: &mut dyn FnMut(&Tick),
+) -> Result<LoopEnd, String> {
     let config = isolation.config()?;
     let node = bus::create_node::<ipc::Service>(role, &config)?;
     let ticks = bus::subscriber::<ipc::Service, Tick>(&node, &tick_service(role), true)?;
@@ -74,6 +92,17 @@ pub fn run_participant_probed(
     let bell = Doorbell::new(&node, wait, SCHEDULER_WAKE_SERVICE)?;
     let mut stepper = stepper(&config);
     let parent = unsafe { libc::getppid() };
+    let mut first_step = takeover;
+    if takeover {
+        let (code, text) = match &stepper {
+            Ok(s) => (status::OK, s.hello()),
+            Err(e) => (status::FAULT, e.clone()),
+        };
+        send_ack(&acks, 0, phase::HELLO, code, epoch, &text)?;
+        bell.ring()?;
+        // A refused candidate stays until the scheduler has read its hello and stops it
+        // (a sample outlives its publisher only once the subscriber has connected).
+    }
 
     loop {
         let tick = waiter.wait(
@@ -113,6 +142,12 @@ pub fn run_participant_probed(
             (Ok(s), phase::HELLO) => (Ok(s.hello()), None),
             (Ok(s), phase::INIT) => (
                 s.init().map(|()| String::new()).map_err(|e| e.to_string()),
+                None,
+            ),
+            (Ok(s), phase::STEP) if std::mem::take(&mut first_step) => (
+                s.takeover(tick.step)
+                    .map(|()| String::new())
+                    .map_err(|e| e.to_string()),
                 None,
             ),
             (Ok(s), phase::STEP) => (

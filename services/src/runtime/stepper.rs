@@ -3,6 +3,7 @@
 
 use crate::fault::FaultKind;
 use crate::runtime::bus;
+use crate::runtime::mailbox::Mailbox;
 use crate::runtime::participant::{BuildContext, InputSet, Participant};
 use crate::runtime::record::RecordTap;
 use iceoryx2::config::Config;
@@ -22,6 +23,15 @@ pub trait Stepper {
     fn stop(&mut self, k_end: u64) -> Result<(), FaultKind>;
     /// The run failed elsewhere: keep what is there (the recorder flushes).
     fn abort(&mut self);
+    /// Step k as the first step of a process taking the role over (swap or crash restart):
+    /// restore from the predecessor's last sample in the mailbox and run step k on the
+    /// mailboxes' inputs; if the predecessor had already sent step k's output, restore from
+    /// that and publish nothing (see [`crate::runtime::mailbox`]).
+    fn takeover(&mut self, k: u64) -> Result<(), FaultKind> {
+        Err(FaultKind::Step(format!(
+            "this service cannot take a role over (step {k})"
+        )))
+    }
 }
 
 /// The role's read and write topics, as the scenario binds them.
@@ -40,6 +50,8 @@ pub struct ParticipantStepper<P: Participant, S: Service> {
     input: P::Input,
     subs: <P::Input as InputSet>::Subs<S>,
     publisher: Publisher<S, P::Output, ()>,
+    own_box: Mailbox<P::Output>,
+    in_boxes: <P::Input as InputSet>::Boxes,
     _node: Node<S>,
 }
 
@@ -54,12 +66,17 @@ impl<P: Participant, S: Service> ParticipantStepper<P, S> {
         let node = bus::create_node::<S>(&ctx.role, config)?;
         let publisher = bus::publisher::<S, P::Output>(&node, &spec.writes, false)?;
         let subs = P::Input::subscribe::<S>(&node, &spec.reads)?;
+        let prefix = String::from_utf8_lossy(config.global.prefix.as_bytes()).into_owned();
+        let own_box = Mailbox::open(&prefix, &spec.writes)?;
+        let in_boxes = P::Input::open_boxes(&prefix, &spec.reads)?;
         Ok(Self {
             participant,
             spec: spec.clone(),
             input: P::Input::default(),
             subs,
             publisher,
+            own_box,
+            in_boxes,
             _node: node,
         })
     }
@@ -107,9 +124,11 @@ impl<P: Participant, S: Service> ParticipantStepper<P, S> {
                 value: value.to_string(),
             });
         }
+        self.own_box.write(sample.payload());
         sample
             .send()
             .map_err(|e| FaultKind::Transport(format!("send on `{topic}`: {e:?}")))?;
+        self.own_box.mark_sent(stamp);
         Ok(())
     }
 }
@@ -142,6 +161,34 @@ impl<P: Participant, S: Service> Stepper for ParticipantStepper<P, S> {
     }
 
     fn abort(&mut self) {}
+
+    fn takeover(&mut self, k: u64) -> Result<(), FaultKind> {
+        P::Input::drain::<S>(&self.subs);
+        let topic = &self.spec.writes;
+        let stamp = if P::LEADS { k + 1 } else { k };
+        if let Some((done, true)) = self.own_box.read(stamp) {
+            return self
+                .participant
+                .restore(&done)
+                .map_err(|e| FaultKind::Step(e.0));
+        }
+        let previous = if P::LEADS { Some(k) } else { k.checked_sub(1) };
+        if let Some(prev) = previous {
+            let (last, _) = self
+                .own_box
+                .read(prev)
+                .ok_or_else(|| FaultKind::MissingSample {
+                    topic: format!("{topic} (mailbox, takeover)"),
+                    expected: prev,
+                })?;
+            self.participant
+                .restore(&last)
+                .map_err(|e| FaultKind::Step(e.0))?;
+        }
+        self.input
+            .fill_from_boxes(&self.in_boxes, &self.spec.reads, k)?;
+        self.publish(stamp, |p, input, out| p.step(k, input, out))
+    }
 }
 
 /// The recorder: one [`RecordTap`] per topic, all on one node.

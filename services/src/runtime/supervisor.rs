@@ -1,0 +1,255 @@
+//! The launcher's side of swaps and crash restarts: it spawns every process that takes a
+//! role over, so each is the launcher's child (watched, reaped, named in the manifest).
+//!
+//! Request channel: `refuel swap` writes `<run>/requests/<id>.json` (renamed into place, so
+//! it is read whole); the launcher polls the directory every [`REQUEST_POLL`], spawns the
+//! candidate `refuel service --role R --epoch E --takeover` and answers with
+//! `<run>/requests/<id>.spawned.json` (`{"pid", "epoch"}` or `{"error"}`). The scheduler
+//! binds the candidate at the next step boundary after its hello and logs the outcome
+//! (`swap` or `refused`) in `<run>/events.jsonl`, where `refuel swap` reads it.
+//!
+//! Crash restart (`[run] on_crash = "restart"`): when the bound process of a role dies, the
+//! launcher spawns a replacement of the next epoch at once; the scheduler holds the step
+//! until it says hello (see `scheduler.rs`).
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
+
+/// How often the launcher looks for swap requests.
+pub const REQUEST_POLL: Duration = Duration::from_millis(20);
+
+/// A swap request written by `refuel swap`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwapRequest {
+    /// Role to take over.
+    pub role: String,
+    /// Binary to run (default: the launcher's own).
+    pub exe: Option<PathBuf>,
+    /// Scenario the candidate builds its role from (default: the run's).
+    pub scenario: Option<PathBuf>,
+}
+
+/// The launcher's answer to a request.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SwapSpawned {
+    /// Pid of the candidate (0 if it could not be spawned).
+    pub pid: u64,
+    /// Epoch it serves.
+    pub epoch: u32,
+    /// Why it could not be spawned.
+    pub error: Option<String>,
+}
+
+/// A process the supervisor started.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Spawned {
+    /// Role.
+    pub role: String,
+    /// Epoch it serves.
+    pub epoch: u32,
+    /// Pid.
+    pub pid: u64,
+    /// `swap` (a request) or `restart` (after a crash).
+    pub reason: String,
+}
+
+/// Directory of the requests of a run.
+#[must_use]
+pub fn requests_dir(run: &Path) -> PathBuf {
+    run.join("requests")
+}
+
+/// Spawns the processes that take roles over.
+pub struct Supervisor {
+    exe: PathBuf,
+    /// `--scenario` and the rest of the common arguments, without `--scenario`.
+    common: Vec<OsString>,
+    scenario: PathBuf,
+    out: PathBuf,
+    restart: bool,
+    restartable: Vec<String>,
+    epochs: BTreeMap<String, u32>,
+    candidates: Vec<u64>,
+    last_poll: Instant,
+    /// Every process started here, in order.
+    pub spawned: Vec<Spawned>,
+}
+
+impl Supervisor {
+    /// A supervisor of the run in `out`; `common` are the arguments every `refuel service`
+    /// gets after `--scenario <scenario>`; `restartable` the roles a crash restarts when
+    /// `restart` is on.
+    #[must_use]
+    pub fn new(
+        exe: PathBuf,
+        scenario: PathBuf,
+        common: Vec<OsString>,
+        out: PathBuf,
+        restart: bool,
+        restartable: Vec<String>,
+    ) -> Self {
+        Self {
+            exe,
+            common,
+            scenario,
+            out,
+            restart,
+            restartable,
+            epochs: BTreeMap::new(),
+            candidates: Vec::new(),
+            last_poll: Instant::now(),
+            spawned: Vec::new(),
+        }
+    }
+
+    fn spawn(
+        &mut self,
+        role: &str,
+        exe: Option<&Path>,
+        scenario: Option<&Path>,
+        reason: &str,
+    ) -> std::io::Result<(Child, u32)> {
+        let epoch = self.epochs.get(role).copied().unwrap_or(0) + 1;
+        let child = Command::new(exe.unwrap_or(&self.exe))
+            .arg("service")
+            .arg("--role")
+            .arg(role)
+            .arg("--epoch")
+            .arg(epoch.to_string())
+            .arg("--takeover")
+            .arg("--scenario")
+            .arg(scenario.unwrap_or(&self.scenario))
+            .args(&self.common)
+            .spawn()?;
+        self.epochs.insert(role.to_string(), epoch);
+        self.spawned.push(Spawned {
+            role: role.to_string(),
+            epoch,
+            pid: u64::from(child.id()),
+            reason: reason.to_string(),
+        });
+        Ok((child, epoch))
+    }
+
+    /// Spawns the candidates of new requests (at most every [`REQUEST_POLL`]); returns
+    /// (role, child) of each.
+    pub fn poll_requests(&mut self) -> Vec<(String, Child)> {
+        let mut started = Vec::new();
+        if self.last_poll.elapsed() < REQUEST_POLL {
+            return started;
+        }
+        self.last_poll = Instant::now();
+        let dir = requests_dir(&self.out);
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            return started;
+        };
+        let mut names: Vec<String> = entries
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".request.json"))
+            .collect();
+        names.sort();
+        for name in names {
+            let path = dir.join(&name);
+            let id = name.trim_end_matches(".request.json");
+            let answer = match std::fs::read_to_string(&path)
+                .map_err(|e| e.to_string())
+                .and_then(|t| serde_json::from_str::<SwapRequest>(&t).map_err(|e| e.to_string()))
+            {
+                Err(e) => SwapSpawned {
+                    pid: 0,
+                    epoch: 0,
+                    error: Some(format!("bad request {}: {e}", path.display())),
+                },
+                Ok(req) if !self.restartable.contains(&req.role) => SwapSpawned {
+                    pid: 0,
+                    epoch: 0,
+                    error: Some(format!(
+                        "role `{}` cannot be swapped (roles: {})",
+                        req.role,
+                        self.restartable.join(", ")
+                    )),
+                },
+                Ok(req) => {
+                    match self.spawn(
+                        &req.role,
+                        req.exe.as_deref(),
+                        req.scenario.as_deref(),
+                        "swap",
+                    ) {
+                        Ok((child, epoch)) => {
+                            let pid = u64::from(child.id());
+                            self.candidates.push(pid);
+                            started.push((req.role.clone(), child));
+                            SwapSpawned {
+                                pid,
+                                epoch,
+                                error: None,
+                            }
+                        }
+                        Err(e) => SwapSpawned {
+                            pid: 0,
+                            epoch: 0,
+                            error: Some(format!("cannot spawn the candidate: {e}")),
+                        },
+                    }
+                }
+            };
+            let _ = std::fs::rename(&path, dir.join(format!("{id}.taken.json")));
+            let text = serde_json::to_string(&answer).unwrap_or_default();
+            let tmp = dir.join(format!("{id}.spawned.tmp"));
+            if std::fs::write(&tmp, text).is_ok() {
+                let _ = std::fs::rename(&tmp, dir.join(format!("{id}.spawned.json")));
+            }
+        }
+        started
+    }
+
+    /// A service process of `role` ended unsuccessfully: what the run does about it.
+    pub fn on_death(&mut self, role: &str, pid: u64) -> Death {
+        let bound = !self.candidates.contains(&pid) || was_bound_by_swap(&self.out, pid);
+        if !bound {
+            return Death::Harmless;
+        }
+        if !self.restart || !self.restartable.iter().any(|r| r == role) {
+            return Death::Fatal;
+        }
+        self.spawn(role, None, None, "restart")
+            .map_or(Death::Fatal, |(child, _)| Death::Restarted(child))
+    }
+}
+
+/// What a service process's unsuccessful end means for the run.
+#[derive(Debug)]
+pub enum Death {
+    /// Policy `restart`: the replacement is started.
+    Restarted(Child),
+    /// A candidate that was never bound (e.g. refused): nothing to do.
+    Harmless,
+    /// The run stops (policy `stop`, or the role cannot be restarted).
+    Fatal,
+}
+
+/// Whether the scheduler's event log names `pid` as the new process of a swap.
+fn was_bound_by_swap(out: &Path, pid: u64) -> bool {
+    read_events(out)
+        .iter()
+        .any(|e| e["kind"] == "swap" && e["new_pid"] == pid)
+}
+
+/// The scheduler's role events of a run (`<run>/events.jsonl`), oldest first.
+#[must_use]
+pub fn read_events(out: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(out.join(crate::cli::service::EVENT_LOG))
+        .map(|t| {
+            t.lines()
+                .filter_map(|l| serde_json::from_str(l).ok())
+                .collect()
+        })
+        .unwrap_or_default()
+}
