@@ -260,24 +260,17 @@ impl ReceiverDesign {
     /// The design report.
     #[must_use]
     pub fn report(&self) -> DesignReport {
-        let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
-            m.row_iter().map(|r| r.iter().copied().collect()).collect()
-        };
         let points = self
             .points
             .iter()
             .flatten()
-            .map(|p| ReportPoint {
-                v: p.trim.condition.tanker.airspeed_mps,
-                psi_dot: p.trim.condition.tanker.psi_dot_radps,
-                trim: TrimReport::new(&p.trim, self.allocation),
-                a: rows(&p.lqi.a_aug),
-                b: rows(&p.lqi.b_aug),
-                q: rows(&p.lqi.q),
-                r: rows(&p.lqi.r),
-                k: rows(&p.lqi.k),
-                riccati_relative_residual: p.lqi.riccati_relative_residual,
-                closed_loop_max_real: p.lqi.closed_loop_max_real,
+            .map(|p| {
+                ReportPoint::new(
+                    p.trim.condition.tanker.airspeed_mps,
+                    p.trim.condition.tanker.psi_dot_radps,
+                    TrimReport::new(&p.trim, self.allocation),
+                    &p.lqi,
+                )
             })
             .collect();
         DesignReport {
@@ -393,37 +386,7 @@ impl TrimReport {
 /// R, K: augmented A = [A 0; C 0] (16 x 16, states in [`DESIGN_STATE_NAMES`] order then
 /// the x, y, z error integrals), B = [B; 0] on the design inputs (`trim.design_inputs`),
 /// K the full gain with du = -K z. SI units, radians.
-#[derive(Debug, Clone, Serialize)]
-pub struct ReportPoint {
-    /// Tanker airspeed, m/s.
-    #[serde(rename = "V")]
-    pub v: f64,
-    /// Tanker yaw rate, rad/s.
-    pub psi_dot: f64,
-    /// The trim.
-    pub trim: TrimReport,
-    /// Augmented A.
-    #[serde(rename = "A")]
-    pub a: Vec<Vec<f64>>,
-    /// Augmented B.
-    #[serde(rename = "B")]
-    pub b: Vec<Vec<f64>>,
-    /// State weight.
-    #[serde(rename = "Q")]
-    pub q: Vec<Vec<f64>>,
-    /// Input weight.
-    #[serde(rename = "R")]
-    pub r: Vec<Vec<f64>>,
-    /// Full gain on the augmented state.
-    #[serde(rename = "K")]
-    pub k: Vec<Vec<f64>>,
-    /// Riccati residual relative to ||Q|| (table only).
-    #[serde(skip)]
-    pub riccati_relative_residual: f64,
-    /// Largest closed-loop real part, 1/s (table only).
-    #[serde(skip)]
-    pub closed_loop_max_real: f64,
-}
+pub type ReportPoint = refuel_models::control::report::ReportPoint<TrimReport>;
 
 /// The design dump of one allocation case: JSON `{"points":[...]}`.
 #[derive(Debug, Clone, Serialize)]

@@ -10,7 +10,6 @@
 
 use crate::autopilot::{AutopilotDesign, DesignPoint};
 use crate::linearise::{DESIGN_STATE_NAMES, INPUT_NAMES, OUTPUT_NAMES};
-use nalgebra::DMatrix;
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -52,37 +51,7 @@ pub struct TrimReport {
 }
 
 /// One design point of the report.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ReportPoint {
-    /// Airspeed, m/s.
-    #[serde(rename = "V")]
-    pub v: f64,
-    /// Yaw rate, rad/s.
-    pub psi_dot: f64,
-    /// The trim.
-    pub trim: TrimReport,
-    /// Augmented state matrix [A 0; C 0].
-    #[serde(rename = "A")]
-    pub a: Vec<Vec<f64>>,
-    /// Augmented input matrix [B; 0].
-    #[serde(rename = "B")]
-    pub b: Vec<Vec<f64>>,
-    /// State weight.
-    #[serde(rename = "Q")]
-    pub q: Vec<Vec<f64>>,
-    /// Input weight.
-    #[serde(rename = "R")]
-    pub r: Vec<Vec<f64>>,
-    /// Full gain, u = -K x.
-    #[serde(rename = "K")]
-    pub k: Vec<Vec<f64>>,
-    /// Riccati residual relative to ||Q|| (table only).
-    #[serde(skip)]
-    pub riccati_relative_residual: f64,
-    /// Largest closed-loop eigenvalue real part, 1/s (table only).
-    #[serde(skip)]
-    pub closed_loop_max_real: f64,
-}
+pub type ReportPoint = refuel_models::control::report::ReportPoint<TrimReport>;
 
 /// The whole design.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -91,17 +60,13 @@ pub struct DesignReport {
     pub points: Vec<ReportPoint>,
 }
 
-fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
-    m.row_iter().map(|r| r.iter().copied().collect()).collect()
-}
-
 fn point(p: &DesignPoint) -> ReportPoint {
     let t = &p.trim;
     let s = &t.state;
-    ReportPoint {
-        v: t.condition.airspeed_mps,
-        psi_dot: t.condition.yaw_rate_radps,
-        trim: TrimReport {
+    ReportPoint::new(
+        t.condition.airspeed_mps,
+        t.condition.yaw_rate_radps,
+        TrimReport {
             airspeed_mps: s.airspeed_mps(),
             altitude_m: s.altitude_m(),
             yaw_rate_radps: t.condition.yaw_rate_radps,
@@ -119,14 +84,8 @@ fn point(p: &DesignPoint) -> ReportPoint {
             throttle: t.input.throttle,
             residual: t.residual,
         },
-        a: rows(&p.lqi.a_aug),
-        b: rows(&p.lqi.b_aug),
-        q: rows(&p.lqi.q),
-        r: rows(&p.lqi.r),
-        k: rows(&p.lqi.k),
-        riccati_relative_residual: p.lqi.riccati_relative_residual,
-        closed_loop_max_real: p.lqi.closed_loop_max_real,
-    }
+        &p.lqi,
+    )
 }
 
 impl DesignReport {
@@ -213,6 +172,7 @@ impl DesignReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DMatrix;
     use crate::autopilot::NZ;
     use crate::params::TankerParams;
     use serde_json::Value;
