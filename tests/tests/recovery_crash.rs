@@ -1,0 +1,90 @@
+//! Crash recovery (issue 7, Show 2): SIGKILL of a controller, of a source service (the
+//! fixture's reference, standing in for the vortex: a stage-0 role read by others) and of the
+//! plant mid-run, under `[run] on_crash = "restart"`: the run completes and its record is
+//! byte-identical to an uninterrupted run; the detection time is printed.
+
+mod swap_support;
+
+use refuel_tests::harness::{read_record, run, scratch, stderr, write_scenario};
+use swap_support::{events, scenario, unix_ns, LiveRun, EXE};
+
+const T_END_S: &str = "40";
+
+fn kill_and_compare(role: &str, at_step: u64, wait: &str) {
+    let dir = scratch(&format!("recovery-{role}-{wait}"));
+    let path = write_scenario(&dir, "s", &scenario(wait, "restart"));
+    let base = dir.join("base");
+    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let live = LiveRun::start(&path, &dir.join("crash"), T_END_S.parse().unwrap());
+    live.wait_step(at_step);
+    let victim = live.pid(role);
+    let killed_ns = unix_ns();
+    // SAFETY: signalling a process of the run we started.
+    assert_eq!(
+        unsafe { libc::kill(victim as libc::pid_t, libc::SIGKILL) },
+        0
+    );
+    let out = live.out.clone();
+    let o = live.finish();
+    assert!(o.status.success(), "{role}: {}", stderr(&o));
+
+    let ev = events(&out);
+    assert_eq!(ev.len(), 1, "{role}: one restart expected: {ev:?}");
+    let e = &ev[0];
+    assert_eq!(e["kind"], "restart", "{e}");
+    assert_eq!(e["role"], role);
+    assert_eq!(e["old_pid"], u64::from(victim));
+    assert_eq!(e["new_epoch"], 1);
+    let step = e["step"].as_u64().unwrap();
+    assert!(step >= at_step && step < 4000, "restart step {step}");
+    let seen = e["seen_unix_ns"].as_u64().unwrap() as u128;
+    let bound = e["bound_unix_ns"].as_u64().unwrap() as u128;
+    let detect_ms = seen.saturating_sub(killed_ns) as f64 / 1e6;
+    let restart_ms = (bound - seen) as f64 / 1e6;
+    eprintln!(
+        "recovery of `{role}` ({wait}): killed pid {victim}, restarted at step {step}, detected {detect_ms:.1} ms after the kill, replacement bound {restart_ms:.1} ms later"
+    );
+    // The stated bound: the dead-node watch lists nodes every 20 ms; a replacement's hello
+    // (spawned by the launcher within its 2 ms poll) also reveals the death.
+    assert!(detect_ms < 1000.0, "detection took {detect_ms} ms");
+    assert!(
+        read_record(&out) == read_record(&base),
+        "{role}: the record after a crash and restart differs from the uninterrupted run"
+    );
+    assert!(!read_record(&out).is_empty());
+}
+
+#[test]
+fn sigkill_of_the_controller_is_restarted_with_an_identical_record() {
+    kill_and_compare("controller", 800, "block");
+}
+
+#[test]
+fn sigkill_of_the_reference_service_is_restarted_with_an_identical_record() {
+    kill_and_compare("reference", 1500, "futex");
+}
+
+#[test]
+fn sigkill_of_the_plant_is_restarted_with_an_identical_record() {
+    kill_and_compare("plant", 1200, "spin");
+}
+
+#[test]
+fn without_the_restart_policy_a_crash_still_stops_the_run() {
+    let dir = scratch("recovery-stop");
+    let path = write_scenario(&dir, "s", &scenario("block", "stop"));
+    let live = LiveRun::start(&path, &dir.join("crash"), 40.0);
+    live.wait_step(500);
+    let victim = live.pid("controller");
+    // SAFETY: signalling a process of the run we started.
+    assert_eq!(
+        unsafe { libc::kill(victim as libc::pid_t, libc::SIGKILL) },
+        0
+    );
+    let o = live.finish();
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(err.contains("controller") && err.contains("dead"), "{err}");
+}

@@ -1,0 +1,105 @@
+//! Shared by the swap and recovery tests: a fixture run in the background, waiting for its
+//! progress, asking for a swap, reading the scheduler's role events.
+
+#![allow(dead_code)]
+
+use refuel::runtime::progress::Progress;
+use refuel_tests::harness::{fixture_scenario, manifest};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// The fixture binary.
+pub const EXE: &str = env!("CARGO_BIN_EXE_refuel-fixture");
+
+/// The fixture scenario with a wait strategy and a crash policy.
+pub fn scenario(wait: &str, on_crash: &str) -> String {
+    fixture_scenario()
+        .replace("wait = \"block\"", &format!("wait = \"{wait}\""))
+        .replace(
+            "stage_timeout_s = 5.0",
+            &format!("stage_timeout_s = 5.0\non_crash = \"{on_crash}\""),
+        )
+}
+
+/// A multi-process run started in the background.
+pub struct LiveRun {
+    child: Child,
+    /// Run directory.
+    pub out: PathBuf,
+}
+
+impl LiveRun {
+    /// Starts `refuel-fixture run` of `scenario` for `t_end_s`.
+    pub fn start(scenario: &Path, out: &Path, t_end_s: f64) -> Self {
+        let child = Command::new(EXE)
+            .arg("run")
+            .arg("--scenario")
+            .arg(scenario)
+            .arg("--out")
+            .arg(out)
+            .arg("--t-end")
+            .arg(t_end_s.to_string())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("spawn the fixture run");
+        Self {
+            child,
+            out: out.to_path_buf(),
+        }
+    }
+
+    /// Waits until the scheduler has begun step `k` (progress file, 100 ms resolution).
+    pub fn wait_step(&self, k: u64) -> u64 {
+        let end = Instant::now() + Duration::from_secs(60);
+        loop {
+            if let Some(p) = Progress::read(&self.out) {
+                if p.step >= k {
+                    return p.step;
+                }
+            }
+            assert!(Instant::now() < end, "the run did not reach step {k}");
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    /// Pid of the process started for `role` (from the manifest).
+    pub fn pid(&self, role: &str) -> u32 {
+        manifest(&self.out)["pids"][role]
+            .as_u64()
+            .unwrap_or_else(|| panic!("no pid of `{role}` in the manifest")) as u32
+    }
+
+    /// Waits for the run to end.
+    pub fn finish(self) -> Output {
+        self.child.wait_with_output().expect("wait for the run")
+    }
+}
+
+/// Runs `refuel-fixture swap <role> --run <out> <extra...>`.
+pub fn swap(out: &Path, role: &str, extra: &[&str]) -> Output {
+    Command::new(EXE)
+        .arg("swap")
+        .arg(role)
+        .arg("--run")
+        .arg(out)
+        .args(extra)
+        .output()
+        .expect("spawn refuel swap")
+}
+
+/// The role events of a finished run, from its manifest.
+pub fn events(out: &Path) -> Vec<serde_json::Value> {
+    manifest(out)["events"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default()
+}
+
+/// Wall clock now, ns since the Unix epoch.
+pub fn unix_ns() -> u128 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos())
+}
