@@ -72,6 +72,32 @@ fn panel<'a>(title: &str, y_label: &str, series: Vec<Series<'a>>) -> Panel<'a> {
     }
 }
 
+/// A phase portrait: component `b` against component `a` of `values` (per run), with
+/// axis labels `names`.
+fn phase_panel<'a>(
+    runs: &'a [RunSeries],
+    values: &'a [[Vec<f64>; 3]],
+    names: &[String],
+    a: usize,
+    b: usize,
+) -> Panel<'a> {
+    Panel {
+        title: format!("{} vs {}", names[b], names[a]),
+        x_label: names[a].clone(),
+        y_label: names[b].clone(),
+        series: runs
+            .iter()
+            .zip(values.iter())
+            .map(|(r, d)| Series {
+                label: r.label.clone(),
+                x: &d[a],
+                y: &d[b],
+                dashed: false,
+            })
+            .collect(),
+    }
+}
+
 /// Write every figure into `dir`; returns the paths written.
 pub fn write_all(runs: &[RunSeries], dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)?;
@@ -219,23 +245,8 @@ pub fn write_all(runs: &[RunSeries], dir: &Path) -> Result<Vec<PathBuf>> {
         .iter()
         .map(|r| [dev(r, 0), dev(r, 1), dev(r, 2)])
         .collect();
-    let phase = |a: usize, b: usize| -> Panel<'_> {
-        Panel {
-            title: format!("{} vs {} deviation", axis[b], axis[a]),
-            x_label: format!("d{} (m)", axis[a]),
-            y_label: format!("d{} (m)", axis[b]),
-            series: runs
-                .iter()
-                .zip(devs.iter())
-                .map(|(r, d)| Series {
-                    label: r.label.clone(),
-                    x: &d[a],
-                    y: &d[b],
-                    dashed: false,
-                })
-                .collect(),
-        }
-    };
+    let names: Vec<String> = axis.iter().map(|a| format!("d{a} (m)")).collect();
+    let phase = |a: usize, b: usize| phase_panel(runs, &devs, &names, a, b);
     emit(
         "fig09_position_deviation.png",
         "Fig. 9: position deviation during the tanker turn",
@@ -245,23 +256,8 @@ pub fn write_all(runs: &[RunSeries], dir: &Path) -> Result<Vec<PathBuf>> {
         .iter()
         .map(|r| std::array::from_fn(|i| r.turn.clone().map(|k| r.rel_euler_deg[i][k]).collect()))
         .collect();
-    let ophase = |a: usize, b: usize| -> Panel<'_> {
-        Panel {
-            title: format!("{} vs {}", eul[b], eul[a]),
-            x_label: format!("{} (deg)", eul[a]),
-            y_label: format!("{} (deg)", eul[b]),
-            series: runs
-                .iter()
-                .zip(odev.iter())
-                .map(|(r, d)| Series {
-                    label: r.label.clone(),
-                    x: &d[a],
-                    y: &d[b],
-                    dashed: false,
-                })
-                .collect(),
-        }
-    };
+    let onames: Vec<String> = eul.iter().map(|e| format!("{e} (deg)")).collect();
+    let ophase = |a: usize, b: usize| phase_panel(runs, &odev, &onames, a, b);
     emit(
         "fig10_orientation_deviation.png",
         "Fig. 10: relative orientation during the tanker turn",
