@@ -150,9 +150,23 @@ pub fn run(args: &SwapArgs) -> anyhow::Result<ExitCode> {
                 }
             };
         }
+        let ended = std::fs::read_to_string(&manifest_path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .is_some_and(|m| m["result"] != "running");
+        if ended
+            && read_events(&run)
+                .iter()
+                .all(|e| e["new_pid"] != spawned.pid)
+        {
+            bail!(
+                "the run ended before candidate pid {} was bound; nothing was swapped",
+                spawned.pid
+            );
+        }
         if Instant::now() > deadline {
             bail!(
-                "no verdict on candidate pid {} within {} s (did the run end?)",
+                "no verdict on candidate pid {} within {} s",
                 spawned.pid,
                 args.timeout_s
             );

@@ -32,6 +32,11 @@ pub struct LiveRun {
 impl LiveRun {
     /// Starts `refuel-fixture run` of `scenario` for `t_end_s`.
     pub fn start(scenario: &Path, out: &Path, t_end_s: f64) -> Self {
+        Self::start_with(scenario, out, t_end_s, &[])
+    }
+
+    /// As [`LiveRun::start`] with more arguments of `refuel run` (e.g. `--pace`).
+    pub fn start_with(scenario: &Path, out: &Path, t_end_s: f64, extra: &[&str]) -> Self {
         let child = Command::new(EXE)
             .arg("run")
             .arg("--scenario")
@@ -40,6 +45,7 @@ impl LiveRun {
             .arg(out)
             .arg("--t-end")
             .arg(t_end_s.to_string())
+            .args(extra)
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
