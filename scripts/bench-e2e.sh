@@ -92,7 +92,7 @@ render() {
     echo "# End-to-end: the paper's default scenario"
     echo
     echo "Measured $(date -u +%Y-%m-%dT%H:%MZ) at git $(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- services schema models && echo "" || echo "+uncommitted")" \
-        "on $(nproc) vCPU ($(uname -r)), load average $(cut -d' ' -f1-3 /proc/loadavg) at the end."
+        "on $(nproc) vCPU ($(uname -r)), load average $LOAD_START at the start, $(cut -d' ' -f1-3 /proc/loadavg) at the end."
     echo "Tanker case 1, allocation 1, ${T_END:-400} s = $steps steps, release build, median of $REPS runs," \
         "\`refuel run --no-figures\`. Reproduce: \`scripts/bench-e2e.sh\`."
     echo "sim = start to the \"refuel run: N steps\" line (spawn, connect, steps, teardown);"
@@ -126,6 +126,7 @@ render() {
 
 main() {
     build
+    LOAD_START=$(cut -d" " -f1-3 /proc/loadavg)
     mkdir -p "$OUT"
     measure
     cp "$WORK/runs" "$OUT/e2e-runs.tsv"
