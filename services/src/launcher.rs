@@ -371,11 +371,12 @@ fn supervise(
             if let Ok(Some(s)) = p.child.try_wait() {
                 p.exit = Some(s);
                 if p.role != "scheduler" && !s.success() && first_death.is_none() {
-                    let replacement = match supervisor.on_death(&p.role, u64::from(p.child.id())) {
-                        Death::Restarted(c) => Some(Some(c)),
-                        Death::Harmless => Some(None),
-                        Death::Fatal => None,
-                    };
+                    let replacement =
+                        match supervisor.on_death(&p.role, u64::from(p.child.id()), s.code()) {
+                            Death::Restarted(c) => Some(Some(c)),
+                            Death::Harmless => Some(None),
+                            Death::Fatal => None,
+                        };
                     if let Some(replacement) = replacement {
                         eprintln!(
                             "refuel run: service `{}` (pid {}) {}{}",

@@ -107,9 +107,25 @@ pub trait InputSet: Copy + Default + 'static {
         topics: &[String],
         k: u64,
     ) -> Result<(), FaultKind>;
-    /// Takes over: drops every sample queued on the subscribers (a candidate's queues hold
-    /// whatever arrived before it was bound; the step in flight reads the mailboxes).
-    fn drain<S: Service>(subs: &Self::Subs<S>);
+    /// Takes over: drops every sample stamped `k` or earlier, held or queued on the
+    /// subscribers (a candidate's queues hold whatever arrived before it was bound; the step
+    /// in flight reads the mailboxes). A later sample (a same-stage plant's next state) is
+    /// kept in `held`, its bit set in `mask`.
+    fn drain_before<S: Service>(subs: &Self::Subs<S>, k: u64, held: &mut Self, mask: &mut u8);
+    /// A candidate on standby: empties the queues, keeping the newest sample of each topic
+    /// in `held` (it may be the next state a same-stage plant published before the
+    /// candidate's first tick).
+    fn keep_latest<S: Service>(subs: &Self::Subs<S>, held: &mut Self, mask: &mut u8);
+    /// As [`InputSet::receive`], taking the elements whose bit is set in `mask` from `held`
+    /// (and clearing the bit) instead of the subscriber.
+    fn receive_held<S: Service>(
+        &mut self,
+        subs: &Self::Subs<S>,
+        topics: &[String],
+        k: u64,
+        held: &Self,
+        mask: &mut u8,
+    ) -> Result<(), FaultKind>;
 }
 
 /// The sample stamped `k` of a topic's mailbox.
@@ -173,7 +189,18 @@ impl InputSet for () {
     fn fill_from_boxes(&mut self, _: &(), _: &[String], _: u64) -> Result<(), FaultKind> {
         Ok(())
     }
-    fn drain<S: Service>(_: &()) {}
+    fn drain_before<S: Service>(_: &(), _: u64, _: &mut (), _: &mut u8) {}
+    fn keep_latest<S: Service>(_: &(), _: &mut (), _: &mut u8) {}
+    fn receive_held<S: Service>(
+        &mut self,
+        _: &(),
+        _: &[String],
+        _: u64,
+        _: &(),
+        _: &mut u8,
+    ) -> Result<(), FaultKind> {
+        Ok(())
+    }
 }
 
 macro_rules! impl_input_set {
@@ -202,8 +229,55 @@ macro_rules! impl_input_set {
                 $( self.$i = from_box(&boxes.$i, &topics[$i], k)?; )+
                 Ok(())
             }
-            fn drain<S: Service>(subs: &Self::Subs<S>) {
-                $( while let Ok(Some(_)) = subs.$i.receive() {} )+
+            fn drain_before<S: Service>(subs: &Self::Subs<S>, k: u64, held: &mut Self, mask: &mut u8) {
+                $(
+                    if *mask & (1 << $i) != 0 && held.$i.stamp() <= k {
+                        *mask &= !(1 << $i);
+                    }
+                    while *mask & (1 << $i) == 0 {
+                        match subs.$i.receive() {
+                            Ok(Some(sample)) if sample.payload().stamp() > k => {
+                                held.$i = *sample.payload();
+                                *mask |= 1 << $i;
+                            }
+                            Ok(Some(_)) => {}
+                            _ => break,
+                        }
+                    }
+                )+
+            }
+            fn keep_latest<S: Service>(subs: &Self::Subs<S>, held: &mut Self, mask: &mut u8) {
+                $(
+                    while let Ok(Some(sample)) = subs.$i.receive() {
+                        held.$i = *sample.payload();
+                        *mask |= 1 << $i;
+                    }
+                )+
+            }
+            fn receive_held<S: Service>(
+                &mut self,
+                subs: &Self::Subs<S>,
+                topics: &[String],
+                k: u64,
+                held: &Self,
+                mask: &mut u8,
+            ) -> Result<(), FaultKind> {
+                $(
+                    if *mask & (1 << $i) != 0 {
+                        *mask &= !(1 << $i);
+                        if held.$i.stamp() != k {
+                            return Err(FaultKind::WrongStamp {
+                                topic: topics[$i].clone(),
+                                expected: k,
+                                got: held.$i.stamp(),
+                            });
+                        }
+                        self.$i = held.$i;
+                    } else {
+                        self.$i = receive_one(&subs.$i, &topics[$i], k)?;
+                    }
+                )+
+                Ok(())
             }
         }
     };

@@ -120,6 +120,11 @@ pub fn run_participant_with(
                 } else if STOP_REQUESTED.load(Ordering::Relaxed) {
                     Err("stopped by SIGTERM (the scheduler is gone)".to_string())
                 } else {
+                    if first_step {
+                        if let Ok(s) = &mut stepper {
+                            s.standby();
+                        }
+                    }
                     Ok(())
                 }
             },

@@ -32,6 +32,9 @@ pub trait Stepper {
             "this service cannot take a role over (step {k})"
         )))
     }
+    /// A candidate waiting to be bound: drop what arrived (its queues must not fill up, or
+    /// the samples of its first steps would be discarded).
+    fn standby(&mut self) {}
 }
 
 /// The role's read and write topics, as the scenario binds them.
@@ -52,6 +55,11 @@ pub struct ParticipantStepper<P: Participant, S: Service> {
     publisher: Publisher<S, P::Output, ()>,
     own_box: Mailbox<P::Output>,
     in_boxes: <P::Input as InputSet>::Boxes,
+    held: P::Input,
+    held_mask: u8,
+    /// Steps still to read from the mailboxes after a takeover: a same-stage plant may have
+    /// published the next state before this process's subscribers existed.
+    boxed_steps: u8,
     _node: Node<S>,
 }
 
@@ -77,6 +85,9 @@ impl<P: Participant, S: Service> ParticipantStepper<P, S> {
             publisher,
             own_box,
             in_boxes,
+            held: P::Input::default(),
+            held_mask: 0,
+            boxed_steps: 0,
             _node: node,
         })
     }
@@ -151,7 +162,22 @@ impl<P: Participant, S: Service> Stepper for ParticipantStepper<P, S> {
     }
 
     fn step(&mut self, k: u64) -> Result<(), FaultKind> {
-        self.input.receive::<S>(&self.subs, &self.spec.reads, k)?;
+        if self.boxed_steps > 0 {
+            self.boxed_steps -= 1;
+            P::Input::drain_before::<S>(&self.subs, k, &mut self.held, &mut self.held_mask);
+            self.input
+                .fill_from_boxes(&self.in_boxes, &self.spec.reads, k)?;
+        } else if self.held_mask == 0 {
+            self.input.receive::<S>(&self.subs, &self.spec.reads, k)?;
+        } else {
+            self.input.receive_held::<S>(
+                &self.subs,
+                &self.spec.reads,
+                k,
+                &self.held,
+                &mut self.held_mask,
+            )?;
+        }
         let stamp = if P::LEADS { k + 1 } else { k };
         self.publish(stamp, |p, input, out| p.step(k, input, out))
     }
@@ -162,8 +188,13 @@ impl<P: Participant, S: Service> Stepper for ParticipantStepper<P, S> {
 
     fn abort(&mut self) {}
 
+    fn standby(&mut self) {
+        P::Input::keep_latest::<S>(&self.subs, &mut self.held, &mut self.held_mask);
+    }
+
     fn takeover(&mut self, k: u64) -> Result<(), FaultKind> {
-        P::Input::drain::<S>(&self.subs);
+        P::Input::drain_before::<S>(&self.subs, k, &mut self.held, &mut self.held_mask);
+        self.boxed_steps = 1;
         let topic = &self.spec.writes;
         let stamp = if P::LEADS { k + 1 } else { k };
         if let Some((done, true)) = self.own_box.read(stamp) {

@@ -210,13 +210,18 @@ impl Supervisor {
         started
     }
 
-    /// A service process of `role` ended unsuccessfully: what the run does about it.
-    pub fn on_death(&mut self, role: &str, pid: u64) -> Death {
+    /// A service process of `role` ended unsuccessfully (`code`: its exit code, `None` if a
+    /// signal ended it): what the run does about it. Codes 2 (it faulted and told the
+    /// scheduler) and 3 (the scheduler aborted the run) are orderly ends, not crashes.
+    pub fn on_death(&mut self, role: &str, pid: u64, code: Option<i32>) -> Death {
         let bound = !self.candidates.contains(&pid) || was_bound_by_swap(&self.out, pid);
         if !bound {
             return Death::Harmless;
         }
-        if !self.restart || !self.restartable.iter().any(|r| r == role) {
+        if !self.restart
+            || !self.restartable.iter().any(|r| r == role)
+            || matches!(code, Some(2 | 3))
+        {
             return Death::Fatal;
         }
         self.spawn(role, None, None, "restart")

@@ -1,0 +1,165 @@
+//! Issue 7 on the paper's scenario (tanker case 1, allocation 1), real processes: a swap of
+//! the receiver controller for the same build, and SIGKILL of the receiver controller, the
+//! vortex service and the receiver plant under `on_crash = "restart"`, each leave the record
+//! byte-identical to the uninterrupted in-process run.
+
+use refuel::runtime::progress::Progress;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const EXE: &str = env!("CARGO_BIN_EXE_refuel");
+const T_END_S: &str = "100";
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("refuel-swap-paper-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The paper scenario (t1, a1) with the restart policy.
+fn scenario(dir: &Path) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper-t1-a1.toml");
+    let text = std::fs::read_to_string(root).unwrap();
+    let text = text.replacen("[run]\n", "[run]\non_crash = \"restart\"\n", 1);
+    let path = dir.join("paper.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn record(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir.join("record"))
+        .expect("record dir")
+        .flatten()
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect()
+}
+
+fn manifest(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap()
+}
+
+fn baseline(dir: &Path, path: &Path) -> BTreeMap<String, Vec<u8>> {
+    let base = dir.join("base");
+    let o = Command::new(EXE)
+        .args([
+            "run",
+            "--in-process",
+            "--no-figures",
+            "--t-end",
+            T_END_S,
+            "--scenario",
+        ])
+        .arg(path)
+        .arg("--out")
+        .arg(&base)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    record(&base)
+}
+
+/// A paced multi-process run (25 virtual s per wall s: 4 s), so each action lands mid-run.
+fn start(path: &Path, out: &Path) -> Child {
+    Command::new(EXE)
+        .args([
+            "run",
+            "--no-figures",
+            "--pace",
+            "25",
+            "--t-end",
+            T_END_S,
+            "--scenario",
+        ])
+        .arg(path)
+        .arg("--out")
+        .arg(out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn wait_step(out: &Path, k: u64) {
+    let end = Instant::now() + Duration::from_secs(60);
+    while Progress::read(out).is_none_or(|p| p.step < k) {
+        assert!(Instant::now() < end, "the run did not reach step {k}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn finish(child: Child) -> Output {
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+#[test]
+fn paper_run_survives_sigkill_of_receiver_control_vortex_and_receiver_plant_bit_exactly() {
+    let dir = scratch("crash");
+    let path = scenario(&dir);
+    let base = baseline(&dir, &path);
+    let out = dir.join("crash");
+    let child = start(&path, &out);
+    let victims = [
+        ("receiver-control", 1500),
+        ("vortex", 4000),
+        ("receiver-plant", 7000),
+    ];
+    for (role, at) in victims {
+        wait_step(&out, at);
+        let pid = manifest(&out)["pids"][role].as_u64().unwrap();
+        // SAFETY: signalling a process of the run we started.
+        assert_eq!(unsafe { libc::kill(pid as libc::pid_t, libc::SIGKILL) }, 0);
+    }
+    finish(child);
+    let events = manifest(&out)["events"].as_array().unwrap().clone();
+    assert_eq!(events.len(), 3, "{events:?}");
+    for (e, (role, at)) in events.iter().zip(victims) {
+        assert_eq!(e["kind"], "restart", "{e}");
+        assert_eq!(e["role"], role);
+        assert!(e["step"].as_u64().unwrap() >= at, "{e}");
+        let held_ms = (e["bound_unix_ns"].as_u64().unwrap() - e["seen_unix_ns"].as_u64().unwrap())
+            as f64
+            / 1e6;
+        eprintln!(
+            "restart of {role} at step {}: held {held_ms:.1} ms",
+            e["step"]
+        );
+    }
+    assert!(
+        record(&out) == base,
+        "the record after three restarts differs"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn paper_receiver_controller_swapped_for_the_same_build_records_the_same_bits() {
+    let dir = scratch("swap");
+    let path = scenario(&dir);
+    let base = baseline(&dir, &path);
+    let out = dir.join("swap");
+    let child = start(&path, &out);
+    wait_step(&out, 3000);
+    let o = Command::new(EXE)
+        .args(["swap", "receiver-control", "--run"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    finish(child);
+    let events = manifest(&out)["events"].as_array().unwrap().clone();
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert_eq!(events[0]["kind"], "swap");
+    assert!(events[0]["step"].as_u64().unwrap() >= 3000);
+    assert!(record(&out) == base, "the record after a swap differs");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
