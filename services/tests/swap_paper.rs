@@ -163,3 +163,104 @@ fn paper_receiver_controller_swapped_for_the_same_build_records_the_same_bits() 
     assert!(record(&out) == base, "the record after a swap differs");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn csv_rows(out: &Path, topic: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(out.join("record").join(format!("{topic}.csv"))).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap()
+}
+
+/// Allocation 1 -> 3 in the middle of the tanker's turn (turn command from 200 s): the new
+/// controller's integrals are initialised bumplessly (see services/src/physics/bumpless.rs);
+/// the command jump at the swap is printed and bounded, and the receiver stays within
+/// 1.5 m of its reference (the stationkeeping envelope at contact) to the end.
+#[test]
+fn allocation_1_to_3_mid_turn_is_bumpless_and_keeps_station() {
+    let dir = scratch("alloc13");
+    let path = scenario(&dir);
+    let out = dir.join("run");
+    let child = Command::new(EXE)
+        .args([
+            "run",
+            "--no-figures",
+            "--pace",
+            "30",
+            "--t-end",
+            "240",
+            "--scenario",
+        ])
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_step(&out, 21_000);
+    let o = Command::new(EXE)
+        .args(["swap", "receiver-control", "--allocation", "3", "--run"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    finish(child);
+    let events = manifest(&out)["events"].as_array().unwrap().clone();
+    assert_eq!(events.len(), 1, "{events:?}");
+    let k = events[0]["step"].as_u64().unwrap() as usize;
+    assert!((21_000..23_500).contains(&k), "swap at {k}");
+
+    let (h, u) = csv_rows(&out, "receiver-control");
+    let alloc = col(&h, "allocation");
+    assert!(u[..k].iter().all(|r| r[alloc] == 1.0));
+    assert!(u[k..].iter().all(|r| r[alloc] == 3.0));
+    // Case 3 inputs: elevon, thrust vectoring dy, dz, throttle.
+    let names = [
+        "deflection_cmd_rad_0",
+        "deflection_cmd_rad_3",
+        "deflection_cmd_rad_4",
+        "throttle_cmd",
+    ];
+    for name in names {
+        let c = col(&h, name);
+        let jump = (u[k][c] - u[k - 1][c]).abs();
+        let before = (k - 200..k)
+            .map(|j| (u[j][c] - u[j - 1][c]).abs())
+            .fold(0.0, f64::max);
+        let after = (k + 1..k + 200)
+            .map(|j| (u[j][c] - u[j - 1][c]).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{name}: jump at the swap {jump:.3e}, largest step change in the 2 s before {before:.3e}, after {after:.3e}"
+        );
+        assert!(jump < 0.005, "{name} jumps by {jump} at the swap");
+    }
+    let (hs, x) = csv_rows(&out, "receiver-state");
+    let (hr, r) = csv_rows(&out, "reference");
+    let mut worst = 0.0f64;
+    for j in k..r.len() {
+        let e2: f64 = (0..3)
+            .map(|i| {
+                let d = x[j][col(&hs, &format!("xi_bt_m_{i}"))]
+                    - r[j][col(&hr, &format!("xi_ref_bt_m_{i}"))];
+                d * d
+            })
+            .sum();
+        worst = worst.max(e2.sqrt());
+    }
+    eprintln!("largest distance from the reference after the swap: {worst:.3} m");
+    assert!(worst < 1.5, "left the envelope: {worst} m");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

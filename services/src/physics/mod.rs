@@ -16,6 +16,7 @@
 //!
 //! [`Participant`]: crate::runtime::participant::Participant
 
+pub mod bumpless;
 pub mod convert;
 pub mod receiver;
 pub mod reference;

@@ -174,6 +174,9 @@ pub struct ReceiverControlService {
     controller: ReceiverController,
     tau_s: f64,
     dt_s: f64,
+    /// Restored from a controller of another allocation case: the command it last applied
+    /// (the first step initialises the integrals bumplessly, see `bumpless.rs`).
+    bumpless_from: Option<Controls>,
 }
 
 impl Participant for ReceiverControlService {
@@ -192,6 +195,7 @@ impl Participant for ReceiverControlService {
             controller: ReceiverController::new(design.law(), case, tau_s, 0.0),
             tau_s,
             dt_s: ctx.dt_s,
+            bumpless_from: None,
         })
     }
 
@@ -209,6 +213,27 @@ impl Participant for ReceiverControlService {
             tanker_speed_mps: r.tanker_airspeed_cmd_mps,
             yaw_rate_radps: r.yaw_rate_step_radps,
         };
+        if let Some(u_last) = self.bumpless_from.take() {
+            let z = super::bumpless::bumpless_integrals(
+                &self.controller,
+                self.tau_s,
+                &receiver_vector(s),
+                &Vector3::from(r.xi_ref_bt_m),
+                &sched,
+                &u_last,
+            );
+            let state = ControllerState {
+                error_integral_m_s: z,
+                schedule_yaw_rate_radps: self.controller.state().schedule_yaw_rate_radps,
+            };
+            let law = self.controller.law().clone();
+            self.controller = ReceiverController::from_state(
+                law,
+                self.controller.allocation(),
+                self.tau_s,
+                &state,
+            );
+        }
         let u = self.controller.step(
             &receiver_vector(s),
             &Vector3::from(r.xi_ref_bt_m),
@@ -234,6 +259,14 @@ impl Participant for ReceiverControlService {
         let law = self.controller.law().clone();
         self.controller =
             ReceiverController::from_state(law, self.controller.allocation(), self.tau_s, &state);
+        if last.allocation != u32::from(self.controller.allocation().number()) {
+            let mut u = Controls::zeros();
+            for (i, d) in last.deflection_cmd_rad.iter().enumerate() {
+                u[i] = *d;
+            }
+            u[5] = last.throttle_cmd;
+            self.bumpless_from = Some(u);
+        }
         Ok(())
     }
 }
