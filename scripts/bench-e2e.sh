@@ -11,7 +11,8 @@
 #
 # Columns: "sim" = `refuel run` start to its "refuel run: N steps" line (spawn, connect,
 # 40 000 steps, teardown; the summary is not in it), "stepping" = the scheduler's own
-# stepping-phase time (multi-process only), "total" = to exit (+ summary.md, no figures).
+# stepping-phase time (multi-process only), "total" = to exit (+ summary.md, no figures),
+# "CPU" = user + sys of the launcher and every process it waited for (GNU time).
 # Median of $REPS runs each.
 #
 # Usage: scripts/bench-e2e.sh       (env: OUT=dir, REPS=3, T_END=seconds to shorten the run)
@@ -43,7 +44,7 @@ scenario() {
 
 now_ns() { date +%s%N; }
 
-# once <label> <args...>: one run; appends "label sim_s stepping_s total_s" to $WORK/runs.
+# once <label> <args...>: one run; appends "label sim_s stepping_s total_s cpu_s" to $WORK/runs.
 once() {
     local label=$1 dir=$WORK/run
     shift
@@ -53,7 +54,7 @@ once() {
     # stdout is line-buffered: stamp the line that ends the simulation.
     while IFS= read -r line; do
         case $line in "refuel run: "*" steps, record in "*) sim=$(now_ns) ;; esac
-    done < <("$BIN" run --no-figures --out "$dir" ${T_END:+--t-end "$T_END"} "$@" 2>"$WORK/stderr")
+    done < <(/usr/bin/time -o "$WORK/cpu" -f "%U %S" "$BIN" run --no-figures --out "$dir" ${T_END:+--t-end "$T_END"} "$@" 2>"$WORK/stderr")
     local t1
     t1=$(now_ns)
     if [[ -z $sim ]]; then
@@ -63,8 +64,10 @@ once() {
     fi
     local stepping
     stepping=$(sed -n 's/^refuel scheduler: completed [0-9]* steps in \([0-9.]*\) s.*/\1/p' "$WORK/stderr")
-    awk -v l="$label" -v a="$t0" -v s="$sim" -v b="$t1" -v st="${stepping:--}" \
-        'BEGIN { printf "%s\t%.4f\t%s\t%.4f\n", l, (s - a) / 1e9, st, (b - a) / 1e9 }' >>"$WORK/runs"
+    local cpu
+    cpu=$(awk '{ print $1 + $2 }' "$WORK/cpu")
+    awk -v l="$label" -v a="$t0" -v s="$sim" -v b="$t1" -v st="${stepping:--}" -v c="$cpu" \
+        'BEGIN { printf "%s\t%.4f\t%s\t%.4f\t%.2f\n", l, (s - a) / 1e9, st, (b - a) / 1e9, c }' >>"$WORK/runs"
 }
 
 # config <label> <args...>: $REPS runs.
@@ -96,30 +99,31 @@ render() {
     echo "Tanker case 1, allocation 1, ${T_END:-400} s = $steps steps, release build, median of $REPS runs," \
         "\`refuel run --no-figures\`. Reproduce: \`scripts/bench-e2e.sh\`."
     echo "sim = start to the \"refuel run: N steps\" line (spawn, connect, steps, teardown);"
-    echo "stepping = the scheduler's stepping phase; total = to exit (with summary.md)."
+    echo "stepping = the scheduler's stepping phase; total = to exit (with summary.md);"
+    echo "CPU = user + sys of all processes of the run (launcher included, summary included)."
     echo
-    echo "| configuration | sim s | steps/s (sim) | x real time | sim / in-process | stepping s | total s |"
-    echo "|---|---:|---:|---:|---:|---:|---:|"
+    echo "| configuration | sim s | steps/s (sim) | x real time | sim / in-process | stepping s | total s | CPU s |"
+    echo "|---|---:|---:|---:|---:|---:|---:|---:|"
     sort -t$'\t' -k1,1 -s "$WORK/runs" | awk -F'\t' -v steps="$steps" -v tend="${T_END:-400}" '
         function median(a, n,   i, j, t) {
             for (i = 2; i <= n; i++) for (j = i; j > 1 && a[j-1] > a[j]; j--) { t = a[j]; a[j] = a[j-1]; a[j-1] = t }
             return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2
         }
-        { n[$1]++; sim[$1, n[$1]] = $2; st[$1, n[$1]] = $3; tot[$1, n[$1]] = $4
+        { n[$1]++; sim[$1, n[$1]] = $2; st[$1, n[$1]] = $3; tot[$1, n[$1]] = $4; cpu[$1, n[$1]] = $5
           if (!($1 in seen)) { seen[$1] = 1; order[++m] = $1 } }
         END {
             for (i = 1; i <= m; i++) {
                 l = order[i]
-                for (j = 1; j <= n[l]; j++) { a[j] = sim[l, j]; b[j] = tot[l, j]; c[j] = st[l, j] }
-                ms[l] = median(a, n[l]); mt[l] = median(b, n[l])
+                for (j = 1; j <= n[l]; j++) { a[j] = sim[l, j]; b[j] = tot[l, j]; c[j] = st[l, j]; d[j] = cpu[l, j] }
+                ms[l] = median(a, n[l]); mt[l] = median(b, n[l]); mc[l] = median(d, n[l])
                 mst[l] = (c[1] == "-") ? "-" : sprintf("%.2f", median(c, n[l]))
             }
             split("in-process in-process-core0 futex-unpinned futex-core0 futex-split block-unpinned block-core0 block-split hybrid-unpinned hybrid-core0 hybrid-split spin-unpinned spin-core0 spin-split", want, " ")
             for (i = 1; i in want; i++) {
                 l = want[i]
                 if (!(l in ms)) continue
-                printf "| %s | %.2f | %.0f | %.0f | %.2fx | %s | %.2f |\n", l, ms[l], steps / ms[l],
-                    tend / ms[l], ms[l] / ms["in-process"], mst[l], mt[l]
+                printf "| %s | %.2f | %.0f | %.0f | %.2fx | %s | %.2f | %.2f |\n", l, ms[l], steps / ms[l],
+                    tend / ms[l], ms[l] / ms["in-process"], mst[l], mt[l], mc[l]
             }
         }'
 }
