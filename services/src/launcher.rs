@@ -320,6 +320,12 @@ fn run_processes(
         |e| format!("failed: {e}"),
         |()| format!("completed {} steps", scenario.run.n_steps),
     );
+    if let Some(text) = crate::runtime::supervisor::shadow_divergence(out) {
+        eprintln!(
+            "refuel run: shadow records compared ({}):\n{text}",
+            out.join("shadow/divergence.md").display()
+        );
+    }
     // Every process that took a role over, as `<role>@<epoch>`.
     let mut pids = pids;
     for p in &supervisor.spawned {

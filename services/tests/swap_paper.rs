@@ -164,6 +164,7 @@ fn paper_receiver_controller_swapped_for_the_same_build_records_the_same_bits() 
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Header and rows of `<out>/record/<topic>.csv` (`topic` may climb out of `record/`).
 fn csv_rows(out: &Path, topic: &str) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(out.join("record").join(format!("{topic}.csv"))).unwrap();
     let mut lines = text.lines();
@@ -262,5 +263,46 @@ fn allocation_1_to_3_mid_turn_is_bumpless_and_keeps_station() {
     }
     eprintln!("largest distance from the reference after the swap: {worst:.3} m");
     assert!(worst < 1.5, "left the envelope: {worst} m");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A shadow of the receiver controller in allocation case 3 runs beside the live case-1
+/// controller: its commands differ (the divergence table says by how much) and are not
+/// applied: the record is the run without a shadow, bit for bit.
+#[test]
+fn paper_shadow_of_another_allocation_diverges_without_touching_the_run() {
+    let dir = scratch("shadow");
+    let path = scenario(&dir);
+    let base = baseline(&dir, &path);
+    let out = dir.join("shadow-run");
+    let child = start(&path, &out);
+    wait_step(&out, 2000);
+    let o = Command::new(EXE)
+        .args([
+            "swap",
+            "receiver-control",
+            "--shadow",
+            "--allocation",
+            "3",
+            "--run",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    finish(child);
+    assert!(record(&out) == base, "a shadow changed the record");
+    let (h, rows) = csv_rows(&out, "../shadow/receiver-control_shadow");
+    let alloc = col(&h, "allocation");
+    assert!(rows.len() > 1000 && rows.iter().all(|r| r[alloc] == 3.0));
+    let divergence = std::fs::read_to_string(out.join("shadow/divergence.md")).unwrap();
+    eprintln!("{divergence}");
+    let line = divergence
+        .lines()
+        .find(|l| l.starts_with("| deflection_cmd_rad_2 |"))
+        .unwrap();
+    // Case 3 does not use the clamshell; case 1 does: the shadow's clamshell command differs.
+    let d: f64 = line.split('|').nth(2).unwrap().trim().parse().unwrap();
+    assert!(d > 0.0, "{line}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -1,12 +1,14 @@
 //! The internal verbs `refuel service` and `refuel scheduler`, spawned by the launcher.
 
-use crate::runtime::assemble::{build_recorder, build_role};
+use crate::runtime::assemble::{build_recorder, build_role, build_role_as};
 use crate::runtime::bus::BusIsolation;
 use crate::runtime::control::pin_to_cpu;
 use crate::runtime::progress::StepProbe;
 use crate::runtime::registry::Registry;
 use crate::runtime::scheduler::{install_signal_handlers, Scheduler};
 use crate::runtime::service_loop::{run_participant_with, LoopEnd};
+use crate::runtime::shadow::{shadow_dir, shadow_topic, ShadowStepper};
+use crate::runtime::stepper::Stepper;
 use crate::runtime::wait::WaitStrategy;
 use crate::scenario::{Overrides, Scenario};
 use iceoryx2::prelude::*;
@@ -52,6 +54,13 @@ pub struct ServiceArgs {
     /// its last state on the bus at the step boundary the scheduler binds us at.
     #[arg(long)]
     pub takeover: bool,
+    /// With --takeover: run as a shadow beside the live process (publish on
+    /// `<topic>/shadow`, record it in `<run>/shadow/`, never bound).
+    #[arg(long, requires = "takeover", conflicts_with = "promote")]
+    pub shadow: bool,
+    /// With --takeover: take the role over from the shadow's last sample.
+    #[arg(long, requires = "takeover")]
+    pub promote: bool,
     /// Shared arguments.
     #[command(flatten)]
     pub common: Common,
@@ -90,6 +99,49 @@ fn setup(registry: &Registry, c: &Common, role: &str) -> anyhow::Result<(Scenari
     ))
 }
 
+/// A shadow of `role`: its participant on the shadow topic, restored from the live topic,
+/// with a record tap of the shadow topic in `<run>/shadow/`.
+fn build_shadow(
+    scenario: &Scenario,
+    registry: &Registry,
+    role: &str,
+    config: &iceoryx2::config::Config,
+    run: &std::path::Path,
+) -> Result<Box<dyn Stepper>, String> {
+    let r = scenario
+        .roles
+        .get(role)
+        .ok_or_else(|| format!("scenario has no role `{role}`"))?;
+    let entry = registry
+        .get(&r.service)
+        .ok_or_else(|| format!("unknown service `{}`", r.service))?;
+    if entry.leads {
+        return Err(format!(
+            "role `{role}` publishes next-step states (a plant); only controllers can be shadowed"
+        ));
+    }
+    let topic = shadow_topic(&r.writes);
+    let dir = shadow_dir(run);
+    std::fs::create_dir_all(&dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
+    let node =
+        crate::runtime::bus::create_node::<ipc::Service>(&format!("{role}.shadow-tap"), config)?;
+    let tap = (<ipc::Service as crate::runtime::registry::Transport>::tap_fn(&entry.output))(
+        &node,
+        &topic,
+        &dir,
+        scenario.run.dt_s,
+    )?;
+    let inner = build_role_as::<ipc::Service>(
+        scenario,
+        registry,
+        role,
+        config,
+        Some(&topic),
+        Some(&r.writes),
+    )?;
+    Ok(Box::new(ShadowStepper::new(inner, tap, node)))
+}
+
 /// Serves one role until the run stops. A scenario this build cannot accept (e.g. a
 /// foreign layout of a topic) is answered in the hello, so the scheduler names the role.
 pub fn run_service(registry: &Registry, args: &ServiceArgs) -> anyhow::Result<ExitCode> {
@@ -119,6 +171,24 @@ pub fn run_service(registry: &Registry, args: &ServiceArgs) -> anyhow::Result<Ex
             Err(e) => Err(format!("{e:#}")),
             Ok((scenario, _)) if role == "recorder" => {
                 build_recorder::<ipc::Service>(scenario, registry, config, &record_dir)
+            }
+            Ok((scenario, _)) if args.shadow => {
+                build_shadow(scenario, registry, role, config, &c.out)
+            }
+            Ok((scenario, _)) if args.promote => {
+                let writes = &scenario
+                    .roles
+                    .get(role)
+                    .ok_or_else(|| format!("scenario has no role `{role}`"))?
+                    .writes;
+                build_role_as::<ipc::Service>(
+                    scenario,
+                    registry,
+                    role,
+                    config,
+                    None,
+                    Some(&shadow_topic(writes)),
+                )
             }
             Ok((scenario, _)) => build_role::<ipc::Service>(scenario, registry, role, config),
         },

@@ -24,6 +24,14 @@ pub struct SwapArgs {
     /// Binary to run the candidate with (a user's build); default this one.
     #[arg(long)]
     pub exe: Option<PathBuf>,
+    /// Run the candidate as a shadow: beside the live process, on the same inputs, its
+    /// commands recorded in `<run>/shadow/` and not applied (divergence at the end of the run
+    /// in `<run>/shadow/divergence.md`).
+    #[arg(long, conflicts_with = "promote")]
+    pub shadow: bool,
+    /// Make the role's shadow live at the next step boundary (its state carries over).
+    #[arg(long)]
+    pub promote: bool,
     /// How long to wait for the outcome, s.
     #[arg(long, default_value_t = 30.0)]
     pub timeout_s: f64,
@@ -106,6 +114,8 @@ pub fn run(args: &SwapArgs) -> anyhow::Result<ExitCode> {
         role: args.role.clone(),
         exe,
         scenario,
+        shadow: args.shadow,
+        promote: args.promote,
     };
     let tmp = dir.join(format!("{id}.tmp"));
     std::fs::write(&tmp, serde_json::to_string(&request)?)?;
@@ -140,6 +150,13 @@ pub fn run(args: &SwapArgs) -> anyhow::Result<ExitCode> {
                         args.role, spawned.pid, e["step"], e["reason"].as_str().unwrap_or("?"), e["old_pid"]
                     );
                     Ok(ExitCode::from(2))
+                }
+                Some("shadow") => {
+                    println!(
+                        "refuel swap: shadow of `{}` is pid {} (epoch {}) from step {}, beside pid {}",
+                        args.role, spawned.pid, spawned.epoch, e["step"], e["old_pid"]
+                    );
+                    Ok(ExitCode::SUCCESS)
                 }
                 _ => {
                     println!(

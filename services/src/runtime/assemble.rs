@@ -35,6 +35,19 @@ pub fn build_role<S: Transport + 'static>(
     role: &str,
     config: &Config,
 ) -> Result<Box<dyn Stepper>, String> {
+    build_role_as::<S>(scenario, registry, role, config, None, None)
+}
+
+/// As [`build_role`], publishing on `writes` instead of the role's topic (a shadow) and
+/// taking a role over from the last sample of `restore_from` (a promoted shadow's topic).
+pub fn build_role_as<S: Transport + 'static>(
+    scenario: &Scenario,
+    registry: &Registry,
+    role: &str,
+    config: &Config,
+    writes: Option<&str>,
+    restore_from: Option<&str>,
+) -> Result<Box<dyn Stepper>, String> {
     let r = scenario
         .roles
         .get(role)
@@ -45,7 +58,8 @@ pub fn build_role<S: Transport + 'static>(
     let ctx = context(scenario, role, r);
     let spec = RoleBindingSpec {
         reads: r.reads.clone(),
-        writes: r.writes.clone(),
+        writes: writes.map_or_else(|| r.writes.clone(), str::to_string),
+        restore_from: restore_from.map(str::to_string),
     };
     (S::build_fn(entry))(&ctx, &spec, config)
         .map_err(|e| format!("role `{role}` (service `{}`): {e}", r.service))

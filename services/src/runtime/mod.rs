@@ -13,6 +13,7 @@ pub mod record;
 pub mod registry;
 pub mod scheduler;
 pub mod service_loop;
+pub mod shadow;
 pub mod stepper;
 pub mod supervisor;
 pub mod wait;

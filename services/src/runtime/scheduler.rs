@@ -8,6 +8,7 @@
 use crate::fault::{Fault, FaultKind};
 use crate::runtime::bus::{self, BusIsolation};
 use crate::runtime::control::send_tick;
+use crate::runtime::shadow::SHADOW_HELLO;
 use crate::runtime::wait::{Doorbell, Waiter};
 use crate::scenario::OnCrash;
 use crate::scenario::Scenario;
@@ -68,6 +69,21 @@ struct Slot {
     candidate: Option<(u32, u64)>,
     /// A process of a higher epoch that failed its hello: (epoch, pid, why).
     refused: Option<(u32, u64, String)>,
+    /// A shadow that said hello and waits for the next step boundary: (epoch, pid).
+    shadow_candidate: Option<(u32, u64)>,
+    /// The shadow ticked with this role (see `runtime/shadow.rs`).
+    shadow: Option<ShadowSlot>,
+    /// This step's barrier has counted the role (and its shadow) as done.
+    counted: bool,
+}
+
+/// A shadow process beside a role.
+struct ShadowSlot {
+    epoch: u32,
+    pid: u64,
+    done: bool,
+    /// Why it ended (fault or death); it is dropped at the next boundary.
+    ended: Option<String>,
 }
 
 /// Dead-peer watch: a thread lists the run's iceoryx2 nodes every
@@ -234,6 +250,9 @@ impl Scheduler {
                 done: false,
                 candidate: None,
                 refused: None,
+                shadow_candidate: None,
+                shadow: None,
+                counted: false,
             });
             Ok(slots.len() - 1)
         };
@@ -331,19 +350,65 @@ impl Scheduler {
                 };
                 self.log_event(event);
             }
+            if let Some((epoch, pid)) = self.slots[i].shadow_candidate.take() {
+                let b = &self.slots[i].binding;
+                let event = RoleEvent {
+                    kind: "shadow".into(),
+                    role: b.role.clone(),
+                    step: k,
+                    old_epoch: b.epoch,
+                    old_pid: b.pid,
+                    new_epoch: epoch,
+                    new_pid: pid,
+                    reason: "refuel swap --shadow".into(),
+                    seen_unix_ns: unix_ns(),
+                    bound_unix_ns: unix_ns(),
+                };
+                self.slots[i].shadow = Some(ShadowSlot {
+                    epoch,
+                    pid,
+                    done: true,
+                    ended: None,
+                });
+                self.log_event(event);
+            }
+            if let Some(why) = self.slots[i].shadow.as_ref().and_then(|s| s.ended.clone()) {
+                let sh = self.slots[i].shadow.take().expect("checked");
+                let b = &self.slots[i].binding;
+                let event = RoleEvent {
+                    kind: "shadow-ended".into(),
+                    role: b.role.clone(),
+                    step: k,
+                    old_epoch: sh.epoch,
+                    old_pid: sh.pid,
+                    new_epoch: b.epoch,
+                    new_pid: b.pid,
+                    reason: why,
+                    seen_unix_ns: unix_ns(),
+                    bound_unix_ns: 0,
+                };
+                self.log_event(event);
+            }
             if let Some((epoch, pid)) = self.slots[i].candidate.take() {
                 let seen = unix_ns();
                 let slot = &mut self.slots[i];
+                // A candidate bound while a shadow runs is its promotion: the shadow stops.
+                let promoted = slot.shadow.take();
+                if let Some(sh) = &promoted {
+                    let _ = send_tick(&slot.ticks, k, phase::STOP, sh.epoch);
+                }
                 let (old_epoch, old_pid) = (slot.binding.epoch, slot.binding.pid);
                 send_tick(&slot.ticks, k, phase::STOP, old_epoch)
                     .and_then(|()| slot.bell.ring())
                     .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
                 slot.binding.epoch = epoch;
                 slot.binding.pid = pid;
-                let kind = if pid_alive(old_pid) {
-                    "swap"
-                } else {
+                let kind = if !pid_alive(old_pid) {
                     "restart"
+                } else if promoted.is_some() {
+                    "promote"
+                } else {
+                    "swap"
                 };
                 let event = RoleEvent {
                     kind: kind.into(),
@@ -353,10 +418,12 @@ impl Scheduler {
                     old_pid,
                     new_epoch: epoch,
                     new_pid: pid,
-                    reason: if kind == "swap" {
-                        "refuel swap".into()
-                    } else {
-                        format!("pid {old_pid} died between steps")
+                    reason: match (kind, &promoted) {
+                        ("swap", _) => "refuel swap".into(),
+                        ("promote", Some(sh)) => {
+                            format!("refuel swap --promote: state of shadow pid {}", sh.pid)
+                        }
+                        _ => format!("pid {old_pid} died between steps"),
                     },
                     seen_unix_ns: seen,
                     bound_unix_ns: unix_ns(),
@@ -604,11 +671,19 @@ impl Scheduler {
         for &i in ids {
             let slot = &mut self.slots[i];
             slot.done = false;
+            slot.counted = false;
             let epoch = if ph == phase::STOP {
                 ALL_EPOCHS
             } else {
                 slot.binding.epoch
             };
+            if let Some(sh) = slot.shadow.as_mut() {
+                sh.done = ph == phase::STOP || sh.ended.is_some();
+                if !sh.done {
+                    send_tick(&slot.ticks, k, ph, sh.epoch)
+                        .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
+                }
+            }
             send_tick(&slot.ticks, k, ph, epoch)
                 .and_then(|()| slot.bell.ring())
                 .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
@@ -628,17 +703,26 @@ impl Scheduler {
         let slots = &mut self.slots;
         let watch = &self.watch;
         let parent = self.parent;
-        let mut pending = ids.iter().filter(|&&i| !slots[i].done).count();
+        let mut pending = ids.iter().filter(|&&i| !slots[i].counted).count();
         let poll_slots = std::cell::RefCell::new(slots);
         self.waiter.wait(
             || {
                 let mut slots = poll_slots.borrow_mut();
                 for &i in ids {
                     let slot = &mut slots[i];
-                    if slot.done {
+                    if slot.counted {
                         continue;
                     }
                     while let Ok(Some(ack)) = slot.acks.receive() {
+                        if let Some(sh) = slot.shadow.as_mut().filter(|s| s.epoch == ack.epoch) {
+                            if ack.status != status::OK {
+                                sh.ended = Some(format!("faulted: {}", read_text(&ack.message)));
+                                sh.done = true;
+                            } else if ack.phase == ph && ack.step == k {
+                                sh.done = true;
+                            }
+                            continue;
+                        }
                         if ack.epoch != slot.binding.epoch {
                             note_candidate(slot, &ack);
                             continue;
@@ -654,14 +738,23 @@ impl Scheduler {
                                 "acknowledged phase {} of step {}, expected phase {ph} of step {k}", ack.phase, ack.step))));
                         }
                         slot.done = true;
+                    }
+                    if slot.done && slot.shadow.as_ref().is_none_or(|s| s.done) {
+                        slot.counted = true;
                         pending -= 1;
-                        break;
                     }
                 }
                 Ok((pending == 0).then_some(()))
             },
             || {
-                let slots = poll_slots.borrow();
+                let mut slots = poll_slots.borrow_mut();
+                for &i in ids {
+                    if let Some(sh) = slots[i].shadow.as_mut().filter(|s| !s.done && !pid_alive(s.pid)) {
+                        sh.ended = Some(format!("pid {} died", sh.pid));
+                        sh.done = true;
+                    }
+                }
+                let slots = &*slots;
                 let waiting = ids.iter().map(|&i| &slots[i]).find(|s| !s.done);
                 let role = waiting.map_or("scheduler", |s| s.binding.role.as_str());
                 if TERMINATE.load(Ordering::SeqCst) {
@@ -726,7 +819,9 @@ fn note_candidate(slot: &mut Slot, ack: &Ack) {
     if ack.phase != phase::HELLO || ack.epoch <= slot.binding.epoch || ack.epoch == ALL_EPOCHS {
         return;
     }
-    if ack.status == status::OK {
+    if ack.status == status::OK && read_text(&ack.message).starts_with(SHADOW_HELLO) {
+        slot.shadow_candidate = Some((ack.epoch, ack.pid));
+    } else if ack.status == status::OK {
         slot.candidate = Some((ack.epoch, ack.pid));
     } else {
         slot.refused = Some((ack.epoch, ack.pid, read_text(&ack.message).to_string()));

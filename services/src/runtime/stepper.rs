@@ -44,6 +44,8 @@ pub struct RoleBindingSpec {
     pub reads: Vec<String>,
     /// Topic written.
     pub writes: String,
+    /// Topic whose mailbox a takeover restores from (default: `writes`).
+    pub restore_from: Option<String>,
 }
 
 /// A [`Participant`] on transport `S`.
@@ -54,6 +56,7 @@ pub struct ParticipantStepper<P: Participant, S: Service> {
     subs: <P::Input as InputSet>::Subs<S>,
     publisher: Publisher<S, P::Output, ()>,
     own_box: Mailbox<P::Output>,
+    restore_box: Option<Mailbox<P::Output>>,
     in_boxes: <P::Input as InputSet>::Boxes,
     held: P::Input,
     held_mask: u8,
@@ -76,6 +79,11 @@ impl<P: Participant, S: Service> ParticipantStepper<P, S> {
         let subs = P::Input::subscribe::<S>(&node, &spec.reads)?;
         let prefix = String::from_utf8_lossy(config.global.prefix.as_bytes()).into_owned();
         let own_box = Mailbox::open(&prefix, &spec.writes)?;
+        let restore_box = spec
+            .restore_from
+            .as_ref()
+            .map(|t| Mailbox::open(&prefix, t))
+            .transpose()?;
         let in_boxes = P::Input::open_boxes(&prefix, &spec.reads)?;
         Ok(Self {
             participant,
@@ -84,6 +92,7 @@ impl<P: Participant, S: Service> ParticipantStepper<P, S> {
             subs,
             publisher,
             own_box,
+            restore_box,
             in_boxes,
             held: P::Input::default(),
             held_mask: 0,
@@ -197,7 +206,12 @@ impl<P: Participant, S: Service> Stepper for ParticipantStepper<P, S> {
         self.boxed_steps = 1;
         let topic = &self.spec.writes;
         let stamp = if P::LEADS { k + 1 } else { k };
-        if let Some((done, true)) = self.own_box.read(stamp) {
+        // Restoring from another topic (a promoted shadow) never finds this step done.
+        let done = match &self.restore_box {
+            None => self.own_box.read(stamp),
+            Some(_) => None,
+        };
+        if let Some((done, true)) = done {
             return self
                 .participant
                 .restore(&done)
@@ -205,13 +219,12 @@ impl<P: Participant, S: Service> Stepper for ParticipantStepper<P, S> {
         }
         let previous = if P::LEADS { Some(k) } else { k.checked_sub(1) };
         if let Some(prev) = previous {
-            let (last, _) = self
-                .own_box
-                .read(prev)
-                .ok_or_else(|| FaultKind::MissingSample {
-                    topic: format!("{topic} (mailbox, takeover)"),
-                    expected: prev,
-                })?;
+            let source = self.restore_box.as_ref().unwrap_or(&self.own_box);
+            let from = self.spec.restore_from.as_ref().unwrap_or(topic);
+            let (last, _) = source.read(prev).ok_or_else(|| FaultKind::MissingSample {
+                topic: format!("{from} (mailbox, takeover)"),
+                expected: prev,
+            })?;
             self.participant
                 .restore(&last)
                 .map_err(|e| FaultKind::Step(e.0))?;

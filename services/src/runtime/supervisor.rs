@@ -32,6 +32,12 @@ pub struct SwapRequest {
     pub exe: Option<PathBuf>,
     /// Scenario the candidate builds its role from (default: the run's).
     pub scenario: Option<PathBuf>,
+    /// Run the candidate as a shadow (see `runtime/shadow.rs`).
+    #[serde(default)]
+    pub shadow: bool,
+    /// Take the role over from its shadow's state.
+    #[serde(default)]
+    pub promote: bool,
 }
 
 /// The launcher's answer to a request.
@@ -115,8 +121,8 @@ impl Supervisor {
         reason: &str,
     ) -> std::io::Result<(Child, u32)> {
         let epoch = self.epochs.get(role).copied().unwrap_or(0) + 1;
-        let child = Command::new(exe.unwrap_or(&self.exe))
-            .arg("service")
+        let mut cmd = Command::new(exe.unwrap_or(&self.exe));
+        cmd.arg("service")
             .arg("--role")
             .arg(role)
             .arg("--epoch")
@@ -124,8 +130,17 @@ impl Supervisor {
             .arg("--takeover")
             .arg("--scenario")
             .arg(scenario.unwrap_or(&self.scenario))
-            .args(&self.common)
-            .spawn()?;
+            .args(&self.common);
+        match reason {
+            "shadow" => {
+                cmd.arg("--shadow");
+            }
+            "promote" => {
+                cmd.arg("--promote");
+            }
+            _ => {}
+        }
+        let child = cmd.spawn()?;
         self.epochs.insert(role.to_string(), epoch);
         self.spawned.push(Spawned {
             role: role.to_string(),
@@ -176,11 +191,16 @@ impl Supervisor {
                     )),
                 },
                 Ok(req) => {
+                    let reason = match (req.shadow, req.promote) {
+                        (true, _) => "shadow",
+                        (_, true) => "promote",
+                        _ => "swap",
+                    };
                     match self.spawn(
                         &req.role,
                         req.exe.as_deref(),
                         req.scenario.as_deref(),
-                        "swap",
+                        reason,
                     ) {
                         Ok((child, epoch)) => {
                             let pid = u64::from(child.id());
@@ -244,7 +264,7 @@ pub enum Death {
 fn was_bound_by_swap(out: &Path, pid: u64) -> bool {
     read_events(out)
         .iter()
-        .any(|e| e["kind"] == "swap" && e["new_pid"] == pid)
+        .any(|e| (e["kind"] == "swap" || e["kind"] == "promote") && e["new_pid"] == pid)
 }
 
 /// The scheduler's role events of a run (`<run>/events.jsonl`), oldest first.
@@ -257,4 +277,74 @@ pub fn read_events(out: &Path) -> Vec<serde_json::Value> {
                 .collect()
         })
         .unwrap_or_default()
+}
+
+/// Compares every shadow record of a run (`<run>/shadow/<topic>_shadow.csv`) with the live
+/// record of the same steps: per column, the largest |shadow - live| and the first step
+/// they differ at. Writes `<run>/shadow/divergence.md` and returns its text (None without
+/// shadows).
+pub fn shadow_divergence(out: &Path) -> Option<String> {
+    let dir = crate::runtime::shadow::shadow_dir(out);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .ok()?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.to_string_lossy().ends_with("_shadow.csv"))
+        .collect();
+    files.sort();
+    let mut text = String::from("# Shadow divergence (shadow - live, same steps)\n");
+    for file in files {
+        let name = file.file_name()?.to_string_lossy().into_owned();
+        let live = out
+            .join("record")
+            .join(name.trim_end_matches("_shadow.csv").to_string() + ".csv");
+        let (Ok(s), Ok(l)) = (
+            std::fs::read_to_string(&file),
+            std::fs::read_to_string(&live),
+        ) else {
+            continue;
+        };
+        let header: Vec<&str> = s.lines().next().unwrap_or("").split(',').collect();
+        let live_rows: BTreeMap<&str, Vec<&str>> = l
+            .lines()
+            .skip(1)
+            .filter_map(|r| {
+                let cells: Vec<&str> = r.split(',').collect();
+                Some((*cells.first()?, cells))
+            })
+            .collect();
+        let mut worst = vec![(0.0f64, None::<String>); header.len()];
+        let mut steps = 0usize;
+        for row in s.lines().skip(1) {
+            let cells: Vec<&str> = row.split(',').collect();
+            let Some(other) = cells.first().and_then(|k| live_rows.get(k)) else {
+                continue;
+            };
+            steps += 1;
+            for (c, w) in worst.iter_mut().enumerate().skip(2) {
+                let parse = |v: Option<&&str>| v.and_then(|v| v.parse::<f64>().ok());
+                let (Some(a), Some(b)) = (parse(cells.get(c)), parse(other.get(c))) else {
+                    continue;
+                };
+                let d = (a - b).abs();
+                if d > 0.0 && w.1.is_none() {
+                    w.1 = Some(cells[0].to_string());
+                }
+                w.0 = w.0.max(d);
+            }
+        }
+        text.push_str(&format!(
+            "\n## {name} against record/{} ({steps} steps)\n\n| column | max abs diff | first differs at step |\n|---|---|---|\n",
+            live.file_name()?.to_string_lossy()
+        ));
+        for (c, (d, at)) in worst.iter().enumerate().skip(2) {
+            text.push_str(&format!(
+                "| {} | {d:.3e} | {} |\n",
+                header[c],
+                at.as_deref().unwrap_or("-")
+            ));
+        }
+    }
+    std::fs::write(dir.join("divergence.md"), &text).ok()?;
+    Some(text)
 }
