@@ -53,7 +53,8 @@ baseline_iceoryx2_event() {
     run baseline_iceoryx2 20000 2000 0,1 --kind event
 }
 
-# Bus runtime: a stage hand-off is two hops through the scheduler (participant -> scheduler
+# Bus runtime: one hop (scheduler's step start to the first participant's step) has the
+# raw one-way hand-off as its floor; a stage hand-off is two hops through the scheduler (participant -> scheduler
 # -> participant), so its floor is the raw round trip of the same placement; a step cycle is
 # three stages (two participants and the recorder), six hops: three round trips. Blocking
 # strategies are compared with the futex ping-pong; spinning ones across cores with the
@@ -65,14 +66,15 @@ runtime_bus() {
             "$BIN/bus_runtime" bench --wait "$wait" --placement "$placement" \
                 --steps "$(n 20000)" --warmup "$(n 2000)" --out "$OUT"
             case $wait-$placement in
-                *-core0) floor=futex-process-rt-core0 ;;
-                spin-split | hybrid-split) floor=iox2-pubsub-spin-rt-cores0-1 ;;
-                *-split) floor=futex-process-rt-cores0-1 ;;
+                *-core0) floor=futex-process ;;
+                spin-split | hybrid-split) floor=iox2-pubsub-spin ;;
+                *-split) floor=futex-process ;;
             esac
             local slug=core0
             [[ $placement == split ]] && slug=cores0-1
-            set_floor "runtime-$wait-handoff-$slug" "$floor" 1
-            set_floor "runtime-$wait-cycle-$slug" "$floor" 3
+            set_floor "runtime-$wait-oneway-$slug" "$floor-oneway-$slug" 1
+            set_floor "runtime-$wait-handoff-$slug" "$floor-rt-$slug" 1
+            set_floor "runtime-$wait-cycle-$slug" "$floor-rt-$slug" 3
         done
     done
 }
@@ -85,10 +87,11 @@ set_floor() { printf '%s\t%s\t%s\n' "$1" "$2" "${3:-1}" >>"$OUT/floors.tsv"; }
 render_table() {
     echo "# Bus latency baselines"
     echo
-    echo "Measured $(date -u +%Y-%m-%dT%H:%MZ) at git $(git -C "$ROOT" rev-parse --short HEAD)" \
+    echo "Measured $(date -u +%Y-%m-%dT%H:%MZ) at git $(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- bench services schema && echo "" || echo "+uncommitted")" \
         "on $(nproc) vCPU ($(uname -r)), load average $(cut -d' ' -f1-3 /proc/loadavg) at the end."
     echo "Latencies in us. One way = responder to initiator, from a CLOCK_MONOTONIC stamp."
-    echo "Bus runtime rows: stage hand-off = participant step to next stage's step through the"
+    echo "Bus runtime rows: one way = scheduler's step start to the first participant's step (1 hop);"
+    echo "stage hand-off = participant step to next stage's step through the"
     echo "scheduler (2 hops), step cycle = step k to k+1 (3 stages incl. the recorder, 6 hops);"
     echo "placement core 0 = all processes on CPU 0, cores 0/1 = scheduler and recorder on 0,"
     echo "participants on 1. Rate = round trips/s for the floors, steps/s for the runtime."

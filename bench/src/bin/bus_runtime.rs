@@ -6,7 +6,12 @@
 //! - stage hand-off: `next_k - first_k` = first's ack, the scheduler's wake-up and barrier, its
 //!   tick to `next` and `next`'s wake-up: two hops through the scheduler, as a ping-pong
 //!   round trip has two (the floors' round trip is the matching reference);
-//! - step cycle: `first_{k+1} - first_k` = three stages (first, next, recorder), six hops.
+//! - step cycle: `first_{k+1} - first_k` = three stages (first, next, recorder), six hops;
+//! - one hop: `first_k - tick_k`, where `tick_k` is stamped by the scheduler at the start of
+//!   step k (`Scheduler::run_probed`), just before it ticks stage 1: the scheduler's tick
+//!   publish and ring, `first`'s wake-up and its tick taken. For this the binary's
+//!   `scheduler` verb is the product's scheduler with that probe (no progress file); the
+//!   stamp goes through an 8-byte shared file beside the scenario.
 //!
 //! Placements: `core0` every process on CPU 0; `split` scheduler and recorder on CPU 0, the
 //! two participants on CPU 1 (both hops of every stage hand-off cross cores).
@@ -25,18 +30,67 @@ use refuel_bench::latency::LatencyHistogram;
 use refuel_bench::report::{Measurement, Metric};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
 refuel_schema::topic! {
     /// Bench: when a participant's step started.
-    pub struct BenchStamp = "refuel::BenchStamp/v1/88d093310ac67b02" {
+    pub struct BenchStamp = "refuel::BenchStamp/v1/a19a1835ec91ee3d" {
         /// `CLOCK_MONOTONIC` at the start of the step.
         t_ns: u64 = "ns",
+        /// `CLOCK_MONOTONIC` when the scheduler started the step (as `first` read it).
+        tick_ns: u64 = "ns",
     }
 }
 
-/// Stage 1: stamps its step.
-struct StampFirst;
+/// The scheduler's step-start stamp, shared through a mapped file beside the scenario.
+struct TickStamp {
+    word: *const AtomicU64,
+}
+
+impl TickStamp {
+    const FILE: &'static str = "bench-tick-stamp";
+
+    /// Maps `<dir of scenario>/bench-tick-stamp` (created 8 zero bytes by the driver).
+    fn open(scenario: &Path) -> Result<Self, String> {
+        let path = scenario.with_file_name(Self::FILE);
+        let file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&path)
+            .map_err(|e| format!("opening {}: {e}", path.display()))?;
+        // SAFETY: an 8-byte shared read-write mapping of a file at least 8 bytes long; the
+        // fd may be closed after mmap.
+        let p = unsafe {
+            libc::mmap(
+                core::ptr::null_mut(),
+                8,
+                libc::PROT_READ | libc::PROT_WRITE,
+                libc::MAP_SHARED,
+                std::os::fd::AsRawFd::as_raw_fd(&file),
+                0,
+            )
+        };
+        if p == libc::MAP_FAILED {
+            return Err(format!(
+                "mmap {}: {}",
+                path.display(),
+                std::io::Error::last_os_error()
+            ));
+        }
+        Ok(Self { word: p.cast() })
+    }
+
+    fn word(&self) -> &AtomicU64 {
+        // SAFETY: page-aligned, mapped for the life of the process (never unmapped).
+        unsafe { &*self.word }
+    }
+}
+
+/// Stage 1: stamps its step and the scheduler's step start.
+struct StampFirst {
+    tick: TickStamp,
+}
 
 /// Stage 2: reads the first stamp (stamped k) and stamps its own step.
 struct StampNext;
@@ -45,14 +99,17 @@ impl Participant for StampFirst {
     type Input = ();
     type Output = BenchStamp;
 
-    fn build(_: &BuildContext) -> Result<Self, BuildError> {
-        Ok(Self)
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        Ok(Self {
+            tick: TickStamp::open(&ctx.scenario_path).map_err(BuildError)?,
+        })
     }
     fn init(&mut self, _: &mut BenchStamp) -> Result<(), StepError> {
         Ok(())
     }
     fn step(&mut self, _: u64, (): &(), out: &mut BenchStamp) -> Result<(), StepError> {
         out.t_ns = mono_now_ns();
+        out.tick_ns = self.tick.word().load(Ordering::Acquire);
         Ok(())
     }
     fn restore(&mut self, _: &BenchStamp) -> Result<(), StepError> {
@@ -154,13 +211,13 @@ writes = "bench/next"
     )
 }
 
-/// The `t_ns` column of `<record>/<topic>.csv`, checking that row i is step i.
-fn stamps(record: &Path, file: &str) -> Result<Vec<u64>> {
+/// The `(t_ns, tick_ns)` columns of `<record>/<topic>.csv`, checking that row i is step i.
+fn stamps(record: &Path, file: &str) -> Result<Vec<(u64, u64)>> {
     let path = record.join(file);
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let mut lines = text.lines();
-    if lines.next() != Some("step,t,t_ns") {
+    if lines.next() != Some("step,t,t_ns,tick_ns") {
         bail!("{}: unexpected header", path.display());
     }
     lines
@@ -168,7 +225,9 @@ fn stamps(record: &Path, file: &str) -> Result<Vec<u64>> {
         .map(|(i, line)| {
             let cells: Vec<&str> = line.split(',').collect();
             match cells.as_slice() {
-                [k, _, t] if k.parse::<usize>().ok() == Some(i) => Ok(t.parse()?),
+                [k, _, t, tick] if k.parse::<usize>().ok() == Some(i) => {
+                    Ok((t.parse()?, tick.parse()?))
+                }
                 _ => bail!(
                     "{}: row {} is not step {i}: `{line}`",
                     path.display(),
@@ -187,6 +246,7 @@ fn bench(args: &BenchArgs) -> Result<()> {
     let scenario = work.join("bench-bus.toml");
     let total = args.warmup + args.steps;
     std::fs::write(&scenario, scenario_text(&args.wait, pinning, total))?;
+    std::fs::write(scenario.with_file_name(TickStamp::FILE), [0u8; 8])?;
     let run_dir = work.join("run");
     let out = Command::new(std::env::current_exe()?)
         .args(["run", "--scenario"])
@@ -214,18 +274,25 @@ fn bench(args: &BenchArgs) -> Result<()> {
         );
     }
     let w = args.warmup as usize;
+    let mut hop = LatencyHistogram::new();
     let mut handoff = LatencyHistogram::new();
     let mut cycle = LatencyHistogram::new();
     for k in w..first.len() {
-        handoff.record_ns(next[k] - first[k]);
+        let (t_first, tick) = first[k];
+        if tick == 0 || tick > t_first {
+            bail!("step {k}: scheduler stamp {tick} is not before first's step {t_first}");
+        }
+        hop.record_ns(t_first - tick);
+        handoff.record_ns(next[k].0 - t_first);
         if k + 1 < first.len() {
-            cycle.record_ns(first[k + 1] - first[k]);
+            cycle.record_ns(first[k + 1].0 - t_first);
         }
     }
-    let elapsed = Duration::from_nanos(first[first.len() - 1] - first[w]);
+    let elapsed = Duration::from_nanos(first[first.len() - 1].0 - first[w].0);
     let slug = format!("runtime-{}", args.wait);
     let mechanism = format!("bus runtime, wait {}", args.wait);
     for (metric, latency) in [
+        (Metric::OneWay, &hop),
         (Metric::StageHandoff, &handoff),
         (Metric::StepCycle, &cycle),
     ] {
@@ -255,7 +322,51 @@ fn main() -> ExitCode {
             }
         };
     }
+    if argv.get(1).map(String::as_str) == Some("scheduler") {
+        return match scheduler(&argv) {
+            Ok(code) => code,
+            Err(e) => {
+                eprintln!("bus_runtime scheduler: {e:#}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     refuel::cli::main_with(&registry())
+}
+
+/// `scheduler` as the product runs it (`refuel::cli::service::run_scheduler`: load, pin,
+/// run), with a probe that stamps the start of every step into the shared tick stamp.
+fn scheduler(argv: &[String]) -> Result<ExitCode> {
+    #[derive(Parser)]
+    struct Verb {
+        #[command(flatten)]
+        args: refuel::cli::service::SchedulerArgs,
+    }
+    let c = Verb::parse_from(argv.iter().skip(1)).args.common;
+    iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
+    let scenario = refuel::scenario::Scenario::load(
+        &c.scenario,
+        &registry(),
+        refuel::scenario::Overrides {
+            t_end_s: c.t_end,
+            wait: Some(c.wait),
+        },
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    if let Some(cpu) = scenario.run.pinning.get("scheduler") {
+        refuel::runtime::control::pin_to_cpu(*cpu).map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    let isolation = refuel::runtime::bus::BusIsolation {
+        prefix: c.prefix.clone(),
+        root: c.root.clone(),
+    };
+    let tick = TickStamp::open(&c.scenario).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut s = refuel::runtime::scheduler::Scheduler::new(&scenario, &isolation)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    match s.run_probed(&mut |_| tick.word().store(mono_now_ns(), Ordering::Release)) {
+        Ok(_) => Ok(ExitCode::SUCCESS),
+        Err(fault) => bail!("run held at step {}: {fault}", fault.step),
+    }
 }
 
 #[cfg(test)]
@@ -271,9 +382,17 @@ mod tests {
     fn stamps_are_read_by_step_and_a_gap_is_named() {
         let dir = std::env::temp_dir().join(format!("refuel-bench-stamps-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(dir.join("a.csv"), "step,t,t_ns\n0,0.0,15\n1,0.01,27\n").unwrap();
-        assert_eq!(stamps(&dir, "a.csv").unwrap(), [15, 27]);
-        std::fs::write(dir.join("b.csv"), "step,t,t_ns\n0,0.0,15\n2,0.02,27\n").unwrap();
+        std::fs::write(
+            dir.join("a.csv"),
+            "step,t,t_ns,tick_ns\n0,0.0,15,9\n1,0.01,27,20\n",
+        )
+        .unwrap();
+        assert_eq!(stamps(&dir, "a.csv").unwrap(), [(15, 9), (27, 20)]);
+        std::fs::write(
+            dir.join("b.csv"),
+            "step,t,t_ns,tick_ns\n0,0.0,15,9\n2,0.02,27,20\n",
+        )
+        .unwrap();
         let err = stamps(&dir, "b.csv").unwrap_err().to_string();
         assert!(err.contains("row 3 is not step 1"), "{err}");
         std::fs::remove_dir_all(&dir).unwrap();
