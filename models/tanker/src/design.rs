@@ -172,9 +172,9 @@ impl DesignReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::DMatrix;
     use crate::autopilot::NZ;
     use crate::params::TankerParams;
+    use nalgebra::DMatrix;
     use serde_json::Value;
 
     fn matrix(v: &Value, rows: usize, cols: usize) -> DMatrix<f64> {
