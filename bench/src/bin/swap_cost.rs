@@ -114,7 +114,7 @@ struct Stats(Histogram<u64>);
 
 impl Stats {
     fn new() -> Self {
-        Self(Histogram::new(3).expect("histogram"))
+        Self(Histogram::new_with_bounds(1, 3_600_000_000, 3).expect("histogram"))
     }
     fn add_ms(&mut self, ms: f64) {
         self.0.saturating_record((ms * 1000.0).max(0.0) as u64);
