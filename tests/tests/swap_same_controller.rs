@@ -23,13 +23,13 @@ fn swap_three_times(wait: &str) -> Vec<u64> {
     let dir = scratch(&format!("swap-{wait}"));
     let path = write_scenario(&dir, "s", &scenario(wait, "stop"));
     let base = baseline(&dir, &path);
-    // Paced (20 virtual s per wall s, 3 s in all), so every swap lands before the end
+    // Paced (15 virtual s per wall s, 4 s in all), so every swap lands before the end
     // even on a loaded machine; pacing does not change the record.
     let live = LiveRun::start_with(
         &path,
         &dir.join("swap"),
         T_END_S.parse().unwrap(),
-        &["--pace", "20"],
+        &["--pace", "15"],
     );
     let plan = [("controller", 500), ("plant", 2000), ("controller", 3500)];
     for (role, at) in plan {

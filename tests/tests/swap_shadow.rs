@@ -15,7 +15,7 @@ fn same_build_shadow_matches_the_live_controller_and_its_promotion_changes_nothi
     let base = dir.join("base");
     let o = run(EXE, &path, &base, &["--in-process", "--t-end", "60"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let live = LiveRun::start_with(&path, &dir.join("run"), 60.0, &["--pace", "20"]);
+    let live = LiveRun::start_with(&path, &dir.join("run"), 60.0, &["--pace", "10"]);
     live.wait_step(800);
     let o = swap(&live.out, "controller", &["--shadow"]);
     assert!(o.status.success(), "{}", stderr(&o));

@@ -38,10 +38,33 @@ impl<T: Topic> Mailbox<T> {
     }
 
     /// Opens (or creates, zero-filled) the mailbox of `topic` in the run with iceoryx2 `prefix`.
+    /// An empty prefix gives a private mailbox of this process (no file; in-process runs,
+    /// where no process takes a role over).
     pub fn open(prefix: &str, topic: &str) -> Result<Self, String> {
+        let size = 2 * Self::slot_size();
+        if prefix.is_empty() {
+            // SAFETY: an anonymous shared mapping of `size` bytes; the result is checked.
+            let p = unsafe {
+                libc::mmap(
+                    core::ptr::null_mut(),
+                    size,
+                    libc::PROT_READ | libc::PROT_WRITE,
+                    libc::MAP_SHARED | libc::MAP_ANONYMOUS,
+                    -1,
+                    0,
+                )
+            };
+            if p == libc::MAP_FAILED {
+                return Err(format!("mmap: {}", std::io::Error::last_os_error()));
+            }
+            return Ok(Self {
+                base: p.cast(),
+                size,
+                _t: PhantomData,
+            });
+        }
         let name =
             std::ffi::CString::new(mailbox_name(prefix, topic)).map_err(|e| e.to_string())?;
-        let size = 2 * Self::slot_size();
         // SAFETY: plain POSIX shared memory calls on a name of this run; results are checked.
         unsafe {
             let fd = libc::shm_open(name.as_ptr(), libc::O_CREAT | libc::O_RDWR, 0o600);

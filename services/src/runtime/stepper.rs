@@ -77,7 +77,13 @@ impl<P: Participant, S: Service> ParticipantStepper<P, S> {
         let node = bus::create_node::<S>(&ctx.role, config)?;
         let publisher = bus::publisher::<S, P::Output>(&node, &spec.writes, false)?;
         let subs = P::Input::subscribe::<S>(&node, &spec.reads)?;
-        let prefix = String::from_utf8_lossy(config.global.prefix.as_bytes()).into_owned();
+        // Only processes on the shared-memory transport can be taken over.
+        let shared = std::any::type_name::<S>() == std::any::type_name::<ipc::Service>();
+        let prefix = if shared {
+            String::from_utf8_lossy(config.global.prefix.as_bytes()).into_owned()
+        } else {
+            String::new()
+        };
         let own_box = Mailbox::open(&prefix, &spec.writes)?;
         let restore_box = spec
             .restore_from
