@@ -4,6 +4,18 @@
 //! The recorder is the last stage. A fault (reported by a participant, a missed deadline,
 //! a dead node, a signal) holds virtual time at k: every remaining role gets an abort tick
 //! (the recorder flushes what it has), and the run ends naming role, step and reason.
+//!
+//! Role table changes (issue 7), each logged as a [`RoleEvent`] in `<run>/events.jsonl`:
+//! - swap: a process of a higher epoch says hello unsolicited (`refuel swap`); at the next
+//!   step boundary the role is bound to it and the old process gets a stop tick of its own
+//!   epoch. The new process's first step is a takeover from the mailboxes.
+//! - restart (`[run] on_crash = "restart"`): a dead bound process (seen by the dead-node
+//!   watch within [`DEAD_WATCH_PERIOD`] plus one listing, or by its replacement's hello while
+//!   its pid is gone) holds step k until the launcher's replacement says hello (bounded by
+//!   `connect_timeout_s`); it is then ticked for step k again, which it re-runs (or only
+//!   restores, if its predecessor had sent step k's output).
+//! - shadow / promote: a shadow is ticked beside the role and waited for, never bound; a
+//!   candidate bound while a shadow runs is its promotion, and the shadow stops.
 
 use crate::fault::{Fault, FaultKind};
 use crate::runtime::bus::{self, BusIsolation};
