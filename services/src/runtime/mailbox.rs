@@ -180,3 +180,46 @@ impl<T: Topic> Drop for Mailbox<T> {
         unsafe { libc::munmap(self.base.cast(), self.size) };
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use refuel_schema::physics::Reference;
+
+    fn sample(stamp: u64, x: f64) -> Reference {
+        let mut r = Reference::default();
+        r.set_stamp(stamp);
+        r.tanker_airspeed_cmd_mps = x;
+        r
+    }
+
+    #[test]
+    fn two_slots_by_parity_keep_k_while_k_plus_1_is_written_and_sent_is_tracked() {
+        let prefix = format!("rfmbtest{}_", std::process::id());
+        let a = Mailbox::<Reference>::open(&prefix, "unit/topic").unwrap();
+        let b = Mailbox::<Reference>::open(&prefix, "unit/topic").unwrap();
+        assert!(b.read(0).is_none(), "a fresh mailbox holds nothing");
+        a.write(&sample(7, 1.5));
+        assert_eq!(
+            b.read(7).map(|(s, sent)| (s.tanker_airspeed_cmd_mps, sent)),
+            Some((1.5, false))
+        );
+        a.mark_sent(7);
+        a.write(&sample(8, 2.5));
+        assert_eq!(
+            b.read(7)
+                .map(|(s, sent)| (s.tanker_airspeed_cmd_mps.to_bits(), sent)),
+            Some((1.5f64.to_bits(), true))
+        );
+        assert_eq!(b.read(8).map(|(_, sent)| sent), Some(false));
+        a.write(&sample(9, 3.5));
+        assert!(b.read(7).is_none(), "stamp 9 took the slot of 7");
+        assert!(b.read(10).is_none());
+        let private = Mailbox::<Reference>::open("", "unit/topic").unwrap();
+        assert!(
+            private.read(9).is_none(),
+            "a private mailbox shares nothing"
+        );
+        let _ = std::fs::remove_file(format!("/dev/shm{}", mailbox_name(&prefix, "unit/topic")));
+    }
+}
