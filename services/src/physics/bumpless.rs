@@ -50,3 +50,59 @@ pub fn bumpless_integrals(
         .solve(&b, 1e-12)
         .map_or(keep.error_integral_m_s, |z| [z[0], z[1], z[2]])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use refuel_receiver::design::{Allocation, ReceiverDesign};
+    use refuel_receiver::params::ReceiverParams;
+    use refuel_receiver::plant::ReceiverPlant;
+
+    /// A command the new law can reach (made by the same law with integrals z0) is matched
+    /// (to rounding: Ki is ill-conditioned, z0 comes back to 1e-8), and z0 is found again:
+    /// the least squares has full rank over case 3's inputs.
+    #[test]
+    fn reachable_last_command_is_matched_and_its_integrals_recovered() {
+        let plant = ReceiverPlant::new(ReceiverParams::load_default().unwrap());
+        let tau_s = plant.params.controller.schedule_filter_tau_s;
+        let law = ReceiverDesign::new(&plant, Allocation::Case3)
+            .unwrap()
+            .law();
+        let sched = ScheduleCommand {
+            tanker_speed_mps: 200.0,
+            yaw_rate_radps: 0.01,
+        };
+        let z0 = [0.31, -0.17, 0.52];
+        let with = |z: [f64; 3]| {
+            ReceiverController::from_state(
+                law.clone(),
+                Allocation::Case3,
+                tau_s,
+                &ControllerState {
+                    error_integral_m_s: z,
+                    schedule_yaw_rate_radps: 0.01,
+                },
+            )
+        };
+        let mut x = StateVector::zeros();
+        x[0] = -25.0;
+        x[2] = 6.0;
+        x[3] = 200.0;
+        let xi_ref = Vector3::new(-25.33, 0.0, 6.46);
+        let u_last = with(z0).command(&x, &xi_ref, &sched);
+        let fresh = with([0.0; 3]);
+        let z = bumpless_integrals(&fresh, tau_s, &x, &xi_ref, &sched, &u_last);
+        for i in 0..3 {
+            assert!((z[i] - z0[i]).abs() < 1e-7, "z {z:?} against {z0:?}");
+        }
+        let u = with(z).command(&x, &xi_ref, &sched);
+        for &i in Allocation::Case3.active_inputs() {
+            assert!(
+                (u[i] - u_last[i]).abs() < 1e-9,
+                "input {i}: {} vs {}",
+                u[i],
+                u_last[i]
+            );
+        }
+    }
+}
