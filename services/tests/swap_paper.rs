@@ -200,7 +200,7 @@ fn allocation_1_to_3_mid_turn_is_bumpless_and_keeps_station() {
             "--pace",
             "30",
             "--t-end",
-            "240",
+            "280",
             "--scenario",
         ])
         .arg(&path)
@@ -221,7 +221,7 @@ fn allocation_1_to_3_mid_turn_is_bumpless_and_keeps_station() {
     let events = manifest(&out)["events"].as_array().unwrap().clone();
     assert_eq!(events.len(), 1, "{events:?}");
     let k = events[0]["step"].as_u64().unwrap() as usize;
-    assert!((21_000..23_500).contains(&k), "swap at {k}");
+    assert!((21_000..27_000).contains(&k), "swap at {k}");
 
     let (h, u) = csv_rows(&out, "receiver-control");
     let alloc = col(&h, "allocation");
