@@ -5,7 +5,7 @@ use crate::layout::{layout_hash, split_type_name};
 
 /// A bus sample: `#[repr(C)]`, plain old data (only `f64`, `u64`, `u32`, `[f64; N]` fields;
 /// control samples may also carry `[u8; N]` text),
-/// starting with its step stamp `step: u64`. Declare one with [`topic!`](crate::topic).
+/// starting with its step stamp `step: u64`. Declare one with [`topic!`](macro@crate::topic).
 pub trait Topic:
     iceoryx2::prelude::ZeroCopySend + Copy + Default + core::fmt::Debug + Send + 'static
 {

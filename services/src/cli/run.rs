@@ -26,7 +26,7 @@ pub struct RunArgs {
     /// The receiver's allocation case: 1 effectors + thrust vectoring, 2 effectors only, 3 elevon + thrust vectoring.
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3), conflicts_with = "scenario")]
     pub allocation: Option<u8>,
-    /// Run all nine paper cases into DIR/<case>/ and write DIR/comparison.md.
+    /// Run all nine paper cases into `DIR/paper-t<T>-a<A>/` and write `DIR/comparison.md`.
     #[arg(long, requires = "out", conflicts_with_all = ["scenario", "tanker_case", "allocation"])]
     pub all: bool,
     /// Output directory (default `runs/<UTC timestamp>-<scenario>/`).
