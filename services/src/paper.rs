@@ -130,7 +130,7 @@ pub fn one_line(r: &RunReport) -> String {
         r.tanker_case,
         m.allocation,
         m.t_contact_s
-            .map_or("not reached".into(), |t| format!("{t:.1} s")),
+            .map_or("not reached".into(), |t| format!("at {t:.1} s")),
         m.limit_dwell_s.iter().fold(0.0f64, |a, &b| a.max(b)),
     )
 }

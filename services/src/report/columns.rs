@@ -67,6 +67,47 @@ impl Columns {
     }
 }
 
+/// The five topics of a paper run, read back together.
+#[derive(Debug, Clone)]
+pub struct PaperRecord {
+    /// `receiver-state`.
+    pub rs: Columns,
+    /// `receiver-control`.
+    pub rc: Columns,
+    /// `reference`.
+    pub rf: Columns,
+    /// `tanker-state`.
+    pub ts: Columns,
+    /// `wake`.
+    pub wk: Columns,
+    /// Rows common to all five (the plant states have one more, the final state).
+    pub n: usize,
+}
+
+impl PaperRecord {
+    /// Reads the record in `record_dir`.
+    pub fn read(record_dir: &Path) -> Result<Self> {
+        let rs = Columns::read(record_dir, "receiver-state")?;
+        let rc = Columns::read(record_dir, "receiver-control")?;
+        let rf = Columns::read(record_dir, "reference")?;
+        let ts = Columns::read(record_dir, "tanker-state")?;
+        let wk = Columns::read(record_dir, "wake")?;
+        let n = [&rs, &rc, &rf, &ts, &wk]
+            .iter()
+            .map(|c| c.len())
+            .min()
+            .unwrap_or(0);
+        Ok(Self {
+            rs,
+            rc,
+            rf,
+            ts,
+            wk,
+            n,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,6 +1,6 @@
 //! The paper's Figs. 1-10 of one or several runs, from their records.
 
-use super::columns::Columns;
+use super::columns::{Columns, PaperRecord};
 use super::measures::RunMeasures;
 use anyhow::Result;
 use refuel_plots::paper::{write_all, RunSeries};
@@ -8,17 +8,14 @@ use std::path::{Path, PathBuf};
 
 /// The plotted series of one run.
 pub fn series(record_dir: &Path, label: &str, m: &RunMeasures) -> Result<RunSeries> {
-    let rs = Columns::read(record_dir, "receiver-state")?;
-    let rc = Columns::read(record_dir, "receiver-control")?;
-    let rf = Columns::read(record_dir, "reference")?;
-    let ts = Columns::read(record_dir, "tanker-state")?;
-    let wk = Columns::read(record_dir, "wake")?;
-    let n = rf
-        .len()
-        .min(rs.len())
-        .min(rc.len())
-        .min(wk.len())
-        .min(ts.len());
+    let PaperRecord {
+        rs,
+        rc,
+        rf,
+        ts,
+        wk,
+        n,
+    } = PaperRecord::read(record_dir)?;
     let id = |v: f64| v;
     let deg = f64::to_degrees;
     let arr3 = |c: &Columns, name: &str, f: fn(f64) -> f64| -> Result<[Vec<f64>; 3]> {

@@ -1,6 +1,6 @@
 //! The paper's measures of one run, computed from its record.
 
-use super::columns::Columns;
+use super::columns::PaperRecord;
 use anyhow::Result;
 use refuel_receiver::actuators::Actuators;
 use refuel_receiver::params::ReceiverParams;
@@ -111,17 +111,14 @@ impl RunMeasures {
         receiver: &ReceiverParams,
         contact_bt_m: [f64; 3],
     ) -> Result<Self> {
-        let rs = Columns::read(record_dir, "receiver-state")?;
-        let rc = Columns::read(record_dir, "receiver-control")?;
-        let rf = Columns::read(record_dir, "reference")?;
-        let ts = Columns::read(record_dir, "tanker-state")?;
-        let wk = Columns::read(record_dir, "wake")?;
-        let n = rf
-            .len()
-            .min(rs.len())
-            .min(rc.len())
-            .min(wk.len())
-            .min(ts.len());
+        let PaperRecord {
+            rs,
+            rc,
+            rf,
+            ts,
+            wk,
+            n,
+        } = PaperRecord::read(record_dir)?;
         anyhow::ensure!(
             n > 2,
             "the record in {} has {n} steps: too short to measure",
