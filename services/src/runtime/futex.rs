@@ -22,43 +22,49 @@ pub struct DoorbellSegment {
 // SAFETY: the mapping is only accessed through atomics.
 unsafe impl Send for DoorbellSegment {}
 
+/// Opens (or creates, zero-filled) the POSIX shared-memory object `name` (`/<prefix>...`),
+/// grows it to `size` bytes (idempotent: every opener does it) and maps it shared,
+/// read-write. The doorbell segment and the per-topic mailboxes both use it.
+pub fn map_named_shm(name: &str, size: usize) -> Result<*mut u8, String> {
+    let name = std::ffi::CString::new(name).map_err(|e| e.to_string())?;
+    // SAFETY: plain POSIX shared memory calls on a name of this run; results are checked.
+    unsafe {
+        let fd = libc::shm_open(name.as_ptr(), libc::O_CREAT | libc::O_RDWR, 0o600);
+        if fd < 0 {
+            return Err(format!(
+                "shm_open {name:?}: {}",
+                std::io::Error::last_os_error()
+            ));
+        }
+        if libc::ftruncate(fd, size as libc::off_t) != 0 {
+            let e = std::io::Error::last_os_error();
+            libc::close(fd);
+            return Err(format!("ftruncate {name:?}: {e}"));
+        }
+        let p = libc::mmap(
+            core::ptr::null_mut(),
+            size,
+            libc::PROT_READ | libc::PROT_WRITE,
+            libc::MAP_SHARED,
+            fd,
+            0,
+        );
+        libc::close(fd);
+        if p == libc::MAP_FAILED {
+            return Err(format!(
+                "mmap {name:?}: {}",
+                std::io::Error::last_os_error()
+            ));
+        }
+        Ok(p.cast())
+    }
+}
+
 impl DoorbellSegment {
     /// Opens (or creates, zero-filled) the doorbell segment of the run with iceoryx2 `prefix`.
     pub fn open(prefix: &str) -> Result<Self, String> {
-        let name = std::ffi::CString::new(format!("/{prefix}refuel_doorbells"))
-            .map_err(|e| e.to_string())?;
-        // SAFETY: plain POSIX shared memory calls on a name we own; the result is checked.
-        unsafe {
-            let fd = libc::shm_open(name.as_ptr(), libc::O_CREAT | libc::O_RDWR, 0o600);
-            if fd < 0 {
-                return Err(format!(
-                    "shm_open {name:?}: {}",
-                    std::io::Error::last_os_error()
-                ));
-            }
-            // Growing to SIZE is idempotent and zero-fills; every opener does it.
-            if libc::ftruncate(fd, SIZE as libc::off_t) != 0 {
-                let e = std::io::Error::last_os_error();
-                libc::close(fd);
-                return Err(format!("ftruncate {name:?}: {e}"));
-            }
-            let p = libc::mmap(
-                core::ptr::null_mut(),
-                SIZE,
-                libc::PROT_READ | libc::PROT_WRITE,
-                libc::MAP_SHARED,
-                fd,
-                0,
-            );
-            libc::close(fd);
-            if p == libc::MAP_FAILED {
-                return Err(format!(
-                    "mmap {name:?}: {}",
-                    std::io::Error::last_os_error()
-                ));
-            }
-            Ok(Self { base: p.cast() })
-        }
+        let base = map_named_shm(&format!("/{prefix}refuel_doorbells"), SIZE)?;
+        Ok(Self { base: base.cast() })
     }
 
     /// The word index of a wake name (FNV-1a of the name, modulo the word count).

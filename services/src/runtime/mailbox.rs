@@ -63,43 +63,12 @@ impl<T: Topic> Mailbox<T> {
                 _t: PhantomData,
             });
         }
-        let name =
-            std::ffi::CString::new(mailbox_name(prefix, topic)).map_err(|e| e.to_string())?;
-        // SAFETY: plain POSIX shared memory calls on a name of this run; results are checked.
-        unsafe {
-            let fd = libc::shm_open(name.as_ptr(), libc::O_CREAT | libc::O_RDWR, 0o600);
-            if fd < 0 {
-                return Err(format!(
-                    "shm_open {name:?}: {}",
-                    std::io::Error::last_os_error()
-                ));
-            }
-            if libc::ftruncate(fd, size as libc::off_t) != 0 {
-                let e = std::io::Error::last_os_error();
-                libc::close(fd);
-                return Err(format!("ftruncate {name:?}: {e}"));
-            }
-            let p = libc::mmap(
-                core::ptr::null_mut(),
-                size,
-                libc::PROT_READ | libc::PROT_WRITE,
-                libc::MAP_SHARED,
-                fd,
-                0,
-            );
-            libc::close(fd);
-            if p == libc::MAP_FAILED {
-                return Err(format!(
-                    "mmap {name:?}: {}",
-                    std::io::Error::last_os_error()
-                ));
-            }
-            Ok(Self {
-                base: p.cast(),
-                size,
-                _t: PhantomData,
-            })
-        }
+        let base = super::futex::map_named_shm(&mailbox_name(prefix, topic), size)?;
+        Ok(Self {
+            base,
+            size,
+            _t: PhantomData,
+        })
     }
 
     fn slot(&self, stamp: u64) -> *mut u8 {
