@@ -66,9 +66,24 @@ impl InProcessRun {
 
     /// Step k of every role in stage order, then the recorder.
     pub fn step(&mut self, k: u64) -> Result<(), Fault> {
-        for (role, s) in &mut self.steppers {
+        self.step_marked(k, &mut |_| {})
+    }
+
+    /// The steppers' role names in the order they step (stage order, `recorder` last).
+    pub fn roles(&self) -> impl ExactSizeIterator<Item = &str> + '_ {
+        self.steppers.iter().map(|(role, _)| role.as_str())
+    }
+
+    /// As [`InProcessRun::step`], calling `mark(i)` just before stepper i steps and `mark(n)`
+    /// after the last (n steppers, indices as [`InProcessRun::roles`]): what passes between
+    /// `mark(i)` and `mark(i + 1)` is stepper i's step (the per-role cost benchmark reads a
+    /// clock there). Allocation-free.
+    pub fn step_marked(&mut self, k: u64, mark: &mut impl FnMut(usize)) -> Result<(), Fault> {
+        for (i, (role, s)) in self.steppers.iter_mut().enumerate() {
+            mark(i);
             s.step(k).map_err(|e| Fault::new(role, k, e))?;
         }
+        mark(self.steppers.len());
         Ok(())
     }
 
@@ -119,5 +134,59 @@ impl InProcessRun {
             self.steppers.iter_mut().for_each(|(_, s)| s.abort());
         }
         result.map(|()| self.n_steps)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Overrides;
+
+    /// `step_marked` marks every stepper boundary in `roles()` order and steps exactly as
+    /// `step` does: the two records of 20 steps of the paper scenario are byte-identical.
+    #[test]
+    fn step_marked_marks_each_boundary_and_records_as_step_does() {
+        let dir = std::env::temp_dir().join(format!("refuel-step-marked-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("scenario.toml");
+        std::fs::write(&path, crate::paper::scenario_text(1, 1).unwrap()).unwrap();
+        let registry = crate::product_registry();
+        let overrides = Overrides {
+            t_end_s: Some(0.2),
+            wait: None,
+        };
+        let sc = Scenario::load(&path, &registry, overrides).unwrap();
+        // One isolation per run: two runs on one isolation would share their topics.
+        let (iso_plain, iso_marked) = (BusIsolation::fresh(), BusIsolation::fresh());
+        let mut plain = InProcessRun::new(&sc, &registry, &iso_plain, &dir.join("plain")).unwrap();
+        plain.run().unwrap();
+        drop(plain);
+        let mut marked =
+            InProcessRun::new(&sc, &registry, &iso_marked, &dir.join("marked")).unwrap();
+        let mut expected: Vec<&str> = sc.stages.iter().flatten().map(String::as_str).collect();
+        expected.push("recorder");
+        assert_eq!(marked.roles().collect::<Vec<_>>(), expected);
+        let n = expected.len();
+        marked.init().unwrap();
+        for k in 0..sc.run.n_steps {
+            let mut seen = Vec::new();
+            marked.step_marked(k, &mut |i| seen.push(i)).unwrap();
+            assert_eq!(seen, (0..=n).collect::<Vec<_>>(), "step {k}");
+        }
+        marked.stop().unwrap();
+        drop(marked);
+        iso_plain.remove_files();
+        iso_marked.remove_files();
+        for topic in &sc.topics {
+            let file = format!("{}.csv", topic.name.replace('/', "_"));
+            let a = std::fs::read(dir.join("plain").join(&file)).unwrap();
+            let b = std::fs::read(dir.join("marked").join(&file)).unwrap();
+            assert_eq!(a.len(), b.len(), "{file}");
+            assert!(
+                a == b && a.iter().filter(|c| **c == b'\n').count() > 20,
+                "{file}"
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
