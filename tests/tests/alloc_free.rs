@@ -11,6 +11,7 @@
 use iceoryx2::prelude::*;
 use refuel::runtime::assemble::{build_recorder, build_role};
 use refuel::runtime::bus::BusIsolation;
+use refuel::runtime::dataflow::FlowPlan;
 use refuel::runtime::in_process::InProcessRun;
 use refuel::runtime::registry::Transport;
 use refuel::runtime::scheduler::Scheduler;
@@ -179,6 +180,7 @@ fn loop_allocations(wait: refuel::runtime::wait::WaitStrategy) -> Vec<(String, u
                         iso,
                         sc.run.wait,
                         sc.run.tuning,
+                        FlowPlan::for_role(sc, registry, role).unwrap(),
                         |config| {
                             if role == "recorder" {
                                 build_recorder::<ipc::Service>(sc, registry, config, record)

@@ -4,6 +4,7 @@
 use iceoryx2::prelude::*;
 use refuel::runtime::assemble::{build_recorder, build_role};
 use refuel::runtime::bus::BusIsolation;
+use refuel::runtime::dataflow::FlowPlan;
 use refuel::runtime::in_process::InProcessRun;
 use refuel::runtime::scheduler::Scheduler;
 use refuel::runtime::service_loop::{run_participant_probed, LoopEnd};
@@ -43,6 +44,7 @@ fn standby_process_of_another_epoch_is_ignored_and_stops_with_the_run() {
                         iso,
                         sc.run.wait,
                         sc.run.tuning,
+                        FlowPlan::for_role(sc, registry, role).unwrap(),
                         |config| {
                             if role == "recorder" {
                                 build_recorder::<ipc::Service>(

@@ -3,6 +3,7 @@
 use crate::runtime::assemble::{build_recorder, build_role, build_role_as};
 use crate::runtime::bus::BusIsolation;
 use crate::runtime::control::pin_to_cpu;
+use crate::runtime::dataflow::FlowPlan;
 use crate::runtime::progress::StepProbe;
 use crate::runtime::registry::Registry;
 use crate::runtime::scheduler::{install_signal_handlers, Scheduler};
@@ -160,6 +161,12 @@ pub fn run_service(registry: &Registry, args: &ServiceArgs) -> anyhow::Result<Ex
         |(s, _)| (s.run.wait, s.run.tuning),
     );
     let record_dir = c.out.join("record");
+    let plan = match &setup {
+        Ok((scenario, _)) if args.shadow => FlowPlan::for_shadow(scenario, registry, role),
+        Ok((scenario, _)) => FlowPlan::for_role(scenario, registry, role),
+        Err(_) => Ok(FlowPlan::none()),
+    }
+    .map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
     let end = run_participant_with(
         role,
         args.epoch,
@@ -167,6 +174,7 @@ pub fn run_service(registry: &Registry, args: &ServiceArgs) -> anyhow::Result<Ex
         &isolation,
         wait,
         spin,
+        plan,
         |config| match &setup {
             Err(e) => Err(format!("{e:#}")),
             Ok((scenario, _)) if role == "recorder" => {

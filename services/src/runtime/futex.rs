@@ -6,13 +6,19 @@
 //! 7-8 us per hand-off through iceoryx2's default event against ~1.5 us for a bare futex
 //! (DESIGN.md, measured on these machines).
 
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::time::Duration;
 
 /// Number of doorbell words (wake names hash into them; a collision only wakes one waiter
 /// more, who re-polls and sleeps again).
 const WORDS: usize = 1024;
-const SIZE: usize = WORDS * 4;
+/// Stamp words (`u64`) after the countdown line: [`TICKED`], then one per topic.
+pub const STAMP_WORDS: usize = 64;
+/// The stamp word holding k + 1 once the ticks of step k are out.
+pub const TICKED: usize = 0;
+/// The doorbell words, one cache line holding the ack countdown (outside the hashed range,
+/// so no ring ever touches it), then the stamp words.
+const SIZE: usize = WORDS * 4 + 64 + STAMP_WORDS * 8;
 
 /// A mapping of the run's doorbell segment.
 pub struct DoorbellSegment {
@@ -82,6 +88,27 @@ impl DoorbellSegment {
         // SAFETY: index % WORDS is inside the mapping, which lives as long as self.
         unsafe { &*self.base.add(index % WORDS) }
     }
+
+    /// Stamp word `i` (< [`STAMP_WORDS`]; see [`crate::runtime::dataflow`]).
+    #[must_use]
+    pub fn stamp(&self, i: usize) -> &AtomicU64 {
+        assert!(i < STAMP_WORDS, "stamp word {i} of {STAMP_WORDS}");
+        // SAFETY: 8-aligned (page-aligned mapping, offset WORDS * 4 + 64) and inside it.
+        unsafe {
+            &*self
+                .base
+                .cast::<u8>()
+                .add(WORDS * 4 + 64 + 8 * i)
+                .cast::<AtomicU64>()
+        }
+    }
+
+    /// The scheduler's ack countdown: the acks the open barrier still waits for.
+    #[must_use]
+    pub fn countdown(&self) -> &AtomicU32 {
+        // SAFETY: word WORDS is the first of the trailing cache line, inside the mapping.
+        unsafe { &*self.base.add(WORDS) }
+    }
 }
 
 impl Drop for DoorbellSegment {
@@ -91,8 +118,21 @@ impl Drop for DoorbellSegment {
     }
 }
 
-/// Sleeps while `word == expected`, at most `timeout`.
-pub fn wait(word: &AtomicU32, expected: u32, timeout: Duration) {
+/// Bit 0 of a doorbell word: a waiter sleeps (or is about to) on it. The other bits count
+/// rings, so a ring only makes the `FUTEX_WAKE` call when somebody may sleep.
+const SLEEPER: u32 = 1;
+
+/// Sleeps while the word still reads `seen` (its value before the caller's last poll), at
+/// most `timeout`. Sets the sleeper bit first; returns at once if a ring came in between.
+pub fn wait(word: &AtomicU32, seen: u32, timeout: Duration) {
+    let armed = seen | SLEEPER;
+    if seen & SLEEPER == 0
+        && word
+            .compare_exchange(seen, armed, Ordering::AcqRel, Ordering::Acquire)
+            .is_err()
+    {
+        return;
+    }
     let ts = libc::timespec {
         tv_sec: timeout.as_secs() as libc::time_t,
         tv_nsec: libc::c_long::from(timeout.subsec_nanos() as i32),
@@ -103,7 +143,7 @@ pub fn wait(word: &AtomicU32, expected: u32, timeout: Duration) {
             libc::SYS_futex,
             word.as_ptr(),
             libc::FUTEX_WAIT,
-            expected,
+            armed,
             &ts as *const libc::timespec,
             0usize,
             0u32,
@@ -111,9 +151,16 @@ pub fn wait(word: &AtomicU32, expected: u32, timeout: Duration) {
     }
 }
 
-/// Bumps the word and wakes every waiter on it.
+/// Bumps the word (clearing the sleeper bit) and, if the bit was set, wakes every waiter.
 pub fn ring(word: &AtomicU32) {
-    word.fetch_add(1, Ordering::Release);
+    let old = word
+        .fetch_update(Ordering::AcqRel, Ordering::Relaxed, |v| {
+            Some(v.wrapping_add(2) & !SLEEPER)
+        })
+        .unwrap_or_else(|v| v);
+    if old & SLEEPER == 0 {
+        return;
+    }
     // SAFETY: FUTEX_WAKE on an aligned u32 in a shared mapping.
     unsafe {
         libc::syscall(
@@ -126,4 +173,16 @@ pub fn ring(word: &AtomicU32) {
             0u32,
         );
     }
+}
+
+/// Arms the countdown of a barrier that waits for `n` acks (before its ticks go out).
+pub fn arm_countdown(word: &AtomicU32, n: u32) {
+    word.store(n, Ordering::Release);
+}
+
+/// Counts one ack down; true if it was the last one (or the count is off: armed for fewer,
+/// or not armed), i.e. the acknowledging side should wake the scheduler. A wrong count
+/// costs at most one timed wait of the scheduler, never a lost ack: it polls every ack.
+pub fn count_down(word: &AtomicU32) -> bool {
+    (word.fetch_sub(1, Ordering::AcqRel) as i32) <= 1
 }

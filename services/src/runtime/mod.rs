@@ -4,6 +4,7 @@
 pub mod assemble;
 pub mod bus;
 pub mod control;
+pub mod dataflow;
 pub mod futex;
 pub mod in_process;
 pub mod mailbox;

@@ -20,8 +20,9 @@
 use crate::fault::{Fault, FaultKind};
 use crate::runtime::bus::{self, BusIsolation};
 use crate::runtime::control::send_tick;
+use crate::runtime::dataflow::{Dataflow, FlowPlan};
 use crate::runtime::shadow::SHADOW_HELLO;
-use crate::runtime::wait::{Doorbell, Waiter};
+use crate::runtime::wait::{AckCountdown, Doorbell, Waiter};
 use crate::scenario::OnCrash;
 use crate::scenario::Scenario;
 use iceoryx2::node::NodeView;
@@ -98,14 +99,18 @@ struct ShadowSlot {
     ended: Option<String>,
 }
 
-/// Dead-peer watch: a thread lists the run's iceoryx2 nodes every
-/// [`DEAD_WATCH_PERIOD`] and publishes a role whose node is dead (index + 1, and the dead
-/// process's pid) in atomics, which the scheduler reads while it waits (no allocation in
-/// its loop). The watch goes on after a report: the scheduler clears it when it has dealt
-/// with the death (a restart), and each dead node is reported once.
+/// Dead-peer watch: a thread checks every bound pid every [`DEAD_WATCH_PERIOD`]
+/// (`kill(pid, 0)`: the launcher reaps its children within 2 ms) and lists the run's iceoryx2
+/// nodes every [`NODE_LIST_PERIOD`] and at once when a pid is gone (a listing costs about a
+/// millisecond of CPU, too much for every 20 ms: it was 9 % of a run). It publishes a dead
+/// role (index + 1, and the dead process's pid) in atomics, which the scheduler reads while
+/// it waits (no allocation in its loop). The watch goes on after a report: the scheduler
+/// clears it when it has dealt with the death (a restart), and each death is reported once.
 struct DeadWatch {
     dead: Arc<AtomicUsize>,
     dead_pid: Arc<AtomicU64>,
+    /// The pid bound to each role (0 until its hello).
+    pids: Arc<Vec<AtomicU64>>,
     stop: Arc<AtomicBool>,
     thread: Option<std::thread::JoinHandle<()>>,
 }
@@ -145,27 +150,51 @@ fn report_dead(
     });
 }
 
-/// Period of the dead-peer watch.
+/// Period of the dead-peer watch's pid check.
 pub const DEAD_WATCH_PERIOD: Duration = Duration::from_millis(20);
+
+/// Period of the dead-peer watch's iceoryx2 node listing (also run when a pid is gone).
+pub const NODE_LIST_PERIOD: Duration = Duration::from_millis(500);
 
 impl DeadWatch {
     fn start(config: iceoryx2::config::Config, roles: Vec<String>) -> Self {
         let dead = Arc::new(AtomicUsize::new(0));
         let dead_pid = Arc::new(AtomicU64::new(0));
+        let pids: Arc<Vec<AtomicU64>> = Arc::new(roles.iter().map(|_| AtomicU64::new(0)).collect());
         let stop = Arc::new(AtomicBool::new(false));
-        let (d, p, s) = (dead.clone(), dead_pid.clone(), stop.clone());
+        let (d, p, b, s) = (dead.clone(), dead_pid.clone(), pids.clone(), stop.clone());
         let thread = std::thread::spawn(move || {
+            let mut next_list = Instant::now();
             while !s.load(Ordering::Relaxed) {
-                report_dead(&config, &roles, &d, &p);
+                let gone = b.iter().enumerate().find_map(|(i, pid)| {
+                    let pid = pid.load(Ordering::Relaxed);
+                    (pid != 0 && !pid_alive(pid)).then_some((i, pid))
+                });
+                if let Some((i, pid)) = gone {
+                    if d.load(Ordering::Acquire) == 0 && p.load(Ordering::Relaxed) != pid {
+                        p.store(pid, Ordering::Relaxed);
+                        d.store(i + 1, Ordering::Release);
+                    }
+                }
+                if gone.is_some() || Instant::now() >= next_list {
+                    report_dead(&config, &roles, &d, &p);
+                    next_list = Instant::now() + NODE_LIST_PERIOD;
+                }
                 std::thread::sleep(DEAD_WATCH_PERIOD);
             }
         });
         Self {
             dead,
             dead_pid,
+            pids,
             stop,
             thread: Some(thread),
         }
+    }
+
+    /// Role `i` is now served by `pid` (its death is watched from now on).
+    fn bind(&self, i: usize, pid: u64) {
+        self.pids[i].store(pid, Ordering::Relaxed);
     }
 
     /// Index of a dead role and the dead process's pid, if any.
@@ -194,6 +223,8 @@ pub struct Scheduler {
     slots: Vec<Slot>,
     stages: Vec<Vec<usize>>,
     waiter: Waiter<ipc::Service>,
+    countdown: AckCountdown,
+    flow: Dataflow<ipc::Service>,
     watch: DeadWatch,
     stage_timeout: Duration,
     connect_timeout: Duration,
@@ -276,7 +307,11 @@ impl Scheduler {
             stages.push(ids);
         }
         stages.push(vec![add("recorder", "recorder", scenario.stages.len())?]);
+        // The step barrier: every role and the recorder at once, in dataflow order.
+        stages.push((0..slots.len()).collect());
         let waiter = Waiter::new(&node, wait, scenario.run.tuning, SCHEDULER_WAKE_SERVICE)?;
+        let countdown = AckCountdown::open(&node, wait)?;
+        let flow = Dataflow::open(&node, wait, FlowPlan::for_scheduler(scenario)?)?;
         let watch = DeadWatch::start(
             config,
             slots.iter().map(|s| s.binding.role.clone()).collect(),
@@ -285,6 +320,8 @@ impl Scheduler {
             slots,
             stages,
             waiter,
+            countdown,
+            flow,
             watch,
             stage_timeout: scenario.run.stage_timeout,
             connect_timeout: scenario.run.connect_timeout,
@@ -415,6 +452,7 @@ impl Scheduler {
                     .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
                 slot.binding.epoch = epoch;
                 slot.binding.pid = pid;
+                self.watch.bind(i, pid);
                 let kind = if !pid_alive(old_pid) {
                     "restart"
                 } else if promoted.is_some() {
@@ -507,6 +545,7 @@ impl Scheduler {
         let slot = &mut self.slots[d];
         slot.binding.epoch = epoch;
         slot.binding.pid = pid;
+        self.watch.bind(d, pid);
         if !slot.done && self.stages[slot.binding.stage].contains(&d) {
             send_tick(&slot.ticks, k, ph, epoch)
                 .and_then(|()| slot.bell.ring())
@@ -559,7 +598,8 @@ impl Scheduler {
         self.hello()?;
         let stepping = Instant::now();
         let all: Vec<usize> = (0..self.slots.len()).collect();
-        for stage in 0..self.stages.len() {
+        let step_group = self.stages.len() - 1;
+        for stage in 0..step_group {
             self.barrier(stage, 0, phase::INIT)?;
         }
         for k in 0..self.n_steps {
@@ -568,9 +608,7 @@ impl Scheduler {
                 return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
             }
             self.rebind_at_boundary(k)?;
-            for stage in 0..self.stages.len() {
-                self.barrier(stage, k, phase::STEP)?;
-            }
+            self.barrier(step_group, k, phase::STEP)?;
         }
         self.stepping_time = stepping.elapsed();
         self.tick_and_wait(&all, self.n_steps, phase::STOP, self.stage_timeout)?;
@@ -610,6 +648,9 @@ impl Scheduler {
                 }
             }
             if all_done {
+                for (i, slot) in self.slots.iter().enumerate() {
+                    self.watch.bind(i, slot.binding.pid);
+                }
                 return Ok(());
             }
             if Instant::now() > deadline {
@@ -680,6 +721,18 @@ impl Scheduler {
     }
 
     fn send_ticks(&mut self, ids: &[usize], k: u64, ph: u32) -> Result<(), Fault> {
+        if ph == phase::STEP {
+            let shadows = ids
+                .iter()
+                .filter(|&&i| {
+                    self.slots[i]
+                        .shadow
+                        .as_ref()
+                        .is_some_and(|s| s.ended.is_none())
+                })
+                .count();
+            self.countdown.arm((ids.len() + shadows) as u32);
+        }
         for &i in ids {
             let slot = &mut self.slots[i];
             slot.done = false;
@@ -697,8 +750,21 @@ impl Scheduler {
                 }
             }
             send_tick(&slot.ticks, k, ph, epoch)
-                .and_then(|()| slot.bell.ring())
+                .and_then(|()| {
+                    // A step's ticks wake whoever's inputs are there (below); the rest are
+                    // woken by their last producer.
+                    if ph == phase::STEP {
+                        Ok(())
+                    } else {
+                        slot.bell.ring()
+                    }
+                })
                 .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
+        }
+        if ph == phase::STEP {
+            self.flow
+                .ticked(k)
+                .map_err(|e| Fault::new("scheduler", k, FaultKind::Transport(e)))?;
         }
         Ok(())
     }
@@ -789,6 +855,8 @@ impl Scheduler {
                     if pid != d.binding.pid {
                         // A process of the role that was not bound (a candidate) died.
                         watch.clear();
+                    } else if ph == phase::STOP && d.done {
+                        // It acknowledged the stop and exited.
                     } else {
                         return Err(Fault::new(&d.binding.role, k, FaultKind::Dead(format!(
                             "its iceoryx2 node is dead; pid {}", d.binding.pid))));

@@ -3,8 +3,9 @@
 
 use crate::runtime::bus::{self, BusIsolation};
 use crate::runtime::control::send_ack;
+use crate::runtime::dataflow::{Dataflow, FlowPlan};
 use crate::runtime::stepper::Stepper;
-use crate::runtime::wait::{Doorbell, WaitStrategy, WaitTuning, Waiter};
+use crate::runtime::wait::{AckCountdown, Doorbell, WaitStrategy, WaitTuning, Waiter};
 use iceoryx2::prelude::*;
 use refuel_schema::control::{
     ack_service, phase, status, tick_service, wake_service, Tick, ALL_EPOCHS,
@@ -40,29 +41,35 @@ pub enum LoopEnd {
 
 /// Runs the participant of `role` until stop, abort or fault. `stepper` is the result of
 /// building it: an error (e.g. a refused layout) is reported in the hello and ends the loop.
+/// `plan` says which inputs a step waits for and whom its output wakes.
 pub fn run_participant(
     role: &str,
     isolation: &BusIsolation,
     wait: WaitStrategy,
     tuning: WaitTuning,
+    plan: FlowPlan,
     stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
 ) -> Result<LoopEnd, String> {
-    run_participant_probed(role, 0, isolation, wait, tuning, stepper, &mut |_| {})
+    run_participant_probed(role, 0, isolation, wait, tuning, plan, stepper, &mut |_| {})
 }
 
 /// As [`run_participant`] for binding `epoch` of the role (0 at start; a process swapped in
 /// later serves a higher one and ignores ticks of any other epoch), calling `probe(tick)`
 /// after every answered tick (tests use it to count allocations in the steady state).
+#[allow(clippy::too_many_arguments)]
 pub fn run_participant_probed(
     role: &str,
     epoch: u32,
     isolation: &BusIsolation,
     wait: WaitStrategy,
     tuning: WaitTuning,
+    plan: FlowPlan,
     stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
     probe: &mut dyn FnMut(&Tick),
 ) -> Result<LoopEnd, String> {
-    run_participant_with(role, epoch, false, isolation, wait, tuning, stepper, probe)
+    run_participant_with(
+        role, epoch, false, isolation, wait, tuning, plan, stepper, probe,
+    )
 }
 
 /// As [`run_participant_probed`]; with `takeover` the process joins a running run: it
@@ -77,6 +84,7 @@ pub fn run_participant_with(
     isolation: &BusIsolation,
     wait: WaitStrategy,
     tuning: WaitTuning,
+    plan: FlowPlan,
     stepper: impl FnOnce(&iceoryx2::config::Config) -> Result<Box<dyn Stepper>, String>,
     probe: &mut dyn FnMut(&Tick),
 ) -> Result<LoopEnd, String> {
@@ -90,6 +98,8 @@ pub fn run_participant_with(
     )?;
     let waiter = Waiter::new(&node, wait, tuning, &wake_service(role))?;
     let bell = Doorbell::new(&node, wait, SCHEDULER_WAKE_SERVICE)?;
+    let countdown = AckCountdown::open(&node, wait)?;
+    let flow = Dataflow::open(&node, wait, plan)?;
     let mut stepper = stepper(&config);
     let parent = unsafe { libc::getppid() };
     let mut first_step = takeover;
@@ -104,13 +114,45 @@ pub fn run_participant_with(
         // (a sample outlives its publisher only once the subscriber has connected).
     }
 
+    // A step tick whose inputs are not all on the bus yet (see `runtime::dataflow`).
+    let mut pending: Option<Tick> = None;
     loop {
+        let next_tick = || -> Result<Option<Tick>, String> {
+            while let Some(t) = ticks
+                .receive()
+                .map_err(|e| format!("receiving a tick failed: {e:?}"))?
+            {
+                let t = *t.payload();
+                if t.epoch == epoch || t.epoch == ALL_EPOCHS {
+                    return Ok(Some(t));
+                }
+            }
+            Ok(None)
+        };
         let tick = waiter.wait(
             || {
-                ticks
-                    .receive()
-                    .map(|s| s.map(|s| *s.payload()))
-                    .map_err(|e| format!("receiving a tick failed: {e:?}"))
+                let tick = match pending.take() {
+                    Some(t) => match next_tick()? {
+                        // A stop or abort behind a waiting step goes first.
+                        Some(later) if later.phase != phase::STEP => return Ok(Some(later)),
+                        Some(later) => {
+                            return Err(format!(
+                                "step tick {} came while step {} waited for its inputs",
+                                later.step, t.step
+                            ))
+                        }
+                        None => t,
+                    },
+                    None => match next_tick()? {
+                        Some(t) => t,
+                        None => return Ok(None),
+                    },
+                };
+                if tick.phase == phase::STEP && !flow.inputs_ready(tick.step) {
+                    pending = Some(tick);
+                    return Ok(None);
+                }
+                Ok(Some(tick))
             },
             || {
                 // The launcher is our parent; if it is gone, nobody will stop us.
@@ -139,9 +181,6 @@ pub fn run_participant_with(
                 return Err(e);
             }
         };
-        if tick.epoch != epoch && tick.epoch != ALL_EPOCHS {
-            continue;
-        }
         let (result, end) = match (&mut stepper, tick.phase) {
             (Err(e), _) => (Err(e.clone()), Some(LoopEnd::Faulted(e.clone()))),
             (Ok(s), phase::HELLO) => (Ok(s.hello()), None),
@@ -172,12 +211,17 @@ pub fn run_participant_with(
                 (Ok(String::new()), Some(LoopEnd::Aborted))
             }
         };
+        if result.is_ok() && matches!(tick.phase, phase::INIT | phase::STEP) {
+            flow.published(tick.step, tick.phase == phase::INIT)?;
+        }
         let (code, text, end) = match result {
             Ok(text) => (status::OK, text, end),
             Err(e) => (status::FAULT, e.clone(), Some(LoopEnd::Faulted(e))),
         };
         send_ack(&acks, tick.step, tick.phase, code, epoch, &text)?;
-        bell.ring()?;
+        if tick.phase != phase::STEP || code != status::OK || countdown.is_last() {
+            bell.ring()?;
+        }
         probe(&tick);
         if let Some(end) = end {
             return Ok(end);

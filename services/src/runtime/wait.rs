@@ -223,3 +223,38 @@ impl<S: Service> Doorbell<S> {
         }
     }
 }
+
+/// The scheduler's ack countdown (in the run's doorbell segment): the scheduler arms it with
+/// the number of acks a step barrier waits for, and only the participant whose ack is the last
+/// wakes it. Without it every ack of a stage of three wakes the scheduler, which finds the
+/// barrier still closed and sleeps again: two context switches per extra member on one core.
+pub struct AckCountdown {
+    segment: Option<DoorbellSegment>,
+}
+
+impl AckCountdown {
+    /// The countdown of the run (nothing to count for `spin`, which rings nobody).
+    pub fn open<S: Service>(node: &Node<S>, strategy: WaitStrategy) -> Result<Self, String> {
+        let segment = match strategy {
+            WaitStrategy::Spin => None,
+            _ => Some(DoorbellSegment::open(&prefix_of(node))?),
+        };
+        Ok(Self { segment })
+    }
+
+    /// Scheduler: the next barrier waits for `n` acks (call before its ticks go out).
+    pub fn arm(&self, n: u32) {
+        if let Some(seg) = &self.segment {
+            futex::arm_countdown(seg.countdown(), n);
+        }
+    }
+
+    /// Participant, after its step ack: true if it should wake the scheduler (its ack was the
+    /// last of the barrier, or the count is off; see [`futex::count_down`]).
+    #[must_use]
+    pub fn is_last(&self) -> bool {
+        self.segment
+            .as_ref()
+            .is_none_or(|seg| futex::count_down(seg.countdown()))
+    }
+}
