@@ -16,9 +16,24 @@ const WORDS: usize = 1024;
 pub const STAMP_WORDS: usize = 64;
 /// The stamp word holding k + 1 once the ticks of step k are out.
 pub const TICKED: usize = 0;
+/// Role lanes after the stamp words, one cache line each, in the scheduler's slot order.
+pub const LANES: usize = 32;
+const STAMPS_AT: usize = WORDS * 4 + 64;
+const LANES_AT: usize = STAMPS_AT + STAMP_WORDS * 8;
 /// The doorbell words, one cache line holding the ack countdown (outside the hashed range,
-/// so no ring ever touches it), then the stamp words.
-const SIZE: usize = WORDS * 4 + 64 + STAMP_WORDS * 8;
+/// so no ring ever touches it), the stamp words, then the role lanes.
+const SIZE: usize = LANES_AT + LANES * 64;
+
+/// The step hand-off words of one role (see [`crate::runtime::dataflow`]).
+#[repr(C, align(64))]
+pub struct Lane {
+    /// Epoch of the bound process (low 32 bits) and of its shadow + 1 (high 32 bits, 0: none).
+    pub bound: AtomicU64,
+    /// k + 1 once the bound process has acknowledged step k.
+    pub acked: AtomicU64,
+    /// k + 1 once the shadow has acknowledged step k.
+    pub shadow_acked: AtomicU64,
+}
 
 /// A mapping of the run's doorbell segment.
 pub struct DoorbellSegment {
@@ -93,14 +108,23 @@ impl DoorbellSegment {
     #[must_use]
     pub fn stamp(&self, i: usize) -> &AtomicU64 {
         assert!(i < STAMP_WORDS, "stamp word {i} of {STAMP_WORDS}");
-        // SAFETY: 8-aligned (page-aligned mapping, offset WORDS * 4 + 64) and inside it.
+        // SAFETY: 8-aligned (page-aligned mapping, offset STAMPS_AT) and inside it.
         unsafe {
             &*self
                 .base
                 .cast::<u8>()
-                .add(WORDS * 4 + 64 + 8 * i)
+                .add(STAMPS_AT + 8 * i)
                 .cast::<AtomicU64>()
         }
+    }
+
+    /// The lane of scheduler slot `i` (< [`LANES`]).
+    #[must_use]
+    pub fn lane(&self, i: usize) -> &Lane {
+        assert!(i < LANES, "lane {i} of {LANES}");
+        // SAFETY: 64-aligned (page-aligned mapping, LANES_AT a multiple of 64), inside it;
+        // Lane is three atomics, valid for any bit pattern (zero-filled at creation).
+        unsafe { &*self.base.cast::<u8>().add(LANES_AT + 64 * i).cast::<Lane>() }
     }
 
     /// The scheduler's ack countdown: the acks the open barrier still waits for.

@@ -547,8 +547,11 @@ impl Scheduler {
         slot.binding.pid = pid;
         self.watch.bind(d, pid);
         if !slot.done && self.stages[slot.binding.stage].contains(&d) {
-            send_tick(&slot.ticks, k, ph, epoch)
-                .and_then(|()| slot.bell.ring())
+            // Step k is released already: binding the lane lets the replacement run it.
+            let shadow = slot.shadow.as_ref().filter(|s| !s.done).map(|s| s.epoch);
+            self.flow.bind(d, epoch, shadow);
+            slot.bell
+                .ring()
                 .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
         }
         let event = RoleEvent {
@@ -737,31 +740,26 @@ impl Scheduler {
             let slot = &mut self.slots[i];
             slot.done = false;
             slot.counted = false;
+            if let Some(sh) = slot.shadow.as_mut() {
+                sh.done = ph == phase::STOP || sh.ended.is_some();
+            }
+            if ph == phase::STEP {
+                // A step is released in the lanes, not by a tick message (below).
+                let shadow = slot.shadow.as_ref().filter(|s| !s.done).map(|s| s.epoch);
+                self.flow.bind(i, slot.binding.epoch, shadow);
+                continue;
+            }
             let epoch = if ph == phase::STOP {
                 ALL_EPOCHS
             } else {
                 slot.binding.epoch
             };
-            if let Some(sh) = slot.shadow.as_mut() {
-                sh.done = ph == phase::STOP || sh.ended.is_some();
-                if !sh.done {
-                    send_tick(&slot.ticks, k, ph, sh.epoch)
-                        .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
-                }
-            }
             send_tick(&slot.ticks, k, ph, epoch)
-                .and_then(|()| {
-                    // A step's ticks wake whoever's inputs are there (below); the rest are
-                    // woken by their last producer.
-                    if ph == phase::STEP {
-                        Ok(())
-                    } else {
-                        slot.bell.ring()
-                    }
-                })
+                .and_then(|()| slot.bell.ring())
                 .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
         }
         if ph == phase::STEP {
+            // Wakes whoever's inputs are there; the rest are woken by their last producer.
             self.flow
                 .ticked(k)
                 .map_err(|e| Fault::new("scheduler", k, FaultKind::Transport(e)))?;
@@ -780,6 +778,7 @@ impl Scheduler {
         let deadline = Instant::now() + timeout;
         let slots = &mut self.slots;
         let watch = &self.watch;
+        let flow = &self.flow;
         let parent = self.parent;
         let mut pending = ids.iter().filter(|&&i| !slots[i].counted).count();
         let poll_slots = std::cell::RefCell::new(slots);
@@ -816,6 +815,12 @@ impl Scheduler {
                                 "acknowledged phase {} of step {}, expected phase {ph} of step {k}", ack.phase, ack.step))));
                         }
                         slot.done = true;
+                    }
+                    if ph == phase::STEP {
+                        slot.done |= flow.acked(i, k, false);
+                        if let Some(sh) = slot.shadow.as_mut().filter(|s| !s.done) {
+                            sh.done = flow.acked(i, k, true);
+                        }
                     }
                     if slot.done && slot.shadow.as_ref().is_none_or(|s| s.done) {
                         slot.counted = true;

@@ -114,45 +114,27 @@ pub fn run_participant_with(
         // (a sample outlives its publisher only once the subscriber has connected).
     }
 
-    // A step tick whose inputs are not all on the bus yet (see `runtime::dataflow`).
-    let mut pending: Option<Tick> = None;
+    // The next step this process may run (a takeover runs whichever step is released).
+    let mut next_step = 0u64;
     loop {
-        let next_tick = || -> Result<Option<Tick>, String> {
-            while let Some(t) = ticks
-                .receive()
-                .map_err(|e| format!("receiving a tick failed: {e:?}"))?
-            {
-                let t = *t.payload();
-                if t.epoch == epoch || t.epoch == ALL_EPOCHS {
-                    return Ok(Some(t));
-                }
-            }
-            Ok(None)
-        };
         let tick = waiter.wait(
             || {
-                let tick = match pending.take() {
-                    Some(t) => match next_tick()? {
-                        // A stop or abort behind a waiting step goes first.
-                        Some(later) if later.phase != phase::STEP => return Ok(Some(later)),
-                        Some(later) => {
-                            return Err(format!(
-                                "step tick {} came while step {} waited for its inputs",
-                                later.step, t.step
-                            ))
-                        }
-                        None => t,
-                    },
-                    None => match next_tick()? {
-                        Some(t) => t,
-                        None => return Ok(None),
-                    },
-                };
-                if tick.phase == phase::STEP && !flow.inputs_ready(tick.step) {
-                    pending = Some(tick);
-                    return Ok(None);
+                // Hello, init, stop and abort come as iceoryx2 ticks; a step is released in
+                // the lane (see `runtime::dataflow`), and runs once its inputs are in.
+                while let Some(t) = ticks
+                    .receive()
+                    .map_err(|e| format!("receiving a tick failed: {e:?}"))?
+                {
+                    let t = *t.payload();
+                    if (t.epoch == epoch || t.epoch == ALL_EPOCHS) && t.phase != phase::STEP {
+                        return Ok(Some(t));
+                    }
                 }
-                Ok(Some(tick))
+                Ok(flow.runnable(epoch, next_step).map(|step| Tick {
+                    step,
+                    phase: phase::STEP,
+                    epoch,
+                }))
             },
             || {
                 // The launcher is our parent; if it is gone, nobody will stop us.
@@ -218,8 +200,15 @@ pub fn run_participant_with(
             Ok(text) => (status::OK, text, end),
             Err(e) => (status::FAULT, e.clone(), Some(LoopEnd::Faulted(e))),
         };
-        send_ack(&acks, tick.step, tick.phase, code, epoch, &text)?;
-        if tick.phase != phase::STEP || code != status::OK || countdown.is_last() {
+        if tick.phase == phase::STEP && code == status::OK {
+            // A step's ack is the lane word; only the barrier's last ack wakes the scheduler.
+            next_step = tick.step + 1;
+            flow.ack(tick.step);
+            if countdown.is_last() {
+                bell.ring()?;
+            }
+        } else {
+            send_ack(&acks, tick.step, tick.phase, code, epoch, &text)?;
             bell.ring()?;
         }
         probe(&tick);
