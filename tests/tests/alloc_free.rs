@@ -221,21 +221,14 @@ fn loop_allocations(wait: refuel::runtime::wait::WaitStrategy) -> Vec<(String, u
     });
     iso.remove_files();
     let per_sample = iceoryx2_allocations_per_sample::<ipc::Service>();
-    // Per step: a participant publishes its sample and its ack, the recorder its ack, the
-    // scheduler one tick per role; each sample costs iceoryx2 `per_sample` allocations.
+    // Per step: a participant publishes its sample (a step's release and ack are lane words),
+    // the recorder and the scheduler publish nothing; each sample costs iceoryx2 `per_sample`
+    // allocations.
     let steps = TO - FROM;
     let expected: Vec<(String, u64)> = roles
         .iter()
-        .map(|r| {
-            (
-                r.clone(),
-                steps * per_sample * if r == "recorder" { 1 } else { 2 },
-            )
-        })
-        .chain([(
-            "scheduler".to_string(),
-            steps * per_sample * roles.len() as u64,
-        )])
+        .map(|r| (r.clone(), steps * per_sample * u64::from(r != "recorder")))
+        .chain([("scheduler".to_string(), 0)])
         .collect();
     assert_eq!(
         counts, expected,

@@ -116,6 +116,9 @@ pub fn create_node<S: Service>(role: &str, config: &Config) -> Result<Node<S>, S
 /// Buffer of every subscriber: lockstep holds at most two samples per topic (the next-step
 /// state beside the current one); four leaves margin and a full buffer is a stamp fault.
 pub const SUBSCRIBER_BUFFER: usize = 4;
+/// Buffer of the recorder's subscribers: it lags at most
+/// [`crate::runtime::dataflow::RECORDER_LAG`] steps, plus the next state and margin.
+pub const RECORDER_BUFFER: usize = crate::runtime::dataflow::RECORDER_LAG as usize + 8;
 const MAX_PORTS: usize = 16;
 const MAX_NODES: usize = 32;
 
@@ -136,7 +139,7 @@ pub fn open_topic<S: Service, T: Topic>(
         .max_subscribers(MAX_PORTS)
         .max_nodes(MAX_NODES)
         .history_size(0)
-        .subscriber_max_buffer_size(SUBSCRIBER_BUFFER)
+        .subscriber_max_buffer_size(RECORDER_BUFFER)
         .enable_safe_overflow(control)
         .open_or_create();
     result.map_err(|e| match e {
@@ -195,9 +198,19 @@ pub fn subscriber<S: Service, T: Topic>(
     name: &str,
     control: bool,
 ) -> Result<Subscriber<S, T, ()>, String> {
+    subscriber_buffered(node, name, control, SUBSCRIBER_BUFFER)
+}
+
+/// Creates a subscriber holding up to `buffer` samples (at most [`RECORDER_BUFFER`]).
+pub fn subscriber_buffered<S: Service, T: Topic>(
+    node: &Node<S>,
+    name: &str,
+    control: bool,
+    buffer: usize,
+) -> Result<Subscriber<S, T, ()>, String> {
     open_topic::<S, T>(node, name, control)?
         .subscriber_builder()
-        .buffer_size(SUBSCRIBER_BUFFER)
+        .buffer_size(buffer)
         .create()
         .map_err(|e| format!("cannot create a subscriber on `{name}`: {e:?}"))
 }

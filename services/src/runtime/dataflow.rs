@@ -1,21 +1,29 @@
-//! Dataflow order within a step: the scheduler ticks every role of step k at once, and each
-//! role runs as soon as its inputs stamped k are on the bus; whoever completes a role's
-//! inputs (the scheduler's tick or the last producer's publish) wakes it.
+//! Dataflow order within a step: the scheduler releases step k to every role at once, and
+//! each role runs as soon as its inputs stamped k are on the bus; whoever completes a role's
+//! inputs (the release or the last producer's publish) wakes it.
 //!
 //! The stages of the scenario stay what they were, a validated order (a role reads same-step
 //! topics of earlier stages only, plant states of the previous step): the inputs a role takes
 //! are the same samples, stamp-checked on receipt, so the record is the same bit for bit. What
-//! goes is the scheduler's round trip between stages: one barrier per step instead of one per
-//! stage (the paper's scenario: 8 wake-ups per step instead of 12 on one core).
+//! goes is the scheduler's round trip between stages and the tick and ack messages of a step:
+//! one barrier per step, released and acknowledged in shared words.
 //!
-//! Readiness lives in stamp words of the run's doorbell segment
-//! ([`crate::runtime::futex::DoorbellSegment::stamp`]): [`TICKED`] holds k + 1 once step k's
-//! ticks are out; each topic's word holds its last sent stamp + 1. A publisher stores its
-//! word, then reads the others' (sequentially consistent), so of two producers finishing at
-//! once at least one sees the consumer ready. A wake-up is only a hint: a woken role re-checks
-//! its inputs, and a missed one costs one timed wait (20 ms), never a sample.
+//! The words live in the run's doorbell segment ([`crate::runtime::futex`]): [`TICKED`] holds
+//! k + 1 once step k is released, [`COMPLETED`] k + 1 once every role has acknowledged it,
+//! each topic's stamp word its last sent stamp + 1, and each role's [`Lane`] the epoch bound
+//! to it and its acks. A publisher stores its word, then reads the others' (sequentially
+//! consistent), so of two producers finishing at once at least one sees the consumer ready. A
+//! wake-up is only a hint: a woken role re-checks, and a missed one costs one timed wait
+//! (20 ms), never a sample.
+//!
+//! The recorder is outside the step barrier: it records every completed step (so a fault at
+//! step k leaves steps 0..k-1 on disk whatever the race), is woken every [`RECORDER_BATCH`]
+//! completed steps, and may lag at most [`RECORDER_LAG`] steps before the scheduler waits
+//! for it. On two cores it records while the roles step.
+//!
+//! [`Lane`]: crate::runtime::futex::Lane
 
-use crate::runtime::futex::{DoorbellSegment, LANES, STAMP_WORDS, TICKED};
+use crate::runtime::futex::{DoorbellSegment, COMPLETED, LANES, STAMP_WORDS, TICKED};
 use crate::runtime::registry::Registry;
 use crate::runtime::wait::{Doorbell, WaitStrategy};
 use crate::scenario::Scenario;
@@ -23,39 +31,38 @@ use iceoryx2::prelude::*;
 use refuel_schema::control::wake_service;
 use std::sync::atomic::Ordering;
 
-/// One input a step waits for: step k needs the topic's stamp word above k + `lead` (lead 1:
-/// the recorder waits for a plant's next state, so it records step k only once every role
-/// has done step k, and a fault at step k leaves the same record however the race goes).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Need {
-    word: usize,
-    lead: u64,
-}
+/// The scheduler wakes the recorder every this many completed steps.
+pub const RECORDER_BATCH: u64 = 16;
+/// Steps the recorder may lag behind the released one before the scheduler waits for it
+/// (its subscribers buffer [`crate::runtime::bus::RECORDER_BUFFER`] samples per topic).
+pub const RECORDER_LAG: u64 = 2 * RECORDER_BATCH;
 
-/// A process woken by this one's output.
+/// A process woken by this one's output: its wake name and the stamp words its step reads.
 #[derive(Debug, Clone, PartialEq, Eq)]
 struct Consumer {
     wake: String,
-    needs: Vec<Need>,
-    /// The lead with which it needs this output (the scheduler's tick: 0).
-    lead: u64,
+    needs: Vec<usize>,
 }
 
 /// Who a process waits for and whom it wakes, from the scenario (no allocation per step).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct FlowPlan {
-    /// What a step waits for.
-    needs: Vec<Need>,
+    /// Stamp words a step waits for (step k: each above k).
+    needs: Vec<usize>,
     /// Stamp word of the topic written (none for the recorder, a shadow, the scheduler).
     output: Option<usize>,
     /// True if the output is the next state (stamped k + 1 at step k).
     leads: bool,
-    /// The roles that read the output, the recorder included.
+    /// The roles that read the output.
     consumers: Vec<Consumer>,
     /// Lane of the role (its slot in the scheduler's order: stages, then the recorder).
     lane: Option<usize>,
     /// True for a shadow (it answers in the lane's shadow words).
     shadow: bool,
+    /// True for the recorder (it runs completed steps, see the module doc).
+    recorder: bool,
+    /// The scheduler's doorbell to the recorder.
+    recorder_wake: Option<String>,
 }
 
 impl FlowPlan {
@@ -65,13 +72,13 @@ impl FlowPlan {
         Self::default()
     }
 
-    /// Stamp word of `topic` (the scenario's topic list, after [`TICKED`]).
+    /// Stamp word of `topic` (the scenario's topic list, between [`TICKED`] and [`COMPLETED`]).
     fn word(scenario: &Scenario, topic: &str) -> Result<usize, String> {
-        if scenario.topics.len() >= STAMP_WORDS {
+        if scenario.topics.len() + 2 > STAMP_WORDS {
             return Err(format!(
                 "{} topics; the dataflow words hold at most {}",
                 scenario.topics.len(),
-                STAMP_WORDS - 1
+                STAMP_WORDS - 2
             ));
         }
         scenario
@@ -82,44 +89,12 @@ impl FlowPlan {
             .ok_or_else(|| format!("topic `{topic}` has no writer in the scenario"))
     }
 
-    /// True if `topic` is a next-step state (its writer's service leads).
-    fn topic_leads(scenario: &Scenario, registry: &Registry, topic: &str) -> bool {
-        scenario
-            .topics
-            .iter()
-            .find(|b| b.name == topic)
-            .and_then(|b| scenario.roles.get(&b.writer))
-            .and_then(|r| registry.get(&r.service))
-            .is_some_and(|e| e.leads)
-    }
-
-    fn role_needs(scenario: &Scenario, role: &str) -> Result<Vec<Need>, String> {
+    fn role_needs(scenario: &Scenario, role: &str) -> Result<Vec<usize>, String> {
         let r = scenario
             .roles
             .get(role)
             .ok_or_else(|| format!("scenario has no role `{role}`"))?;
-        r.reads
-            .iter()
-            .map(|t| {
-                Ok(Need {
-                    word: Self::word(scenario, t)?,
-                    lead: 0,
-                })
-            })
-            .collect()
-    }
-
-    fn recorder_needs(scenario: &Scenario, registry: &Registry) -> Result<Vec<Need>, String> {
-        scenario
-            .topics
-            .iter()
-            .map(|t| {
-                Ok(Need {
-                    word: Self::word(scenario, &t.name)?,
-                    lead: u64::from(Self::topic_leads(scenario, registry, &t.name)),
-                })
-            })
-            .collect()
+        r.reads.iter().map(|t| Self::word(scenario, t)).collect()
     }
 
     /// The lane of `role`: its position in the stages, the recorder after every role.
@@ -141,27 +116,17 @@ impl FlowPlan {
             .ok_or_else(|| format!("role `{role}` is in no stage"))
     }
 
-    /// Every consumer of `topic` (roles that read it, then the recorder).
-    fn consumers_of(
-        scenario: &Scenario,
-        registry: &Registry,
-        topic: &str,
-    ) -> Result<Vec<Consumer>, String> {
+    /// The roles that read `topic`.
+    fn consumers_of(scenario: &Scenario, topic: &str) -> Result<Vec<Consumer>, String> {
         let mut out = Vec::new();
         for (role, r) in &scenario.roles {
             if r.reads.iter().any(|t| t == topic) {
                 out.push(Consumer {
                     wake: wake_service(role),
                     needs: Self::role_needs(scenario, role)?,
-                    lead: 0,
                 });
             }
         }
-        out.push(Consumer {
-            wake: wake_service("recorder"),
-            needs: Self::recorder_needs(scenario, registry)?,
-            lead: u64::from(Self::topic_leads(scenario, registry, topic)),
-        });
         Ok(out)
     }
 
@@ -170,8 +135,8 @@ impl FlowPlan {
         let lane = Some(Self::lane_of(scenario, role)?);
         if role == "recorder" {
             return Ok(Self {
-                needs: Self::recorder_needs(scenario, registry)?,
                 lane,
+                recorder: true,
                 ..Self::default()
             });
         }
@@ -179,10 +144,10 @@ impl FlowPlan {
         Ok(Self {
             needs: Self::role_needs(scenario, role)?,
             output: Some(Self::word(scenario, &r.writes)?),
-            leads: Self::topic_leads(scenario, registry, &r.writes),
-            consumers: Self::consumers_of(scenario, registry, &r.writes)?,
+            leads: registry.get(&r.service).is_some_and(|e| e.leads),
+            consumers: Self::consumers_of(scenario, &r.writes)?,
             lane,
-            shadow: false,
+            ..Self::default()
         })
     }
 
@@ -201,35 +166,35 @@ impl FlowPlan {
         })
     }
 
-    /// The scheduler's plan: every role is its consumer (through the tick). The recorder is
-    /// not: at the tick of step k no role has done step k, so the recorder is never ready
-    /// then; its last producer wakes it.
+    /// The scheduler's plan: every role is its consumer (through the release), and it wakes
+    /// the recorder.
     pub fn for_scheduler(scenario: &Scenario) -> Result<Self, String> {
         let mut consumers = Vec::new();
         for role in scenario.roles.keys() {
             consumers.push(Consumer {
                 wake: wake_service(role),
                 needs: Self::role_needs(scenario, role)?,
-                lead: 0,
             });
         }
-        Self::lane_of(scenario, "recorder")?;
         Ok(Self {
             consumers,
+            lane: Some(Self::lane_of(scenario, "recorder")?),
+            recorder_wake: Some(wake_service("recorder")),
             ..Self::default()
         })
     }
 }
 
-/// A process's view of the stamp words, with a doorbell per consumer.
+/// A process's view of the step words, with a doorbell per consumer.
 pub struct Dataflow<S: Service> {
     segment: DoorbellSegment,
     plan: FlowPlan,
     bells: Vec<Doorbell<S>>,
+    recorder_bell: Option<Doorbell<S>>,
 }
 
 impl<S: Service> Dataflow<S> {
-    /// Opens the run's stamp words and a doorbell to each consumer of `plan`.
+    /// Opens the run's step words and a doorbell to each consumer of `plan`.
     pub fn open(node: &Node<S>, strategy: WaitStrategy, plan: FlowPlan) -> Result<Self, String> {
         let prefix = node.config().global.prefix.to_string();
         let bells = plan
@@ -237,34 +202,32 @@ impl<S: Service> Dataflow<S> {
             .iter()
             .map(|c| Doorbell::new(node, strategy, &c.wake))
             .collect::<Result<_, _>>()?;
+        let recorder_bell = plan
+            .recorder_wake
+            .as_ref()
+            .map(|w| Doorbell::new(node, strategy, w))
+            .transpose()?;
         Ok(Self {
             segment: DoorbellSegment::open(&prefix)?,
             plan,
             bells,
+            recorder_bell,
         })
     }
 
-    fn ready(&self, needs: &[Need], k: u64) -> bool {
+    fn ready(&self, needs: &[usize], k: u64) -> bool {
         needs
             .iter()
-            .all(|n| self.segment.stamp(n.word).load(Ordering::SeqCst) > k + n.lead)
+            .all(|&w| self.segment.stamp(w).load(Ordering::SeqCst) > k)
     }
 
-    /// True once everything step k waits for is on the bus.
-    #[must_use]
-    pub fn inputs_ready(&self, k: u64) -> bool {
-        self.ready(&self.plan.needs, k)
-    }
-
-    /// Wakes each consumer that the sample stamped `stamp` (or the tick of step `stamp`)
-    /// made ready for its step `stamp - lead`.
-    fn wake_ready(&self, stamp: u64) -> Result<(), String> {
-        let ticked = self.segment.stamp(TICKED).load(Ordering::SeqCst);
+    /// Wakes each consumer that is ready for step `k` (released, inputs in).
+    fn wake_ready(&self, k: u64) -> Result<(), String> {
+        if self.segment.stamp(TICKED).load(Ordering::SeqCst) <= k {
+            return Ok(());
+        }
         for (c, bell) in self.plan.consumers.iter().zip(&self.bells) {
-            let Some(k) = stamp.checked_sub(c.lead) else {
-                continue;
-            };
-            if ticked > k && self.ready(&c.needs, k) {
+            if self.ready(&c.needs, k) {
                 bell.ring()?;
             }
         }
@@ -287,8 +250,8 @@ impl<S: Service> Dataflow<S> {
         self.wake_ready(stamp)
     }
 
-    /// Scheduler: step k is released (every lane's binding is set); wakes every role
-    /// whose inputs are there.
+    /// Scheduler: step k is released (every lane's binding is set); wakes every role whose
+    /// inputs are there.
     pub fn ticked(&self, k: u64) -> Result<(), String> {
         self.segment
             .stamp(TICKED)
@@ -296,10 +259,43 @@ impl<S: Service> Dataflow<S> {
         self.wake_ready(k)
     }
 
-    /// Participant serving `epoch`: the step to run now, if any: the released step k, when
-    /// k >= `next` (not run yet), the lane is bound to this process and the inputs are in.
+    /// Scheduler: every role has acknowledged step k; wakes the recorder at a batch's end.
+    pub fn completed(&self, k: u64) -> Result<(), String> {
+        self.segment
+            .stamp(COMPLETED)
+            .fetch_max(k + 1, Ordering::SeqCst);
+        match &self.recorder_bell {
+            Some(bell) if (k + 1) % RECORDER_BATCH == 0 => bell.ring(),
+            _ => Ok(()),
+        }
+    }
+
+    /// Scheduler: wakes the recorder now (it is waited for).
+    pub fn wake_recorder(&self) -> Result<(), String> {
+        self.recorder_bell.as_ref().map_or(Ok(()), Doorbell::ring)
+    }
+
+    /// Scheduler: the recorder's lane.
+    #[must_use]
+    pub fn recorder_lane(&self) -> Option<usize> {
+        self.plan.recorder_wake.as_ref().and(self.plan.lane)
+    }
+
+    /// True for the recorder's plan.
+    #[must_use]
+    pub fn is_recorder(&self) -> bool {
+        self.plan.recorder
+    }
+
+    /// Participant serving `epoch`: the step to run now, if any. A role runs the released
+    /// step k when k >= `next` (not run yet), its lane is bound to this process and its
+    /// inputs are in; the recorder runs step `next` once that step is completed.
     #[must_use]
     pub fn runnable(&self, epoch: u32, next: u64) -> Option<u64> {
+        if self.plan.recorder {
+            let done = self.segment.stamp(COMPLETED).load(Ordering::SeqCst);
+            return (next < done).then_some(next);
+        }
         let lane = self.segment.lane(self.plan.lane?);
         let k = self
             .segment
@@ -312,7 +308,7 @@ impl<S: Service> Dataflow<S> {
         } else {
             bound as u32 == epoch
         };
-        (k >= next && mine && self.inputs_ready(k)).then_some(k)
+        (k >= next && mine && self.ready(&self.plan.needs, k)).then_some(k)
     }
 
     /// Participant: step k is done (the scheduler reads it in [`Dataflow::acked`]).

@@ -14,8 +14,10 @@ use std::time::Duration;
 const WORDS: usize = 1024;
 /// Stamp words (`u64`) after the countdown line: [`TICKED`], then one per topic.
 pub const STAMP_WORDS: usize = 64;
-/// The stamp word holding k + 1 once the ticks of step k are out.
+/// The stamp word holding k + 1 once step k is released.
 pub const TICKED: usize = 0;
+/// The stamp word holding k + 1 once every role has acknowledged step k.
+pub const COMPLETED: usize = STAMP_WORDS - 1;
 /// Role lanes after the stamp words, one cache line each, in the scheduler's slot order.
 pub const LANES: usize = 32;
 const STAMPS_AT: usize = WORDS * 4 + 64;

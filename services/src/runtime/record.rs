@@ -79,7 +79,12 @@ pub struct Tap<S: Service, T: Topic> {
 impl<S: Service, T: Topic> Tap<S, T> {
     /// Subscribes to `topic` and creates `<dir>/<topic>.csv` with its header.
     pub fn create(node: &Node<S>, topic: &str, dir: &Path, dt_s: f64) -> Result<Self, String> {
-        let sub = crate::runtime::bus::subscriber::<S, T>(node, topic, false)?;
+        let sub = crate::runtime::bus::subscriber_buffered::<S, T>(
+            node,
+            topic,
+            false,
+            crate::runtime::bus::RECORDER_BUFFER,
+        )?;
         let path = dir.join(format!("{}.csv", topic.replace('/', "_")));
         let file =
             File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;

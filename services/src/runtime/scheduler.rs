@@ -20,7 +20,7 @@
 use crate::fault::{Fault, FaultKind};
 use crate::runtime::bus::{self, BusIsolation};
 use crate::runtime::control::send_tick;
-use crate::runtime::dataflow::{Dataflow, FlowPlan};
+use crate::runtime::dataflow::{Dataflow, FlowPlan, RECORDER_LAG};
 use crate::runtime::shadow::SHADOW_HELLO;
 use crate::runtime::wait::{AckCountdown, Doorbell, Waiter};
 use crate::scenario::OnCrash;
@@ -307,8 +307,9 @@ impl Scheduler {
             stages.push(ids);
         }
         stages.push(vec![add("recorder", "recorder", scenario.stages.len())?]);
-        // The step barrier: every role and the recorder at once, in dataflow order.
-        stages.push((0..slots.len()).collect());
+        // The step barrier: every role at once, in dataflow order (the recorder follows
+        // outside it, see `runtime::dataflow`).
+        stages.push((0..slots.len() - 1).collect());
         let waiter = Waiter::new(&node, wait, scenario.run.tuning, SCHEDULER_WAKE_SERVICE)?;
         let countdown = AckCountdown::open(&node, wait)?;
         let flow = Dataflow::open(&node, wait, FlowPlan::for_scheduler(scenario)?)?;
@@ -611,7 +612,11 @@ impl Scheduler {
                 return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
             }
             self.rebind_at_boundary(k)?;
+            self.wait_for_recorder(k)?;
             self.barrier(step_group, k, phase::STEP)?;
+            self.flow
+                .completed(k)
+                .map_err(|e| Fault::new("scheduler", k, FaultKind::Transport(e)))?;
         }
         self.stepping_time = stepping.elapsed();
         self.tick_and_wait(&all, self.n_steps, phase::STOP, self.stage_timeout)?;
@@ -710,6 +715,25 @@ impl Scheduler {
         }
         self.stages[stage] = ids;
         result
+    }
+
+    /// Before releasing step k: the recorder may lag [`RECORDER_LAG`] steps at most (its
+    /// subscribers hold that many samples); waits until it has recorded step k - lag.
+    fn wait_for_recorder(&mut self, k: u64) -> Result<(), Fault> {
+        let (Some(due), Some(rec)) = (k.checked_sub(RECORDER_LAG), self.flow.recorder_lane())
+        else {
+            return Ok(());
+        };
+        if self.flow.acked(rec, due, false) {
+            return Ok(());
+        }
+        self.flow
+            .wake_recorder()
+            .map_err(|e| Fault::new("recorder", k, FaultKind::Transport(e)))?;
+        let slot = &mut self.slots[rec];
+        slot.done = false;
+        slot.counted = false;
+        self.wait_acks(&[rec], due, phase::STEP, self.stage_timeout)
     }
 
     fn tick_and_wait(

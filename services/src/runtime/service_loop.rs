@@ -119,8 +119,17 @@ pub fn run_participant_with(
     loop {
         let tick = waiter.wait(
             || {
-                // Hello, init, stop and abort come as iceoryx2 ticks; a step is released in
-                // the lane (see `runtime::dataflow`), and runs once its inputs are in.
+                // A step is released in the lane (see `runtime::dataflow`) and runs once its
+                // inputs are in; it goes first, so the recorder records every completed step
+                // before it acts on a stop or an abort. Hello, init, stop and abort come as
+                // iceoryx2 ticks.
+                if let Some(step) = flow.runnable(epoch, next_step) {
+                    return Ok(Some(Tick {
+                        step,
+                        phase: phase::STEP,
+                        epoch,
+                    }));
+                }
                 while let Some(t) = ticks
                     .receive()
                     .map_err(|e| format!("receiving a tick failed: {e:?}"))?
@@ -130,11 +139,7 @@ pub fn run_participant_with(
                         return Ok(Some(t));
                     }
                 }
-                Ok(flow.runnable(epoch, next_step).map(|step| Tick {
-                    step,
-                    phase: phase::STEP,
-                    epoch,
-                }))
+                Ok(None)
             },
             || {
                 // The launcher is our parent; if it is gone, nobody will stop us.
@@ -201,10 +206,16 @@ pub fn run_participant_with(
             Err(e) => (status::FAULT, e.clone(), Some(LoopEnd::Faulted(e))),
         };
         if tick.phase == phase::STEP && code == status::OK {
-            // A step's ack is the lane word; only the barrier's last ack wakes the scheduler.
+            // A step's ack is the lane word; only the barrier's last ack wakes the scheduler
+            // (the recorder, outside the barrier, wakes it when it has caught up).
             next_step = tick.step + 1;
             flow.ack(tick.step);
-            if countdown.is_last() {
+            let wake = if flow.is_recorder() {
+                flow.runnable(epoch, next_step).is_none()
+            } else {
+                countdown.is_last()
+            };
+            if wake {
                 bell.ring()?;
             }
         } else {
