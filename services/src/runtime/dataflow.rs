@@ -311,6 +311,41 @@ impl<S: Service> Dataflow<S> {
         (k >= next && mine && self.ready(&self.plan.needs, k)).then_some(k)
     }
 
+    /// Participant: true if the scheduler sent a tick message since `seen` was taken (or the
+    /// process has no lane); updates `seen`.
+    pub fn ticks_pending(&self, seen: &mut u64) -> bool {
+        let Some(i) = self.plan.lane else {
+            return true;
+        };
+        let sent = self.segment.lane(i).ticks_sent.load(Ordering::Acquire);
+        std::mem::replace(seen, sent) != sent
+    }
+
+    /// Participant: an ack message is sent.
+    pub fn sent_ack(&self) {
+        if let Some(i) = self.plan.lane {
+            self.segment
+                .lane(i)
+                .acks_sent
+                .fetch_add(1, Ordering::AcqRel);
+        }
+    }
+
+    /// Scheduler: a tick message is sent to lane `i`.
+    pub fn sent_tick(&self, i: usize) {
+        self.segment
+            .lane(i)
+            .ticks_sent
+            .fetch_add(1, Ordering::AcqRel);
+    }
+
+    /// Scheduler: true if lane `i`'s processes sent an ack message since `seen` was taken;
+    /// updates `seen`.
+    pub fn acks_pending(&self, i: usize, seen: &mut u64) -> bool {
+        let sent = self.segment.lane(i).acks_sent.load(Ordering::Acquire);
+        std::mem::replace(seen, sent) != sent
+    }
+
     /// Participant: step k is done (the scheduler reads it in [`Dataflow::acked`]).
     pub fn ack(&self, k: u64) {
         if let Some(i) = self.plan.lane {

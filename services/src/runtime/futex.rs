@@ -35,6 +35,12 @@ pub struct Lane {
     pub acked: AtomicU64,
     /// k + 1 once the shadow has acknowledged step k.
     pub shadow_acked: AtomicU64,
+    /// Tick messages the scheduler has sent the role (bumped after each send): a waiting
+    /// process looks at its tick queue only when this moved.
+    pub ticks_sent: AtomicU64,
+    /// Ack messages the role's processes have sent (bumped after each send): the scheduler
+    /// looks at the role's ack queue only when this moved.
+    pub acks_sent: AtomicU64,
 }
 
 /// A mapping of the run's doorbell segment.

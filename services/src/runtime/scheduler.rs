@@ -88,6 +88,8 @@ struct Slot {
     shadow: Option<ShadowSlot>,
     /// This step's barrier has counted the role (and its shadow) as done.
     counted: bool,
+    /// The lane's ack-message count when the ack queue was last looked at.
+    acks_seen: u64,
 }
 
 /// A shadow process beside a role.
@@ -296,6 +298,7 @@ impl Scheduler {
                 shadow_candidate: None,
                 shadow: None,
                 counted: false,
+                acks_seen: 0,
             });
             Ok(slots.len() - 1)
         };
@@ -385,6 +388,7 @@ impl Scheduler {
                 let slot = &self.slots[i];
                 let _ =
                     send_tick(&slot.ticks, k, phase::STOP, epoch).and_then(|()| slot.bell.ring());
+                self.flow.sent_tick(i);
                 let b = &self.slots[i].binding;
                 let event = RoleEvent {
                     kind: "refused".into(),
@@ -446,11 +450,13 @@ impl Scheduler {
                 let promoted = slot.shadow.take();
                 if let Some(sh) = &promoted {
                     let _ = send_tick(&slot.ticks, k, phase::STOP, sh.epoch);
+                    self.flow.sent_tick(i);
                 }
                 let (old_epoch, old_pid) = (slot.binding.epoch, slot.binding.pid);
                 send_tick(&slot.ticks, k, phase::STOP, old_epoch)
                     .and_then(|()| slot.bell.ring())
                     .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
+                self.flow.sent_tick(i);
                 slot.binding.epoch = epoch;
                 slot.binding.pid = pid;
                 self.watch.bind(i, pid);
@@ -628,7 +634,7 @@ impl Scheduler {
         let deadline = Instant::now() + self.connect_timeout;
         loop {
             let mut all_done = true;
-            for slot in &mut self.slots {
+            for (i, slot) in self.slots.iter_mut().enumerate() {
                 if slot.done {
                     continue;
                 }
@@ -652,6 +658,7 @@ impl Scheduler {
                 if !slot.done {
                     all_done = false;
                     let _ = send_tick(&slot.ticks, 0, phase::HELLO, slot.binding.epoch);
+                    self.flow.sent_tick(i);
                     let _ = slot.bell.ring();
                 }
             }
@@ -779,7 +786,10 @@ impl Scheduler {
                 slot.binding.epoch
             };
             send_tick(&slot.ticks, k, ph, epoch)
-                .and_then(|()| slot.bell.ring())
+                .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
+            self.flow.sent_tick(i);
+            slot.bell
+                .ring()
                 .map_err(|e| Fault::new(&slot.binding.role, k, FaultKind::Transport(e)))?;
         }
         if ph == phase::STEP {
@@ -806,15 +816,23 @@ impl Scheduler {
         let parent = self.parent;
         let mut pending = ids.iter().filter(|&&i| !slots[i].counted).count();
         let poll_slots = std::cell::RefCell::new(slots);
+        let drain_all = std::cell::Cell::new(false);
         self.waiter.wait(
             || {
+                let drain = drain_all.replace(false);
                 let mut slots = poll_slots.borrow_mut();
                 for &i in ids {
                     let slot = &mut slots[i];
                     if slot.counted {
                         continue;
                     }
-                    while let Ok(Some(ack)) = slot.acks.receive() {
+                    // The ack queue is looked at when the lane says a message came, and every
+                    // check period (a process without a lane says so only there).
+                    let look = flow.acks_pending(i, &mut slot.acks_seen) || drain;
+                    while look {
+                        let Ok(Some(ack)) = slot.acks.receive() else {
+                            break;
+                        };
                         if let Some(sh) = slot.shadow.as_mut().filter(|s| s.epoch == ack.epoch) {
                             if ack.status != status::OK {
                                 sh.ended = Some(format!("faulted: {}", read_text(&ack.message)));
@@ -854,6 +872,7 @@ impl Scheduler {
                 Ok((pending == 0).then_some(()))
             },
             || {
+                drain_all.set(true);
                 let mut slots = poll_slots.borrow_mut();
                 for &i in ids {
                     if let Some(sh) = slots[i].shadow.as_mut().filter(|s| !s.done && !pid_alive(s.pid)) {
@@ -901,9 +920,10 @@ impl Scheduler {
 
     /// Sends an abort tick to every role (the recorder flushes) and waits briefly for acks.
     fn abort_all(&mut self) {
-        for slot in &mut self.slots {
+        for (i, slot) in self.slots.iter_mut().enumerate() {
             slot.done = false;
             let _ = send_tick(&slot.ticks, 0, phase::ABORT, ALL_EPOCHS);
+            self.flow.sent_tick(i);
             let _ = slot.bell.ring();
         }
         let deadline = Instant::now() + Duration::from_secs(1);

@@ -109,6 +109,7 @@ pub fn run_participant_with(
             Err(e) => (status::FAULT, e.clone()),
         };
         send_ack(&acks, 0, phase::HELLO, code, epoch, &text)?;
+        flow.sent_ack();
         bell.ring()?;
         // A refused candidate stays until the scheduler has read its hello and stops it
         // (a sample outlives its publisher only once the subscriber has connected).
@@ -116,6 +117,9 @@ pub fn run_participant_with(
 
     // The next step this process may run (a takeover runs whichever step is released).
     let mut next_step = 0u64;
+    // The lane's tick-message count when the tick queue was last looked at.
+    let mut ticks_seen = 0u64;
+    let mut ticks_queued = true;
     loop {
         let tick = waiter.wait(
             || {
@@ -130,6 +134,12 @@ pub fn run_participant_with(
                         epoch,
                     }));
                 }
+                // The tick queue is looked at while it may hold a tick: after the lane said
+                // one was sent, until a receive finds it empty.
+                ticks_queued |= flow.ticks_pending(&mut ticks_seen);
+                if !ticks_queued {
+                    return Ok(None);
+                }
                 while let Some(t) = ticks
                     .receive()
                     .map_err(|e| format!("receiving a tick failed: {e:?}"))?
@@ -139,6 +149,7 @@ pub fn run_participant_with(
                         return Ok(Some(t));
                     }
                 }
+                ticks_queued = false;
                 Ok(None)
             },
             || {
@@ -220,6 +231,7 @@ pub fn run_participant_with(
             }
         } else {
             send_ack(&acks, tick.step, tick.phase, code, epoch, &text)?;
+            flow.sent_ack();
             bell.ring()?;
         }
         probe(&tick);

@@ -168,7 +168,8 @@ impl<S: Service> Waiter<S> {
             if let Some(v) = poll()? {
                 return Ok(v);
             }
-            if (polls > self.tuning.pure_spin_polls || !spinning) && Instant::now() >= next_check {
+            // A spinning wait reads the clock every 64th poll (a read is ~25 ns, a poll less).
+            if (!spinning || polls % 64 == 0) && Instant::now() >= next_check {
                 check()?;
                 next_check = Instant::now() + CHECK_PERIOD;
             }
