@@ -816,7 +816,10 @@ impl Scheduler {
         let parent = self.parent;
         let mut pending = ids.iter().filter(|&&i| !slots[i].counted).count();
         let poll_slots = std::cell::RefCell::new(slots);
-        let drain_all = std::cell::Cell::new(false);
+        // Every ack queue is also looked at in the first poll of every 64th step (and of any
+        // other phase) and every check period: a process without a lane (its scenario did not
+        // load) announces nothing there.
+        let drain_all = std::cell::Cell::new(ph != phase::STEP || k % 64 == 0);
         self.waiter.wait(
             || {
                 let drain = drain_all.replace(false);
