@@ -220,6 +220,10 @@ pub fn run_scheduler(registry: &Registry, args: &SchedulerArgs) -> anyhow::Resul
     let mut scheduler =
         Scheduler::new(&scenario, &isolation).map_err(|e| anyhow::anyhow!("scheduler: {e}"))?;
     scheduler.set_event_log(args.common.out.join(EVENT_LOG));
+    if args.pace.is_some() {
+        // Paced: the scheduler holds every step to the clock.
+        scheduler.set_window(1);
+    }
     let mut probe = StepProbe::new(
         scenario.run.dt_s,
         scenario.run.n_steps,

@@ -25,7 +25,7 @@
 
 use crate::runtime::futex::{DoorbellSegment, COMPLETED, LANES, STAMP_WORDS, TICKED};
 use crate::runtime::registry::Registry;
-use crate::runtime::wait::{Doorbell, WaitStrategy};
+use crate::runtime::wait::{AckCountdown, Doorbell, WaitStrategy};
 use crate::scenario::Scenario;
 use iceoryx2::prelude::*;
 use refuel_schema::control::wake_service;
@@ -55,6 +55,12 @@ pub struct FlowPlan {
     leads: bool,
     /// The roles that read the output.
     consumers: Vec<Consumer>,
+    /// Every role: whom a release of the next step may wake.
+    releases: Vec<Consumer>,
+    /// Lanes of every role (the barrier a releasing participant checks).
+    role_lanes: Vec<usize>,
+    /// Lane of the recorder (a releasing participant respects its lag).
+    recorder_lane: Option<usize>,
     /// Lane of the role (its slot in the scheduler's order: stages, then the recorder).
     lane: Option<usize>,
     /// True for a shadow (it answers in the lane's shadow words).
@@ -116,6 +122,20 @@ impl FlowPlan {
             .ok_or_else(|| format!("role `{role}` is in no stage"))
     }
 
+    /// Every role as a consumer of a release, and their lanes.
+    fn everyone(scenario: &Scenario) -> Result<(Vec<Consumer>, Vec<usize>), String> {
+        let mut releases = Vec::new();
+        let mut lanes = Vec::new();
+        for role in scenario.roles.keys() {
+            releases.push(Consumer {
+                wake: wake_service(role),
+                needs: Self::role_needs(scenario, role)?,
+            });
+            lanes.push(Self::lane_of(scenario, role)?);
+        }
+        Ok((releases, lanes))
+    }
+
     /// The roles that read `topic`.
     fn consumers_of(scenario: &Scenario, topic: &str) -> Result<Vec<Consumer>, String> {
         let mut out = Vec::new();
@@ -141,12 +161,17 @@ impl FlowPlan {
             });
         }
         let r = &scenario.roles[role];
+        let (releases, role_lanes) = Self::everyone(scenario)?;
         Ok(Self {
             needs: Self::role_needs(scenario, role)?,
             output: Some(Self::word(scenario, &r.writes)?),
             leads: registry.get(&r.service).is_some_and(|e| e.leads),
             consumers: Self::consumers_of(scenario, &r.writes)?,
+            releases,
+            role_lanes,
+            recorder_lane: Some(Self::lane_of(scenario, "recorder")?),
             lane,
+            recorder_wake: Some(wake_service("recorder")),
             ..Self::default()
         })
     }
@@ -169,16 +194,11 @@ impl FlowPlan {
     /// The scheduler's plan: every role is its consumer (through the release), and it wakes
     /// the recorder.
     pub fn for_scheduler(scenario: &Scenario) -> Result<Self, String> {
-        let mut consumers = Vec::new();
-        for role in scenario.roles.keys() {
-            consumers.push(Consumer {
-                wake: wake_service(role),
-                needs: Self::role_needs(scenario, role)?,
-            });
-        }
+        let (releases, role_lanes) = Self::everyone(scenario)?;
         Ok(Self {
-            consumers,
-            lane: Some(Self::lane_of(scenario, "recorder")?),
+            releases,
+            role_lanes,
+            recorder_lane: Some(Self::lane_of(scenario, "recorder")?),
             recorder_wake: Some(wake_service("recorder")),
             ..Self::default()
         })
@@ -190,7 +210,18 @@ pub struct Dataflow<S: Service> {
     segment: DoorbellSegment,
     plan: FlowPlan,
     bells: Vec<Doorbell<S>>,
+    release_bells: Vec<Doorbell<S>>,
     recorder_bell: Option<Doorbell<S>>,
+}
+
+/// Steps released so far (step k released: k + 1) in a gate value.
+fn released(gate: u64) -> u64 {
+    gate & 0xffff_ffff
+}
+
+/// The horizon of a gate value: participants release the steps below it.
+fn horizon(gate: u64) -> u64 {
+    gate >> 32
 }
 
 impl<S: Service> Dataflow<S> {
@@ -199,6 +230,11 @@ impl<S: Service> Dataflow<S> {
         let prefix = node.config().global.prefix.to_string();
         let bells = plan
             .consumers
+            .iter()
+            .map(|c| Doorbell::new(node, strategy, &c.wake))
+            .collect::<Result<_, _>>()?;
+        let release_bells = plan
+            .releases
             .iter()
             .map(|c| Doorbell::new(node, strategy, &c.wake))
             .collect::<Result<_, _>>()?;
@@ -211,6 +247,7 @@ impl<S: Service> Dataflow<S> {
             segment: DoorbellSegment::open(&prefix)?,
             plan,
             bells,
+            release_bells,
             recorder_bell,
         })
     }
@@ -221,17 +258,30 @@ impl<S: Service> Dataflow<S> {
             .all(|&w| self.segment.stamp(w).load(Ordering::SeqCst) > k)
     }
 
-    /// Wakes each consumer that is ready for step `k` (released, inputs in).
-    fn wake_ready(&self, k: u64) -> Result<(), String> {
-        if self.segment.stamp(TICKED).load(Ordering::SeqCst) <= k {
+    fn gate(&self) -> u64 {
+        self.segment.stamp(TICKED).load(Ordering::SeqCst)
+    }
+
+    /// Wakes each of `consumers` that is ready for step `k` (released, inputs in).
+    fn wake_ready_of(
+        &self,
+        consumers: &[Consumer],
+        bells: &[Doorbell<S>],
+        k: u64,
+    ) -> Result<(), String> {
+        if released(self.gate()) <= k {
             return Ok(());
         }
-        for (c, bell) in self.plan.consumers.iter().zip(&self.bells) {
+        for (c, bell) in consumers.iter().zip(bells) {
             if self.ready(&c.needs, k) {
                 bell.ring()?;
             }
         }
         Ok(())
+    }
+
+    fn wake_ready(&self, k: u64) -> Result<(), String> {
+        self.wake_ready_of(&self.plan.consumers, &self.bells, k)
     }
 
     /// Producer: the output of step k (or the initial state, `init`) is sent; wakes the
@@ -250,13 +300,79 @@ impl<S: Service> Dataflow<S> {
         self.wake_ready(stamp)
     }
 
-    /// Scheduler: step k is released (every lane's binding is set); wakes every role whose
-    /// inputs are there.
-    pub fn ticked(&self, k: u64) -> Result<(), String> {
+    /// Scheduler: releases step k (every lane's binding is set) with horizon `h`: the last
+    /// participant to acknowledge a step below h - 1 releases the next one itself. Wakes
+    /// every role whose inputs are there.
+    pub fn ticked(&self, k: u64, h: u64) -> Result<(), String> {
         self.segment
             .stamp(TICKED)
-            .fetch_max(k + 1, Ordering::SeqCst);
-        self.wake_ready(k)
+            .store(h.max(k + 1) << 32 | (k + 1), Ordering::SeqCst);
+        self.wake_ready_of(&self.plan.releases, &self.release_bells, k)
+    }
+
+    /// Scheduler: ends participants' releases at the step released now; returns the steps
+    /// released (k + 1 for step k). Afterwards only the scheduler releases.
+    pub fn take_control(&self) -> u64 {
+        let word = self.segment.stamp(TICKED);
+        let mut g = word.load(Ordering::SeqCst);
+        loop {
+            let r = released(g);
+            if horizon(g) <= r {
+                return r;
+            }
+            match word.compare_exchange(g, r << 32 | r, Ordering::SeqCst, Ordering::SeqCst) {
+                Ok(_) => return r,
+                Err(now) => g = now,
+            }
+        }
+    }
+
+    /// The steps released so far (k + 1 once step k is released) and the horizon.
+    #[must_use]
+    pub fn released(&self) -> (u64, u64) {
+        let g = self.gate();
+        (released(g), horizon(g))
+    }
+
+    /// The steps completed so far (k + 1 once every role has acknowledged step k).
+    #[must_use]
+    pub fn completed_steps(&self) -> u64 {
+        self.segment.stamp(COMPLETED).load(Ordering::SeqCst)
+    }
+
+    /// True if every role (and a bound shadow) has acknowledged step k in its lane.
+    #[must_use]
+    pub fn all_acked(&self, k: u64) -> bool {
+        self.plan.role_lanes.iter().all(|&i| {
+            let lane = self.segment.lane(i);
+            lane.acked.load(Ordering::Acquire) > k
+                && (lane.bound.load(Ordering::Acquire) >> 32 == 0
+                    || lane.shadow_acked.load(Ordering::Acquire) > k)
+        })
+    }
+
+    /// Participant whose ack was the last of step k (by the countdown): if every lane says
+    /// so, marks step k completed and, below the horizon, releases step k + 1 (true). False:
+    /// the scheduler is to be woken.
+    pub fn complete_and_release(&self, k: u64, countdown: &AckCountdown) -> Result<bool, String> {
+        if !self.all_acked(k) {
+            return Ok(false);
+        }
+        self.completed(k)?;
+        let word = self.segment.stamp(TICKED);
+        let g = word.load(Ordering::SeqCst);
+        if released(g) != k + 1 || k + 2 > horizon(g) || !self.recorder_keeps_up(k + 1) {
+            return Ok(false);
+        }
+        countdown.rearm();
+        if word
+            .compare_exchange(g, g + 1, Ordering::SeqCst, Ordering::SeqCst)
+            .is_err()
+        {
+            return Ok(false);
+        }
+        self.wake_ready_of(&self.plan.releases, &self.release_bells, k + 1)?;
+        Ok(true)
     }
 
     /// Scheduler: every role has acknowledged step k; wakes the recorder at a batch's end.
@@ -278,7 +394,16 @@ impl<S: Service> Dataflow<S> {
     /// Scheduler: the recorder's lane.
     #[must_use]
     pub fn recorder_lane(&self) -> Option<usize> {
-        self.plan.recorder_wake.as_ref().and(self.plan.lane)
+        self.plan.recorder_lane
+    }
+
+    /// True if the recorder may lag behind step k: it has recorded step k - [`RECORDER_LAG`].
+    #[must_use]
+    pub fn recorder_keeps_up(&self, k: u64) -> bool {
+        match (k.checked_sub(RECORDER_LAG), self.plan.recorder_lane) {
+            (Some(due), Some(rec)) => self.acked(rec, due, false),
+            _ => true,
+        }
     }
 
     /// True for the recorder's plan.
@@ -297,11 +422,7 @@ impl<S: Service> Dataflow<S> {
             return (next < done).then_some(next);
         }
         let lane = self.segment.lane(self.plan.lane?);
-        let k = self
-            .segment
-            .stamp(TICKED)
-            .load(Ordering::SeqCst)
-            .checked_sub(1)?;
+        let k = released(self.gate()).checked_sub(1)?;
         let bound = lane.bound.load(Ordering::Acquire);
         let mine = if self.plan.shadow {
             bound >> 32 == u64::from(epoch) + 1

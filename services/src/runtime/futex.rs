@@ -14,7 +14,8 @@ use std::time::Duration;
 const WORDS: usize = 1024;
 /// Stamp words (`u64`) after the countdown line: [`TICKED`], then one per topic.
 pub const STAMP_WORDS: usize = 64;
-/// The stamp word holding k + 1 once step k is released.
+/// The release gate: k + 1 once step k is released (low 32 bits) and the horizon below which
+/// participants release steps themselves (high 32 bits).
 pub const TICKED: usize = 0;
 /// The stamp word holding k + 1 once every role has acknowledged step k.
 pub const COMPLETED: usize = STAMP_WORDS - 1;
@@ -140,6 +141,14 @@ impl DoorbellSegment {
     pub fn countdown(&self) -> &AtomicU32 {
         // SAFETY: word WORDS is the first of the trailing cache line, inside the mapping.
         unsafe { &*self.base.add(WORDS) }
+    }
+
+    /// The count the countdown was last armed with (a participant releasing the next step
+    /// arms it again with the same count).
+    #[must_use]
+    pub fn armed(&self) -> &AtomicU32 {
+        // SAFETY: word WORDS + 1 is in the trailing cache line, inside the mapping.
+        unsafe { &*self.base.add(WORDS + 1) }
     }
 }
 

@@ -152,6 +152,11 @@ fn report_dead(
     });
 }
 
+/// Steps the participants release themselves between two scheduler boundaries, unless set
+/// otherwise ([`Scheduler::set_window`]): a swap, a refusal or a shadow waits at most this
+/// many steps, or a check period, for its boundary.
+pub const FREE_RUN_WINDOW: u64 = 128;
+
 /// Period of the dead-peer watch's pid check.
 pub const DEAD_WATCH_PERIOD: Duration = Duration::from_millis(20);
 
@@ -227,6 +232,10 @@ pub struct Scheduler {
     waiter: Waiter<ipc::Service>,
     countdown: AckCountdown,
     flow: Dataflow<ipc::Service>,
+    /// Steps the participants may release after a boundary (1: the scheduler releases each).
+    window: u64,
+    /// The horizon of the step window in flight.
+    horizon: u64,
     watch: DeadWatch,
     stage_timeout: Duration,
     connect_timeout: Duration,
@@ -326,6 +335,8 @@ impl Scheduler {
             waiter,
             countdown,
             flow,
+            window: FREE_RUN_WINDOW,
+            horizon: 0,
             watch,
             stage_timeout: scenario.run.stage_timeout,
             connect_timeout: scenario.run.connect_timeout,
@@ -338,6 +349,12 @@ impl Scheduler {
             events: Vec::new(),
             _node: node,
         })
+    }
+
+    /// Steps the participants release between two scheduler boundaries (at least 1; 1
+    /// when the run is paced: the scheduler then holds every step to the clock).
+    pub fn set_window(&mut self, steps: u64) {
+        self.window = steps.max(1);
     }
 
     /// Appends every role event to `path` as a JSON line when it happens.
@@ -553,7 +570,7 @@ impl Scheduler {
         slot.binding.epoch = epoch;
         slot.binding.pid = pid;
         self.watch.bind(d, pid);
-        if !slot.done && self.stages[slot.binding.stage].contains(&d) {
+        if !self.flow.acked(d, k, false) {
             // Step k is released already: binding the lane lets the replacement run it.
             let shadow = slot.shadow.as_ref().filter(|s| !s.done).map(|s| s.epoch);
             self.flow.bind(d, epoch, shadow);
@@ -612,17 +629,23 @@ impl Scheduler {
         for stage in 0..step_group {
             self.barrier(stage, 0, phase::INIT)?;
         }
-        for k in 0..self.n_steps {
+        let mut k = 0;
+        while k < self.n_steps {
             probe(k);
             if TERMINATE.load(Ordering::Relaxed) {
                 return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
             }
             self.rebind_at_boundary(k)?;
             self.wait_for_recorder(k)?;
+            // The participants release the steps of the window themselves (see
+            // `runtime::dataflow`); the scheduler is back at its boundary.
+            self.horizon = (k + self.window).min(self.n_steps);
             self.barrier(step_group, k, phase::STEP)?;
-            self.flow
-                .completed(k)
-                .map_err(|e| Fault::new("scheduler", k, FaultKind::Transport(e)))?;
+            let boundary = self.flow.completed_steps().max(k + 1);
+            for j in k + 1..boundary {
+                probe(j);
+            }
+            k = boundary;
         }
         self.stepping_time = stepping.elapsed();
         self.tick_and_wait(&all, self.n_steps, phase::STOP, self.stage_timeout)?;
@@ -699,16 +722,17 @@ impl Scheduler {
 
     fn barrier(&mut self, stage: usize, k: u64, ph: u32) -> Result<(), Fault> {
         let ids = std::mem::take(&mut self.stages[stage]);
+        let window = ph == phase::STEP;
         let mut result = self.send_ticks(&ids, k, ph);
         if result.is_ok() {
             result = loop {
-                match self.wait_acks(&ids, k, ph, self.stage_timeout) {
+                match self.wait_acks(&ids, k, ph, self.stage_timeout, window) {
                     Err(f) if matches!(f.kind, FaultKind::Dead(_)) => {
                         let d = self.slots.iter().position(|s| s.binding.role == f.role);
                         // The stage's ids are back in place while the role is restarted.
                         self.stages[stage] = ids.clone();
                         let r = match d {
-                            Some(d) => self.recover(d, k, ph, f),
+                            Some(d) => self.recover(d, f.step, ph, f),
                             None => Err(f),
                         };
                         self.stages[stage] = Vec::new();
@@ -731,7 +755,7 @@ impl Scheduler {
         else {
             return Ok(());
         };
-        if self.flow.acked(rec, due, false) {
+        if self.flow.recorder_keeps_up(k) {
             return Ok(());
         }
         self.flow
@@ -740,7 +764,7 @@ impl Scheduler {
         let slot = &mut self.slots[rec];
         slot.done = false;
         slot.counted = false;
-        self.wait_acks(&[rec], due, phase::STEP, self.stage_timeout)
+        self.wait_acks(&[rec], due, phase::STEP, self.stage_timeout, false)
     }
 
     fn tick_and_wait(
@@ -751,7 +775,7 @@ impl Scheduler {
         timeout: Duration,
     ) -> Result<(), Fault> {
         self.send_ticks(ids, k, ph)?;
-        self.wait_acks(ids, k, ph, timeout)
+        self.wait_acks(ids, k, ph, timeout, false)
     }
 
     fn send_ticks(&mut self, ids: &[usize], k: u64, ph: u32) -> Result<(), Fault> {
@@ -795,21 +819,27 @@ impl Scheduler {
         if ph == phase::STEP {
             // Wakes whoever's inputs are there; the rest are woken by their last producer.
             self.flow
-                .ticked(k)
+                .ticked(k, self.horizon)
                 .map_err(|e| Fault::new("scheduler", k, FaultKind::Transport(e)))?;
         }
         Ok(())
     }
 
-    /// Waits until every role of `ids` that has not acknowledged yet does.
+    /// Waits until every role of `ids` that has not acknowledged yet does. With `window` (a
+    /// step released with a horizon): until the participants have completed every step they
+    /// released (the boundary, at the horizon or earlier when a swap, a refusal or a shadow
+    /// waits for one); the deadline then bounds the time without a completed step.
     fn wait_acks(
         &mut self,
         ids: &[usize],
         k: u64,
         ph: u32,
         timeout: Duration,
+        window: bool,
     ) -> Result<(), Fault> {
-        let deadline = Instant::now() + timeout;
+        let deadline = std::cell::Cell::new(Instant::now() + timeout);
+        let progress = std::cell::Cell::new(self.flow.completed_steps());
+        let stalled = std::cell::Cell::new(false);
         let slots = &mut self.slots;
         let watch = &self.watch;
         let flow = &self.flow;
@@ -820,10 +850,21 @@ impl Scheduler {
         // other phase) and every check period: a process without a lane (its scenario did not
         // load) announces nothing there.
         let drain_all = std::cell::Cell::new(ph != phase::STEP || k % 64 == 0);
+        // The step in flight (in a window, the one released last).
+        let now_step = || {
+            if window {
+                flow.released().0.saturating_sub(1).max(k)
+            } else {
+                k
+            }
+        };
         self.waiter.wait(
             || {
                 let drain = drain_all.replace(false);
                 let mut slots = poll_slots.borrow_mut();
+                if window {
+                    return poll_window(flow, &mut slots, ids, k, drain, stalled.replace(false));
+                }
                 for &i in ids {
                     let slot = &mut slots[i];
                     if slot.counted {
@@ -876,6 +917,15 @@ impl Scheduler {
             },
             || {
                 drain_all.set(true);
+                let k = now_step();
+                if window {
+                    let c = flow.completed_steps();
+                    if c != progress.replace(c) {
+                        deadline.set(Instant::now() + timeout);
+                    } else {
+                        stalled.set(true);
+                    }
+                }
                 let mut slots = poll_slots.borrow_mut();
                 for &i in ids {
                     if let Some(sh) = slots[i].shadow.as_mut().filter(|s| !s.done && !pid_alive(s.pid)) {
@@ -884,7 +934,11 @@ impl Scheduler {
                     }
                 }
                 let slots = &*slots;
-                let waiting = ids.iter().map(|&i| &slots[i]).find(|s| !s.done);
+                let waiting = ids
+                    .iter()
+                    .map(|&i| (i, &slots[i]))
+                    .find(|(i, s)| if window { !flow.acked(*i, k, false) } else { !s.done })
+                    .map(|(_, s)| s);
                 let role = waiting.map_or("scheduler", |s| s.binding.role.as_str());
                 if TERMINATE.load(Ordering::SeqCst) {
                     return Err(Fault::new("scheduler", k, FaultKind::Interrupted));
@@ -913,7 +967,7 @@ impl Scheduler {
                             "its iceoryx2 node is dead; pid {}", d.binding.pid))));
                     }
                 }
-                if Instant::now() > deadline {
+                if Instant::now() > deadline.get() {
                     return Err(Fault::new(role, k, FaultKind::Deadline { deadline_s: timeout.as_secs_f64() }));
                 }
                 Ok(())
@@ -947,6 +1001,78 @@ impl Scheduler {
 
 /// An ack of another epoch: a hello of a higher epoch is a candidate (or a refusal, if the
 /// process could not build its role); anything else of another epoch is ignored.
+/// One poll of a step window (see [`Scheduler::wait_acks`]): reads the role's messages
+/// (faults, candidates, shadows), asks for an early boundary when one is wanted, and returns
+/// once every released step is completed and nobody releases further. `stalled` (no step
+/// completed for a check period): if every role has acknowledged the step in flight but it
+/// is not completed (a shadow ended; a count went wrong), the scheduler completes it.
+fn poll_window(
+    flow: &Dataflow<ipc::Service>,
+    slots: &mut [Slot],
+    ids: &[usize],
+    k0: u64,
+    drain: bool,
+    stalled: bool,
+) -> Result<Option<()>, Fault> {
+    for &i in ids {
+        let slot = &mut slots[i];
+        if !(flow.acks_pending(i, &mut slot.acks_seen) || drain) {
+            continue;
+        }
+        while let Ok(Some(ack)) = slot.acks.receive() {
+            if let Some(sh) = slot.shadow.as_mut().filter(|s| s.epoch == ack.epoch) {
+                if ack.status != status::OK {
+                    sh.ended = Some(format!("faulted: {}", read_text(&ack.message)));
+                }
+                continue;
+            }
+            if ack.epoch != slot.binding.epoch {
+                note_candidate(slot, &ack);
+                continue;
+            }
+            if ack.status != status::OK {
+                return Err(Fault::new(
+                    &slot.binding.role,
+                    ack.step.max(k0),
+                    FaultKind::Reported(read_text(&ack.message).to_string()),
+                ));
+            }
+        }
+    }
+    let (released, horizon) = flow.released();
+    let wanted = ids.iter().any(|&i| {
+        let s = &slots[i];
+        s.candidate.is_some()
+            || s.refused.is_some()
+            || s.shadow_candidate.is_some()
+            || s.shadow.as_ref().is_some_and(|sh| sh.ended.is_some())
+    });
+    let (released, horizon) = if wanted && horizon > released {
+        let r = flow.take_control();
+        (r, r)
+    } else {
+        (released, horizon)
+    };
+    let completed = flow.completed_steps();
+    if completed >= released && released >= horizon {
+        return Ok(Some(()));
+    }
+    let step = released.saturating_sub(1);
+    let all_in = ids.iter().all(|&i| {
+        flow.acked(i, step, false)
+            && slots[i]
+                .shadow
+                .as_ref()
+                .is_none_or(|s| s.ended.is_some() || flow.acked(i, step, true))
+    });
+    if stalled && completed < released && all_in && flow.take_control() == released {
+        flow.completed(step)
+            .map_err(|e| Fault::new("scheduler", step, FaultKind::Transport(e)))?;
+        return Ok(Some(()));
+    }
+    Ok(None)
+}
+
 fn note_candidate(slot: &mut Slot, ack: &Ack) {
     if ack.phase != phase::HELLO || ack.epoch <= slot.binding.epoch || ack.epoch == ALL_EPOCHS {
         return;

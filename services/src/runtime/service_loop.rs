@@ -217,14 +217,15 @@ pub fn run_participant_with(
             Err(e) => (status::FAULT, e.clone(), Some(LoopEnd::Faulted(e))),
         };
         if tick.phase == phase::STEP && code == status::OK {
-            // A step's ack is the lane word; only the barrier's last ack wakes the scheduler
-            // (the recorder, outside the barrier, wakes it when it has caught up).
+            // A step's ack is the lane word. The step's last ack completes it and releases the
+            // next below the horizon, or wakes the scheduler (the recorder, outside the
+            // barrier, wakes it when it has caught up).
             next_step = tick.step + 1;
             flow.ack(tick.step);
             let wake = if flow.is_recorder() {
                 flow.runnable(epoch, next_step).is_none()
             } else {
-                countdown.is_last()
+                countdown.is_last() && !flow.complete_and_release(tick.step, &countdown)?
             };
             if wake {
                 bell.ring()?;

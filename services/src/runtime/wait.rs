@@ -234,19 +234,25 @@ pub struct AckCountdown {
 }
 
 impl AckCountdown {
-    /// The countdown of the run (nothing to count for `spin`, which rings nobody).
-    pub fn open<S: Service>(node: &Node<S>, strategy: WaitStrategy) -> Result<Self, String> {
-        let segment = match strategy {
-            WaitStrategy::Spin => None,
-            _ => Some(DoorbellSegment::open(&prefix_of(node))?),
-        };
-        Ok(Self { segment })
+    /// The countdown of the run.
+    pub fn open<S: Service>(node: &Node<S>, _strategy: WaitStrategy) -> Result<Self, String> {
+        Ok(Self {
+            segment: Some(DoorbellSegment::open(&prefix_of(node))?),
+        })
     }
 
     /// Scheduler: the next barrier waits for `n` acks (call before its ticks go out).
     pub fn arm(&self, n: u32) {
         if let Some(seg) = &self.segment {
+            seg.armed().store(n, Ordering::Relaxed);
             futex::arm_countdown(seg.countdown(), n);
+        }
+    }
+
+    /// Participant releasing the next step: arms the countdown as the scheduler last did.
+    pub fn rearm(&self) {
+        if let Some(seg) = &self.segment {
+            futex::arm_countdown(seg.countdown(), seg.armed().load(Ordering::Relaxed));
         }
     }
 
