@@ -23,7 +23,7 @@
 //!
 //! [`Lane`]: crate::runtime::futex::Lane
 
-use crate::runtime::futex::{DoorbellSegment, COMPLETED, LANES, STAMP_WORDS, TICKED};
+use crate::runtime::futex::{DoorbellSegment, COMPLETED, DECLINED, LANES, STAMP_WORDS, TICKED};
 use crate::runtime::registry::Registry;
 use crate::runtime::wait::{AckCountdown, Doorbell, WaitStrategy};
 use crate::scenario::Scenario;
@@ -80,11 +80,11 @@ impl FlowPlan {
 
     /// Stamp word of `topic` (the scenario's topic list, between [`TICKED`] and [`COMPLETED`]).
     fn word(scenario: &Scenario, topic: &str) -> Result<usize, String> {
-        if scenario.topics.len() + 2 > STAMP_WORDS {
+        if scenario.topics.len() + 3 > STAMP_WORDS {
             return Err(format!(
                 "{} topics; the dataflow words hold at most {}",
                 scenario.topics.len(),
-                STAMP_WORDS - 2
+                STAMP_WORDS - 3
             ));
         }
         scenario
@@ -334,6 +334,13 @@ impl<S: Service> Dataflow<S> {
         (released(g), horizon(g))
     }
 
+    /// True if the last participant of the step before `released` declined to release the
+    /// next (see [`DECLINED`]).
+    #[must_use]
+    pub fn declined(&self, released: u64) -> bool {
+        self.segment.stamp(DECLINED).load(Ordering::SeqCst) >= released
+    }
+
     /// The steps completed so far (k + 1 once every role has acknowledged step k).
     #[must_use]
     pub fn completed_steps(&self) -> u64 {
@@ -361,7 +368,13 @@ impl<S: Service> Dataflow<S> {
         self.completed(k)?;
         let word = self.segment.stamp(TICKED);
         let g = word.load(Ordering::SeqCst);
-        if released(g) != k + 1 || k + 2 > horizon(g) || !self.recorder_keeps_up(k + 1) {
+        if released(g) != k + 1 || k + 2 > horizon(g) {
+            return Ok(false);
+        }
+        if !self.recorder_keeps_up(k + 1) {
+            self.segment
+                .stamp(DECLINED)
+                .fetch_max(k + 1, Ordering::SeqCst);
             return Ok(false);
         }
         countdown.rearm();

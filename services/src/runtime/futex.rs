@@ -19,6 +19,9 @@ pub const STAMP_WORDS: usize = 64;
 pub const TICKED: usize = 0;
 /// The stamp word holding k + 1 once every role has acknowledged step k.
 pub const COMPLETED: usize = STAMP_WORDS - 1;
+/// The stamp word holding k + 1 when the last participant of step k did not release step
+/// k + 1 below the horizon (the recorder lagged): the scheduler takes the boundary.
+pub const DECLINED: usize = STAMP_WORDS - 2;
 /// Role lanes after the stamp words, one cache line each, in the scheduler's slot order.
 pub const LANES: usize = 32;
 const STAMPS_AT: usize = WORDS * 4 + 64;

@@ -1,9 +1,13 @@
-//! The scheduler process: virtual time k, stage barriers, stamps, watchdog, dead peers.
+//! The scheduler process: virtual time k, step boundaries, watchdog, dead peers.
 //!
-//! Per step k and stage s: tick every role of s, then wait until each acks (a barrier).
-//! The recorder is the last stage. A fault (reported by a participant, a missed deadline,
-//! a dead node, a signal) holds virtual time at k: every remaining role gets an abort tick
-//! (the recorder flushes what it has), and the run ends naming role, step and reason.
+//! Hello and init go stage by stage (tick every role of the stage, wait until each acks).
+//! Steps go in windows ([`crate::runtime::dataflow`]): at a boundary k the scheduler binds
+//! the lanes and releases step k with a horizon; the participants run in dataflow order and
+//! release the following steps themselves until the horizon, or until the scheduler takes
+//! the gate back for a swap, a refusal, a shadow or the recorder. A fault (reported by a
+//! participant, a step not completed in time, a dead node, a signal) holds virtual time at
+//! the step in flight: every remaining role gets an abort tick (the recorder records the
+//! completed steps and flushes), and the run ends naming role, step and reason.
 //!
 //! Role table changes (issue 7), each logged as a [`RoleEvent`] in `<run>/events.jsonl`:
 //! - swap: a process of a higher epoch says hello unsolicited (`refuel swap`); at the next
@@ -850,10 +854,11 @@ impl Scheduler {
         // other phase) and every check period: a process without a lane (its scenario did not
         // load) announces nothing there.
         let drain_all = std::cell::Cell::new(ph != phase::STEP || k % 64 == 0);
-        // The step in flight (in a window, the one released last).
+        // The step time is held at: in a window, the first one not completed (the record
+        // holds every step before it).
         let now_step = || {
             if window {
-                flow.released().0.saturating_sub(1).max(k)
+                flow.completed_steps().max(k)
             } else {
                 k
             }
@@ -1040,20 +1045,21 @@ fn poll_window(
         }
     }
     let (released, horizon) = flow.released();
-    let wanted = ids.iter().any(|&i| {
-        let s = &slots[i];
-        s.candidate.is_some()
-            || s.refused.is_some()
-            || s.shadow_candidate.is_some()
-            || s.shadow.as_ref().is_some_and(|sh| sh.ended.is_some())
-    });
+    let completed = flow.completed_steps();
+    let wanted = (completed >= released && flow.declined(released))
+        || ids.iter().any(|&i| {
+            let s = &slots[i];
+            s.candidate.is_some()
+                || s.refused.is_some()
+                || s.shadow_candidate.is_some()
+                || s.shadow.as_ref().is_some_and(|sh| sh.ended.is_some())
+        });
     let (released, horizon) = if wanted && horizon > released {
         let r = flow.take_control();
         (r, r)
     } else {
         (released, horizon)
     };
-    let completed = flow.completed_steps();
     if completed >= released && released >= horizon {
         return Ok(Some(()));
     }
