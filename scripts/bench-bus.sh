@@ -53,10 +53,10 @@ baseline_iceoryx2_event() {
     run baseline_iceoryx2 20000 2000 0,1 --kind event
 }
 
-# Bus runtime: one hop (scheduler's step start to the first participant's step) has the
-# raw one-way hand-off as its floor; a stage hand-off is two hops through the scheduler (participant -> scheduler
-# -> participant), so its floor is the raw round trip of the same placement; a step cycle is
-# three stages (two participants and the recorder), six hops: three round trips. Blocking
+# Bus runtime: one hop (scheduler's release of step k to the first participant's step) has the
+# raw one-way hand-off as its floor; a stage hand-off is one hop too (dataflow: the first
+# participant's sample wakes the second, no scheduler between); a step cycle is three hops
+# (first -> next -> scheduler, whose release wakes first): three one-way floors. Blocking
 # strategies are compared with the futex ping-pong; spinning ones across cores with the
 # iceoryx2 spin round trip (on one core spinning has no floor of its own: the futex one).
 runtime_bus() {
@@ -73,8 +73,8 @@ runtime_bus() {
             local slug=core0
             [[ $placement == split ]] && slug=cores0-1
             set_floor "runtime-$wait-oneway-$slug" "$floor-oneway-$slug" 1
-            set_floor "runtime-$wait-handoff-$slug" "$floor-rt-$slug" 1
-            set_floor "runtime-$wait-cycle-$slug" "$floor-rt-$slug" 3
+            set_floor "runtime-$wait-handoff-$slug" "$floor-oneway-$slug" 1
+            set_floor "runtime-$wait-cycle-$slug" "$floor-oneway-$slug" 3
         done
     done
 }
@@ -90,9 +90,9 @@ render_table() {
     echo "Measured $(date -u +%Y-%m-%dT%H:%MZ) at git $(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- bench services schema && echo "" || echo "+uncommitted")" \
         "on $(nproc) vCPU ($(uname -r)), load average $(cut -d' ' -f1-3 /proc/loadavg) at the end."
     echo "Latencies in us. One way = responder to initiator, from a CLOCK_MONOTONIC stamp."
-    echo "Bus runtime rows: one way = scheduler's step start to the first participant's step (1 hop);"
-    echo "stage hand-off = participant step to next stage's step through the"
-    echo "scheduler (2 hops), step cycle = step k to k+1 (3 stages incl. the recorder, 6 hops);"
+    echo "Bus runtime rows: one way = scheduler's release of step k to the first participant's step (1 hop);"
+    echo "stage hand-off = participant step to the next stage's step, woken by its sample (1 hop);"
+    echo "step cycle = step k to k+1 (first -> next -> scheduler -> first, 3 hops; the recorder runs beside);"
     echo "placement core 0 = all processes on CPU 0, cores 0/1 = scheduler and recorder on 0,"
     echo "participants on 1. Rate = round trips/s for the floors, steps/s for the runtime."
     echo "Reproduce: \`scripts/bench-bus.sh\`; percentile files: \`bench/results/<label>.hgrm\`."

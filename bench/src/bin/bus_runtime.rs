@@ -3,13 +3,14 @@
 //!
 //! Scenario: stages `[["first"], ["next"]]`, then the recorder. `first` publishes the time its
 //! step k started; `next` (stage 2) reads it and publishes its own. From the record:
-//! - stage hand-off: `next_k - first_k` = first's ack, the scheduler's wake-up and barrier, its
-//!   tick to `next` and `next`'s wake-up: two hops through the scheduler, as a ping-pong
-//!   round trip has two (the floors' round trip is the matching reference);
-//! - step cycle: `first_{k+1} - first_k` = three stages (first, next, recorder), six hops;
+//! - stage hand-off: `next_k - first_k` = first's publish and the wake-up of `next`, which
+//!   its sample completed (dataflow order: one hop, no scheduler in between);
+//! - step cycle: `first_{k+1} - first_k` = first, next, their acks, the scheduler's boundary
+//!   and its release of the next step (the bench runs the scheduler with a window of one
+//!   step, so it releases every step; the recorder runs beside);
 //! - one hop: `first_k - tick_k`, where `tick_k` is stamped by the scheduler at the start of
-//!   step k (`Scheduler::run_probed`), just before it ticks stage 1: the scheduler's tick
-//!   publish and ring, `first`'s wake-up and its tick taken. For this the binary's
+//!   step k (`Scheduler::run_probed`), just before it releases the step: the release and
+//!   ring, `first`'s wake-up and its step taken. For this the binary's
 //!   `scheduler` verb is the product's scheduler with that probe (no progress file); the
 //!   stamp goes through an 8-byte shared file beside the scenario.
 //!
@@ -363,6 +364,9 @@ fn scheduler(argv: &[String]) -> Result<ExitCode> {
     let tick = TickStamp::open(&c.scenario).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut s = refuel::runtime::scheduler::Scheduler::new(&scenario, &isolation)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
+    // The scheduler releases every step (no free-running window), so that the probe stamps
+    // the start of each step and "one hop" is the scheduler's release to `first`.
+    s.set_window(1);
     match s.run_probed(&mut |_| tick.word().store(mono_now_ns(), Ordering::Release)) {
         Ok(_) => Ok(ExitCode::SUCCESS),
         Err(fault) => bail!("run held at step {}: {fault}", fault.step),
