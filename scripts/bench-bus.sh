@@ -123,7 +123,9 @@ render_table() {
 main() {
     build
     mkdir -p "$OUT"
-    rm -f "$OUT"/summary.tsv "$OUT"/floors.tsv "$OUT"/*.hgrm
+    # Only this script's outputs (role_cost and wake_kernel keep theirs in the same folder).
+    rm -f "$OUT"/summary.tsv "$OUT"/floors.tsv "$OUT"/futex-*.hgrm "$OUT"/park-*.hgrm \
+        "$OUT"/iox2-*.hgrm "$OUT"/runtime-*.hgrm
     touch "$OUT/floors.tsv"
     baseline_futex
     baseline_iceoryx2_pubsub

@@ -44,7 +44,7 @@ impl Metric {
         match self {
             Metric::RoundTrip => "round trip",
             Metric::OneWay => "one way",
-            Metric::StageHandoff => "stage hand-off (2 hops)",
+            Metric::StageHandoff => "stage hand-off (1 hop)",
             Metric::StepCycle => "step cycle",
         }
     }

@@ -394,7 +394,7 @@ impl<S: Service> Dataflow<S> {
             .stamp(COMPLETED)
             .fetch_max(k + 1, Ordering::SeqCst);
         match &self.recorder_bell {
-            Some(bell) if (k + 1) % RECORDER_BATCH == 0 => bell.ring(),
+            Some(bell) if (k + 1).is_multiple_of(RECORDER_BATCH) => bell.ring(),
             _ => Ok(()),
         }
     }

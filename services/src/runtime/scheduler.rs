@@ -853,7 +853,7 @@ impl Scheduler {
         // Every ack queue is also looked at in the first poll of every 64th step (and of any
         // other phase) and every check period: a process without a lane (its scenario did not
         // load) announces nothing there.
-        let drain_all = std::cell::Cell::new(ph != phase::STEP || k % 64 == 0);
+        let drain_all = std::cell::Cell::new(ph != phase::STEP || k.is_multiple_of(64));
         // The step time is held at: in a window, the first one not completed (the record
         // holds every step before it).
         let now_step = || {
@@ -878,10 +878,7 @@ impl Scheduler {
                     // The ack queue is looked at when the lane says a message came, and every
                     // check period (a process without a lane says so only there).
                     let look = flow.acks_pending(i, &mut slot.acks_seen) || drain;
-                    while look {
-                        let Ok(Some(ack)) = slot.acks.receive() else {
-                            break;
-                        };
+                    while let Some(ack) = look.then(|| slot.acks.receive().ok().flatten()).flatten() {
                         if let Some(sh) = slot.shadow.as_mut().filter(|s| s.epoch == ack.epoch) {
                             if ack.status != status::OK {
                                 sh.ended = Some(format!("faulted: {}", read_text(&ack.message)));

@@ -169,7 +169,7 @@ impl<S: Service> Waiter<S> {
                 return Ok(v);
             }
             // A spinning wait reads the clock every 64th poll (a read is ~25 ns, a poll less).
-            if (!spinning || polls % 64 == 0) && Instant::now() >= next_check {
+            if (!spinning || polls.is_multiple_of(64)) && Instant::now() >= next_check {
                 check()?;
                 next_check = Instant::now() + CHECK_PERIOD;
             }
