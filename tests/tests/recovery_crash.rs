@@ -17,7 +17,14 @@ fn kill_and_compare(role: &str, at_step: u64, wait: &str) {
     let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
     assert!(o.status.success(), "{}", stderr(&o));
 
-    let live = LiveRun::start(&path, &dir.join("crash"), T_END_S.parse().unwrap());
+    // Paced (20 virtual s per wall s, in windows of 40 steps): unpaced, the 4 000 steps take
+    // less than the progress file's period, and the kill could land after the end.
+    let live = LiveRun::start_with(
+        &path,
+        &dir.join("crash"),
+        T_END_S.parse().unwrap(),
+        &["--pace", "20"],
+    );
     live.wait_step(at_step);
     let victim = live.pid(role);
     let killed_ns = unix_ns();
@@ -75,7 +82,7 @@ fn sigkill_of_the_plant_is_restarted_with_an_identical_record() {
 fn without_the_restart_policy_a_crash_still_stops_the_run() {
     let dir = scratch("recovery-stop");
     let path = write_scenario(&dir, "s", &scenario("block", "stop"));
-    let live = LiveRun::start(&path, &dir.join("crash"), 40.0);
+    let live = LiveRun::start_with(&path, &dir.join("crash"), 40.0, &["--pace", "20"]);
     live.wait_step(500);
     let victim = live.pid("controller");
     // SAFETY: signalling a process of the run we started.

@@ -98,7 +98,13 @@ fn candidate_with_a_mismatched_schema_is_refused_and_the_run_goes_on() {
     )
     .unwrap();
     std::fs::set_permissions(&other, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
-    let live = LiveRun::start(&path, &dir.join("run"), T_END_S.parse().unwrap());
+    // Paced, as above: unpaced, the run can end before the refused candidate says hello.
+    let live = LiveRun::start_with(
+        &path,
+        &dir.join("run"),
+        T_END_S.parse().unwrap(),
+        &["--pace", "15"],
+    );
     live.wait_step(800);
     let old = live.pid("plant");
     let o = swap(&live.out, "plant", &["--exe", other.to_str().unwrap()]);

@@ -6,7 +6,7 @@ use crate::runtime::control::pin_to_cpu;
 use crate::runtime::dataflow::FlowPlan;
 use crate::runtime::progress::StepProbe;
 use crate::runtime::registry::Registry;
-use crate::runtime::scheduler::{install_signal_handlers, Scheduler};
+use crate::runtime::scheduler::{install_signal_handlers, paced_window, Scheduler};
 use crate::runtime::service_loop::{run_participant_with, LoopEnd};
 use crate::runtime::shadow::{shadow_dir, shadow_topic, ShadowStepper};
 use crate::runtime::stepper::Stepper;
@@ -220,9 +220,8 @@ pub fn run_scheduler(registry: &Registry, args: &SchedulerArgs) -> anyhow::Resul
     let mut scheduler =
         Scheduler::new(&scenario, &isolation).map_err(|e| anyhow::anyhow!("scheduler: {e}"))?;
     scheduler.set_event_log(args.common.out.join(EVENT_LOG));
-    if args.pace.is_some() {
-        // Paced: the scheduler holds every step to the clock.
-        scheduler.set_window(1);
+    if let Some(pace) = args.pace {
+        scheduler.set_window(paced_window(pace, scenario.run.dt_s));
     }
     let mut probe = StepProbe::new(
         scenario.run.dt_s,

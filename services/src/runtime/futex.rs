@@ -28,7 +28,11 @@ const STAMPS_AT: usize = WORDS * 4 + 64;
 const LANES_AT: usize = STAMPS_AT + STAMP_WORDS * 8;
 /// The doorbell words, one cache line holding the ack countdown (outside the hashed range,
 /// so no ring ever touches it), the stamp words, then the role lanes.
-const SIZE: usize = LANES_AT + LANES * 64;
+/// Wake names claimed so far (FNV-1a hash, 0 = free), one per doorbell word in use: a name
+/// gets a word of its own (no two waiters share one by a hash collision).
+const NAMES: usize = 64;
+const NAMES_AT: usize = LANES_AT + LANES * 64;
+const SIZE: usize = NAMES_AT + NAMES * 8;
 
 /// The step hand-off words of one role (see [`crate::runtime::dataflow`]).
 #[repr(C, align(64))]
@@ -100,13 +104,32 @@ impl DoorbellSegment {
         Ok(Self { base: base.cast() })
     }
 
-    /// The word index of a wake name (FNV-1a of the name, modulo the word count).
+    /// The word index of a wake name: the first free or matching entry of the name table
+    /// from its FNV-1a hash (claimed with a compare-and-swap, so every process of the run finds
+    /// the same word and no other name shares it); past a full table, the hash modulo the
+    /// word count (a shared word only wakes one waiter more, who polls and sleeps again).
     #[must_use]
-    pub fn index(wake: &str) -> usize {
+    pub fn index(&self, wake: &str) -> usize {
         let h = wake.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
             (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
-        });
-        (h % WORDS as u64) as usize
+        }) | 1;
+        for p in 0..NAMES {
+            let i = (h as usize).wrapping_add(p) % NAMES;
+            // SAFETY: entry i < NAMES of the name table, 8-aligned, inside the mapping.
+            let entry = unsafe {
+                &*self
+                    .base
+                    .cast::<u8>()
+                    .add(NAMES_AT + 8 * i)
+                    .cast::<AtomicU64>()
+            };
+            match entry.compare_exchange(0, h, Ordering::AcqRel, Ordering::Acquire) {
+                Ok(_) => return i,
+                Err(cur) if cur == h => return i,
+                Err(_) => {}
+            }
+        }
+        NAMES + (h % (WORDS - NAMES) as u64) as usize
     }
 
     /// The word at `index` (taken modulo the word count).
@@ -166,15 +189,18 @@ impl Drop for DoorbellSegment {
 /// rings, so a ring only makes the `FUTEX_WAKE` call when somebody may sleep.
 const SLEEPER: u32 = 1;
 
-/// Sleeps while the word still reads `seen` (its value before the caller's last poll), at
-/// most `timeout`. Sets the sleeper bit first; returns at once if a ring came in between.
+/// Sets the sleeper bit of a word that still reads `seen` (its value before the caller's
+/// last poll); false if a ring came in since (the caller polls again instead of sleeping).
+pub fn arm(word: &AtomicU32, seen: u32) -> bool {
+    seen & SLEEPER != 0
+        || word
+            .compare_exchange(seen, seen | SLEEPER, Ordering::AcqRel, Ordering::Acquire)
+            .is_ok()
+}
+
+/// Sleeps while the word still reads `seen`, at most `timeout` (after [`arm`]).
 pub fn wait(word: &AtomicU32, seen: u32, timeout: Duration) {
-    let armed = seen | SLEEPER;
-    if seen & SLEEPER == 0
-        && word
-            .compare_exchange(seen, armed, Ordering::AcqRel, Ordering::Acquire)
-            .is_err()
-    {
+    if !arm(word, seen) {
         return;
     }
     let ts = libc::timespec {
@@ -187,7 +213,7 @@ pub fn wait(word: &AtomicU32, seen: u32, timeout: Duration) {
             libc::SYS_futex,
             word.as_ptr(),
             libc::FUTEX_WAIT,
-            armed,
+            seen | SLEEPER,
             &ts as *const libc::timespec,
             0usize,
             0u32,
@@ -195,14 +221,19 @@ pub fn wait(word: &AtomicU32, seen: u32, timeout: Duration) {
     }
 }
 
-/// Bumps the word (clearing the sleeper bit) and, if the bit was set, wakes every waiter.
-pub fn ring(word: &AtomicU32) {
+/// Bumps the word, clearing the sleeper bit; true if it was set (somebody may sleep).
+pub fn bump(word: &AtomicU32) -> bool {
     let old = word
         .fetch_update(Ordering::AcqRel, Ordering::Relaxed, |v| {
             Some(v.wrapping_add(2) & !SLEEPER)
         })
         .unwrap_or_else(|v| v);
-    if old & SLEEPER == 0 {
+    old & SLEEPER != 0
+}
+
+/// Bumps the word and, if its sleeper bit was set, wakes every waiter.
+pub fn ring(word: &AtomicU32) {
+    if !bump(word) {
         return;
     }
     // SAFETY: FUTEX_WAKE on an aligned u32 in a shared mapping.

@@ -161,6 +161,17 @@ fn report_dead(
 /// many steps, or a check period, for its boundary.
 pub const FREE_RUN_WINDOW: u64 = 128;
 
+/// Wall time a step window may span in a paced run: the clock is met at window boundaries,
+/// so a window runs ahead of it by at most this much.
+pub const PACED_WINDOW_WALL: Duration = Duration::from_millis(20);
+
+/// The step window of a run paced at `pace` virtual seconds per wall second with step
+/// `dt_s`: as many steps as [`PACED_WINDOW_WALL`] of wall time holds, at least 1.
+#[must_use]
+pub fn paced_window(pace: f64, dt_s: f64) -> u64 {
+    ((PACED_WINDOW_WALL.as_secs_f64() * pace / dt_s).floor() as u64).clamp(1, FREE_RUN_WINDOW)
+}
+
 /// Period of the dead-peer watch's pid check.
 pub const DEAD_WATCH_PERIOD: Duration = Duration::from_millis(20);
 
@@ -355,8 +366,8 @@ impl Scheduler {
         })
     }
 
-    /// Steps the participants release between two scheduler boundaries (at least 1; 1
-    /// when the run is paced: the scheduler then holds every step to the clock).
+    /// Steps the participants release between two scheduler boundaries (at least 1; see
+    /// [`paced_window`] for a paced run: the clock is met at the boundaries).
     pub fn set_window(&mut self, steps: u64) {
         self.window = steps.max(1);
     }

@@ -76,7 +76,8 @@ pub const CHECK_PERIOD: Duration = Duration::from_millis(20);
 
 enum Sleep<S: Service> {
     None,
-    Event(Listener<S>),
+    /// The listener, and the doorbell word whose sleeper bit says it may be waited on.
+    Event(Listener<S>, DoorbellSegment, usize),
     Futex(DoorbellSegment, usize),
 }
 
@@ -91,6 +92,20 @@ fn prefix_of<S: Service>(node: &Node<S>) -> String {
     node.config().global.prefix.to_string()
 }
 
+/// The run's doorbell segment and the word of `wake` in it (none for `spin`).
+fn open_word<S: Service>(
+    node: &Node<S>,
+    strategy: WaitStrategy,
+    wake: &str,
+) -> Result<(Option<DoorbellSegment>, usize), String> {
+    if strategy == WaitStrategy::Spin {
+        return Ok((None, 0));
+    }
+    let seg = DoorbellSegment::open(&prefix_of(node))?;
+    let index = seg.index(wake);
+    Ok((Some(seg), index))
+}
+
 impl<S: Service> Waiter<S> {
     /// A waiter woken through `wake` (an event service name, or a doorbell word name).
     pub fn new(
@@ -99,6 +114,7 @@ impl<S: Service> Waiter<S> {
         tuning: WaitTuning,
         wake: &str,
     ) -> Result<Self, String> {
+        let (mut seg, index) = open_word(node, strategy, wake)?;
         let sleep = match strategy {
             WaitStrategy::Spin => Sleep::None,
             WaitStrategy::Block | WaitStrategy::Hybrid => {
@@ -107,12 +123,11 @@ impl<S: Service> Waiter<S> {
                     ev.listener_builder()
                         .create()
                         .map_err(|e| format!("cannot create listener on `{wake}`: {e:?}"))?,
+                    seg.take().expect("opened above"),
+                    index,
                 )
             }
-            WaitStrategy::Futex => Sleep::Futex(
-                DoorbellSegment::open(&prefix_of(node))?,
-                DoorbellSegment::index(wake),
-            ),
+            WaitStrategy::Futex => Sleep::Futex(seg.take().expect("opened above"), index),
         };
         Ok(Self {
             strategy,
@@ -129,8 +144,8 @@ impl<S: Service> Waiter<S> {
         mut check: impl FnMut() -> Result<(), E>,
     ) -> Result<T, E> {
         let word = match &self.sleep {
-            Sleep::Futex(seg, i) => Some(seg.word(*i)),
-            _ => None,
+            Sleep::Futex(seg, i) | Sleep::Event(_, seg, i) => Some(seg.word(*i)),
+            Sleep::None => None,
         };
         // Read the doorbell before polling: a ring after this read changes the word, so the
         // sleep below returns at once.
@@ -148,8 +163,14 @@ impl<S: Service> Waiter<S> {
                 WaitStrategy::Block | WaitStrategy::Futex => false,
             };
             match (&self.sleep, spinning) {
-                (Sleep::Event(listener), false) => {
-                    let _ = listener.timed_wait(|_| {}, CHECK_PERIOD);
+                (Sleep::Event(listener, ..), false) => {
+                    // Only a waiter that set the sleeper bit is notified (one notification
+                    // per sleep, however many rings); a ring since `seen` skips the sleep.
+                    let w = word.expect("event word");
+                    if futex::arm(w, seen) {
+                        let _ = listener.timed_wait(|_| {}, CHECK_PERIOD);
+                    }
+                    seen = w.load(Ordering::Acquire);
                 }
                 (Sleep::Futex(..), false) => {
                     let w = word.expect("futex word");
@@ -179,7 +200,7 @@ impl<S: Service> Waiter<S> {
 
 enum Ring<S: Service> {
     None,
-    Event(Notifier<S>),
+    Event(Notifier<S>, DoorbellSegment, usize),
     Futex(DoorbellSegment, usize),
 }
 
@@ -191,6 +212,7 @@ pub struct Doorbell<S: Service> {
 impl<S: Service> Doorbell<S> {
     /// A doorbell on `wake` (nothing for `spin`).
     pub fn new(node: &Node<S>, strategy: WaitStrategy, wake: &str) -> Result<Self, String> {
+        let (mut seg, index) = open_word(node, strategy, wake)?;
         let ring = match strategy {
             WaitStrategy::Spin => Ring::None,
             WaitStrategy::Block | WaitStrategy::Hybrid => {
@@ -199,12 +221,11 @@ impl<S: Service> Doorbell<S> {
                     ev.notifier_builder()
                         .create()
                         .map_err(|e| format!("cannot create notifier on `{wake}`: {e:?}"))?,
+                    seg.take().expect("opened above"),
+                    index,
                 )
             }
-            WaitStrategy::Futex => Ring::Futex(
-                DoorbellSegment::open(&prefix_of(node))?,
-                DoorbellSegment::index(wake),
-            ),
+            WaitStrategy::Futex => Ring::Futex(seg.take().expect("opened above"), index),
         };
         Ok(Self { ring })
     }
@@ -213,10 +234,15 @@ impl<S: Service> Doorbell<S> {
     pub fn ring(&self) -> Result<(), String> {
         match &self.ring {
             Ring::None => Ok(()),
-            Ring::Event(n) => n
-                .notify()
-                .map(|_| ())
-                .map_err(|e| format!("notify failed: {e:?}")),
+            Ring::Event(n, seg, i) => {
+                if futex::bump(seg.word(*i)) {
+                    n.notify()
+                        .map(|_| ())
+                        .map_err(|e| format!("notify failed: {e:?}"))
+                } else {
+                    Ok(())
+                }
+            }
             Ring::Futex(seg, i) => {
                 futex::ring(seg.word(*i));
                 Ok(())

@@ -30,12 +30,8 @@ pub struct LiveRun {
 }
 
 impl LiveRun {
-    /// Starts `refuel-fixture run` of `scenario` for `t_end_s`.
-    pub fn start(scenario: &Path, out: &Path, t_end_s: f64) -> Self {
-        Self::start_with(scenario, out, t_end_s, &[])
-    }
-
-    /// As [`LiveRun::start`] with more arguments of `refuel run` (e.g. `--pace`).
+    /// Starts `refuel-fixture run` of `scenario` for `t_end_s`, with more arguments of
+    /// `refuel run` (e.g. `--pace`: an unpaced fixture run ends in a fraction of a second).
     pub fn start_with(scenario: &Path, out: &Path, t_end_s: f64, extra: &[&str]) -> Self {
         let child = Command::new(EXE)
             .arg("run")
