@@ -252,6 +252,15 @@ impl<S: Service> Dataflow<S> {
         })
     }
 
+    /// Connects every doorbell to its listeners (see [`Doorbell::connect`]).
+    pub fn connect(&self) {
+        self.bells
+            .iter()
+            .chain(&self.release_bells)
+            .chain(&self.recorder_bell)
+            .for_each(Doorbell::connect);
+    }
+
     fn ready(&self, needs: &[usize], k: u64) -> bool {
         needs
             .iter()

@@ -703,7 +703,9 @@ impl Scheduler {
             if all_done {
                 for (i, slot) in self.slots.iter().enumerate() {
                     self.watch.bind(i, slot.binding.pid);
+                    slot.bell.connect();
                 }
+                self.flow.connect();
                 return Ok(());
             }
             if Instant::now() > deadline {

@@ -182,10 +182,15 @@ pub fn run_participant_with(
         let (result, end) = match (&mut stepper, tick.phase) {
             (Err(e), _) => (Err(e.clone()), Some(LoopEnd::Faulted(e.clone()))),
             (Ok(s), phase::HELLO) => (Ok(s.hello()), None),
-            (Ok(s), phase::INIT) => (
-                s.init().map(|()| String::new()).map_err(|e| e.to_string()),
-                None,
-            ),
+            (Ok(s), phase::INIT) => {
+                // Every process of the run has said hello: connect the doorbells now.
+                bell.connect();
+                flow.connect();
+                (
+                    s.init().map(|()| String::new()).map_err(|e| e.to_string()),
+                    None,
+                )
+            }
             (Ok(s), phase::STEP) if std::mem::take(&mut first_step) => (
                 s.takeover(tick.step)
                     .map(|()| String::new())

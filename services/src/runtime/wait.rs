@@ -230,6 +230,15 @@ impl<S: Service> Doorbell<S> {
         Ok(Self { ring })
     }
 
+    /// Connects to every listener there is now (an iceoryx2 notifier does it lazily, on the
+    /// first notification after a listener appeared, which allocates): call once every
+    /// process of the run is up, so no step pays for it.
+    pub fn connect(&self) {
+        if let Ring::Event(n, ..) = &self.ring {
+            let _ = iceoryx2::port::update_connections::UpdateConnections::update_connections(n);
+        }
+    }
+
     /// Wakes the receiver.
     pub fn ring(&self) -> Result<(), String> {
         match &self.ring {
