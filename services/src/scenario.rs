@@ -9,7 +9,7 @@
 //! pinning = { plant = 0, recorder = 1 }   # role -> CPU
 //!
 //! [schedule]
-//! stages = [["controller"], ["plant"]]    # stage order; the recorder runs last
+//! stages = [["controller"], ["plant"]]    # stage order; the recorder records completed steps
 //!
 //! [roles.plant]
 //! service = "double-integrator"           # registry name

@@ -1,5 +1,7 @@
-//! The participant process loop, shared by every service: wait for a tick, run the phase on
-//! the stepper, publish the ack, ring the scheduler.
+//! The participant process loop, shared by every service: wait for a released step whose
+//! inputs are in (or a hello/init/stop/abort tick), run it on the stepper, wake the consumers
+//! it completed, acknowledge; the step's last acknowledger completes it and releases the next
+//! (see [`crate::runtime::dataflow`]).
 
 use crate::runtime::bus::{self, BusIsolation};
 use crate::runtime::control::send_ack;
