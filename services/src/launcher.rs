@@ -140,6 +140,15 @@ fn write_manifest(
         .with_context(|| format!("writing {}", path.display()))
 }
 
+/// Removes a run's iceoryx2 files when dropped.
+struct RemoveOnDrop<'a>(&'a BusIsolation);
+
+impl Drop for RemoveOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.remove_files();
+    }
+}
+
 /// Runs a scenario (multi-process, or in-process with `opts.in_process`).
 pub fn run(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunReport> {
     let scenario = Scenario::load(&opts.scenario, registry, opts.overrides)
@@ -153,12 +162,14 @@ pub fn run(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunReport> 
     std::fs::create_dir_all(&record).with_context(|| format!("creating {}", record.display()))?;
     std::fs::write(out.join("scenario.toml"), &scenario.source).context("copying the scenario")?;
     let isolation = BusIsolation::fresh();
+    // Removes the run's files also if the launcher unwinds (e.g. its stderr pipe closed).
+    let files = RemoveOnDrop(&isolation);
     let result = if opts.in_process {
         run_in_process(registry, &scenario, &isolation, &out, opts.pace)
     } else {
         run_processes(&scenario, &isolation, &out, opts)
     };
-    isolation.remove_files();
+    drop(files);
     let leftovers = isolation.shm_leftovers();
     if !leftovers.is_empty() {
         bail!("teardown left files in /dev/shm: {leftovers:?}");
