@@ -475,6 +475,11 @@ impl Scheduler {
                 };
                 self.log_event(event);
             }
+            if self.slots[i].candidate.is_some() && k > 0 {
+                // The retired process's samples leave the bus with it: the recorder, which
+                // may lag, records every step before the boundary first.
+                self.wait_recorded(k - 1)?;
+            }
             if let Some((epoch, pid)) = self.slots[i].candidate.take() {
                 let seen = unix_ns();
                 let slot = &mut self.slots[i];
@@ -768,13 +773,21 @@ impl Scheduler {
     /// Before releasing step k: the recorder may lag [`RECORDER_LAG`] steps at most (its
     /// subscribers hold that many samples); waits until it has recorded step k - lag.
     fn wait_for_recorder(&mut self, k: u64) -> Result<(), Fault> {
-        let (Some(due), Some(rec)) = (k.checked_sub(RECORDER_LAG), self.flow.recorder_lane())
-        else {
+        match k.checked_sub(RECORDER_LAG) {
+            Some(due) => self.wait_recorded(due),
+            None => Ok(()),
+        }
+    }
+
+    /// Waits until the recorder has recorded step `due`.
+    fn wait_recorded(&mut self, due: u64) -> Result<(), Fault> {
+        let Some(rec) = self.flow.recorder_lane() else {
             return Ok(());
         };
-        if self.flow.recorder_keeps_up(k) {
+        if self.flow.acked(rec, due, false) {
             return Ok(());
         }
+        let k = due;
         self.flow
             .wake_recorder()
             .map_err(|e| Fault::new("recorder", k, FaultKind::Transport(e)))?;
@@ -888,35 +901,23 @@ impl Scheduler {
                     if slot.counted {
                         continue;
                     }
-                    // The ack queue is looked at when the lane says a message came, and every
-                    // check period (a process without a lane says so only there).
-                    let look = flow.acks_pending(i, &mut slot.acks_seen) || drain;
-                    while let Some(ack) = look.then(|| slot.acks.receive().ok().flatten()).flatten() {
-                        if let Some(sh) = slot.shadow.as_mut().filter(|s| s.epoch == ack.epoch) {
-                            if ack.status != status::OK {
-                                sh.ended = Some(format!("faulted: {}", read_text(&ack.message)));
-                                sh.done = true;
-                            } else if ack.phase == ph && ack.step == k {
-                                sh.done = true;
+                    read_acks(flow, i, slot, drain, k, |slot, ack, shadow| {
+                        if shadow {
+                            if let Some(sh) = slot.shadow.as_mut() {
+                                sh.done |= ack.phase == ph && ack.step == k;
                             }
-                            continue;
-                        }
-                        if ack.epoch != slot.binding.epoch {
-                            note_candidate(slot, &ack);
-                            continue;
+                            return Ok(());
                         }
                         if ack.phase == phase::HELLO {
-                            continue;
-                        }
-                        if ack.status != status::OK {
-                            return Err(Fault::new(&slot.binding.role, k, FaultKind::Reported(read_text(&ack.message).to_string())));
+                            return Ok(());
                         }
                         if ack.phase != ph || ack.step != k {
                             return Err(Fault::new(&slot.binding.role, k, FaultKind::Reported(format!(
                                 "acknowledged phase {} of step {}, expected phase {ph} of step {k}", ack.phase, ack.step))));
                         }
                         slot.done = true;
-                    }
+                        Ok(())
+                    })?;
                     if ph == phase::STEP {
                         slot.done |= flow.acked(i, k, false);
                         if let Some(sh) = slot.shadow.as_mut().filter(|s| !s.done) {
@@ -1016,6 +1017,45 @@ impl Scheduler {
 
 /// An ack of another epoch: a hello of a higher epoch is a candidate (or a refusal, if the
 /// process could not build its role); anything else of another epoch is ignored.
+/// Reads role `i`'s ack messages, when its lane says some came or with `drain` (a process
+/// without a lane announces nothing): a shadow's fault ends the shadow (it is done), another
+/// epoch's message is a candidate's, a fault of the bound process is returned, held at its step
+/// (not before `k`); every other message goes to `on_ok` (true: the shadow's).
+fn read_acks(
+    flow: &Dataflow<ipc::Service>,
+    i: usize,
+    slot: &mut Slot,
+    drain: bool,
+    k: u64,
+    mut on_ok: impl FnMut(&mut Slot, &Ack, bool) -> Result<(), Fault>,
+) -> Result<(), Fault> {
+    if !(flow.acks_pending(i, &mut slot.acks_seen) || drain) {
+        return Ok(());
+    }
+    while let Ok(Some(sample)) = slot.acks.receive() {
+        let ack = *sample.payload();
+        if let Some(sh) = slot.shadow.as_mut().filter(|s| s.epoch == ack.epoch) {
+            if ack.status != status::OK {
+                sh.ended = Some(format!("faulted: {}", read_text(&ack.message)));
+                sh.done = true;
+            } else {
+                on_ok(slot, &ack, true)?;
+            }
+        } else if ack.epoch != slot.binding.epoch {
+            note_candidate(slot, &ack);
+        } else if ack.status != status::OK {
+            return Err(Fault::new(
+                &slot.binding.role,
+                ack.step.max(k),
+                FaultKind::Reported(read_text(&ack.message).to_string()),
+            ));
+        } else {
+            on_ok(slot, &ack, false)?;
+        }
+    }
+    Ok(())
+}
+
 /// One poll of a step window (see [`Scheduler::wait_acks`]): reads the role's messages
 /// (faults, candidates, shadows), asks for an early boundary when one is wanted, and returns
 /// once every released step is completed and nobody releases further. `stalled` (no step
@@ -1030,29 +1070,8 @@ fn poll_window(
     stalled: bool,
 ) -> Result<Option<()>, Fault> {
     for &i in ids {
-        let slot = &mut slots[i];
-        if !(flow.acks_pending(i, &mut slot.acks_seen) || drain) {
-            continue;
-        }
-        while let Ok(Some(ack)) = slot.acks.receive() {
-            if let Some(sh) = slot.shadow.as_mut().filter(|s| s.epoch == ack.epoch) {
-                if ack.status != status::OK {
-                    sh.ended = Some(format!("faulted: {}", read_text(&ack.message)));
-                }
-                continue;
-            }
-            if ack.epoch != slot.binding.epoch {
-                note_candidate(slot, &ack);
-                continue;
-            }
-            if ack.status != status::OK {
-                return Err(Fault::new(
-                    &slot.binding.role,
-                    ack.step.max(k0),
-                    FaultKind::Reported(read_text(&ack.message).to_string()),
-                ));
-            }
-        }
+        // A step's acks are lane words; a message here is a fault, a hello or a shadow's.
+        read_acks(flow, i, &mut slots[i], drain, k0, |_, _, _| Ok(()))?;
     }
     let (released, horizon) = flow.released();
     let completed = flow.completed_steps();
