@@ -1,0 +1,80 @@
+//! Golden records: the SHA-256 of every paper case's record, pinned. A change of these
+//! hashes is a change of the simulation's numbers; a refactor (moving the bus into its own
+//! crate, say) must leave them as they are. When the physics changes on purpose, rerun with
+//! `REFUEL_PRINT_GOLDEN=1` and paste the printed table (and say why in the commit).
+
+use sha2::{Digest, Sha256};
+use std::path::Path;
+use std::process::Command;
+
+const EXE: &str = env!("CARGO_BIN_EXE_refuel");
+
+/// (case directory, SHA-256 of `record/*.csv` concatenated in file-name order, first 16 hex).
+const PINNED: [(&str, &str); 9] = [
+    ("paper-t1-a1", "ed01459122327e90"),
+    ("paper-t1-a2", "3821e77483a2cf2b"),
+    ("paper-t1-a3", "956936d7f47d8f02"),
+    ("paper-t2-a1", "ffbba70562af0b28"),
+    ("paper-t2-a2", "3f89174e95f4c7c7"),
+    ("paper-t2-a3", "f9cfa257c7006d14"),
+    ("paper-t3-a1", "79b2506887d83970"),
+    ("paper-t3-a2", "34878071fe799fa3"),
+    ("paper-t3-a3", "a2a3db5d1da5bbbb"),
+];
+
+/// SHA-256 of the CSV files of `<run>/record/`, concatenated in file-name order.
+fn record_hash(run: &Path) -> String {
+    let mut files: Vec<_> = std::fs::read_dir(run.join("record"))
+        .unwrap_or_else(|e| panic!("{}: {e}", run.display()))
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "{} has no CSV record", run.display());
+    let mut h = Sha256::new();
+    for f in &files {
+        h.update(std::fs::read(f).expect("read record"));
+    }
+    h.finalize()[..8]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+#[test]
+fn the_nine_paper_cases_record_the_pinned_bytes() {
+    let dir = std::env::temp_dir().join(format!("refuel-golden-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(EXE)
+        .args(["run", "--all", "--in-process", "--no-figures", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("spawn refuel");
+    assert!(
+        out.status.success(),
+        "refuel run --all failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let got: Vec<(&str, String)> = PINNED
+        .iter()
+        .map(|(case, _)| (*case, record_hash(&dir.join(case))))
+        .collect();
+    if std::env::var_os("REFUEL_PRINT_GOLDEN").is_some() {
+        for (case, h) in &got {
+            println!("    (\"{case}\", \"{h}\"),");
+        }
+    }
+    let differing: Vec<String> = PINNED
+        .iter()
+        .zip(&got)
+        .filter(|((_, want), (_, have))| want != have)
+        .map(|((case, want), (_, have))| format!("{case}: pinned {want}, recorded {have}"))
+        .collect();
+    assert!(
+        differing.is_empty(),
+        "records differ from the pinned ones:\n{}",
+        differing.join("\n")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
