@@ -7,7 +7,7 @@
 //! their integrator and filter states *after* step k, so a fresh process resumes from the
 //! last sample bit-exactly.
 
-crate::topic! {
+lockstep::topic! {
     /// Reference and command generator at step k: the tanker's commands (paper Sec. VI, the
     /// three turn cases) and the receiver's reference trajectory in B_T.
     pub struct Reference = "refuel::Reference/v1/203f9913ad6e83b5" {
@@ -28,7 +28,7 @@ crate::topic! {
     }
 }
 
-crate::topic! {
+lockstep::topic! {
     /// Tanker autopilot output at step k (LQR + integral, Sec. V) and its integrators.
     pub struct TankerControl = "refuel::TankerControl/v1/3fcd7702e0c8cb0b" {
         /// Aileron command (positive: right trailing edge down), before saturation.
@@ -44,7 +44,7 @@ crate::topic! {
     }
 }
 
-crate::topic! {
+lockstep::topic! {
     /// Tanker plant state x_T (Eqs. 1-4) and the motion the receiver and the wake need.
     pub struct TankerState = "refuel::TankerState/v1/2cf4bc82aa29d6b9" {
         /// Airspeed V_T.
@@ -74,7 +74,7 @@ crate::topic! {
     }
 }
 
-crate::topic! {
+lockstep::topic! {
     /// Receiver controller output at step k (LQR + integral, Sec. V) and its state.
     pub struct ReceiverControl = "refuel::ReceiverControl/v1/fd9ed798f805f776" {
         /// Commands: elevon, pitch flap, clamshell, thrust-vectoring delta_y, delta_z (rad).
@@ -90,7 +90,7 @@ crate::topic! {
     }
 }
 
-crate::topic! {
+lockstep::topic! {
     /// Receiver plant state (Eqs. 5-8, relative to the tanker) and the tanker motion it
     /// integrated over (kept to extrapolate the tanker across the next step).
     pub struct ReceiverState = "refuel::ReceiverState/v1/0c77a736d412824e" {
@@ -123,7 +123,7 @@ crate::topic! {
     }
 }
 
-crate::topic! {
+lockstep::topic! {
     /// Effective wind of the tanker's wake on the receiver at step k (Sec. IV), in B_R.
     pub struct Wake = "refuel::Wake/v1/d18fb82e462e0d24" {
         /// W = (Wx, Wy, Wz): line-averaged induced velocity.

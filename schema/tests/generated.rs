@@ -1,6 +1,7 @@
 //! `schema/generated/` is current: it equals what the generators produce from the field tables.
 
-use refuel_schema::generate::{c_header, product_services, product_topics, python_module};
+use lockstep::topic::generate::{c_header, python_module};
+use refuel_schema::products::{product_services, product_topics, NAMESPACE};
 use std::path::PathBuf;
 
 fn check(file: &str, expected: &str) {
@@ -22,7 +23,7 @@ fn check(file: &str, expected: &str) {
 fn c_header_is_current() {
     check(
         "refuel.h",
-        &c_header(&product_topics(), &product_services()),
+        &c_header(NAMESPACE, &product_topics(), &product_services()),
     );
 }
 
@@ -30,7 +31,7 @@ fn c_header_is_current() {
 fn python_module_is_current() {
     check(
         "refuel_schema.py",
-        &python_module(&product_topics(), &product_services()),
+        &python_module(NAMESPACE, &product_topics(), &product_services()),
     );
 }
 
@@ -60,6 +61,6 @@ fn python_module_imports_and_its_layout_asserts_hold() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(
         String::from_utf8_lossy(&o.stdout).trim(),
-        <refuel_schema::control::Tick as refuel_schema::Topic>::TYPE_NAME
+        <lockstep::control::Tick as lockstep::Topic>::TYPE_NAME
     );
 }

@@ -1,8 +1,8 @@
 //! The layout hash in every type name matches the one recomputed from its field table.
 
-use refuel_schema::control::{Ack, Tick};
-use refuel_schema::generate::product_topics;
-use refuel_schema::{layout_hash, split_type_name, FieldKind, Topic};
+use lockstep::control::{Ack, Tick};
+use lockstep::topic::{layout_hash, split_type_name, FieldKind, Topic};
+use refuel_schema::products::product_topics;
 
 #[test]
 fn every_product_type_name_carries_its_current_layout_hash() {
@@ -26,8 +26,8 @@ fn hash_changes_when_two_fields_of_the_same_size_swap() {
     fields[2].offset = a;
     let size = core::mem::size_of::<Tick>();
     assert_ne!(
-        layout_hash("refuel::Tick/v1", Tick::FIELDS, size),
-        layout_hash("refuel::Tick/v1", &fields, size)
+        layout_hash("lockstep::Tick/v1", Tick::FIELDS, size),
+        layout_hash("lockstep::Tick/v1", &fields, size)
     );
 }
 

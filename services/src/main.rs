@@ -1,4 +1,4 @@
 //! The `refuel` command line.
 fn main() -> std::process::ExitCode {
-    refuel::cli::main_with(&refuel::product_registry())
+    refuel::cli::app().main::<refuel::cli::Command>()
 }

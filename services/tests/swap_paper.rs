@@ -3,7 +3,7 @@
 //! vortex service and the receiver plant under `on_crash = "restart"`, each leave the record
 //! byte-identical to the uninterrupted in-process run.
 
-use refuel::runtime::progress::Progress;
+use lockstep::progress::Progress;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};

@@ -1,10 +1,10 @@
 //! The fixture participants and topics.
 
-use refuel::runtime::participant::{BuildContext, BuildError, Participant, StepError};
-use refuel::runtime::registry::Registry;
+use lockstep::participant::{BuildContext, BuildError, Participant, StepError};
+use lockstep::registry::Registry;
 use serde::Deserialize;
 
-refuel_schema::topic! {
+lockstep::topic! {
     /// Fixture: reference position of the test mass.
     pub struct FixReference = "refuel::FixReference/v1/26a910aada0209bc" {
         /// Reference position along the inertial x axis.
@@ -12,7 +12,7 @@ refuel_schema::topic! {
     }
 }
 
-refuel_schema::topic! {
+lockstep::topic! {
     /// Fixture: force commanded on the test mass.
     pub struct FixControl = "refuel::FixControl/v1/02b0f13c6bd1f2c0" {
         /// Commanded force along the inertial x axis.
@@ -22,7 +22,7 @@ refuel_schema::topic! {
     }
 }
 
-refuel_schema::topic! {
+lockstep::topic! {
     /// Fixture: state of the test mass (the plant publishes x_{k+1} stamped k+1).
     pub struct FixPlantState = "refuel::FixPlantState/v1/ff5be025bebba1a3" {
         /// Position along the inertial x axis.
@@ -34,7 +34,7 @@ refuel_schema::topic! {
     }
 }
 
-refuel_schema::topic! {
+lockstep::topic! {
     /// Fixture: the same type as [`FixPlantState`] with two fields swapped: a participant
     /// "built from another layout". Its hash differs; the bus must refuse it.
     pub struct FixPlantStateReordered = "refuel::FixPlantState/v1/a046c6d99e9d9db7" {
@@ -204,7 +204,7 @@ pub struct PlantParams {
 }
 
 /// How a plant state layout is written (two layouts of the same type).
-pub trait PlantLayout: refuel_schema::Topic {
+pub trait PlantLayout: lockstep::topic::Topic {
     /// Writes position and velocity.
     fn set(&mut self, pos_m: f64, vel_mps: f64);
     /// Reads position and velocity.

@@ -124,3 +124,12 @@ pub fn csv(bytes: &[u8]) -> (Vec<String>, Vec<Vec<String>>) {
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// The fixture binary's namespace on the bus.
+pub const NAMESPACE: &str = "refuel-fixture";
+
+/// A fresh isolation in the fixture's namespace (tests that run the bus in threads).
+#[must_use]
+pub fn isolation() -> lockstep::BusIsolation {
+    lockstep::BusIsolation::fresh(&lockstep::Namespace::new(NAMESPACE).expect("valid"))
+}

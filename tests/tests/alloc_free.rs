@@ -9,15 +9,14 @@
 //! requirement becomes zero.
 
 use iceoryx2::prelude::*;
-use refuel::runtime::assemble::{build_recorder, build_role};
-use refuel::runtime::bus::BusIsolation;
-use refuel::runtime::dataflow::FlowPlan;
-use refuel::runtime::in_process::InProcessRun;
-use refuel::runtime::registry::Transport;
-use refuel::runtime::scheduler::Scheduler;
-use refuel::runtime::service_loop::{run_participant_probed, LoopEnd};
-use refuel::scenario::{Overrides, Scenario};
-use refuel_schema::control::phase;
+use lockstep::assemble::{build_recorder, build_role};
+use lockstep::control::phase;
+use lockstep::dataflow::FlowPlan;
+use lockstep::in_process::InProcessRun;
+use lockstep::registry::Transport;
+use lockstep::scenario::{Overrides, Scenario};
+use lockstep::scheduler::Scheduler;
+use lockstep::service_loop::{run_participant_probed, LoopEnd};
 use refuel_tests::harness::{fixture_scenario, scratch};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -75,7 +74,7 @@ fn scenario(dir: &Path, t_end_s: f64) -> Scenario {
 fn steady_state_allocations<S: Transport + 'static>(name: &str) -> u64 {
     let dir = scratch(name);
     let sc = scenario(&dir, 20.0);
-    let iso = BusIsolation::fresh();
+    let iso = refuel_tests::harness::isolation();
     let mut run = InProcessRun::with_transport::<S>(
         &sc,
         &refuel_tests::registry(),
@@ -96,9 +95,9 @@ fn steady_state_allocations<S: Transport + 'static>(name: &str) -> u64 {
 
 /// Allocations iceoryx2 makes per loan-and-send of one sample on transport `S`.
 fn iceoryx2_allocations_per_sample<S: Service>() -> u64 {
-    use refuel::runtime::bus::{create_node, publisher, subscriber};
+    use lockstep::ports::{create_node, publisher, subscriber};
     use refuel_tests::fixtures::FixControl;
-    let iso = BusIsolation::fresh();
+    let iso = refuel_tests::harness::isolation();
     let node = create_node::<S>("alloc-probe", &iso.config().unwrap()).unwrap();
     let p = publisher::<S, FixControl>(&node, "probe", false).unwrap();
     let s = subscriber::<S, FixControl>(&node, "probe", false).unwrap();
@@ -156,13 +155,13 @@ fn every_stepper_allocates_nothing_of_its_own_per_step_on_shared_memory() {
 
 /// Allocations of each thread between the start of step `FROM` and the start of step `TO`,
 /// in a threaded run of the real participant loops and the scheduler over shared memory.
-fn loop_allocations(wait: refuel::runtime::wait::WaitStrategy) -> Vec<(String, u64)> {
+fn loop_allocations(wait: lockstep::wait::WaitStrategy) -> Vec<(String, u64)> {
     const FROM: u64 = 200;
     const TO: u64 = 1200;
     let dir = scratch("alloc-loops");
     let mut sc = scenario(&dir, 15.0);
     sc.run.wait = wait;
-    let iso = BusIsolation::fresh();
+    let iso = refuel_tests::harness::isolation();
     let registry = refuel_tests::registry();
     let mut roles: Vec<String> = sc.stages.iter().flatten().cloned().collect();
     roles.push("recorder".into());
@@ -180,7 +179,7 @@ fn loop_allocations(wait: refuel::runtime::wait::WaitStrategy) -> Vec<(String, u
                         iso,
                         sc.run.wait,
                         sc.run.tuning,
-                        FlowPlan::for_role(sc, registry, role).unwrap(),
+                        FlowPlan::for_role(sc, &iso.namespace, role).unwrap(),
                         |config| {
                             if role == "recorder" {
                                 build_recorder::<ipc::Service>(sc, registry, config, record)
@@ -239,7 +238,7 @@ fn loop_allocations(wait: refuel::runtime::wait::WaitStrategy) -> Vec<(String, u
 
 #[test]
 fn participant_loops_and_scheduler_allocate_nothing_of_their_own_per_step() {
-    use refuel::runtime::wait::WaitStrategy;
+    use lockstep::wait::WaitStrategy;
     for wait in [
         WaitStrategy::Futex,
         WaitStrategy::Block,

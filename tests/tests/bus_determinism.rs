@@ -21,7 +21,7 @@ fn record_of(dir: &Path, scenario: &Path, name: &str, extra: &[&str]) -> BTreeMa
         .unwrap()
         .to_string();
     assert!(
-        refuel::runtime::bus::shm_files_with_prefix(&prefix).is_empty(),
+        lockstep::isolation::shm_files_with_prefix(&prefix).is_empty(),
         "run {name} left /dev/shm files"
     );
     read_record(&out)

@@ -22,7 +22,7 @@ fn assert_no_shm(out: &Path) {
         .as_str()
         .unwrap()
         .to_string();
-    let left = refuel::runtime::bus::shm_files_with_prefix(&prefix);
+    let left = lockstep::isolation::shm_files_with_prefix(&prefix);
     assert!(left.is_empty(), "left in /dev/shm: {left:?}");
 }
 
@@ -149,9 +149,9 @@ fn participant_built_with_another_layout_is_refused_naming_type_and_both_hashes(
 #[test]
 fn bus_refuses_to_open_a_topic_with_another_layout_of_its_type() {
     use iceoryx2::prelude::*;
-    use refuel::runtime::bus::{create_node, publisher, subscriber, BusIsolation};
+    use lockstep::ports::{create_node, publisher, subscriber, PortError};
     use refuel_tests::fixtures::{FixPlantState, FixPlantStateReordered};
-    let iso = BusIsolation::fresh();
+    let iso = refuel_tests::harness::isolation();
     let config = iso.config().unwrap();
     let node = create_node::<ipc::Service>("layout-test", &config).unwrap();
     let _ours = publisher::<ipc::Service, FixPlantState>(&node, "fix/plant-state", false).unwrap();
@@ -159,10 +159,11 @@ fn bus_refuses_to_open_a_topic_with_another_layout_of_its_type() {
         subscriber::<ipc::Service, FixPlantStateReordered>(&node, "fix/plant-state", false);
     let err = theirs.expect_err("a foreign layout must be refused");
     assert_eq!(
-        err,
+        err.to_string(),
         "refused topic `fix/plant-state`: type refuel::FixPlantState/v1 has layout hash a046c6d99e9d9db7 in this \
          participant but ff5be025bebba1a3 on the bus; the two were built from different layouts of the same type"
     );
+    assert!(matches!(err, PortError::LayoutMismatch { .. }), "{err:?}");
     drop((_ours, node));
     iso.remove_files();
     assert!(iso.shm_leftovers().is_empty());

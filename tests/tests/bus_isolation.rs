@@ -43,7 +43,7 @@ fn two_simultaneous_runs_are_isolated_and_both_correct() {
             .as_str()
             .unwrap()
             .to_string();
-        assert!(refuel::runtime::bus::shm_files_with_prefix(&prefix).is_empty());
+        assert!(lockstep::isolation::shm_files_with_prefix(&prefix).is_empty());
     }
     assert!(
         read_record(&dir.join("a")) != read_record(&dir.join("b")),

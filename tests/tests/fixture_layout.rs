@@ -1,6 +1,6 @@
 //! The fixture topics carry their current layout hash, and the reordered twin differs.
 
-use refuel_schema::{check_type_name, split_type_name, Topic};
+use lockstep::topic::{check_type_name, split_type_name, Topic};
 use refuel_tests::fixtures::{FixControl, FixPlantState, FixPlantStateReordered, FixReference};
 
 #[test]

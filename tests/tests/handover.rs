@@ -1,7 +1,7 @@
 //! Contract 3 (state on the bus): a fresh participant restored from the last published sample
 //! continues bit-exactly, the basis of a live controller swap.
 
-use refuel::runtime::participant::{BuildContext, Participant};
+use lockstep::participant::{BuildContext, Participant};
 use refuel_tests::fixtures::{ControlLag, DoubleIntegrator, FixControl, FixPlantState};
 
 fn ctx(role: &str, params: &str) -> BuildContext {

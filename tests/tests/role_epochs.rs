@@ -2,13 +2,12 @@
 //! epoch (a swap candidate, issue 7), is ignored by the run until rebound, and stops with it.
 
 use iceoryx2::prelude::*;
-use refuel::runtime::assemble::{build_recorder, build_role};
-use refuel::runtime::bus::BusIsolation;
-use refuel::runtime::dataflow::FlowPlan;
-use refuel::runtime::in_process::InProcessRun;
-use refuel::runtime::scheduler::Scheduler;
-use refuel::runtime::service_loop::{run_participant_probed, LoopEnd};
-use refuel::scenario::{Overrides, Scenario};
+use lockstep::assemble::{build_recorder, build_role};
+use lockstep::dataflow::FlowPlan;
+use lockstep::in_process::InProcessRun;
+use lockstep::scenario::{Overrides, Scenario};
+use lockstep::scheduler::Scheduler;
+use lockstep::service_loop::{run_participant_probed, LoopEnd};
 use refuel_tests::harness::{fixture_scenario, read_record, scratch, write_scenario};
 
 #[test]
@@ -25,7 +24,7 @@ fn standby_process_of_another_epoch_is_ignored_and_stops_with_the_run() {
         },
     )
     .unwrap();
-    let iso = BusIsolation::fresh();
+    let iso = refuel_tests::harness::isolation();
     let mp = dir.join("mp");
     let mut serve: Vec<(String, u32)> =
         sc.stages.iter().flatten().map(|r| (r.clone(), 0)).collect();
@@ -44,7 +43,7 @@ fn standby_process_of_another_epoch_is_ignored_and_stops_with_the_run() {
                         iso,
                         sc.run.wait,
                         sc.run.tuning,
-                        FlowPlan::for_role(sc, registry, role).unwrap(),
+                        FlowPlan::for_role(sc, &iso.namespace, role).unwrap(),
                         |config| {
                             if role == "recorder" {
                                 build_recorder::<ipc::Service>(
@@ -58,7 +57,7 @@ fn standby_process_of_another_epoch_is_ignored_and_stops_with_the_run() {
                             }
                         },
                         &mut |tick| {
-                            steps += u64::from(tick.phase == refuel_schema::control::phase::STEP)
+                            steps += u64::from(tick.phase == lockstep::control::phase::STEP)
                         },
                     )
                     .unwrap();
@@ -84,8 +83,13 @@ fn standby_process_of_another_epoch_is_ignored_and_stops_with_the_run() {
     });
     iso.remove_files();
     let ip = dir.join("ip");
-    let mut run =
-        InProcessRun::new(&sc, &registry, &BusIsolation::fresh(), &ip.join("record")).unwrap();
+    let mut run = InProcessRun::new(
+        &sc,
+        &registry,
+        &refuel_tests::harness::isolation(),
+        &ip.join("record"),
+    )
+    .unwrap();
     run.run().unwrap();
     drop(run);
     assert!(

@@ -1,7 +1,7 @@
 //! Show 5: bad scenario input gives a clear error naming file, line and key, before anything
 //! starts.
 
-use refuel::scenario::{Overrides, Scenario};
+use lockstep::scenario::{Overrides, Scenario};
 use refuel_tests::harness::{fixture_scenario, scratch, stderr, write_scenario};
 use std::path::Path;
 

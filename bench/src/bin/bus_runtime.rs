@@ -23,8 +23,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
-use refuel::runtime::participant::{BuildContext, BuildError, Participant, StepError};
-use refuel::runtime::registry::Registry;
+use lockstep::{BuildContext, BuildError, Participant, Registry, StepError};
 use refuel_bench::args::Placement;
 use refuel_bench::clock::mono_now_ns;
 use refuel_bench::latency::LatencyHistogram;
@@ -34,7 +33,7 @@ use std::process::{Command, ExitCode};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
-refuel_schema::topic! {
+lockstep::topic! {
     /// Bench: when a participant's step started.
     pub struct BenchStamp = "refuel::BenchStamp/v1/a19a1835ec91ee3d" {
         /// `CLOCK_MONOTONIC` at the start of the step.
@@ -332,37 +331,43 @@ fn main() -> ExitCode {
             }
         };
     }
-    refuel::cli::main_with(&registry())
+    app().main::<lockstep::cli::NoVerbs>()
 }
 
-/// `scheduler` as the product runs it (`refuel::cli::service::run_scheduler`: load, pin,
+/// The bus's command line with the benchmark's participants.
+fn app() -> lockstep::cli::App {
+    lockstep::cli::App::new("bus-runtime", registry()).expect("a valid namespace")
+}
+
+/// `scheduler` as the product runs it (`lockstep::cli::service::run_scheduler`: load, pin,
 /// run), with a probe that stamps the start of every step into the shared tick stamp.
 fn scheduler(argv: &[String]) -> Result<ExitCode> {
     #[derive(Parser)]
     struct Verb {
         #[command(flatten)]
-        args: refuel::cli::service::SchedulerArgs,
+        args: lockstep::cli::service::SchedulerArgs,
     }
     let c = Verb::parse_from(argv.iter().skip(1)).args.common;
     iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
-    let scenario = refuel::scenario::Scenario::load(
+    let scenario = lockstep::Scenario::load(
         &c.scenario,
         &registry(),
-        refuel::scenario::Overrides {
+        lockstep::scenario::Overrides {
             t_end_s: c.t_end,
             wait: Some(c.wait),
         },
     )
     .map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(cpu) = scenario.run.pinning.get("scheduler") {
-        refuel::runtime::control::pin_to_cpu(*cpu).map_err(|e| anyhow::anyhow!("{e}"))?;
+        lockstep::pin::pin_to_cpu(*cpu).map_err(|e| anyhow::anyhow!("{e}"))?;
     }
-    let isolation = refuel::runtime::bus::BusIsolation {
+    let isolation = lockstep::BusIsolation {
+        namespace: app().namespace,
         prefix: c.prefix.clone(),
         root: c.root.clone(),
     };
     let tick = TickStamp::open(&c.scenario).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut s = refuel::runtime::scheduler::Scheduler::new(&scenario, &isolation)
+    let mut s = lockstep::scheduler::Scheduler::new(&scenario, &isolation)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     // The scheduler releases every step (no free-running window), so that the probe stamps
     // the start of each step and "one hop" is the scheduler's release to `first`.
@@ -379,7 +384,7 @@ mod tests {
 
     #[test]
     fn bench_stamp_type_name_carries_its_layout_hash() {
-        refuel_schema::check_type_name::<BenchStamp>().unwrap();
+        lockstep::topic::check_type_name::<BenchStamp>().unwrap();
     }
 
     #[test]

@@ -9,9 +9,9 @@
 //! signs, full 17-digit mantissas), so every float needs its full shortest representation.
 
 use clap::Parser;
-use refuel::runtime::record::write_row;
+use lockstep::record::write_row;
+use lockstep::topic::{visit_values, Topic, Value};
 use refuel_schema::physics::ReceiverState;
-use refuel_schema::{Topic, Value};
 use std::io::{BufWriter, Write};
 use std::time::Instant;
 
@@ -31,7 +31,7 @@ fn write_row_fmt<T: Topic>(out: &mut impl Write, sample: &T, dt_s: f64) -> std::
     let k = sample.stamp();
     write!(out, "{k},{}", k as f64 * dt_s)?;
     let mut result = Ok(());
-    refuel_schema::visit_values(sample, |field, _, value| {
+    visit_values(sample, |field, _, value| {
         if result.is_err() || field.offset == 0 {
             return;
         }

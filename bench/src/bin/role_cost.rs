@@ -16,11 +16,11 @@
 use anyhow::{ensure, Context};
 use clap::Parser;
 use iceoryx2::prelude::{ipc, local};
-use refuel::runtime::assemble::check_roles;
-use refuel::runtime::bus::BusIsolation;
-use refuel::runtime::in_process::InProcessRun;
-use refuel::runtime::registry::{Registry, Transport};
-use refuel::scenario::{Overrides, Scenario};
+use lockstep::assemble::check_roles;
+use lockstep::in_process::InProcessRun;
+use lockstep::registry::{Registry, Transport};
+use lockstep::scenario::{Overrides, Scenario};
+use lockstep::BusIsolation;
 use refuel_bench::latency::{LatencyHistogram, Summary};
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -161,7 +161,7 @@ fn on_fresh_bus<S: Transport + 'static, R>(
     record: &Path,
     body: impl FnOnce(&mut InProcessRun) -> anyhow::Result<R>,
 ) -> anyhow::Result<R> {
-    let isolation = BusIsolation::fresh();
+    let isolation = BusIsolation::fresh(&refuel::cli::app().namespace);
     let result = InProcessRun::with_transport::<S>(scenario, registry, &isolation, record)
         .map_err(|e| anyhow::anyhow!("{e}"))
         .and_then(|mut run| body(&mut run));
@@ -311,7 +311,7 @@ impl Provenance {
         let dirty =
             git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
         Self {
-            utc: readable_utc(&refuel::launcher::utc_timestamp()),
+            utc: readable_utc(&lockstep::launcher::utc_timestamp()),
             git: if dirty {
                 format!("{rev}+uncommitted")
             } else {

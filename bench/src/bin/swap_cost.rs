@@ -15,7 +15,7 @@
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 use hdrhistogram::Histogram;
-use refuel::runtime::progress::Progress;
+use lockstep::progress::Progress;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitCode, Stdio};
 use std::time::{Duration, Instant};
@@ -208,5 +208,5 @@ fn main() -> ExitCode {
             }
         };
     }
-    refuel::cli::main_with(&refuel::product_registry())
+    refuel::cli::app().main::<refuel::cli::Command>()
 }

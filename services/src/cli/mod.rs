@@ -1,65 +1,76 @@
-//! The `refuel` command line: one binary, one verb per file; it spawns itself for every
-//! service (`refuel service ...`) and the scheduler (`refuel scheduler ...`).
+//! The `refuel` command line: the bus's verbs (`run`, `status`, `swap`, and the internal
+//! `service` and `scheduler` the launcher spawns) with refuel's own beside them, one file
+//! per verb. `run` and `swap` are refuel's: the bus's flags plus the paper's cases.
 
 pub mod design;
 pub mod run;
-pub mod service;
-pub mod status;
 pub mod swap;
 pub mod wake;
 
-use crate::runtime::registry::Registry;
-use clap::{Parser, Subcommand};
+use clap::Subcommand;
+use lockstep::cli::{App, AppVerbs};
 use std::process::ExitCode;
 
-/// refuel: aerial refuelling in racetrack manoeuvres, simulated on a lockstep iceoryx2 bus.
-#[derive(Debug, Parser)]
-#[command(name = "refuel", version, about)]
-pub struct Cli {
-    /// The verb.
-    #[command(subcommand)]
-    pub command: Command,
+/// refuel's application on the bus: namespace `refuel`, the product's services.
+#[must_use]
+pub fn app() -> App {
+    App::new(
+        refuel_schema::products::NAMESPACE,
+        crate::product_registry(),
+    )
+    .expect("`refuel` is a valid namespace")
+    .about(
+        "refuel: aerial refuelling in racetrack manoeuvres, simulated on a lockstep iceoryx2 bus",
+    )
+    .source_dir(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The verbs.
+/// refuel's verbs (the bus adds `status`, `service` and `scheduler`).
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scenario: spawn the scheduler and one process per role, record every topic.
+    /// Run a scenario (default: the paper's tanker case 1, allocation case 1): spawn the
+    /// scheduler and one process per role, record every topic, write the paper's summary.
     Run(run::RunArgs),
-    /// Show the manifest of a run directory.
-    Status(status::StatusArgs),
+    /// Swap the process behind a role at a step boundary (or run one as its shadow).
+    Swap(swap::RefuelSwapArgs),
     /// Design the gain-scheduled controllers.
     Design(design::DesignArgs),
     /// Evaluate the tanker's wake.
     Wake(wake::WakeArgs),
-    /// Swap the process behind a role at a step boundary.
-    Swap(swap::SwapArgs),
-    /// (internal) Serve one role; spawned by `refuel run`.
-    #[command(hide = true)]
-    Service(service::ServiceArgs),
-    /// (internal) The scheduler; spawned by `refuel run`.
-    #[command(hide = true)]
-    Scheduler(service::SchedulerArgs),
 }
 
-/// Parses the command line and runs the verb with the services of `registry`.
-pub fn main_with(registry: &Registry) -> ExitCode {
-    iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
-    let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Run(args) => run::run(registry, &args),
-        Command::Status(args) => status::run(&args),
-        Command::Design(args) => design::run(args),
-        Command::Wake(args) => wake::run(args),
-        Command::Swap(args) => swap::run(&args),
-        Command::Service(args) => service::run_service(registry, &args),
-        Command::Scheduler(args) => service::run_scheduler(registry, &args),
-    };
-    match result {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("refuel: error: {e:#}");
-            ExitCode::FAILURE
+impl AppVerbs for Command {
+    fn run(self, app: &App) -> anyhow::Result<ExitCode> {
+        match self {
+            Self::Run(args) => run::run(app, &args),
+            Self::Swap(args) => swap::run(app, args),
+            Self::Design(args) => design::run(args),
+            Self::Wake(args) => wake::run(args),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// clap's own consistency checks over every verb (a clash of two flattened argument
+    /// groups, say, panics only when that verb is parsed).
+    #[test]
+    fn every_verb_of_the_command_line_is_consistent() {
+        let cmd = app().command::<Command>();
+        cmd.clone().debug_assert();
+        let verbs: Vec<&str> = cmd.get_subcommands().map(clap::Command::get_name).collect();
+        for verb in [
+            "run",
+            "swap",
+            "design",
+            "wake",
+            "status",
+            "service",
+            "scheduler",
+        ] {
+            assert!(verbs.contains(&verb), "{verb} missing from {verbs:?}");
         }
     }
 }

@@ -4,13 +4,11 @@
 //! Without `--scenario` it runs one of the paper's nine embedded scenarios (default: tanker
 //! case 1, allocation case 1); `--all` runs the nine and writes one comparison table.
 
-use crate::launcher::{self, RunOptions};
 use crate::paper;
 use crate::report::{figures, summary};
-use crate::runtime::registry::Registry;
-use crate::runtime::wait::WaitStrategy;
-use crate::scenario::Overrides;
 use anyhow::{bail, Context};
+use lockstep::cli::run::{launch, RunFlags};
+use lockstep::cli::App;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -26,83 +24,43 @@ pub struct RunArgs {
     /// The receiver's allocation case: 1 effectors + thrust vectoring, 2 effectors only, 3 elevon + thrust vectoring.
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3), conflicts_with = "scenario")]
     pub allocation: Option<u8>,
-    /// Run all nine paper cases into `DIR/paper-t<T>-a<A>/` and write `DIR/comparison.md`.
-    #[arg(long, requires = "out", conflicts_with_all = ["scenario", "tanker_case", "allocation"])]
+    /// Run all nine paper cases into `DIR/paper-t<T>-a<A>/` and write `DIR/comparison.md`
+    /// (needs --out DIR).
+    #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation"])]
     pub all: bool,
-    /// Output directory (default `runs/<UTC timestamp>-<scenario>/`).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Wait strategy (overrides the scenario).
-    #[arg(long, value_enum)]
-    pub wait: Option<WaitStrategy>,
-    /// Run length in seconds (overrides the scenario).
-    #[arg(long = "t-end")]
-    pub t_end: Option<f64>,
-    /// Run every service in this process (same code, process-local transport).
-    #[arg(long)]
-    pub in_process: bool,
+    /// The run's flags (out, wait, t-end, in-process, pace).
+    #[command(flatten)]
+    pub flags: RunFlags,
     /// Skip the PNG figures of a paper run (summary.md is still written).
     #[arg(long)]
     pub no_figures: bool,
-    /// Pace: F virtual seconds per wall second (default: as fast as possible), to watch or
-    /// interact with a live run (`refuel status`, `refuel swap`).
-    #[arg(long, value_name = "F", value_parser = parse_pace)]
-    pub pace: Option<f64>,
-}
-
-fn parse_pace(s: &str) -> Result<f64, String> {
-    let f: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
-    if f.is_finite() && f > 0.0 && f <= 1.0e6 {
-        Ok(f)
-    } else {
-        Err(format!(
-            "{f} is out of range: the pace must be > 0 and <= 1e6 virtual s per wall s"
-        ))
-    }
 }
 
 /// Runs the scenario (or the nine paper cases).
-pub fn run(registry: &Registry, args: &RunArgs) -> anyhow::Result<ExitCode> {
-    let overrides = Overrides {
-        t_end_s: args.t_end,
-        wait: args.wait,
-    };
+pub fn run(app: &App, args: &RunArgs) -> anyhow::Result<ExitCode> {
     if args.all {
-        let dir = args.out.clone().context("--all needs --out DIR")?;
-        return run_all(registry, args, overrides, &dir);
+        let dir = args.flags.out.clone().context("--all needs --out DIR")?;
+        return run_all(app, args, &dir);
     }
     let (scenario, out) = match &args.scenario {
-        Some(s) => (s.clone(), args.out.clone()),
+        Some(s) => (s.clone(), args.flags.out.clone()),
         None => {
             let (t, a) = (args.tanker_case.unwrap_or(1), args.allocation.unwrap_or(1));
             let out = args
+                .flags
                 .out
                 .clone()
                 .unwrap_or_else(|| default_out(&paper::scenario_name(t, a)));
             (write_embedded(&out, t, a)?, Some(out))
         }
     };
-    let report = launcher::run(
-        registry,
-        &RunOptions {
-            scenario,
-            out,
-            overrides,
-            in_process: args.in_process,
-            pace: args.pace,
-        },
-    )?;
-    println!(
-        "refuel run: {} steps, record in {}",
-        report.n_steps,
-        report.out.join("record").display()
-    );
+    let report = launch(app, &args.flags.options(scenario, out))?;
     finish_paper_run(&report.out, !args.no_figures)?;
     Ok(ExitCode::SUCCESS)
 }
 
 fn default_out(name: &str) -> PathBuf {
-    PathBuf::from("runs").join(format!("{}-{name}", launcher::utc_timestamp()))
+    PathBuf::from("runs").join(format!("{}-{name}", lockstep::launcher::utc_timestamp()))
 }
 
 /// Writes the embedded paper scenario (t, a) as `<out>/scenario.toml` and returns its path.
@@ -126,12 +84,7 @@ fn finish_paper_run(dir: &Path, figures_too: bool) -> anyhow::Result<Option<pape
     Ok(Some(r))
 }
 
-fn run_all(
-    registry: &Registry,
-    args: &RunArgs,
-    overrides: Overrides,
-    dir: &Path,
-) -> anyhow::Result<ExitCode> {
+fn run_all(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode> {
     let mut reports = Vec::new();
     for t in 1..=3u8 {
         for a in 1..=3u8 {
@@ -141,16 +94,7 @@ fn run_all(
             }
             let scenario = write_embedded(&out, t, a)?;
             eprintln!("refuel run --all: tanker case {t}, allocation {a}");
-            launcher::run(
-                registry,
-                &RunOptions {
-                    scenario,
-                    out: Some(out.clone()),
-                    overrides,
-                    in_process: args.in_process,
-                    pace: args.pace,
-                },
-            )?;
+            lockstep::launcher::run(app, &args.flags.options(scenario, Some(out.clone())))?;
             let r = paper::report_run(&out, !args.no_figures)?;
             println!("{}", paper::one_line(&r));
             reports.push(r);

@@ -14,7 +14,7 @@
 //! controllers are stateless apart from their integrators: a swapped-in controller needs
 //! only its own last sample, and both controllers see the same commands.
 //!
-//! [`Participant`]: crate::runtime::participant::Participant
+//! [`Participant`]: lockstep::Participant
 
 pub mod bumpless;
 pub mod convert;
@@ -23,8 +23,8 @@ pub mod reference;
 pub mod tanker;
 pub mod vortex;
 
-use crate::runtime::participant::{BuildContext, BuildError};
-use crate::runtime::registry::Registry;
+use lockstep::Registry;
+use lockstep::{BuildContext, BuildError};
 
 /// Registers every physics service.
 pub fn register(r: &mut Registry) {

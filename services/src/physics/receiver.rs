@@ -11,7 +11,7 @@ use super::convert::{
     prev_tanker, receiver_vector, tanker_motion, write_prev_tanker, write_receiver_state,
 };
 use super::{build_error, check_range};
-use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
+use lockstep::{BuildContext, BuildError, Participant, StepError};
 use nalgebra::Vector3;
 use refuel_models::atmosphere::Atmosphere;
 use refuel_models::motion_builders::SteadyLevelTurn;

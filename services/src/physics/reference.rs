@@ -2,7 +2,7 @@
 //! command, paper Sec. VI) and the receiver's reference trajectory in B_T (Sec. V).
 
 use super::{build_error, check_range};
-use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
+use lockstep::{BuildContext, BuildError, Participant, StepError};
 use refuel_receiver::reference::{Reference as ReceiverReference, ReferenceParams};
 use refuel_schema::physics::Reference;
 use refuel_tanker::turn::{TankerCase, TurnCommand, TurnState};

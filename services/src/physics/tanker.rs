@@ -2,7 +2,7 @@
 
 use super::build_error;
 use super::convert::{tanker_model_state, write_tanker_state};
-use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
+use lockstep::{BuildContext, BuildError, Participant, StepError};
 use refuel_schema::physics::{Reference, TankerControl, TankerState};
 use refuel_tanker::autopilot::{Autopilot, AutopilotDesign, AutopilotState, TankerCommand};
 use refuel_tanker::params::TankerParams;

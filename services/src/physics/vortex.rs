@@ -3,7 +3,7 @@
 
 use super::build_error;
 use super::convert::tanker_motion;
-use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
+use lockstep::{BuildContext, BuildError, Participant, StepError};
 use nalgebra::Vector3;
 use refuel_schema::physics::{ReceiverState, TankerState, Wake as WakeSample};
 use refuel_wake::{Wake, WakeParams, WindRate};

@@ -1,7 +1,10 @@
-//! `refuel-fixture`: the `refuel` CLI with the test fixtures registered (test-only binary).
+//! `refuel-fixture`: the bus's command line with the test fixtures registered (test-only
+//! binary, namespace `refuel-fixture`).
 //!
 //! With `REFUEL_FIXTURE_REORDERED_ROLE=<role>`, the process serving that role is built with
 //! the reordered plant layout, as a participant compiled from another source would be.
+
+use lockstep::cli::{App, NoVerbs};
 
 fn main() -> std::process::ExitCode {
     let args: Vec<String> = std::env::args().collect();
@@ -13,5 +16,8 @@ fn main() -> std::process::ExitCode {
     } else {
         refuel_tests::registry()
     };
-    refuel::cli::main_with(&registry)
+    App::new("refuel-fixture", registry)
+        .expect("a valid namespace")
+        .about("refuel-fixture: the bus with its test fixtures")
+        .main::<NoVerbs>()
 }

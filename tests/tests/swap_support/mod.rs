@@ -3,7 +3,7 @@
 
 #![allow(dead_code)]
 
-use refuel::runtime::progress::Progress;
+use lockstep::progress::Progress;
 use refuel_tests::harness::{fixture_scenario, manifest};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};

@@ -1,0 +1,201 @@
+//! Building the steppers of a scenario's roles, of a shadow and of the recorder, on either
+//! transport.
+
+use crate::participant::{BuildContext, BuildError};
+use crate::ports::{create_node, NodeError};
+use crate::record::RecordError;
+use crate::registry::{Registry, Transport, RECORDER};
+use crate::scenario::{Role, Scenario, ScenarioError};
+use crate::shadow::{shadow_dir, shadow_topic, ShadowStepper};
+use crate::stepper::{RecorderStepper, RoleBindingSpec, Stepper, StepperError};
+use iceoryx2::config::Config;
+use iceoryx2::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// A role's stepper could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum AssembleError {
+    /// The scenario did not load in this process.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The scenario has no such role.
+    #[error("scenario has no role `{0}`")]
+    UnknownRole(String),
+    /// The registry has no such service.
+    #[error("unknown service `{0}`")]
+    UnknownService(String),
+    /// The participant refused its parameters (checked before a run starts).
+    #[error("role `{role}` (service `{service}`): {source}")]
+    Check {
+        /// Role.
+        role: String,
+        /// Service.
+        service: String,
+        /// Why.
+        source: BuildError,
+    },
+    /// The stepper could not be built (parameters, ports, mailboxes).
+    #[error("role `{role}` (service `{service}`): {source}")]
+    Role {
+        /// Role.
+        role: String,
+        /// Service.
+        service: String,
+        /// Why.
+        source: Box<StepperError>,
+    },
+    /// A plant cannot be shadowed.
+    #[error("role `{0}` publishes next-step states (a plant); only controllers can be shadowed")]
+    NotShadowable(String),
+    /// A directory of the run could not be created.
+    #[error("cannot create {path}: {source}")]
+    CreateDir {
+        /// The directory.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The recorder's node could not be created.
+    #[error("recorder: {0}")]
+    Node(#[from] NodeError),
+    /// A record tap could not be created.
+    #[error("recorder: {0}")]
+    Record(#[from] RecordError),
+}
+
+fn context(scenario: &Scenario, role: &str, r: &Role) -> BuildContext {
+    BuildContext {
+        role: role.to_string(),
+        dt_s: scenario.run.dt_s,
+        scenario_path: scenario.path.clone(),
+        params: r.params.clone(),
+    }
+}
+
+fn role_of<'a>(scenario: &'a Scenario, role: &str) -> Result<&'a Role, AssembleError> {
+    scenario
+        .roles
+        .get(role)
+        .ok_or_else(|| AssembleError::UnknownRole(role.to_string()))
+}
+
+fn entry_of<'a>(
+    registry: &'a Registry,
+    service: &str,
+) -> Result<&'a crate::registry::ServiceEntry, AssembleError> {
+    registry
+        .get(service)
+        .ok_or_else(|| AssembleError::UnknownService(service.to_string()))
+}
+
+fn create_dir(dir: &Path) -> Result<(), AssembleError> {
+    std::fs::create_dir_all(dir).map_err(|source| AssembleError::CreateDir {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
+
+/// Builds every role's participant once without ports: bad parameters are refused before
+/// anything starts.
+pub fn check_roles(scenario: &Scenario, registry: &Registry) -> Result<(), AssembleError> {
+    for (role, r) in &scenario.roles {
+        entry_of(registry, &r.service)?
+            .check(&context(scenario, role, r))
+            .map_err(|source| AssembleError::Check {
+                role: role.clone(),
+                service: r.service.clone(),
+                source,
+            })?;
+    }
+    Ok(())
+}
+
+/// Builds the participant bound to `role` on transport `S`.
+pub fn build_role<S: Transport + 'static>(
+    scenario: &Scenario,
+    registry: &Registry,
+    role: &str,
+    config: &Config,
+) -> Result<Box<dyn Stepper>, AssembleError> {
+    build_role_as::<S>(scenario, registry, role, config, None, None)
+}
+
+/// As [`build_role`], publishing on `writes` instead of the role's topic (a shadow) and
+/// taking a role over from the last sample of `restore_from` (a promoted shadow's topic).
+pub fn build_role_as<S: Transport + 'static>(
+    scenario: &Scenario,
+    registry: &Registry,
+    role: &str,
+    config: &Config,
+    writes: Option<&str>,
+    restore_from: Option<&str>,
+) -> Result<Box<dyn Stepper>, AssembleError> {
+    let r = role_of(scenario, role)?;
+    let entry = entry_of(registry, &r.service)?;
+    let spec = RoleBindingSpec {
+        reads: r.reads.clone(),
+        writes: writes.map_or_else(|| r.writes.clone(), str::to_string),
+        restore_from: restore_from.map(str::to_string),
+    };
+    (S::build_fn(entry))(&context(scenario, role, r), &spec, config).map_err(|source| {
+        AssembleError::Role {
+            role: role.to_string(),
+            service: r.service.clone(),
+            source: Box::new(source),
+        }
+    })
+}
+
+/// A shadow of `role`: its participant on the shadow topic, with a record tap of the shadow
+/// topic in `<run>/shadow/`.
+pub fn build_shadow(
+    scenario: &Scenario,
+    registry: &Registry,
+    role: &str,
+    config: &Config,
+    run: &Path,
+) -> Result<Box<dyn Stepper>, AssembleError> {
+    let r = role_of(scenario, role)?;
+    let entry = entry_of(registry, &r.service)?;
+    if entry.leads {
+        return Err(AssembleError::NotShadowable(role.to_string()));
+    }
+    let topic = shadow_topic(&r.writes);
+    let dir = shadow_dir(run);
+    create_dir(&dir)?;
+    let node = create_node::<ipc::Service>(&format!("{role}.shadow-tap"), config)?;
+    let tap = (<ipc::Service as Transport>::tap_fn(&entry.output))(
+        &node,
+        &topic,
+        &dir,
+        scenario.run.dt_s,
+    )?;
+    let inner = build_role_as::<ipc::Service>(
+        scenario,
+        registry,
+        role,
+        config,
+        Some(&topic),
+        Some(&r.writes),
+    )?;
+    Ok(Box::new(ShadowStepper::new(inner, tap, node)))
+}
+
+/// Builds the recorder: one tap per topic of the scenario, files in `record_dir`.
+pub fn build_recorder<S: Transport + 'static>(
+    scenario: &Scenario,
+    registry: &Registry,
+    config: &Config,
+    record_dir: &Path,
+) -> Result<Box<dyn Stepper>, AssembleError> {
+    create_dir(record_dir)?;
+    let node = create_node::<S>(RECORDER, config)?;
+    let mut taps = Vec::new();
+    for topic in &scenario.topics {
+        let service = &scenario.roles[&topic.writer].service;
+        let entry = entry_of(registry, service)?;
+        let tap = (S::tap_fn(&entry.output))(&node, &topic.name, record_dir, scenario.run.dt_s)?;
+        taps.push((topic.name.clone(), tap));
+    }
+    Ok(Box::new(RecorderStepper::new(node, taps)))
+}

@@ -1,0 +1,171 @@
+//! The command line an application completes: the bus's verbs (`run`, `status`, `swap`, and
+//! the internal `service` and `scheduler` the launcher spawns), the application's registry
+//! and namespace, and the application's own verbs beside them (or instead of a bus verb of
+//! the same name).
+//!
+//! ```no_run
+//! use lockstep::cli::{App, NoVerbs};
+//! # fn registry() -> lockstep::Registry { lockstep::Registry::new() }
+//! fn main() -> std::process::ExitCode {
+//!     App::new("my-sim", registry())
+//!         .expect("a valid namespace")
+//!         .about("my-sim: two masses on a spring")
+//!         .main::<NoVerbs>()
+//! }
+//! ```
+
+pub mod run;
+pub mod service;
+pub mod status;
+pub mod swap;
+
+use crate::names::{Namespace, NamespaceError};
+use crate::registry::Registry;
+use clap::{ArgMatches, FromArgMatches, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// An application on the bus: its namespace, its services and where its source is.
+#[derive(Clone)]
+pub struct App {
+    /// Names the run's files, services and messages.
+    pub namespace: Namespace,
+    /// The services a scenario may bind roles to.
+    pub registry: Registry,
+    /// The application's source directory: its git revision goes into every manifest.
+    pub source_dir: Option<PathBuf>,
+    about: String,
+}
+
+impl App {
+    /// An application named `namespace` with the services of `registry`.
+    pub fn new(namespace: &str, registry: Registry) -> Result<Self, NamespaceError> {
+        Ok(Self {
+            namespace: Namespace::new(namespace)?,
+            registry,
+            source_dir: None,
+            about: format!("{namespace}: a simulation on the lockstep bus"),
+        })
+    }
+
+    /// The one-line description in `--help`.
+    #[must_use]
+    pub fn about(mut self, about: &str) -> Self {
+        self.about = about.to_string();
+        self
+    }
+
+    /// The application's source directory (pass `env!("CARGO_MANIFEST_DIR")`), whose git
+    /// revision every manifest records.
+    #[must_use]
+    pub fn source_dir(mut self, dir: &str) -> Self {
+        self.source_dir = Some(PathBuf::from(dir));
+        self
+    }
+
+    /// Parses the command line (the bus's verbs and `V`'s, `V`'s winning on a name both
+    /// have) and runs the verb; errors are printed as `<namespace>: error: ...`.
+    pub fn main<V: AppVerbs>(self) -> ExitCode {
+        iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
+        let matches = self.command::<V>().get_matches();
+        match self.dispatch::<V>(&matches) {
+            Ok(code) => code,
+            Err(e) => {
+                eprintln!("{}: error: {e:#}", self.namespace);
+                ExitCode::FAILURE
+            }
+        }
+    }
+
+    /// The clap command of this application with the verbs of `V`.
+    #[must_use]
+    pub fn command<V: AppVerbs>(&self) -> clap::Command {
+        let name = self.namespace.as_str().to_string();
+        let cmd = V::augment_subcommands(clap::Command::new(name));
+        let bus = BusVerb::augment_subcommands(clap::Command::new("bus"));
+        bus.get_subcommands()
+            .filter(|s| !V::has_subcommand(s.get_name()))
+            .cloned()
+            .fold(cmd, clap::Command::subcommand)
+            .about(self.about.clone())
+            .version(env!("CARGO_PKG_VERSION"))
+            .subcommand_required(true)
+            .arg_required_else_help(true)
+    }
+
+    fn dispatch<V: AppVerbs>(&self, matches: &ArgMatches) -> anyhow::Result<ExitCode> {
+        let name = matches.subcommand_name().unwrap_or_default();
+        if V::has_subcommand(name) {
+            V::from_arg_matches(matches)?.run(self)
+        } else {
+            BusVerb::from_arg_matches(matches)?.run(self)
+        }
+    }
+}
+
+/// An application's own verbs (a clap `Subcommand` enum).
+pub trait AppVerbs: Subcommand {
+    /// Runs the verb.
+    fn run(self, app: &App) -> anyhow::Result<ExitCode>;
+}
+
+/// No verbs of the application's own: the bus's verbs only.
+#[derive(Debug, Clone, Copy)]
+pub enum NoVerbs {}
+
+impl FromArgMatches for NoVerbs {
+    fn from_arg_matches(_: &ArgMatches) -> Result<Self, clap::Error> {
+        Err(clap::Error::new(clap::error::ErrorKind::InvalidSubcommand))
+    }
+    fn update_from_arg_matches(&mut self, _: &ArgMatches) -> Result<(), clap::Error> {
+        match *self {}
+    }
+}
+
+impl Subcommand for NoVerbs {
+    fn augment_subcommands(cmd: clap::Command) -> clap::Command {
+        cmd
+    }
+    fn augment_subcommands_for_update(cmd: clap::Command) -> clap::Command {
+        cmd
+    }
+    fn has_subcommand(_: &str) -> bool {
+        false
+    }
+}
+
+impl AppVerbs for NoVerbs {
+    fn run(self, _: &App) -> anyhow::Result<ExitCode> {
+        match self {}
+    }
+}
+
+/// The bus's verbs.
+#[derive(Debug, Subcommand)]
+pub enum BusVerb {
+    /// Run a scenario: spawn the scheduler and one process per role, record every topic.
+    Run(run::RunArgs),
+    /// Show a run's result, live step and virtual time, roles and pids.
+    Status(status::StatusArgs),
+    /// Swap the process behind a role at a step boundary (or run one as its shadow).
+    Swap(swap::SwapArgs),
+    /// (internal) Serve one role; spawned by `run`.
+    #[command(hide = true)]
+    Service(service::ServiceArgs),
+    /// (internal) The scheduler; spawned by `run`.
+    #[command(hide = true)]
+    Scheduler(service::SchedulerArgs),
+}
+
+impl BusVerb {
+    /// Runs the verb for `app`.
+    pub fn run(self, app: &App) -> anyhow::Result<ExitCode> {
+        match self {
+            Self::Run(args) => run::run(app, &args),
+            Self::Status(args) => status::run(&args),
+            Self::Swap(args) => swap::run(app, &args),
+            Self::Service(args) => service::run_service(app, &args),
+            Self::Scheduler(args) => service::run_scheduler(app, &args),
+        }
+    }
+}

@@ -1,0 +1,220 @@
+//! The internal verbs `service` and `scheduler`, spawned by the launcher.
+
+use super::App;
+use crate::assemble::{build_recorder, build_role, build_role_as, build_shadow, AssembleError};
+use crate::dataflow::FlowPlan;
+use crate::isolation::BusIsolation;
+use crate::pin::pin_to_cpu;
+use crate::progress::StepProbe;
+use crate::protocol::paced_window;
+use crate::registry::{RECORDER, SCHEDULER};
+use crate::scenario::{Overrides, Scenario, ScenarioError};
+use crate::scheduler::{install_signal_handlers, Scheduler, EVENT_LOG};
+use crate::service_loop::{run_loop, LoopEnd, LoopSpec};
+use crate::shadow::shadow_topic;
+use crate::wait::{WaitStrategy, WaitTuning};
+use iceoryx2::prelude::*;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// What every spawned process is told.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Common {
+    /// Scenario file.
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// iceoryx2 prefix of the run.
+    #[arg(long)]
+    pub prefix: String,
+    /// iceoryx2 root path of the run.
+    #[arg(long)]
+    pub root: PathBuf,
+    /// Run directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Wait strategy.
+    #[arg(long)]
+    pub wait: WaitStrategy,
+    /// Run length override, s.
+    #[arg(long = "t-end")]
+    pub t_end: Option<f64>,
+}
+
+/// Arguments of `service`.
+#[derive(Debug, clap::Args)]
+pub struct ServiceArgs {
+    /// Role to serve (`recorder` for the recorder).
+    #[arg(long)]
+    pub role: String,
+    /// Binding epoch this process serves (0 at start; a swapped-in process serves a higher one).
+    #[arg(long, default_value_t = 0)]
+    pub epoch: u32,
+    /// Join a running run: announce with an unsolicited hello and take the role over from
+    /// its last state on the bus at the step boundary the scheduler binds us at.
+    #[arg(long)]
+    pub takeover: bool,
+    /// With --takeover: run as a shadow beside the live process (publish on
+    /// `<topic>/shadow`, record it in `<run>/shadow/`, never bound).
+    #[arg(long, requires = "takeover", conflicts_with = "promote")]
+    pub shadow: bool,
+    /// With --takeover: take the role over from the shadow's last sample.
+    #[arg(long, requires = "takeover")]
+    pub promote: bool,
+    /// Shared arguments.
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// Arguments of `scheduler`.
+#[derive(Debug, clap::Args)]
+pub struct SchedulerArgs {
+    /// Pace: virtual seconds per wall second (default: as fast as possible).
+    #[arg(long)]
+    pub pace: Option<f64>,
+    /// Shared arguments.
+    #[command(flatten)]
+    pub common: Common,
+}
+
+fn isolation(app: &App, c: &Common) -> BusIsolation {
+    BusIsolation {
+        namespace: app.namespace.clone(),
+        prefix: c.prefix.clone(),
+        root: c.root.clone(),
+    }
+}
+
+fn load(app: &App, c: &Common) -> Result<Scenario, ScenarioError> {
+    Scenario::load(
+        &c.scenario,
+        &app.registry,
+        Overrides {
+            t_end_s: c.t_end,
+            wait: Some(c.wait),
+        },
+    )
+}
+
+fn pin(scenario: &Scenario, role: &str) -> anyhow::Result<()> {
+    if let Some(cpu) = scenario.run.pinning.get(role) {
+        pin_to_cpu(*cpu).map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
+    }
+    Ok(())
+}
+
+/// Serves one role until the run stops. A scenario this build cannot accept (e.g. a
+/// foreign layout of a topic) is answered in the hello, so the scheduler names the role.
+pub fn run_service(app: &App, args: &ServiceArgs) -> anyhow::Result<ExitCode> {
+    // SAFETY: ignoring SIGINT: Ctrl-C goes to the launcher, which stops the run in order.
+    unsafe { libc::signal(libc::SIGINT, libc::SIG_IGN) };
+    crate::service_loop::install_stop_handler();
+    let c = &args.common;
+    let role = args.role.as_str();
+    let isolation = isolation(app, c);
+    let registry = &app.registry;
+    let setup = load(app, c);
+    if let Ok(scenario) = &setup {
+        pin(scenario, role)?;
+    }
+    let (wait, tuning) = setup.as_ref().map_or((c.wait, WaitTuning::default()), |s| {
+        (s.run.wait, s.run.tuning)
+    });
+    let record_dir = c.out.join("record");
+    let names = &app.namespace;
+    let plan = match &setup {
+        Ok(scenario) if args.shadow => FlowPlan::for_shadow(scenario, names, role),
+        Ok(scenario) => FlowPlan::for_role(scenario, names, role),
+        Err(_) => Ok(FlowPlan::none()),
+    }
+    .map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
+    let spec = LoopSpec {
+        role,
+        epoch: args.epoch,
+        takeover: args.takeover,
+        isolation: &isolation,
+        wait,
+        tuning,
+        plan,
+    };
+    let end = run_loop(
+        spec,
+        |config| match &setup {
+            Err(e) => Err(AssembleError::Scenario(e.clone())),
+            Ok(scenario) if role == RECORDER => {
+                build_recorder::<ipc::Service>(scenario, registry, config, &record_dir)
+            }
+            Ok(scenario) if args.shadow => build_shadow(scenario, registry, role, config, &c.out),
+            Ok(scenario) if args.promote => {
+                let writes = &scenario
+                    .roles
+                    .get(role)
+                    .ok_or_else(|| AssembleError::UnknownRole(role.to_string()))?
+                    .writes;
+                build_role_as::<ipc::Service>(
+                    scenario,
+                    registry,
+                    role,
+                    config,
+                    None,
+                    Some(&shadow_topic(writes)),
+                )
+            }
+            Ok(scenario) => build_role::<ipc::Service>(scenario, registry, role, config),
+        },
+        &mut |_| {},
+    )
+    .map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
+    match end {
+        LoopEnd::Stopped => Ok(ExitCode::SUCCESS),
+        LoopEnd::Aborted => Ok(ExitCode::from(3)),
+        LoopEnd::Faulted(e) => {
+            eprintln!("{} service `{role}`: {e}", app.namespace);
+            Ok(ExitCode::from(2))
+        }
+    }
+}
+
+/// Drives the run.
+pub fn run_scheduler(app: &App, args: &SchedulerArgs) -> anyhow::Result<ExitCode> {
+    install_signal_handlers();
+    let scenario = load(app, &args.common).map_err(|e| anyhow::anyhow!("{e}"))?;
+    pin(&scenario, SCHEDULER)?;
+    let isolation = isolation(app, &args.common);
+    let mut scheduler =
+        Scheduler::new(&scenario, &isolation).map_err(|e| anyhow::anyhow!("scheduler: {e}"))?;
+    scheduler.set_event_log(args.common.out.join(EVENT_LOG));
+    if let Some(pace) = args.pace {
+        scheduler.set_window(paced_window(pace, scenario.run.dt_s));
+    }
+    let mut probe = StepProbe::new(
+        scenario.run.dt_s,
+        scenario.run.n_steps,
+        args.pace,
+        Some(&args.common.out),
+    )
+    .map_err(|e| {
+        anyhow::anyhow!(
+            "scheduler: writing progress in {}: {e}",
+            args.common.out.display()
+        )
+    })?;
+    match scheduler.run_probed(&mut |k| probe.at_step(k)) {
+        Ok(n) => {
+            let secs = scheduler.stepping_time().as_secs_f64();
+            eprintln!(
+                "{} scheduler: completed {n} steps in {secs:.3} s ({:.0} steps/s, wait {})",
+                app.namespace,
+                n as f64 / secs.max(1e-9),
+                scenario.run.wait.as_str()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(fault) => {
+            eprintln!(
+                "{} scheduler: run held at step {}: {fault}",
+                app.namespace, fault.step
+            );
+            Ok(ExitCode::from(2))
+        }
+    }
+}

@@ -1,0 +1,312 @@
+//! iceoryx2 ports shared by every process: nodes, and the one service configuration every
+//! data and control topic is opened with.
+
+use crate::fault::FaultKind;
+use crate::mailbox::Mailbox;
+use crate::protocol::{RECORDER_BUFFER, SUBSCRIBER_BUFFER};
+use crate::topic::{split_type_name, Topic};
+use iceoryx2::config::Config;
+use iceoryx2::node::NodeView;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use iceoryx2::service::builder::publish_subscribe::{
+    PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
+};
+
+/// A node could not be created.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum NodeError {
+    /// The role is not a valid iceoryx2 node name.
+    #[error("role `{role}` is not a valid node name: {detail}")]
+    InvalidName {
+        /// Role.
+        role: String,
+        /// iceoryx2's reason.
+        detail: String,
+    },
+    /// iceoryx2 refused to create it.
+    #[error("cannot create the iceoryx2 node of `{role}`: {detail}")]
+    Create {
+        /// Role.
+        role: String,
+        /// iceoryx2's reason.
+        detail: String,
+    },
+}
+
+/// A topic, or a port on it, could not be opened.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PortError {
+    /// The topic is not a valid service name.
+    #[error("`{name}` is not a valid service name: {detail}")]
+    InvalidName {
+        /// Topic.
+        name: String,
+        /// iceoryx2's reason.
+        detail: String,
+    },
+    /// The topic exists with another layout of the same type.
+    #[error("refused topic `{topic}`: type {base} has layout hash {ours} in this participant but {theirs} on the bus; the two were built from different layouts of the same type")]
+    LayoutMismatch {
+        /// Topic.
+        topic: String,
+        /// Type name without the hash.
+        base: String,
+        /// Hash of this process's type.
+        ours: String,
+        /// Hash of the type the topic was created with.
+        theirs: String,
+    },
+    /// The topic exists with another type.
+    #[error("refused topic `{topic}`: this participant has type {ours}, the bus has {theirs}")]
+    TypeMismatch {
+        /// Topic.
+        topic: String,
+        /// This process's type name.
+        ours: String,
+        /// The bus's type name.
+        theirs: String,
+    },
+    /// iceoryx2 could not open or create the service.
+    #[error("cannot open topic `{name}` for {type_name}: {detail}")]
+    Open {
+        /// Topic.
+        name: String,
+        /// Type name.
+        type_name: String,
+        /// iceoryx2's reason.
+        detail: String,
+    },
+    /// A role binds another number of topics than its participant reads.
+    #[error("the participant reads {expected} topics, the role binds {got}")]
+    Arity {
+        /// Topics the participant reads.
+        expected: usize,
+        /// Topics the role binds.
+        got: usize,
+    },
+    /// iceoryx2 could not create the port.
+    #[error("cannot create a {port} on `{name}`: {detail}")]
+    Create {
+        /// `publisher`, `subscriber`, `listener`, `notifier`.
+        port: &'static str,
+        /// Topic or event.
+        name: String,
+        /// iceoryx2's reason.
+        detail: String,
+    },
+}
+
+fn service_name(name: &str) -> Result<ServiceName, PortError> {
+    ServiceName::new(name).map_err(|e| PortError::InvalidName {
+        name: name.to_string(),
+        detail: format!("{e:?}"),
+    })
+}
+
+/// Creates a node named after the role, with the run's config and no signal handlers
+/// (the launcher owns SIGINT; the scheduler owns SIGTERM).
+pub fn create_node<S: Service>(role: &str, config: &Config) -> Result<Node<S>, NodeError> {
+    let name = NodeName::new(role).map_err(|e| NodeError::InvalidName {
+        role: role.to_string(),
+        detail: format!("{e:?}"),
+    })?;
+    NodeBuilder::new()
+        .name(&name)
+        .config(config)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<S>()
+        .map_err(|e| NodeError::Create {
+            role: role.to_string(),
+            detail: format!("{e:?}"),
+        })
+}
+
+const MAX_PORTS: usize = 16;
+const MAX_NODES: usize = 32;
+
+/// Opens (or creates) the publish-subscribe service `name` for `T`. Data topics drop a sample
+/// rather than overwrite an unread one (the reader then sees a stamp gap); control topics
+/// overwrite (hello ticks are repeated until answered).
+pub fn open_topic<S: Service, T: Topic>(
+    node: &Node<S>,
+    name: &str,
+    control: bool,
+) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<S, T, ()>, PortError> {
+    let service_name = service_name(name)?;
+    let result = node
+        .service_builder(&service_name)
+        .publish_subscribe::<T>()
+        .max_publishers(MAX_PORTS)
+        .max_subscribers(MAX_PORTS)
+        .max_nodes(MAX_NODES)
+        .history_size(0)
+        .subscriber_max_buffer_size(RECORDER_BUFFER)
+        .enable_safe_overflow(control)
+        .open_or_create();
+    result.map_err(|e| match e {
+        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
+            PublishSubscribeOpenError::IncompatibleTypes,
+        ) => layout_mismatch_message::<S>(node, &service_name, T::TYPE_NAME),
+        other => PortError::Open {
+            name: name.to_string(),
+            type_name: T::TYPE_NAME.to_string(),
+            detail: format!("{other:?}"),
+        },
+    })
+}
+
+/// The refusal of a type whose layout differs from the one the service was created with.
+fn layout_mismatch_message<S: Service>(
+    node: &Node<S>,
+    service: &ServiceName,
+    ours: &str,
+) -> PortError {
+    let theirs = S::details(service, node.config(), MessagingPattern::PublishSubscribe)
+        .ok()
+        .flatten()
+        .map(|d| {
+            d.static_details
+                .publish_subscribe()
+                .message_type_details()
+                .payload
+                .type_name()
+                .to_string()
+        })
+        .unwrap_or_else(|| "<unknown>".to_string());
+    match (split_type_name(ours), split_type_name(&theirs)) {
+        (Some(a), Some(b)) if a.base == b.base => PortError::LayoutMismatch {
+            topic: service.to_string(),
+            base: a.base.to_string(),
+            ours: a.hash_hex.to_string(),
+            theirs: b.hash_hex.to_string(),
+        },
+        _ => PortError::TypeMismatch {
+            topic: service.to_string(),
+            ours: ours.to_string(),
+            theirs,
+        },
+    }
+}
+
+/// Creates a publisher.
+pub fn publisher<S: Service, T: Topic>(
+    node: &Node<S>,
+    name: &str,
+    control: bool,
+) -> Result<Publisher<S, T, ()>, PortError> {
+    open_topic::<S, T>(node, name, control)?
+        .publisher_builder()
+        .max_loaned_samples(2)
+        .backpressure_strategy(BackpressureStrategy::DiscardData)
+        .create()
+        .map_err(|e| PortError::Create {
+            port: "publisher",
+            name: name.to_string(),
+            detail: format!("{e:?}"),
+        })
+}
+
+/// Creates a subscriber.
+pub fn subscriber<S: Service, T: Topic>(
+    node: &Node<S>,
+    name: &str,
+    control: bool,
+) -> Result<Subscriber<S, T, ()>, PortError> {
+    subscriber_buffered(node, name, control, SUBSCRIBER_BUFFER)
+}
+
+/// Creates a subscriber holding up to `buffer` samples (at most [`RECORDER_BUFFER`]).
+pub fn subscriber_buffered<S: Service, T: Topic>(
+    node: &Node<S>,
+    name: &str,
+    control: bool,
+    buffer: usize,
+) -> Result<Subscriber<S, T, ()>, PortError> {
+    open_topic::<S, T>(node, name, control)?
+        .subscriber_builder()
+        .buffer_size(buffer)
+        .create()
+        .map_err(|e| PortError::Create {
+            port: "subscriber",
+            name: name.to_string(),
+            detail: format!("{e:?}"),
+        })
+}
+
+/// Opens (or creates) an event service.
+pub fn open_event<S: Service>(
+    node: &Node<S>,
+    name: &str,
+) -> Result<iceoryx2::service::port_factory::event::PortFactory<S>, PortError> {
+    let service_name = service_name(name)?;
+    node.service_builder(&service_name)
+        .event()
+        .max_notifiers(MAX_PORTS)
+        .max_listeners(MAX_PORTS)
+        .max_nodes(MAX_NODES)
+        .disable_notifier_created_event()
+        .disable_notifier_dropped_event()
+        .disable_notifier_dead_event()
+        .open_or_create()
+        .map_err(|e| PortError::Open {
+            name: name.to_string(),
+            type_name: "event".to_string(),
+            detail: format!("{e:?}"),
+        })
+}
+
+/// Roles whose iceoryx2 node is dead (its process died without cleaning up). Cleans their
+/// stale resources on the way.
+pub fn dead_roles(config: &Config) -> Vec<String> {
+    let mut dead = Vec::new();
+    let _ = Node::<ipc::Service>::list(config, |state| {
+        if let NodeState::Dead(view) = state {
+            if let Some(details) = view.details() {
+                dead.push(details.name().as_str().to_string());
+            }
+            let _ = view.try_remove_stale_resources();
+        }
+        CallbackProgression::Continue
+    });
+    dead
+}
+
+/// The sample stamped `k` of a topic's mailbox.
+pub fn from_box<T: Topic>(mailbox: &Mailbox<T>, topic: &str, k: u64) -> Result<T, FaultKind> {
+    mailbox
+        .read(k)
+        .map(|(s, _)| s)
+        .ok_or_else(|| FaultKind::MissingSample {
+            topic: format!("{topic} (mailbox, takeover)"),
+            expected: k,
+        })
+}
+
+/// Takes the next sample of one topic, requiring stamp `k`.
+pub fn receive_one<S: Service, T: Topic>(
+    sub: &Subscriber<S, T, ()>,
+    topic: &str,
+    k: u64,
+) -> Result<T, FaultKind> {
+    match sub.receive() {
+        Ok(Some(sample)) => {
+            let got = sample.payload().stamp();
+            if got == k {
+                Ok(*sample.payload())
+            } else {
+                Err(FaultKind::WrongStamp {
+                    topic: topic.to_string(),
+                    expected: k,
+                    got,
+                })
+            }
+        }
+        Ok(None) => Err(FaultKind::MissingSample {
+            topic: topic.to_string(),
+            expected: k,
+        }),
+        Err(e) => Err(FaultKind::Transport(format!("receive on `{topic}`: {e:?}"))),
+    }
+}

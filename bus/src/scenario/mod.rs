@@ -1,0 +1,526 @@
+//! Scenario files: `[run]`, `[schedule]` and `[roles.<role>]`, parsed with serde
+//! (`deny_unknown_fields`) and validated against the registry before anything starts.
+//!
+//! ```toml
+//! [run]
+//! dt_s = 0.01          # step length, s
+//! t_end_s = 10.0       # run length, s (steps = floor(t_end / dt))
+//! wait = "block"       # spin | block | hybrid
+//! pinning = { plant = 0, recorder = 1 }   # role -> CPU
+//!
+//! [schedule]
+//! stages = [["controller"], ["plant"]]    # stage order; the recorder records completed steps
+//!
+//! [roles.plant]
+//! service = "double-integrator"           # registry name
+//! reads = ["control"]                     # topics, in the participant's input order
+//! writes = "plant-state"
+//! params = { mass_kg = 2.0 }              # the participant's own typed parameters
+//! ```
+
+mod error;
+mod graph;
+
+pub use error::ScenarioError;
+
+use crate::registry::{Registry, RESERVED_ROLES};
+use crate::wait::{WaitStrategy, WaitTuning};
+use error::{key_at, line_of};
+use graph::find_cycle;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+use toml::Spanned;
+
+/// The file as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Run settings.
+    pub run: RunSection,
+    /// Stage order.
+    pub schedule: ScheduleSection,
+    /// Roles, by role name.
+    pub roles: BTreeMap<String, RoleSection>,
+}
+
+/// `[run]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// Scenario name (default: the file stem).
+    pub name: Option<String>,
+    /// Step length dt, s; > 0.
+    pub dt_s: Spanned<f64>,
+    /// Run length, s; >= dt.
+    pub t_end_s: Spanned<f64>,
+    /// Wait strategy (default `block`).
+    pub wait: Option<WaitStrategy>,
+    /// Hybrid: how long to spin before blocking, us (default 50).
+    pub hybrid_spin_us: Option<u64>,
+    /// Spin and hybrid: polls spun before every further poll yields the core (default 0;
+    /// raise it when every process has its own core).
+    pub spin_pure_polls: Option<u32>,
+    /// Watchdog: wall-clock deadline of one stage, s (default 5).
+    pub stage_timeout_s: Option<f64>,
+    /// Wall-clock deadline for every participant to connect, s (default 30).
+    pub connect_timeout_s: Option<f64>,
+    /// What the run does when a service process dies (default `stop`).
+    pub on_crash: Option<OnCrash>,
+    /// CPU per role (`scheduler` and `recorder` included).
+    #[serde(default)]
+    pub pinning: BTreeMap<String, usize>,
+}
+
+/// `[run] on_crash`: what happens when a service process (not the scheduler or the
+/// recorder) dies.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OnCrash {
+    /// Hold the step, abort every role, end the run naming the dead role.
+    #[default]
+    Stop,
+    /// Hold the step, start a new process for the role from its last state on the bus
+    /// (the mailboxes), re-run the step in flight, go on.
+    Restart,
+}
+
+impl OnCrash {
+    /// The scenario spelling.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Stop => "stop",
+            Self::Restart => "restart",
+        }
+    }
+}
+
+/// `[schedule]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScheduleSection {
+    /// Roles per stage, in stage order.
+    pub stages: Spanned<Vec<Vec<Spanned<String>>>>,
+}
+
+/// `[roles.<role>]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoleSection {
+    /// Registry name of the service bound to the role.
+    pub service: Spanned<String>,
+    /// Topics read, in the participant's input order (absent: none).
+    pub reads: Option<Spanned<Vec<String>>>,
+    /// Topic written.
+    pub writes: Spanned<String>,
+    /// The participant's own parameters.
+    pub params: Option<toml::Table>,
+}
+
+/// Run settings after validation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSettings {
+    /// Step length, s.
+    pub dt_s: f64,
+    /// Number of steps; the run covers k = 0 .. n_steps-1 (the final state is stamped n_steps).
+    pub n_steps: u64,
+    /// Wait strategy.
+    pub wait: WaitStrategy,
+    /// Spin tuning.
+    pub tuning: WaitTuning,
+    /// Stage deadline.
+    pub stage_timeout: Duration,
+    /// Connect deadline.
+    pub connect_timeout: Duration,
+    /// Crash policy.
+    pub on_crash: OnCrash,
+    /// CPU per role.
+    pub pinning: BTreeMap<String, usize>,
+}
+
+/// One role after validation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Role {
+    /// Service name.
+    pub service: String,
+    /// Stage index.
+    pub stage: usize,
+    /// Topics read.
+    pub reads: Vec<String>,
+    /// Topic written.
+    pub writes: String,
+    /// True if the service publishes next-step states (a plant: stamped k + 1 at step k).
+    pub leads: bool,
+    /// Parameters.
+    pub params: toml::Table,
+}
+
+/// One topic after validation.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TopicBinding {
+    /// Topic (iceoryx2 service) name.
+    pub name: String,
+    /// Role writing it.
+    pub writer: String,
+    /// Type name.
+    pub type_name: String,
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// File it came from.
+    pub path: PathBuf,
+    /// File text (copied into the run directory).
+    pub source: String,
+    /// Name.
+    pub name: String,
+    /// Run settings.
+    pub run: RunSettings,
+    /// Roles per stage.
+    pub stages: Vec<Vec<String>>,
+    /// Roles by name.
+    pub roles: BTreeMap<String, Role>,
+    /// Topics, in role order.
+    pub topics: Vec<TopicBinding>,
+}
+
+/// Command-line overrides applied before validation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Overrides {
+    /// `--t-end`, s.
+    pub t_end_s: Option<f64>,
+    /// `--wait`.
+    pub wait: Option<WaitStrategy>,
+}
+
+impl Scenario {
+    /// Reads, parses and validates a scenario file.
+    pub fn load(
+        path: &Path,
+        registry: &Registry,
+        overrides: Overrides,
+    ) -> Result<Self, ScenarioError> {
+        let source = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            file: path.to_path_buf(),
+            line: None,
+            key: "-".into(),
+            message: format!("cannot read the file: {e}"),
+        })?;
+        Self::parse(path, &source, registry, overrides)
+    }
+
+    /// Parses and validates scenario text (`path` is used in messages).
+    pub fn parse(
+        path: &Path,
+        source: &str,
+        registry: &Registry,
+        overrides: Overrides,
+    ) -> Result<Self, ScenarioError> {
+        let err =
+            |span: Option<std::ops::Range<usize>>, key: &str, message: String| ScenarioError {
+                file: path.to_path_buf(),
+                line: span.map(|s| line_of(source, s.start)),
+                key: key.to_string(),
+                message,
+            };
+        let file: ScenarioFile = toml::from_str(source).map_err(|e| {
+            let at = e.span().map_or(0, |s| s.start);
+            let message = e.message().trim().to_string();
+            let unknown = message
+                .strip_prefix("unknown field `")
+                .and_then(|m| m.split('`').next());
+            err(e.span(), &key_at(source, at, unknown), message)
+        })?;
+
+        // [run]
+        let dt_s = *file.run.dt_s.get_ref();
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(err(
+                Some(file.run.dt_s.span()),
+                "run.dt_s",
+                format!("dt must be a finite number > 0 s, got {dt_s}"),
+            ));
+        }
+        let (t_end_s, t_end_span, t_end_key) = match overrides.t_end_s {
+            Some(t) => (t, None, "--t-end"),
+            None => (
+                *file.run.t_end_s.get_ref(),
+                Some(file.run.t_end_s.span()),
+                "run.t_end_s",
+            ),
+        };
+        if !(t_end_s.is_finite() && t_end_s >= dt_s) {
+            return Err(err(
+                t_end_span,
+                t_end_key,
+                format!("t_end must be finite and >= dt = {dt_s} s, got {t_end_s}"),
+            ));
+        }
+        let n_steps = (t_end_s / dt_s + 1e-9).floor() as u64;
+        let secs = |v: Option<f64>, default: f64, key: &str| -> Result<Duration, ScenarioError> {
+            let s = v.unwrap_or(default);
+            if s.is_finite() && s > 0.0 {
+                Ok(Duration::from_secs_f64(s))
+            } else {
+                Err(err(
+                    None,
+                    key,
+                    format!("must be a finite number of seconds > 0, got {s}"),
+                ))
+            }
+        };
+        let stage_timeout = secs(file.run.stage_timeout_s, 5.0, "run.stage_timeout_s")?;
+        let connect_timeout = secs(file.run.connect_timeout_s, 30.0, "run.connect_timeout_s")?;
+
+        // [roles]
+        let mut roles = BTreeMap::new();
+        for (name, r) in &file.roles {
+            let key = format!("roles.{name}");
+            if RESERVED_ROLES.contains(&name.as_str()) {
+                return Err(err(
+                    Some(r.service.span()),
+                    &key,
+                    format!("`{name}` is reserved for the runtime; pick another role name"),
+                ));
+            }
+            let service = r.service.get_ref();
+            let Some(entry) = registry.get(service) else {
+                return Err(err(
+                    Some(r.service.span()),
+                    &format!("{key}.service"),
+                    format!(
+                        "unknown service `{service}`; known services: {}",
+                        registry.names().join(", ")
+                    ),
+                ));
+            };
+            let reads = r
+                .reads
+                .as_ref()
+                .map(|v| v.get_ref().clone())
+                .unwrap_or_default();
+            if reads.len() != entry.inputs.len() {
+                return Err(err(
+                    Some(
+                        r.reads
+                            .as_ref()
+                            .map_or_else(|| r.service.span(), Spanned::span),
+                    ),
+                    &format!("{key}.reads"),
+                    format!(
+                        "service `{service}` reads {} topics, the scenario lists {}",
+                        entry.inputs.len(),
+                        reads.len()
+                    ),
+                ));
+            }
+            roles.insert(
+                name.clone(),
+                Role {
+                    service: service.clone(),
+                    stage: usize::MAX,
+                    reads,
+                    writes: r.writes.get_ref().clone(),
+                    leads: entry.leads,
+                    params: r.params.clone().unwrap_or_default(),
+                },
+            );
+        }
+
+        // [schedule]
+        let stages_span = file.schedule.stages.span();
+        let mut stages = Vec::new();
+        for (i, stage) in file.schedule.stages.get_ref().iter().enumerate() {
+            if stage.is_empty() {
+                return Err(err(
+                    Some(stages_span.clone()),
+                    "schedule.stages",
+                    format!("stage {i} is empty"),
+                ));
+            }
+            let mut names = Vec::new();
+            for role in stage {
+                let Some(r) = roles.get_mut(role.get_ref()) else {
+                    return Err(err(
+                        Some(role.span()),
+                        "schedule.stages",
+                        format!(
+                            "stage {i} names role `{}`, which has no [roles.{}] section",
+                            role.get_ref(),
+                            role.get_ref()
+                        ),
+                    ));
+                };
+                if r.stage != usize::MAX {
+                    return Err(err(
+                        Some(role.span()),
+                        "schedule.stages",
+                        format!(
+                            "role `{}` appears in stage {} and stage {i}",
+                            role.get_ref(),
+                            r.stage
+                        ),
+                    ));
+                }
+                r.stage = i;
+                names.push(role.get_ref().clone());
+            }
+            stages.push(names);
+        }
+        if let Some((name, _)) = roles.iter().find(|(_, r)| r.stage == usize::MAX) {
+            return Err(err(
+                Some(stages_span),
+                "schedule.stages",
+                format!("role `{name}` is in no stage"),
+            ));
+        }
+
+        // Topics: one writer each; every read has a writer of the same type.
+        let mut topics: Vec<TopicBinding> = Vec::new();
+        for (name, r) in &roles {
+            if let Some(t) = topics.iter().find(|t| t.name == r.writes) {
+                return Err(err(
+                    Some(file.roles[name].writes.span()),
+                    &format!("roles.{name}.writes"),
+                    format!(
+                        "topic `{}` is already written by role `{}`",
+                        r.writes, t.writer
+                    ),
+                ));
+            }
+            let entry = registry.get(&r.service).expect("checked above");
+            topics.push(TopicBinding {
+                name: r.writes.clone(),
+                writer: name.clone(),
+                type_name: entry.output.type_name.to_string(),
+            });
+        }
+        for (name, r) in &roles {
+            let entry = registry.get(&r.service).expect("checked above");
+            for (topic, expected) in r.reads.iter().zip(&entry.inputs) {
+                let span = file.roles[name].reads.as_ref().map(Spanned::span);
+                let key = format!("roles.{name}.reads");
+                let Some(t) = topics.iter().find(|t| &t.name == topic) else {
+                    return Err(err(
+                        span,
+                        &key,
+                        format!("topic `{topic}` is written by no role"),
+                    ));
+                };
+                if t.type_name != *expected {
+                    return Err(err(
+                        span,
+                        &key,
+                        type_mismatch(topic, name, expected, &t.writer, &t.type_name),
+                    ));
+                }
+            }
+        }
+
+        // Same-step dependencies (writer publishes stamp k, reader reads it at step k): no
+        // cycle, and the writer's stage comes first.
+        let leads = |role: &str| roles[role].leads;
+        let mut edges: BTreeMap<&str, Vec<(&str, &str)>> = BTreeMap::new();
+        for (name, r) in &roles {
+            for topic in &r.reads {
+                let t = topics
+                    .iter()
+                    .find(|t| &t.name == topic)
+                    .expect("checked above");
+                if !leads(&t.writer) {
+                    edges
+                        .entry(t.writer.as_str())
+                        .or_default()
+                        .push((name.as_str(), topic.as_str()));
+                }
+            }
+        }
+        if let Some(cycle) = find_cycle(
+            &roles.keys().map(String::as_str).collect::<Vec<_>>(),
+            &edges,
+        ) {
+            return Err(err(
+                Some(file.schedule.stages.span()),
+                "schedule.stages",
+                format!(
+                    "stage cycle: {} read each other's same-step outputs",
+                    cycle.join(" -> ")
+                ),
+            ));
+        }
+        for (writer, readers) in &edges {
+            for (reader, topic) in readers {
+                let (ws, rs) = (roles[*writer].stage, roles[*reader].stage);
+                if ws >= rs {
+                    return Err(err(Some(file.schedule.stages.span()), "schedule.stages", format!(
+                        "role `{reader}` (stage {rs}) reads `{topic}`, written in the same step by `{writer}` (stage {ws}); the writer must be in an earlier stage")));
+                }
+            }
+        }
+
+        let cpus = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+        for (role, cpu) in &file.run.pinning {
+            if *cpu >= cpus {
+                return Err(err(
+                    None,
+                    &format!("run.pinning.{role}"),
+                    format!(
+                        "CPU {cpu} does not exist; this machine has CPUs 0..={}",
+                        cpus - 1
+                    ),
+                ));
+            }
+            if !roles.contains_key(role) && !RESERVED_ROLES.contains(&role.as_str()) {
+                return Err(err(
+                    None,
+                    &format!("run.pinning.{role}"),
+                    format!("pinning names `{role}`, which is not a role"),
+                ));
+            }
+        }
+        let name = file.run.name.clone().unwrap_or_else(|| {
+            path.file_stem().map_or_else(
+                || "scenario".to_string(),
+                |s| s.to_string_lossy().into_owned(),
+            )
+        });
+        Ok(Self {
+            path: path.to_path_buf(),
+            source: source.to_string(),
+            name,
+            run: RunSettings {
+                dt_s,
+                n_steps,
+                wait: overrides
+                    .wait
+                    .or(file.run.wait)
+                    .unwrap_or(WaitStrategy::Block),
+                tuning: WaitTuning {
+                    hybrid_spin: Duration::from_micros(file.run.hybrid_spin_us.unwrap_or(50)),
+                    pure_spin_polls: file.run.spin_pure_polls.unwrap_or(0),
+                },
+                stage_timeout,
+                connect_timeout,
+                on_crash: file.run.on_crash.unwrap_or_default(),
+                pinning: file.run.pinning.clone(),
+            },
+            stages,
+            roles,
+            topics,
+        })
+    }
+}
+
+fn type_mismatch(topic: &str, reader: &str, expected: &str, writer: &str, actual: &str) -> String {
+    use crate::topic::split_type_name;
+    match (split_type_name(expected), split_type_name(actual)) {
+        (Some(a), Some(b)) if a.base == b.base => format!(
+            "topic `{topic}`: type {} has layout hash {} in reader `{reader}` but {} in writer `{writer}`",
+            a.base, a.hash_hex, b.hash_hex
+        ),
+        _ => format!("topic `{topic}`: reader `{reader}` expects {expected}, writer `{writer}` publishes {actual}"),
+    }
+}

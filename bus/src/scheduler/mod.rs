@@ -1,0 +1,477 @@
+//! The scheduler process: virtual time k, step boundaries, watchdog, dead peers.
+//!
+//! Hello and init go stage by stage (tick every role of the stage, wait until each acks).
+//! Steps go in windows ([`crate::dataflow`]): at a boundary k the scheduler binds the lanes
+//! and releases step k with a horizon; the participants run in dataflow order and release
+//! the following steps themselves until the horizon, or until the scheduler takes the gate
+//! back for a swap, a refusal, a shadow or the recorder. A fault (reported by a participant,
+//! a step not completed in time, a dead node, a signal) holds virtual time at the step in
+//! flight: every remaining role gets an abort tick (the recorder records the completed steps
+//! and flushes), and the run ends naming role, step and reason.
+//!
+//! The parts, one file each: the role table ([`roles`]), the changes made at boundaries
+//! (`boundary.rs`: swap, shadow, promotion, restart), collecting acks (`acks.rs`), the
+//! dead-peer watch ([`dead_watch`]), the role events ([`events`]) and SIGTERM ([`signals`]).
+//!
+//! Role table changes, each logged as a [`RoleEvent`] in `<run>/events.jsonl`:
+//! - swap: a process of a higher epoch says hello unsolicited (`swap`); at the next step
+//!   boundary the role is bound to it and the old process gets a stop tick of its own
+//!   epoch. The new process's first step is a takeover from the mailboxes.
+//! - restart (`[run] on_crash = "restart"`): a dead bound process (seen by the dead-node
+//!   watch within [`DEAD_WATCH_PERIOD`] plus one listing, or by its replacement's hello while
+//!   its pid is gone) holds step k until the launcher's replacement says hello (bounded by
+//!   `connect_timeout_s`); it is then ticked for step k again, which it re-runs (or only
+//!   restores, if its predecessor had sent step k's output).
+//! - shadow / promote: a shadow is ticked beside the role and waited for, never bound; a
+//!   candidate bound while a shadow runs is its promotion, and the shadow stops.
+
+mod acks;
+mod boundary;
+pub mod dead_watch;
+pub mod events;
+pub mod roles;
+pub mod signals;
+
+pub use dead_watch::{pid_alive, DEAD_WATCH_PERIOD, NODE_LIST_PERIOD};
+pub use events::{read_events, EventKind, RoleEvent, EVENT_LOG};
+pub use roles::RoleBinding;
+pub use signals::install_signal_handlers;
+
+use crate::control::{phase, read_text, send_tick, status, ALL_EPOCHS};
+use crate::dataflow::{Dataflow, FlowPlan, PlanError};
+use crate::fault::{Fault, FaultKind};
+use crate::isolation::{BusIsolation, IsolationError};
+use crate::names::Namespace;
+use crate::ports::{self, NodeError, PortError};
+use crate::protocol::{FREE_RUN_WINDOW, RECORDER_LAG};
+use crate::registry::{RECORDER, SCHEDULER};
+use crate::scenario::{OnCrash, Scenario};
+use crate::shm::ShmError;
+use crate::wait::{AckCountdown, Doorbell, WaitSetupError, Waiter};
+use acks::AckWait;
+use dead_watch::DeadWatch;
+use events::EventLog;
+use iceoryx2::prelude::*;
+use roles::Slot;
+use signals::terminated;
+use std::time::{Duration, Instant};
+
+/// The scheduler could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum SchedulerError {
+    /// The run's iceoryx2 config.
+    #[error(transparent)]
+    Isolation(#[from] IsolationError),
+    /// Its node.
+    #[error(transparent)]
+    Node(#[from] NodeError),
+    /// A control port.
+    #[error(transparent)]
+    Port(#[from] PortError),
+    /// A doorbell or its waiter.
+    #[error(transparent)]
+    Wait(#[from] WaitSetupError),
+    /// The step segment.
+    #[error(transparent)]
+    Segment(#[from] ShmError),
+    /// The dataflow plan.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+}
+
+/// The scheduler's state: role table and ports.
+pub struct Scheduler {
+    slots: Vec<Slot>,
+    stages: Vec<Vec<usize>>,
+    waiter: Waiter<ipc::Service>,
+    countdown: AckCountdown,
+    flow: Dataflow<ipc::Service>,
+    /// Steps the participants may release after a boundary (1: the scheduler releases each).
+    window: u64,
+    /// The horizon of the step window in flight.
+    horizon: u64,
+    watch: DeadWatch,
+    stage_timeout: Duration,
+    connect_timeout: Duration,
+    n_steps: u64,
+    stepping_time: Duration,
+    parent: libc::pid_t,
+    on_crash: OnCrash,
+    names: Namespace,
+    events: EventLog,
+    _node: Node<ipc::Service>,
+}
+
+impl Scheduler {
+    /// Creates the scheduler of a scenario: one tick/ack/bell per role plus the recorder.
+    pub fn new(scenario: &Scenario, isolation: &BusIsolation) -> Result<Self, SchedulerError> {
+        let config = isolation.config()?;
+        let names = isolation.namespace.clone();
+        let node = ports::create_node::<ipc::Service>(SCHEDULER, &config)?;
+        let wait = scenario.run.wait;
+        let mut slots = Vec::new();
+        let mut stages = Vec::new();
+        let mut add = |role: &str, service: &str, stage: usize| -> Result<usize, SchedulerError> {
+            slots.push(Slot {
+                binding: RoleBinding {
+                    role: role.into(),
+                    service: service.into(),
+                    stage,
+                    pid: 0,
+                    epoch: 0,
+                },
+                ticks: ports::publisher(&node, &names.tick_service(role), true)?,
+                acks: ports::subscriber(&node, &names.ack_service(role), true)?,
+                bell: Doorbell::new(&node, wait, &names.wake_service(role))?,
+                done: false,
+                candidates: Vec::new(),
+                shadow: None,
+                counted: false,
+                acks_seen: 0,
+            });
+            Ok(slots.len() - 1)
+        };
+        for (s, stage) in scenario.stages.iter().enumerate() {
+            let ids = stage
+                .iter()
+                .map(|r| add(r, &scenario.roles[r].service, s))
+                .collect::<Result<Vec<_>, _>>()?;
+            stages.push(ids);
+        }
+        stages.push(vec![add(RECORDER, RECORDER, scenario.stages.len())?]);
+        // The step barrier: every role at once, in dataflow order (the recorder follows
+        // outside it, see `crate::dataflow`).
+        stages.push((0..slots.len() - 1).collect());
+        let waiter = Waiter::new(&node, wait, scenario.run.tuning, &names.scheduler_wake())?;
+        let countdown = AckCountdown::open(&node)?;
+        let flow = Dataflow::open(&node, wait, FlowPlan::for_scheduler(scenario, &names)?)?;
+        let watch = DeadWatch::start(
+            config,
+            slots.iter().map(|s| s.binding.role.clone()).collect(),
+        );
+        Ok(Self {
+            slots,
+            stages,
+            waiter,
+            countdown,
+            flow,
+            window: FREE_RUN_WINDOW,
+            horizon: 0,
+            watch,
+            stage_timeout: scenario.run.stage_timeout,
+            connect_timeout: scenario.run.connect_timeout,
+            n_steps: scenario.run.n_steps,
+            stepping_time: Duration::ZERO,
+            // SAFETY: getppid has no preconditions.
+            parent: unsafe { libc::getppid() },
+            on_crash: scenario.run.on_crash,
+            names,
+            events: EventLog::new(None),
+            _node: node,
+        })
+    }
+
+    /// Steps the participants release between two scheduler boundaries (at least 1; see
+    /// [`crate::protocol::paced_window`] for a paced run: the clock is met at the boundaries).
+    pub fn set_window(&mut self, steps: u64) {
+        self.window = steps.max(1);
+    }
+
+    /// Appends every role event to `path` as a JSON line when it happens.
+    pub fn set_event_log(&mut self, path: std::path::PathBuf) {
+        self.events = EventLog::new(Some(path));
+    }
+
+    /// The role events of the run so far.
+    #[must_use]
+    pub fn events(&self) -> &[RoleEvent] {
+        self.events.events()
+    }
+
+    /// Wall time of the last run from init to the end of the last step.
+    #[must_use]
+    pub fn stepping_time(&self) -> Duration {
+        self.stepping_time
+    }
+
+    /// The role table.
+    #[must_use]
+    pub fn bindings(&self) -> Vec<RoleBinding> {
+        self.slots.iter().map(|s| s.binding.clone()).collect()
+    }
+
+    /// Runs hello, init, every step and stop. On a fault, aborts every role and returns it.
+    pub fn run(&mut self) -> Result<u64, Fault> {
+        self.run_probed(&mut |_| {})
+    }
+
+    /// As [`Scheduler::run`], calling `probe(k)` at the start of every step k (tests use it
+    /// to count allocations in the steady state).
+    pub fn run_probed(&mut self, probe: &mut dyn FnMut(u64)) -> Result<u64, Fault> {
+        let result = self.run_phases(probe);
+        if result.is_err() {
+            self.abort_all();
+        }
+        result
+    }
+
+    fn run_phases(&mut self, probe: &mut dyn FnMut(u64)) -> Result<u64, Fault> {
+        self.hello()?;
+        let stepping = Instant::now();
+        let all: Vec<usize> = (0..self.slots.len()).collect();
+        let step_group = self.stages.len() - 1;
+        for stage in 0..step_group {
+            self.barrier(stage, 0, phase::INIT)?;
+        }
+        let mut k = 0;
+        while k < self.n_steps {
+            probe(k);
+            if terminated() {
+                return Err(Fault::new(SCHEDULER, k, FaultKind::Interrupted));
+            }
+            self.rebind_at_boundary(k)?;
+            self.wait_for_recorder(k)?;
+            // The participants release the steps of the window themselves (see
+            // `crate::dataflow`); the scheduler is back at its boundary.
+            self.horizon = (k + self.window).min(self.n_steps);
+            self.barrier(step_group, k, phase::STEP)?;
+            let boundary = self.flow.completed_steps().max(k + 1);
+            for j in k + 1..boundary {
+                probe(j);
+            }
+            k = boundary;
+        }
+        self.stepping_time = stepping.elapsed();
+        self.tick_and_wait(&all, self.n_steps, phase::STOP, self.stage_timeout)?;
+        Ok(self.n_steps)
+    }
+
+    /// Waits for every role's hello, repeating the hello tick until each answers.
+    fn hello(&mut self) -> Result<(), Fault> {
+        let deadline = Instant::now() + self.connect_timeout;
+        loop {
+            let mut all_done = true;
+            for (i, slot) in self.slots.iter_mut().enumerate() {
+                if slot.done {
+                    continue;
+                }
+                while let Ok(Some(ack)) = slot.acks.receive() {
+                    if ack.epoch != slot.binding.epoch {
+                        continue;
+                    }
+                    if ack.phase == phase::HELLO {
+                        if ack.status != status::OK {
+                            return Err(Fault::new(
+                                &slot.binding.role,
+                                0,
+                                FaultKind::Reported(read_text(&ack.message).to_string()),
+                            ));
+                        }
+                        slot.binding.pid = ack.pid;
+                        slot.done = true;
+                        break;
+                    }
+                }
+                if !slot.done {
+                    all_done = false;
+                    let _ = send_tick(&slot.ticks, 0, phase::HELLO, slot.binding.epoch);
+                    self.flow.sent_tick(i);
+                    let _ = slot.bell.ring();
+                }
+            }
+            if all_done {
+                for (i, slot) in self.slots.iter().enumerate() {
+                    self.watch.bind(i, slot.binding.pid);
+                    slot.bell.connect();
+                }
+                self.flow.connect();
+                return Ok(());
+            }
+            if Instant::now() > deadline {
+                let missing = self
+                    .slots
+                    .iter()
+                    .find(|s| !s.done)
+                    .map_or("?", |s| s.binding.role.as_str());
+                return Err(Fault::new(
+                    missing,
+                    0,
+                    FaultKind::Reported(format!(
+                        "did not connect within {} s",
+                        self.connect_timeout.as_secs_f64()
+                    )),
+                ));
+            }
+            if terminated() {
+                return Err(Fault::new(SCHEDULER, 0, FaultKind::Interrupted));
+            }
+            if let Some((d, _)) = self.watch.dead() {
+                return Err(Fault::new(
+                    &self.slots[d].binding.role,
+                    0,
+                    FaultKind::Dead("its iceoryx2 node is dead before it said hello".into()),
+                ));
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    fn barrier(&mut self, stage: usize, k: u64, ph: u32) -> Result<(), Fault> {
+        let ids = std::mem::take(&mut self.stages[stage]);
+        let window = ph == phase::STEP;
+        let mut result = self.send_ticks(&ids, k, ph);
+        if result.is_ok() {
+            result = loop {
+                match self.wait_acks(&ids, k, ph, self.stage_timeout, window) {
+                    Err(f) if matches!(f.kind, FaultKind::Dead(_)) => {
+                        let d = self.slots.iter().position(|s| s.binding.role == f.role);
+                        // The stage's ids are back in place while the role is restarted.
+                        self.stages[stage] = ids.clone();
+                        let r = match d {
+                            Some(d) => self.recover(d, f.step, ph, f),
+                            None => Err(f),
+                        };
+                        self.stages[stage] = Vec::new();
+                        if let Err(f) = r {
+                            break Err(f);
+                        }
+                    }
+                    other => break other,
+                }
+            };
+        }
+        self.stages[stage] = ids;
+        result
+    }
+
+    /// Before releasing step k: the recorder may lag [`RECORDER_LAG`] steps at most (its
+    /// subscribers hold that many samples); waits until it has recorded step k - lag.
+    fn wait_for_recorder(&mut self, k: u64) -> Result<(), Fault> {
+        match k.checked_sub(RECORDER_LAG) {
+            Some(due) => self.wait_recorded(due),
+            None => Ok(()),
+        }
+    }
+
+    /// Waits until the recorder has recorded step `due`.
+    fn wait_recorded(&mut self, due: u64) -> Result<(), Fault> {
+        let Some(rec) = self.flow.recorder_lane() else {
+            return Ok(());
+        };
+        if self.flow.acked(rec, due, false) {
+            return Ok(());
+        }
+        let k = due;
+        self.flow
+            .wake_recorder()
+            .map_err(|e| Fault::new(RECORDER, k, FaultKind::Transport(e.to_string())))?;
+        let slot = &mut self.slots[rec];
+        slot.done = false;
+        slot.counted = false;
+        self.wait_acks(&[rec], due, phase::STEP, self.stage_timeout, false)
+    }
+
+    fn tick_and_wait(
+        &mut self,
+        ids: &[usize],
+        k: u64,
+        ph: u32,
+        timeout: Duration,
+    ) -> Result<(), Fault> {
+        self.send_ticks(ids, k, ph)?;
+        self.wait_acks(ids, k, ph, timeout, false)
+    }
+
+    fn send_ticks(&mut self, ids: &[usize], k: u64, ph: u32) -> Result<(), Fault> {
+        if ph == phase::STEP {
+            let shadows = ids
+                .iter()
+                .filter(|&&i| {
+                    self.slots[i]
+                        .shadow
+                        .as_ref()
+                        .is_some_and(roles::ShadowSlot::running)
+                })
+                .count();
+            self.countdown.arm((ids.len() + shadows) as u32);
+        }
+        for &i in ids {
+            let slot = &mut self.slots[i];
+            slot.done = false;
+            slot.counted = false;
+            if let Some(sh) = slot.shadow.as_mut() {
+                sh.done = ph == phase::STOP || !sh.running();
+            }
+            if ph == phase::STEP {
+                // A step is released in the lanes, not by a tick message (below).
+                self.flow.bind(i, slot.binding.epoch, slot.owing_shadow());
+                continue;
+            }
+            let epoch = if ph == phase::STOP {
+                ALL_EPOCHS
+            } else {
+                slot.binding.epoch
+            };
+            send_tick(&slot.ticks, k, ph, epoch).map_err(|e| {
+                Fault::new(&slot.binding.role, k, FaultKind::Transport(e.to_string()))
+            })?;
+            self.flow.sent_tick(i);
+            slot.bell.ring().map_err(|e| {
+                Fault::new(&slot.binding.role, k, FaultKind::Transport(e.to_string()))
+            })?;
+        }
+        if ph == phase::STEP {
+            // Wakes whoever's inputs are there; the rest are woken by their last producer.
+            self.flow
+                .ticked(k, self.horizon)
+                .map_err(|e| Fault::new(SCHEDULER, k, FaultKind::Transport(e.to_string())))?;
+        }
+        Ok(())
+    }
+
+    /// Waits until every role of `ids` that has not acknowledged yet does (see
+    /// [`AckWait`]).
+    fn wait_acks(
+        &mut self,
+        ids: &[usize],
+        k: u64,
+        ph: u32,
+        timeout: Duration,
+        window: bool,
+    ) -> Result<(), Fault> {
+        let mut wait = AckWait::new(
+            &mut self.slots,
+            ids,
+            &self.flow,
+            &self.watch,
+            self.parent,
+            (k, ph),
+            timeout,
+            window,
+        );
+        self.waiter.wait_for(&mut wait)
+    }
+
+    /// Sends an abort tick to every role (the recorder flushes) and waits briefly for acks.
+    fn abort_all(&mut self) {
+        for (i, slot) in self.slots.iter_mut().enumerate() {
+            slot.done = false;
+            let _ = send_tick(&slot.ticks, 0, phase::ABORT, ALL_EPOCHS);
+            self.flow.sent_tick(i);
+            let _ = slot.bell.ring();
+        }
+        let deadline = Instant::now() + Duration::from_secs(1);
+        let recorder = self.slots.len() - 1;
+        while Instant::now() < deadline {
+            while let Ok(Some(ack)) = self.slots[recorder].acks.receive() {
+                if ack.phase == phase::ABORT {
+                    self.slots[recorder].done = true;
+                }
+            }
+            if self.slots[recorder].done {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+}

@@ -1,0 +1,339 @@
+//! The launcher's side of swaps and crash restarts: it spawns every process that takes a
+//! role over, so each is the launcher's child (watched, reaped, named in the manifest).
+//!
+//! Request channel: `swap` writes `<run>/requests/<id>.json` (renamed into place, so
+//! it is read whole); the launcher polls the directory every [`REQUEST_POLL`], spawns the
+//! candidate `<app> service --role R --epoch E --takeover` and answers with
+//! `<run>/requests/<id>.spawned.json` (`{"pid", "epoch"}` or `{"error"}`). The scheduler
+//! binds the candidate at the next step boundary after its hello and logs the outcome
+//! (`swap` or `refused`) in `<run>/events.jsonl`, where `swap` reads it.
+//!
+//! Crash restart (`[run] on_crash = "restart"`): when the bound process of a role dies, the
+//! launcher spawns a replacement of the next epoch at once; the scheduler holds the step
+//! until it says hello (see `scheduler.rs`).
+
+use crate::scheduler::{read_events, EventKind};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
+
+/// How often the launcher looks for swap requests.
+pub const REQUEST_POLL: Duration = Duration::from_millis(20);
+
+/// A swap request written by `swap`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwapRequest {
+    /// Role to take over.
+    pub role: String,
+    /// Binary to run (default: the launcher's own).
+    pub exe: Option<PathBuf>,
+    /// Scenario the candidate builds its role from (default: the run's).
+    pub scenario: Option<PathBuf>,
+    /// Run the candidate as a shadow (see `runtime/shadow.rs`).
+    #[serde(default)]
+    pub shadow: bool,
+    /// Take the role over from its shadow's state.
+    #[serde(default)]
+    pub promote: bool,
+}
+
+/// The launcher's answer to a request.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SwapSpawned {
+    /// Pid of the candidate (0 if it could not be spawned).
+    pub pid: u64,
+    /// Epoch it serves.
+    pub epoch: u32,
+    /// Why it could not be spawned.
+    pub error: Option<String>,
+}
+
+/// A process the supervisor started.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Spawned {
+    /// Role.
+    pub role: String,
+    /// Epoch it serves.
+    pub epoch: u32,
+    /// Pid.
+    pub pid: u64,
+    /// `swap` (a request) or `restart` (after a crash).
+    pub reason: String,
+}
+
+/// Directory of the requests of a run.
+#[must_use]
+pub fn requests_dir(run: &Path) -> PathBuf {
+    run.join("requests")
+}
+
+/// Spawns the processes that take roles over.
+pub struct Supervisor {
+    exe: PathBuf,
+    /// `--scenario` and the rest of the common arguments, without `--scenario`.
+    common: Vec<OsString>,
+    scenario: PathBuf,
+    out: PathBuf,
+    restart: bool,
+    restartable: Vec<String>,
+    epochs: BTreeMap<String, u32>,
+    candidates: Vec<u64>,
+    last_poll: Instant,
+    /// Every process started here, in order.
+    pub spawned: Vec<Spawned>,
+}
+
+impl Supervisor {
+    /// A supervisor of the run in `out`; `common` are the arguments every `service` process
+    /// gets after `--scenario <scenario>`; `restartable` the roles a crash restarts when
+    /// `restart` is on.
+    #[must_use]
+    pub fn new(
+        exe: PathBuf,
+        scenario: PathBuf,
+        common: Vec<OsString>,
+        out: PathBuf,
+        restart: bool,
+        restartable: Vec<String>,
+    ) -> Self {
+        Self {
+            exe,
+            common,
+            scenario,
+            out,
+            restart,
+            restartable,
+            epochs: BTreeMap::new(),
+            candidates: Vec::new(),
+            last_poll: Instant::now(),
+            spawned: Vec::new(),
+        }
+    }
+
+    fn spawn(
+        &mut self,
+        role: &str,
+        exe: Option<&Path>,
+        scenario: Option<&Path>,
+        reason: &str,
+    ) -> std::io::Result<(Child, u32)> {
+        let epoch = self.epochs.get(role).copied().unwrap_or(0) + 1;
+        let mut cmd = Command::new(exe.unwrap_or(&self.exe));
+        cmd.arg("service")
+            .arg("--role")
+            .arg(role)
+            .arg("--epoch")
+            .arg(epoch.to_string())
+            .arg("--takeover")
+            .arg("--scenario")
+            .arg(scenario.unwrap_or(&self.scenario))
+            .args(&self.common);
+        match reason {
+            "shadow" => {
+                cmd.arg("--shadow");
+            }
+            "promote" => {
+                cmd.arg("--promote");
+            }
+            _ => {}
+        }
+        let child = cmd.spawn()?;
+        self.epochs.insert(role.to_string(), epoch);
+        self.spawned.push(Spawned {
+            role: role.to_string(),
+            epoch,
+            pid: u64::from(child.id()),
+            reason: reason.to_string(),
+        });
+        Ok((child, epoch))
+    }
+
+    /// Spawns the candidates of new requests (at most every [`REQUEST_POLL`]); returns
+    /// (role, child) of each.
+    pub fn poll_requests(&mut self) -> Vec<(String, Child)> {
+        let mut started = Vec::new();
+        if self.last_poll.elapsed() < REQUEST_POLL {
+            return started;
+        }
+        self.last_poll = Instant::now();
+        let dir = requests_dir(&self.out);
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            return started;
+        };
+        let mut names: Vec<String> = entries
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".request.json"))
+            .collect();
+        names.sort();
+        for name in names {
+            let path = dir.join(&name);
+            let id = name.trim_end_matches(".request.json");
+            let answer = match std::fs::read_to_string(&path)
+                .map_err(|e| e.to_string())
+                .and_then(|t| serde_json::from_str::<SwapRequest>(&t).map_err(|e| e.to_string()))
+            {
+                Err(e) => SwapSpawned {
+                    pid: 0,
+                    epoch: 0,
+                    error: Some(format!("bad request {}: {e}", path.display())),
+                },
+                Ok(req) if !self.restartable.contains(&req.role) => SwapSpawned {
+                    pid: 0,
+                    epoch: 0,
+                    error: Some(format!(
+                        "role `{}` cannot be swapped (roles: {})",
+                        req.role,
+                        self.restartable.join(", ")
+                    )),
+                },
+                Ok(req) => {
+                    let reason = match (req.shadow, req.promote) {
+                        (true, _) => "shadow",
+                        (_, true) => "promote",
+                        _ => "swap",
+                    };
+                    match self.spawn(
+                        &req.role,
+                        req.exe.as_deref(),
+                        req.scenario.as_deref(),
+                        reason,
+                    ) {
+                        Ok((child, epoch)) => {
+                            let pid = u64::from(child.id());
+                            self.candidates.push(pid);
+                            started.push((req.role.clone(), child));
+                            SwapSpawned {
+                                pid,
+                                epoch,
+                                error: None,
+                            }
+                        }
+                        Err(e) => SwapSpawned {
+                            pid: 0,
+                            epoch: 0,
+                            error: Some(format!("cannot spawn the candidate: {e}")),
+                        },
+                    }
+                }
+            };
+            let _ = std::fs::rename(&path, dir.join(format!("{id}.taken.json")));
+            let text = serde_json::to_string(&answer).unwrap_or_default();
+            let tmp = dir.join(format!("{id}.spawned.tmp"));
+            if std::fs::write(&tmp, text).is_ok() {
+                let _ = std::fs::rename(&tmp, dir.join(format!("{id}.spawned.json")));
+            }
+        }
+        started
+    }
+
+    /// A service process of `role` ended unsuccessfully (`code`: its exit code, `None` if a
+    /// signal ended it): what the run does about it. Codes 2 (it faulted and told the
+    /// scheduler) and 3 (the scheduler aborted the run) are orderly ends, not crashes.
+    pub fn on_death(&mut self, role: &str, pid: u64, code: Option<i32>) -> Death {
+        let bound = !self.candidates.contains(&pid) || was_bound_by_swap(&self.out, pid);
+        if !bound {
+            return Death::Harmless;
+        }
+        if !self.restart
+            || !self.restartable.iter().any(|r| r == role)
+            || matches!(code, Some(2 | 3))
+        {
+            return Death::Fatal;
+        }
+        self.spawn(role, None, None, "restart")
+            .map_or(Death::Fatal, |(child, _)| Death::Restarted(child))
+    }
+}
+
+/// What a service process's unsuccessful end means for the run.
+#[derive(Debug)]
+pub enum Death {
+    /// Policy `restart`: the replacement is started.
+    Restarted(Child),
+    /// A candidate that was never bound (e.g. refused): nothing to do.
+    Harmless,
+    /// The run stops (policy `stop`, or the role cannot be restarted).
+    Fatal,
+}
+
+/// Whether the scheduler's event log names `pid` as the new process of a swap.
+fn was_bound_by_swap(out: &Path, pid: u64) -> bool {
+    read_events(out)
+        .iter()
+        .any(|e| matches!(e.kind, EventKind::Swap | EventKind::Promote) && e.new_pid == pid)
+}
+
+/// Compares every shadow record of a run (`<run>/shadow/<topic>_shadow.csv`) with the live
+/// record of the same steps: per column, the largest |shadow - live| and the first step
+/// they differ at. Writes `<run>/shadow/divergence.md` and returns its text (None without
+/// shadows).
+pub fn shadow_divergence(out: &Path) -> Option<String> {
+    let dir = crate::shadow::shadow_dir(out);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .ok()?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.to_string_lossy().ends_with("_shadow.csv"))
+        .collect();
+    files.sort();
+    let mut text = String::from("# Shadow divergence (shadow - live, same steps)\n");
+    for file in files {
+        let name = file.file_name()?.to_string_lossy().into_owned();
+        let live = out
+            .join("record")
+            .join(name.trim_end_matches("_shadow.csv").to_string() + ".csv");
+        let (Ok(s), Ok(l)) = (
+            std::fs::read_to_string(&file),
+            std::fs::read_to_string(&live),
+        ) else {
+            continue;
+        };
+        let header: Vec<&str> = s.lines().next().unwrap_or("").split(',').collect();
+        let live_rows: BTreeMap<&str, Vec<&str>> = l
+            .lines()
+            .skip(1)
+            .filter_map(|r| {
+                let cells: Vec<&str> = r.split(',').collect();
+                Some((*cells.first()?, cells))
+            })
+            .collect();
+        let mut worst = vec![(0.0f64, None::<String>); header.len()];
+        let mut steps = 0usize;
+        for row in s.lines().skip(1) {
+            let cells: Vec<&str> = row.split(',').collect();
+            let Some(other) = cells.first().and_then(|k| live_rows.get(k)) else {
+                continue;
+            };
+            steps += 1;
+            for (c, w) in worst.iter_mut().enumerate().skip(2) {
+                let parse = |v: Option<&&str>| v.and_then(|v| v.parse::<f64>().ok());
+                let (Some(a), Some(b)) = (parse(cells.get(c)), parse(other.get(c))) else {
+                    continue;
+                };
+                let d = (a - b).abs();
+                if d > 0.0 && w.1.is_none() {
+                    w.1 = Some(cells[0].to_string());
+                }
+                w.0 = w.0.max(d);
+            }
+        }
+        text.push_str(&format!(
+            "\n## {name} against record/{} ({steps} steps)\n\n| column | max abs diff | first differs at step |\n|---|---|---|\n",
+            live.file_name()?.to_string_lossy()
+        ));
+        for (c, (d, at)) in worst.iter().enumerate().skip(2) {
+            text.push_str(&format!(
+                "| {} | {d:.3e} | {} |\n",
+                header[c],
+                at.as_deref().unwrap_or("-")
+            ));
+        }
+    }
+    std::fs::write(dir.join("divergence.md"), &text).ok()?;
+    Some(text)
+}
