@@ -2,7 +2,7 @@
 //! per role (the binary spawns itself), watches their pids, writes the manifest, and removes
 //! every iceoryx2 file of the run at the end, also after a failure.
 
-use crate::cli::App;
+use crate::app::App;
 use crate::in_process::InProcessRun;
 use crate::isolation::BusIsolation;
 use crate::progress::{ProgressView, StepProbe};

@@ -29,6 +29,7 @@
 //! its files, services and messages.
 #![warn(missing_docs)]
 
+pub mod app;
 pub mod assemble;
 pub mod cli;
 pub mod control;
@@ -48,12 +49,12 @@ pub mod record;
 pub mod registry;
 pub mod scenario;
 pub mod scheduler;
-pub mod segment;
+pub(crate) mod segment;
 pub mod service_loop;
 pub mod shadow;
-pub mod shm;
+pub(crate) mod shm;
 pub mod stepper;
-pub mod supervisor;
+pub(crate) mod supervisor;
 #[cfg(test)]
 mod testkit;
 pub mod topic;
@@ -65,6 +66,7 @@ pub use names::Namespace;
 pub use participant::{BuildContext, BuildError, InputSet, Participant, StepError};
 pub use registry::Registry;
 pub use scenario::Scenario;
+pub use shm::ShmError;
 pub use topic::{Field, FieldKind, Topic, Value};
 pub use wait::WaitStrategy;
 
