@@ -14,6 +14,9 @@ pub struct App {
     pub registry: Registry,
     /// The application's source directory: its git revision goes into every manifest.
     pub source_dir: Option<PathBuf>,
+    /// File name of the application's C ABI library (`lib<crate>.so`), found beside the
+    /// binary: foreign participants load it ([`crate::ffi`]).
+    pub cdylib: Option<String>,
     pub(crate) about: String,
 }
 
@@ -24,6 +27,7 @@ impl App {
             namespace: Namespace::new(namespace)?,
             registry,
             source_dir: None,
+            cdylib: None,
             about: format!("{namespace}: a simulation on the lockstep bus"),
         })
     }
@@ -41,5 +45,28 @@ impl App {
     pub fn source_dir(mut self, dir: &str) -> Self {
         self.source_dir = Some(PathBuf::from(dir));
         self
+    }
+
+    /// The file name of the application's C ABI library (`lib<crate>.so`, built beside the
+    /// binary by a `cdylib` crate that calls [`crate::export_c_abi!`]).
+    #[must_use]
+    pub fn cdylib(mut self, file_name: &str) -> Self {
+        self.cdylib = Some(file_name.to_string());
+        self
+    }
+
+    /// The C ABI library beside the binary `exe` (or in `deps/` beside it, where `cargo
+    /// test` leaves it), if the application names one.
+    #[must_use]
+    pub fn cdylib_path(&self, exe: &std::path::Path) -> Option<PathBuf> {
+        let name = self.cdylib.as_ref()?;
+        let dir = exe.parent().unwrap_or_else(|| std::path::Path::new("."));
+        let beside = dir.join(name);
+        let in_deps = dir.join("deps").join(name);
+        Some(if !beside.exists() && in_deps.exists() {
+            in_deps
+        } else {
+            beside
+        })
     }
 }

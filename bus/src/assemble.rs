@@ -1,6 +1,7 @@
 //! Building the steppers of a scenario's roles, of a shadow and of the recorder, on either
 //! transport.
 
+use crate::foreign::Callbacks;
 use crate::participant::{BuildContext, BuildError};
 use crate::ports::{create_node, NodeError};
 use crate::record::RecordError;
@@ -117,43 +118,58 @@ pub fn build_role<S: Transport + 'static>(
     role: &str,
     config: &Config,
 ) -> Result<Box<dyn Stepper>, AssembleError> {
-    build_role_as::<S>(scenario, registry, role, config, None, None)
+    build_role_as::<S>(scenario, registry, role, config, Binding::default())
 }
 
-/// As [`build_role`], publishing on `writes` instead of the role's topic (a shadow) and
-/// taking a role over from the last sample of `restore_from` (a promoted shadow's topic).
+/// How a role's participant is bound beyond its scenario entry.
+#[derive(Debug, Default)]
+pub struct Binding<'a> {
+    /// Publish on this topic instead of the role's (a shadow).
+    pub writes: Option<&'a str>,
+    /// Take the role over from the last sample of this topic (a promoted shadow's).
+    pub restore_from: Option<&'a str>,
+    /// A foreign participant (the C ABI) instead of the service's Rust implementation.
+    pub foreign: Option<Callbacks>,
+}
+
+/// As [`build_role`], bound as `binding` says.
 pub fn build_role_as<S: Transport + 'static>(
     scenario: &Scenario,
     registry: &Registry,
     role: &str,
     config: &Config,
-    writes: Option<&str>,
-    restore_from: Option<&str>,
+    binding: Binding<'_>,
 ) -> Result<Box<dyn Stepper>, AssembleError> {
     let r = role_of(scenario, role)?;
     let entry = entry_of(registry, &r.service)?;
     let spec = RoleBindingSpec {
         reads: r.reads.clone(),
-        writes: writes.map_or_else(|| r.writes.clone(), str::to_string),
-        restore_from: restore_from.map(str::to_string),
+        writes: binding
+            .writes
+            .map_or_else(|| r.writes.clone(), str::to_string),
+        restore_from: binding.restore_from.map(str::to_string),
     };
-    (S::build_fn(entry))(&context(scenario, role, r), &spec, config).map_err(|source| {
-        AssembleError::Role {
-            role: role.to_string(),
-            service: r.service.clone(),
-            source: Box::new(source),
-        }
+    let ctx = context(scenario, role, r);
+    let built = match binding.foreign {
+        Some(callbacks) => entry.build_foreign(&ctx, &spec, config, callbacks),
+        None => (S::build_fn(entry))(&ctx, &spec, config),
+    };
+    built.map_err(|source| AssembleError::Role {
+        role: role.to_string(),
+        service: r.service.clone(),
+        source: Box::new(source),
     })
 }
 
-/// A shadow of `role`: its participant on the shadow topic, with a record tap of the shadow
-/// topic in `<run>/shadow/`.
+/// A shadow of `role`: its participant (a foreign one with `foreign`) on the shadow topic,
+/// with a record tap of the shadow topic in `<run>/shadow/`.
 pub fn build_shadow(
     scenario: &Scenario,
     registry: &Registry,
     role: &str,
     config: &Config,
     run: &Path,
+    foreign: Option<Callbacks>,
 ) -> Result<Box<dyn Stepper>, AssembleError> {
     let r = role_of(scenario, role)?;
     let entry = entry_of(registry, &r.service)?;
@@ -170,14 +186,12 @@ pub fn build_shadow(
         &dir,
         scenario.run.dt_s,
     )?;
-    let inner = build_role_as::<ipc::Service>(
-        scenario,
-        registry,
-        role,
-        config,
-        Some(&topic),
-        Some(&r.writes),
-    )?;
+    let binding = Binding {
+        writes: Some(&topic),
+        restore_from: Some(&r.writes),
+        foreign,
+    };
+    let inner = build_role_as::<ipc::Service>(scenario, registry, role, config, binding)?;
     Ok(Box::new(ShadowStepper::new(inner, tap, node)))
 }
 

@@ -15,6 +15,16 @@ pub enum FaultKind {
         /// Stamp the sample carried.
         got: u64,
     },
+    /// A participant overwrote the stamp of the sample it publishes (the bus sets it).
+    #[error("overwrote the stamp of its sample on topic `{topic}`: stamped {got}, expected stamp {expected}")]
+    StampOverwritten {
+        /// Topic name.
+        topic: String,
+        /// Stamp the bus set (the step, or the step + 1 for a plant).
+        expected: u64,
+        /// Stamp the sample carried after the participant wrote it.
+        got: u64,
+    },
     /// No sample was waiting on a topic that the schedule says is written before this read.
     #[error("no sample on topic `{topic}` for step {expected}")]
     MissingSample {

@@ -8,9 +8,11 @@ use crate::isolation::BusIsolation;
 use crate::progress::{ProgressView, StepProbe};
 use crate::registry::{RECORDER, SCHEDULER};
 use crate::scenario::{OnCrash, Overrides, Scenario};
+use crate::spawn::{RoleProcess, Spawner};
 use crate::supervisor::{Death, Supervisor};
 use anyhow::{bail, Context};
 use std::collections::BTreeMap;
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -127,6 +129,7 @@ fn write_manifest(
         "application": app.namespace.as_str(),
         "git_revision": git_revision(app.source_dir.as_deref(), scenario.path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))),
         "schema_hash": schema_hash(scenario),
+        "roles": scenario.roles.iter().map(|(name, r)| (name.clone(), serde_json::json!({"service": r.service, "exec": r.exec}))).collect::<serde_json::Map<_, _>>(),
         "topics": scenario.topics.iter().map(|t| serde_json::json!({"name": t.name, "writer": t.writer, "type_name": t.type_name})).collect::<Vec<_>>(),
         "dt_s": scenario.run.dt_s,
         "n_steps": scenario.run.n_steps,
@@ -163,6 +166,15 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
     let record = out.join("record");
     std::fs::create_dir_all(&record).with_context(|| format!("creating {}", record.display()))?;
     std::fs::write(out.join("scenario.toml"), &scenario.source).context("copying the scenario")?;
+    let _ = std::fs::remove_file(out.join(FAULT_FILE));
+    if let (true, Some((role, _))) = (
+        opts.in_process,
+        scenario.roles.iter().find(|(_, r)| r.exec.is_some()),
+    ) {
+        bail!(
+            "role `{role}` runs a foreign participant (`exec`), which needs a process of its own: run without --in-process"
+        );
+    }
     let isolation = BusIsolation::fresh(&app.namespace);
     // Removes the run's files also if the launcher unwinds (e.g. its stderr pipe closed).
     let files = RemoveOnDrop(&isolation);
@@ -233,6 +245,17 @@ struct Proc {
     excused: bool,
 }
 
+impl Proc {
+    fn new(role: &str, child: Child) -> Self {
+        Self {
+            role: role.to_string(),
+            child,
+            exit: None,
+            excused: false,
+        }
+    }
+}
+
 fn describe(status: std::process::ExitStatus) -> String {
     use std::os::unix::process::ExitStatusExt;
     match (status.code(), status.signal()) {
@@ -251,21 +274,30 @@ fn run_processes(
     opts: &RunOptions,
 ) -> anyhow::Result<u64> {
     let exe = std::env::current_exe().context("finding this binary")?;
-    let wait = scenario.run.wait;
-    let common = |cmd: &mut Command| {
-        cmd.arg("--scenario")
-            .arg(&opts.scenario)
-            .arg("--prefix")
-            .arg(&isolation.prefix)
-            .arg("--root")
-            .arg(&isolation.root)
-            .arg("--out")
-            .arg(out)
-            .arg("--wait")
-            .arg(wait.as_str());
-        if let Some(t) = opts.overrides.t_end_s {
-            cmd.arg("--t-end").arg(t.to_string());
-        }
+    let mut common: Vec<OsString> = vec![
+        "--prefix".into(),
+        isolation.prefix.clone().into(),
+        "--root".into(),
+        isolation.root.clone().into(),
+        "--out".into(),
+        std::path::absolute(out)
+            .unwrap_or_else(|_| out.to_path_buf())
+            .into(),
+        "--wait".into(),
+        scenario.run.wait.as_str().into(),
+    ];
+    if let Some(t) = opts.overrides.t_end_s {
+        common.extend(["--t-end".into(), t.to_string().into()]);
+    }
+    let workdir = std::path::absolute(&opts.scenario)
+        .ok()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .unwrap_or_else(|| PathBuf::from("."));
+    let spawner = Spawner {
+        cdylib: app.cdylib_path(&exe),
+        exe,
+        common,
+        workdir,
     };
     // SAFETY: the handler only stores to an atomic.
     unsafe {
@@ -277,29 +309,33 @@ fn run_processes(
     let mut procs: Vec<Proc> = Vec::new();
     let mut roles: Vec<String> = scenario.stages.iter().flatten().cloned().collect();
     roles.push(RECORDER.into());
-    let mut spawn = |role: &str, sub: &str| -> anyhow::Result<()> {
-        let mut cmd = Command::new(&exe);
-        cmd.arg(sub);
-        if sub == "service" {
-            cmd.arg("--role").arg(role);
+    let mut spawned: anyhow::Result<()> = Ok(());
+    for role in &roles {
+        let exec = scenario.roles.get(role).and_then(|r| r.exec.as_deref());
+        let process = RoleProcess {
+            role,
+            scenario: &opts.scenario,
+            exec,
+            exe: None,
+            extra: Vec::new(),
+        };
+        match spawner.role(&process) {
+            Ok(child) => procs.push(Proc::new(role, child)),
+            Err(e) => {
+                spawned = Err(anyhow::anyhow!(
+                    "spawning role `{role}` ({}): {e}",
+                    exec.map_or_else(|| "service".to_string(), |x| x.join(" "))
+                ));
+                break;
+            }
         }
-        common(&mut cmd);
-        if let (true, Some(pace)) = (sub == SCHEDULER, opts.pace) {
-            cmd.arg("--pace").arg(pace.to_string());
+    }
+    if spawned.is_ok() {
+        match spawner.scheduler(&opts.scenario, opts.pace) {
+            Ok(child) => procs.push(Proc::new(SCHEDULER, child)),
+            Err(e) => spawned = Err(anyhow::anyhow!("spawning the scheduler: {e}")),
         }
-        let child = cmd.spawn().with_context(|| format!("spawning {role}"))?;
-        procs.push(Proc {
-            role: role.to_string(),
-            child,
-            exit: None,
-            excused: false,
-        });
-        Ok(())
-    };
-    let spawned = roles
-        .iter()
-        .try_for_each(|r| spawn(r, "service"))
-        .and_then(|()| spawn(SCHEDULER, SCHEDULER));
+    }
     let pids: BTreeMap<String, u32> = procs
         .iter()
         .map(|p| (p.role.clone(), p.child.id()))
@@ -322,23 +358,9 @@ fn run_processes(
         reap(&mut procs, Duration::from_secs(2));
         return Err(e);
     }
-    let mut takeover_args: Vec<std::ffi::OsString> = vec![
-        "--prefix".into(),
-        isolation.prefix.clone().into(),
-        "--root".into(),
-        isolation.root.clone().into(),
-        "--out".into(),
-        out.into(),
-        "--wait".into(),
-        wait.as_str().into(),
-    ];
-    if let Some(t) = opts.overrides.t_end_s {
-        takeover_args.extend(["--t-end".into(), t.to_string().into()]);
-    }
     let mut supervisor = Supervisor::new(
-        exe.clone(),
+        spawner,
         opts.scenario.clone(),
-        takeover_args,
         out.to_path_buf(),
         scenario.run.on_crash == OnCrash::Restart,
         scenario.stages.iter().flatten().cloned().collect(),
@@ -347,6 +369,7 @@ fn run_processes(
     let ns = app.namespace.as_str();
     let outcome = supervise(
         ns,
+        out,
         &mut procs,
         &mut || view.update_from(out),
         &mut supervisor,
@@ -409,6 +432,7 @@ fn reap(procs: &mut [Proc], within: Duration) {
 /// [`DEAD_PEER_GRACE`] to report it, then everything is stopped.
 fn supervise(
     ns: &str,
+    out: &Path,
     procs: &mut Vec<Proc>,
     tick: &mut dyn FnMut(),
     supervisor: &mut Supervisor,
@@ -457,12 +481,11 @@ fn supervise(
             }
         }
         started.extend(supervisor.poll_requests());
-        procs.extend(started.into_iter().map(|(role, child)| Proc {
-            role,
-            child,
-            exit: None,
-            excused: false,
-        }));
+        procs.extend(
+            started
+                .into_iter()
+                .map(|(role, child)| Proc::new(&role, child)),
+        );
         if procs[sched].exit.is_some() {
             break;
         }
@@ -507,8 +530,13 @@ fn supervise(
     if INTERRUPTED.load(Ordering::SeqCst) {
         bail!("interrupted by Ctrl-C; the record is flushed up to the held step");
     }
+    // The scheduler's own account of a held run names the role, step and reason.
+    let held = std::fs::read_to_string(out.join(FAULT_FILE))
+        .ok()
+        .filter(|t| !t.trim().is_empty());
     match (sched_ok && all_ok, first_death) {
         (true, _) => Ok(()),
+        (false, _) if held.is_some() => bail!("{}", held.unwrap_or_default().trim()),
         (false, Some((_, death))) => {
             bail!("{death}; the run stopped (see the scheduler's report above)")
         }
@@ -522,6 +550,9 @@ fn supervise(
         },
     }
 }
+
+/// File of the run directory where the scheduler writes why it held the run (one line).
+pub const FAULT_FILE: &str = "fault.txt";
 
 /// How long the scheduler has, after the launcher saw a child die, to report it itself.
 pub const DEAD_PEER_GRACE: Duration = Duration::from_secs(2);

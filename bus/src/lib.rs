@@ -35,6 +35,8 @@ pub mod cli;
 pub mod control;
 pub mod dataflow;
 pub mod fault;
+pub mod ffi;
+pub mod foreign;
 pub mod in_process;
 pub mod isolation;
 pub mod launcher;
@@ -53,6 +55,7 @@ pub(crate) mod segment;
 pub mod service_loop;
 pub mod shadow;
 pub(crate) mod shm;
+pub(crate) mod spawn;
 pub mod stepper;
 pub(crate) mod supervisor;
 #[cfg(test)]

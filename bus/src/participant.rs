@@ -94,6 +94,11 @@ pub trait InputSet: Copy + Default + 'static {
     type Subs<S: Service>;
     /// Type names, in order.
     fn type_names() -> Vec<&'static str>;
+    /// Sizes in bytes, in order.
+    fn sizes() -> Vec<usize>;
+    /// Pointers to the elements (the first [`InputSet::ARITY`] of the array; the rest null),
+    /// for a participant behind the C ABI.
+    fn pointers(&self) -> [*const u8; 6];
     /// Creates one subscriber per element on the named topics.
     fn subscribe<S: Service>(node: &Node<S>, topics: &[String])
         -> Result<Self::Subs<S>, PortError>;
@@ -142,6 +147,12 @@ impl InputSet for () {
     fn type_names() -> Vec<&'static str> {
         Vec::new()
     }
+    fn sizes() -> Vec<usize> {
+        Vec::new()
+    }
+    fn pointers(&self) -> [*const u8; 6] {
+        [core::ptr::null(); 6]
+    }
     fn subscribe<S: Service>(_: &Node<S>, _: &[String]) -> Result<(), PortError> {
         Ok(())
     }
@@ -176,6 +187,14 @@ macro_rules! impl_input_set {
             type Subs<S: Service> = ($(Subscriber<S, $t, ()>,)+);
             fn type_names() -> Vec<&'static str> {
                 vec![$($t::TYPE_NAME),+]
+            }
+            fn sizes() -> Vec<usize> {
+                vec![$(core::mem::size_of::<$t>()),+]
+            }
+            fn pointers(&self) -> [*const u8; 6] {
+                let mut p = [core::ptr::null(); 6];
+                $( p[$i] = core::ptr::from_ref(&self.$i).cast::<u8>(); )+
+                p
             }
             fn subscribe<S: Service>(node: &Node<S>, topics: &[String]) -> Result<Self::Subs<S>, PortError> {
                 if topics.len() != $n {

@@ -310,3 +310,37 @@ pub fn receive_one<S: Service, T: Topic>(
         Err(e) => Err(FaultKind::Transport(format!("receive on `{topic}`: {e:?}"))),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testkit::{self, Count};
+
+    /// Contract 2 on the reading side: a sample stamped other than the step read is refused,
+    /// naming the topic and both stamps; an empty topic is a missing sample.
+    #[test]
+    fn a_reader_refuses_a_sample_of_another_stamp_and_names_a_missing_one() {
+        let iso = testkit::isolation();
+        let node = create_node::<local::Service>("stamp-test", &iso.config().unwrap()).unwrap();
+        let p = publisher::<local::Service, Count>(&node, "test/count", false).unwrap();
+        let s = subscriber::<local::Service, Count>(&node, "test/count", false).unwrap();
+        assert_eq!(
+            receive_one(&s, "test/count", 2),
+            Err(FaultKind::MissingSample {
+                topic: "test/count".into(),
+                expected: 2
+            })
+        );
+        let mut c = Count::default();
+        c.set_stamp(3);
+        p.send_copy(c).unwrap();
+        let err = receive_one(&s, "test/count", 2).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "refused a sample on topic `test/count` stamped 3, expected stamp 2"
+        );
+        c.set_stamp(4);
+        p.send_copy(c).unwrap();
+        assert_eq!(receive_one(&s, "test/count", 4).map(|c| c.stamp()), Ok(4));
+    }
+}

@@ -30,3 +30,9 @@ pub const CHECK_PERIOD: Duration = Duration::from_millis(20);
 pub fn paced_window(pace: f64, dt_s: f64) -> u64 {
     ((PACED_WINDOW_WALL.as_secs_f64() * pace / dt_s).floor() as u64).clamp(1, FREE_RUN_WINDOW)
 }
+
+/// Environment variable holding a foreign process's service arguments (a JSON array of
+/// strings; see [`crate::ffi`]).
+pub const ARGS_ENV: &str = "LOCKSTEP_ARGS";
+/// Environment variable holding the path of the application's C ABI library.
+pub const CDYLIB_ENV: &str = "LOCKSTEP_CDYLIB";

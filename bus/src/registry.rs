@@ -2,6 +2,7 @@
 //! one with its services and hands it to the command line ([`crate::cli::App`]), which spawns
 //! the same binary for every role.
 
+use crate::foreign::{self, Callbacks};
 use crate::participant::{BuildContext, BuildError, InputSet, Participant};
 use crate::record::{RecordError, RecordTap, Tap};
 use crate::stepper::{ParticipantStepper, RoleBindingSpec, Stepper, StepperError};
@@ -13,6 +14,14 @@ use std::path::Path;
 /// Builds a stepper of one participant type over one transport.
 pub type BuildFn =
     fn(&BuildContext, &RoleBindingSpec, &Config) -> Result<Box<dyn Stepper>, StepperError>;
+/// Builds a stepper of a foreign participant (callbacks) for one service's types.
+pub type ForeignBuildFn = fn(
+    &BuildContext,
+    &str,
+    &RoleBindingSpec,
+    &Config,
+    Callbacks,
+) -> Result<Box<dyn Stepper>, StepperError>;
 /// Creates a record tap of one topic type over transport `S`.
 pub type TapFn<S> = fn(&Node<S>, &str, &Path, f64) -> Result<Box<dyn RecordTap>, RecordError>;
 
@@ -41,8 +50,12 @@ pub struct ServiceEntry {
     pub inputs: Vec<&'static str>,
     /// Whether the output is the next-step state (stamped k+1).
     pub leads: bool,
+    /// False for an interface registered without a Rust implementation (its roles run
+    /// foreign participants, `exec`).
+    pub native: bool,
     build_ipc: BuildFn,
     build_local: BuildFn,
+    build_foreign: ForeignBuildFn,
     check: fn(&BuildContext) -> Result<(), BuildError>,
 }
 
@@ -50,6 +63,18 @@ impl ServiceEntry {
     /// Builds the participant once without ports, to refuse bad parameters before a run starts.
     pub fn check(&self, ctx: &BuildContext) -> Result<(), BuildError> {
         (self.check)(ctx)
+    }
+
+    /// Builds the stepper of a foreign participant of this service (its samples are the
+    /// service's; `callbacks` declare theirs, which must be the same).
+    pub fn build_foreign(
+        &self,
+        ctx: &BuildContext,
+        spec: &RoleBindingSpec,
+        config: &Config,
+        callbacks: Callbacks,
+    ) -> Result<Box<dyn Stepper>, StepperError> {
+        (self.build_foreign)(ctx, self.name, spec, config, callbacks)
     }
 }
 
@@ -91,6 +116,47 @@ fn build<P: Participant, S: Service + 'static>(
 
 fn check<P: Participant>(ctx: &BuildContext) -> Result<(), BuildError> {
     P::build(ctx).map(|_| ())
+}
+
+fn no_check(_: &BuildContext) -> Result<(), BuildError> {
+    Ok(())
+}
+
+fn build_foreign<P: Participant>(
+    ctx: &BuildContext,
+    service: &str,
+    spec: &RoleBindingSpec,
+    config: &Config,
+    callbacks: Callbacks,
+) -> Result<Box<dyn Stepper>, StepperError> {
+    if P::LEADS {
+        foreign::build_stepper::<P::Input, P::Output, true>(ctx, service, spec, config, callbacks)
+    } else {
+        foreign::build_stepper::<P::Input, P::Output, false>(ctx, service, spec, config, callbacks)
+    }
+}
+
+/// The interface of a service without a Rust implementation: its inputs `I`, its output `O`.
+struct Interface<I, O, const LEADS: bool>(core::marker::PhantomData<(I, O)>);
+
+impl<I: InputSet, O: crate::topic::Topic, const LEADS: bool> Participant
+    for Interface<I, O, LEADS>
+{
+    type Input = I;
+    type Output = O;
+    const LEADS: bool = LEADS;
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        Err(BuildError(format!(
+            "role `{}`: its service has no Rust implementation; give the role an `exec` command",
+            ctx.role
+        )))
+    }
+    fn step(&mut self, _: u64, _: &I, _: &mut O) -> Result<(), crate::participant::StepError> {
+        unreachable!("an interface is never built")
+    }
+    fn restore(&mut self, _: &O) -> Result<(), crate::participant::StepError> {
+        unreachable!("an interface is never built")
+    }
 }
 
 fn tap<S: Service + 'static, T: Topic>(
@@ -135,6 +201,33 @@ impl Registry {
     /// # Panics
     /// If `name` is taken or reserved (a programming error in the binary's registry).
     pub fn register<P: Participant>(&mut self, name: &'static str) -> &mut Self {
+        self.push::<P>(name, true, check::<P>)
+    }
+
+    /// Registers the interface of a service implemented only by foreign participants (roles
+    /// that name it need an `exec` command): it reads `I`, publishes `O`, and leads (a plant,
+    /// publishing next-step states) if `leads`.
+    ///
+    /// # Panics
+    /// As [`Registry::register`].
+    pub fn register_interface<I: InputSet, O: crate::topic::Topic>(
+        &mut self,
+        name: &'static str,
+        leads: bool,
+    ) -> &mut Self {
+        if leads {
+            self.push::<Interface<I, O, true>>(name, false, no_check)
+        } else {
+            self.push::<Interface<I, O, false>>(name, false, no_check)
+        }
+    }
+
+    fn push<P: Participant>(
+        &mut self,
+        name: &'static str,
+        native: bool,
+        check: fn(&BuildContext) -> Result<(), BuildError>,
+    ) -> &mut Self {
         assert!(
             self.get(name).is_none(),
             "service `{name}` registered twice"
@@ -148,9 +241,11 @@ impl Registry {
             output: TopicEntry::of::<P::Output>(),
             inputs: P::Input::type_names(),
             leads: P::LEADS,
+            native,
             build_ipc: build::<P, ipc::Service>,
             build_local: build::<P, local::Service>,
-            check: check::<P>,
+            build_foreign: build_foreign::<P>,
+            check,
         });
         self
     }

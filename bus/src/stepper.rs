@@ -94,8 +94,18 @@ impl<P: Participant, S: Service> ParticipantStepper<P, S> {
         spec: &RoleBindingSpec,
         config: &Config,
     ) -> Result<Self, StepperError> {
-        let participant = P::build(ctx)?;
-        let node = ports::create_node::<S>(&ctx.role, config)?;
+        Self::with_participant(P::build(ctx)?, &ctx.role, spec, config)
+    }
+
+    /// As [`ParticipantStepper::new`] around a participant built already (a foreign one,
+    /// whose callbacks come from its process).
+    pub fn with_participant(
+        participant: P,
+        role: &str,
+        spec: &RoleBindingSpec,
+        config: &Config,
+    ) -> Result<Self, StepperError> {
+        let node = ports::create_node::<S>(role, config)?;
         let publisher = ports::publisher::<S, P::Output>(&node, &spec.writes, false)?;
         let subs = P::Input::subscribe::<S>(&node, &spec.reads)?;
         // Only processes on the shared-memory transport can be taken over.
@@ -147,6 +157,14 @@ impl<P: Participant, S: Service> ParticipantStepper<P, S> {
         let out = sample.payload_mut();
         out.set_stamp(stamp);
         write(&mut self.participant, &self.input, out).map_err(|e| FaultKind::Step(e.0))?;
+        if sample.payload().stamp() != stamp {
+            // The participant overwrote the stamp: refuse its sample here, naming it.
+            return Err(FaultKind::StampOverwritten {
+                topic: topic.clone(),
+                expected: stamp,
+                got: sample.payload().stamp(),
+            });
+        }
         if let Some((field, i)) = first_non_finite(sample.payload()) {
             let mut value = f64::NAN;
             visit_values(sample.payload(), |f, j, v| {

@@ -13,11 +13,12 @@
 //! until it says hello (see `scheduler.rs`).
 
 use crate::scheduler::{read_events, EventKind};
+use crate::spawn::{role_exec, RoleProcess, Spawner};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command};
+use std::process::Child;
 use std::time::{Duration, Instant};
 
 /// How often the launcher looks for swap requests.
@@ -63,6 +64,10 @@ pub struct Spawned {
     pub pid: u64,
     /// `swap` (a request) or `restart` (after a crash).
     pub reason: String,
+    /// The scenario it built its role from.
+    pub scenario: PathBuf,
+    /// The role's foreign command, if it runs one.
+    pub exec: Option<Vec<String>>,
 }
 
 /// Directory of the requests of a run.
@@ -73,9 +78,7 @@ pub fn requests_dir(run: &Path) -> PathBuf {
 
 /// Spawns the processes that take roles over.
 pub struct Supervisor {
-    exe: PathBuf,
-    /// `--scenario` and the rest of the common arguments, without `--scenario`.
-    common: Vec<OsString>,
+    spawner: Spawner,
     scenario: PathBuf,
     out: PathBuf,
     restart: bool,
@@ -88,21 +91,18 @@ pub struct Supervisor {
 }
 
 impl Supervisor {
-    /// A supervisor of the run in `out`; `common` are the arguments every `service` process
-    /// gets after `--scenario <scenario>`; `restartable` the roles a crash restarts when
-    /// `restart` is on.
+    /// A supervisor of the run in `out` of `scenario`, starting processes with `spawner`;
+    /// `restartable` the roles a crash restarts when `restart` is on.
     #[must_use]
-    pub fn new(
-        exe: PathBuf,
+    pub(crate) fn new(
+        spawner: Spawner,
         scenario: PathBuf,
-        common: Vec<OsString>,
         out: PathBuf,
         restart: bool,
         restartable: Vec<String>,
     ) -> Self {
         Self {
-            exe,
-            common,
+            spawner,
             scenario,
             out,
             restart,
@@ -114,40 +114,49 @@ impl Supervisor {
         }
     }
 
+    /// The scenario the process `pid` of `role` was started with (a restart starts its
+    /// replacement the same way: the same `exec`, the same parameters).
+    fn scenario_of(&self, pid: u64) -> PathBuf {
+        self.spawned
+            .iter()
+            .find(|s| s.pid == pid)
+            .map_or_else(|| self.scenario.clone(), |s| s.scenario.clone())
+    }
+
     fn spawn(
         &mut self,
         role: &str,
         exe: Option<&Path>,
-        scenario: Option<&Path>,
+        scenario: PathBuf,
         reason: &str,
     ) -> std::io::Result<(Child, u32)> {
         let epoch = self.epochs.get(role).copied().unwrap_or(0) + 1;
-        let mut cmd = Command::new(exe.unwrap_or(&self.exe));
-        cmd.arg("service")
-            .arg("--role")
-            .arg(role)
-            .arg("--epoch")
-            .arg(epoch.to_string())
-            .arg("--takeover")
-            .arg("--scenario")
-            .arg(scenario.unwrap_or(&self.scenario))
-            .args(&self.common);
+        let mut extra: Vec<OsString> = vec![
+            "--epoch".into(),
+            epoch.to_string().into(),
+            "--takeover".into(),
+        ];
         match reason {
-            "shadow" => {
-                cmd.arg("--shadow");
-            }
-            "promote" => {
-                cmd.arg("--promote");
-            }
+            "shadow" => extra.push("--shadow".into()),
+            "promote" => extra.push("--promote".into()),
             _ => {}
         }
-        let child = cmd.spawn()?;
+        let exec = role_exec(&scenario, role);
+        let child = self.spawner.role(&RoleProcess {
+            role,
+            scenario: &scenario,
+            exec: exec.as_deref(),
+            exe,
+            extra,
+        })?;
         self.epochs.insert(role.to_string(), epoch);
         self.spawned.push(Spawned {
             role: role.to_string(),
             epoch,
             pid: u64::from(child.id()),
             reason: reason.to_string(),
+            scenario,
+            exec,
         });
         Ok((child, epoch))
     }
@@ -197,12 +206,11 @@ impl Supervisor {
                         (_, true) => "promote",
                         _ => "swap",
                     };
-                    match self.spawn(
-                        &req.role,
-                        req.exe.as_deref(),
-                        req.scenario.as_deref(),
-                        reason,
-                    ) {
+                    let scenario = req
+                        .scenario
+                        .clone()
+                        .unwrap_or_else(|| self.scenario.clone());
+                    match self.spawn(&req.role, req.exe.as_deref(), scenario, reason) {
                         Ok((child, epoch)) => {
                             let pid = u64::from(child.id());
                             self.candidates.push(pid);
@@ -245,7 +253,8 @@ impl Supervisor {
         {
             return Death::Fatal;
         }
-        self.spawn(role, None, None, "restart")
+        let scenario = self.scenario_of(pid);
+        self.spawn(role, None, scenario, "restart")
             .map_or(Death::Fatal, |(child, _)| Death::Restarted(child))
     }
 }

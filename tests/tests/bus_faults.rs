@@ -46,7 +46,7 @@ fn rows(bytes: &[u8]) -> Vec<&[u8]> {
 }
 
 #[test]
-fn wrong_stamp_is_refused_naming_topic_stamps_service_and_step() {
+fn overwritten_stamp_is_refused_naming_topic_stamps_service_and_step() {
     let dir = scratch("stamp");
     let s = write_scenario(
         &dir,
@@ -61,13 +61,13 @@ fn wrong_stamp_is_refused_naming_topic_stamps_service_and_step() {
     let err = stderr(&o);
     assert!(!o.status.success());
     assert!(
-        err.contains("service `controller` at step 501: refused a sample on topic `fix/plant-state` stamped 502, expected stamp 501"),
+        err.contains("service `plant` at step 500: overwrote the stamp of its sample on topic `fix/plant-state`: stamped 502, expected stamp 501"),
         "{err}"
     );
-    assert_eq!(held_step(&err), 501);
-    // The record is kept up to the held step: steps 0..=500 of the control topic.
+    assert_eq!(held_step(&err), 500);
+    // The record is kept up to the held step: steps 0..=499 of the control topic.
     let rec = read_record(&out);
-    assert_eq!(rows(&rec["fix_control.csv"]).len(), 1 + 501);
+    assert_eq!(rows(&rec["fix_control.csv"]).len(), 1 + 500);
     assert_no_shm(&out);
 }
 

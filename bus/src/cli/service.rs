@@ -1,8 +1,9 @@
 //! The internal verbs `service` and `scheduler`, spawned by the launcher.
 
 use super::App;
-use crate::assemble::{build_recorder, build_role, build_role_as, build_shadow, AssembleError};
+use crate::assemble::{build_recorder, build_role_as, build_shadow, AssembleError, Binding};
 use crate::dataflow::FlowPlan;
+use crate::foreign::Callbacks;
 use crate::isolation::BusIsolation;
 use crate::pin::pin_to_cpu;
 use crate::progress::StepProbe;
@@ -105,6 +106,16 @@ fn pin(scenario: &Scenario, role: &str) -> anyhow::Result<()> {
 /// Serves one role until the run stops. A scenario this build cannot accept (e.g. a
 /// foreign layout of a topic) is answered in the hello, so the scheduler names the role.
 pub fn run_service(app: &App, args: &ServiceArgs) -> anyhow::Result<ExitCode> {
+    serve(app, args, None)
+}
+
+/// As [`run_service`], the role served by the foreign participant `foreign` if given (the
+/// C ABI's `ls_serve`).
+pub fn serve(
+    app: &App,
+    args: &ServiceArgs,
+    foreign: Option<Callbacks>,
+) -> anyhow::Result<ExitCode> {
     // SAFETY: ignoring SIGINT: Ctrl-C goes to the launcher, which stops the run in order.
     unsafe { libc::signal(libc::SIGINT, libc::SIG_IGN) };
     crate::service_loop::install_stop_handler();
@@ -143,23 +154,27 @@ pub fn run_service(app: &App, args: &ServiceArgs) -> anyhow::Result<ExitCode> {
             Ok(scenario) if role == RECORDER => {
                 build_recorder::<ipc::Service>(scenario, registry, config, &record_dir)
             }
-            Ok(scenario) if args.shadow => build_shadow(scenario, registry, role, config, &c.out),
-            Ok(scenario) if args.promote => {
-                let writes = &scenario
-                    .roles
-                    .get(role)
-                    .ok_or_else(|| AssembleError::UnknownRole(role.to_string()))?
-                    .writes;
-                build_role_as::<ipc::Service>(
-                    scenario,
-                    registry,
-                    role,
-                    config,
-                    None,
-                    Some(&shadow_topic(writes)),
-                )
+            Ok(scenario) if args.shadow => {
+                build_shadow(scenario, registry, role, config, &c.out, foreign)
             }
-            Ok(scenario) => build_role::<ipc::Service>(scenario, registry, role, config),
+            Ok(scenario) => {
+                let promoted_from = if args.promote {
+                    let writes = &scenario
+                        .roles
+                        .get(role)
+                        .ok_or_else(|| AssembleError::UnknownRole(role.to_string()))?
+                        .writes;
+                    Some(shadow_topic(writes))
+                } else {
+                    None
+                };
+                let binding = Binding {
+                    writes: None,
+                    restore_from: promoted_from.as_deref(),
+                    foreign,
+                };
+                build_role_as::<ipc::Service>(scenario, registry, role, config, binding)
+            }
         },
         &mut |_| {},
     )
@@ -210,10 +225,16 @@ pub fn run_scheduler(app: &App, args: &SchedulerArgs) -> anyhow::Result<ExitCode
             Ok(ExitCode::SUCCESS)
         }
         Err(fault) => {
-            eprintln!(
-                "{} scheduler: run held at step {}: {fault}",
-                app.namespace, fault.step
-            );
+            let held = format!("run held at step {}: {fault}", fault.step);
+            eprintln!("{} scheduler: {held}", app.namespace);
+            let path = args.common.out.join(crate::launcher::FAULT_FILE);
+            if let Err(e) = std::fs::write(&path, held + "\n") {
+                eprintln!(
+                    "{} scheduler: cannot write {}: {e}",
+                    app.namespace,
+                    path.display()
+                );
+            }
             Ok(ExitCode::from(2))
         }
     }

@@ -28,6 +28,15 @@ pub struct SwapArgs {
     /// TOML literal); repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_set)]
     pub set: Vec<(String, toml::Value)>,
+    /// Serve the role by this foreign command in the candidate (a participant in another
+    /// language, words split at spaces, started in the scenario's directory), e.g.
+    /// `--exec "python3 controller.py"`.
+    #[arg(long, value_name = "CMD", conflicts_with = "no_exec")]
+    pub exec: Option<String>,
+    /// Serve the role by the service's own (Rust) implementation in the candidate, whatever
+    /// command served it before.
+    #[arg(long)]
+    pub no_exec: bool,
     /// Binary to run the candidate with (a user's build); default this one.
     #[arg(long)]
     pub exe: Option<PathBuf>,
@@ -72,30 +81,59 @@ pub fn parse_set(s: &str) -> Result<(String, toml::Value), String> {
     Ok((key.to_string(), parsed))
 }
 
-/// The run's scenario with `params.<key> = value` of `role` for every `(key, value)` of
-/// `set`, written beside the request; returns its path.
-pub fn scenario_with_params(
+/// What a candidate changes in its role's scenario entry.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RoleChange {
+    /// `params.<key> = value`.
+    pub set: Vec<(String, toml::Value)>,
+    /// `Some(Some(cmd))`: `exec = cmd`; `Some(None)`: no `exec`; `None`: as it is.
+    pub exec: Option<Option<Vec<String>>>,
+}
+
+impl RoleChange {
+    /// True if nothing changes.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.set.is_empty() && self.exec.is_none()
+    }
+}
+
+/// The scenario `base` with `change` applied to `role`, written beside the request `id` of
+/// `run`; returns its path.
+pub fn scenario_with_change(
+    base: &Path,
     run: &Path,
     role: &str,
-    set: &[(String, toml::Value)],
+    change: &RoleChange,
     id: &str,
 ) -> anyhow::Result<PathBuf> {
-    let path = run.join("scenario.toml");
+    let path = base;
     let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut doc: toml::Table =
         toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
-    let params = doc
+    let entry = doc
         .get_mut("roles")
         .and_then(|r| r.get_mut(role))
         .and_then(toml::Value::as_table_mut)
-        .with_context(|| format!("{}: no [roles.{role}]", path.display()))?
+        .with_context(|| format!("{}: no [roles.{role}]", path.display()))?;
+    match &change.exec {
+        Some(Some(cmd)) => {
+            let words = cmd.iter().cloned().map(toml::Value::String).collect();
+            entry.insert("exec".into(), toml::Value::Array(words));
+        }
+        Some(None) => {
+            entry.remove("exec");
+        }
+        None => {}
+    }
+    let params = entry
         .entry("params")
         .or_insert_with(|| toml::Value::Table(toml::Table::new()));
     let params = params
         .as_table_mut()
         .with_context(|| format!("{}: roles.{role}.params is not a table", path.display()))?;
-    for (key, value) in set {
+    for (key, value) in &change.set {
         params.insert(key.clone(), value.clone());
     }
     let out = requests_dir(run).join(format!("{id}.scenario.toml"));
@@ -134,10 +172,26 @@ pub fn run(app: &App, args: &SwapArgs) -> anyhow::Result<ExitCode> {
             .map_or(0, |d| d.as_nanos()),
         std::process::id()
     );
-    let scenario = if args.set.is_empty() {
+    let change = RoleChange {
+        set: args.set.clone(),
+        exec: match (&args.exec, args.no_exec) {
+            (Some(cmd), _) => Some(Some(cmd.split_whitespace().map(str::to_string).collect())),
+            (None, true) => Some(None),
+            (None, false) => None,
+        },
+    };
+    let scenario = if change.is_empty() {
         None
     } else {
-        Some(scenario_with_params(&run, &args.role, &args.set, &id)?)
+        // Relative `exec` paths and data files resolve against the run's scenario copy's
+        // directory, so the candidate's scenario is written there too.
+        Some(scenario_with_change(
+            &run.join("scenario.toml"),
+            &run,
+            &args.role,
+            &change,
+            &id,
+        )?)
     };
     let exe = args
         .exe

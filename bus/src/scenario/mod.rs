@@ -115,6 +115,10 @@ pub struct RoleSection {
     pub reads: Option<Spanned<Vec<String>>>,
     /// Topic written.
     pub writes: Spanned<String>,
+    /// A command that serves the role instead of the service's Rust implementation: a
+    /// participant in another language on the C ABI (`["python3", "controller.py"]`),
+    /// started in the directory of the run's scenario file.
+    pub exec: Option<Spanned<Vec<String>>>,
     /// The participant's own parameters.
     pub params: Option<toml::Table>,
 }
@@ -153,6 +157,8 @@ pub struct Role {
     pub writes: String,
     /// True if the service publishes next-step states (a plant: stamped k + 1 at step k).
     pub leads: bool,
+    /// The command of a foreign participant serving the role (see [`RoleSection::exec`]).
+    pub exec: Option<Vec<String>>,
     /// Parameters.
     pub params: toml::Table,
 }
@@ -317,6 +323,24 @@ impl Scenario {
                     ),
                 ));
             }
+            let exec = r.exec.as_ref().map(|e| e.get_ref().clone());
+            if exec
+                .as_ref()
+                .is_some_and(|e| e.is_empty() || e[0].is_empty())
+            {
+                return Err(err(
+                    r.exec.as_ref().map(Spanned::span),
+                    &format!("{key}.exec"),
+                    "the command is empty; give the program and its arguments, e.g. [\"python3\", \"controller.py\"]".to_string(),
+                ));
+            }
+            if exec.is_none() && !entry.native {
+                return Err(err(
+                    Some(r.service.span()),
+                    &format!("{key}.exec"),
+                    format!("service `{service}` has no Rust implementation; give the role an `exec` command that serves it"),
+                ));
+            }
             roles.insert(
                 name.clone(),
                 Role {
@@ -325,6 +349,7 @@ impl Scenario {
                     reads,
                     writes: r.writes.get_ref().clone(),
                     leads: entry.leads,
+                    exec,
                     params: r.params.clone().unwrap_or_default(),
                 },
             );

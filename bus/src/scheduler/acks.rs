@@ -13,6 +13,9 @@ use crate::wait::Condition;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
 
+/// How long a scheduler stopping of its own accord waits for the steps in flight.
+const SETTLE: Duration = Duration::from_millis(200);
+
 /// Reads role `i`'s ack messages, when its lane says some came or with `drain` (a process
 /// without a lane announces nothing): a shadow's fault ends the shadow, another epoch's
 /// message is a candidate's, a fault of the bound process is returned, held at its step
@@ -120,6 +123,22 @@ impl<'a> AckWait<'a> {
         } else {
             self.k
         }
+    }
+
+    /// The scheduler stops the run of its own accord (a signal, the launcher gone): in a
+    /// window, takes the release gate back and lets the steps in flight complete (for at most
+    /// [`SETTLE`]), so that the step time is held at is the first one not completed and the
+    /// record holds exactly the steps before it, whatever the participants were doing.
+    fn settle(&self, k: u64) -> u64 {
+        if !self.window {
+            return k;
+        }
+        let released = self.flow.take_control();
+        let until = Instant::now() + SETTLE;
+        while self.flow.completed_steps() < released && Instant::now() < until {
+            std::thread::sleep(Duration::from_micros(200));
+        }
+        self.flow.completed_steps().max(self.k)
     }
 
     /// One poll of a barrier: counts every role (and its shadow) that has acknowledged.
@@ -257,13 +276,17 @@ impl Condition for AckWait<'_> {
             .map(|(_, s)| s);
         let role = waiting.map_or(SCHEDULER, |s| s.binding.role.as_str());
         if terminated() {
-            return Err(Fault::new(SCHEDULER, k, FaultKind::Interrupted));
+            return Err(Fault::new(
+                SCHEDULER,
+                self.settle(k),
+                FaultKind::Interrupted,
+            ));
         }
         // SAFETY: getppid has no preconditions.
         if unsafe { libc::getppid() } != self.parent {
             return Err(Fault::new(
                 SCHEDULER,
-                k,
+                self.settle(k),
                 FaultKind::Reported("the launcher is gone".into()),
             ));
         }

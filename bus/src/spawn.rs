@@ -1,0 +1,100 @@
+//! Starting the processes of a run: a role's process is the application's binary as
+//! `service --role R ...`, or, for a role with `exec`, that command, started in the directory
+//! of the run's scenario file (the one `run` was given), with the same arguments in [`crate::ffi::ARGS_ENV`] (the C ABI's
+//! `ls_serve` reads them) and the application's C ABI library in [`crate::ffi::CDYLIB_ENV`].
+
+use crate::protocol::{ARGS_ENV, CDYLIB_ENV};
+use crate::registry::SCHEDULER;
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command};
+
+/// What every process of a run is told beside its role and scenario.
+#[derive(Debug, Clone)]
+pub(crate) struct Spawner {
+    /// The application's binary.
+    pub(crate) exe: PathBuf,
+    /// The application's C ABI library, if it has one.
+    pub(crate) cdylib: Option<PathBuf>,
+    /// `--prefix P --root R --out O --wait W [--t-end T]`.
+    pub(crate) common: Vec<OsString>,
+    /// Where foreign commands start: the directory of the run's scenario file.
+    pub(crate) workdir: PathBuf,
+}
+
+/// A role's process to start.
+#[derive(Debug, Clone)]
+pub(crate) struct RoleProcess<'a> {
+    /// The role.
+    pub(crate) role: &'a str,
+    /// The scenario it builds its role from.
+    pub(crate) scenario: &'a Path,
+    /// The role's `exec` command in that scenario (None: the binary's own service).
+    pub(crate) exec: Option<&'a [String]>,
+    /// Another binary than the application's (a user's build, `swap --exe`).
+    pub(crate) exe: Option<&'a Path>,
+    /// `--epoch E --takeover [--shadow | --promote]` for a process joining a running run.
+    pub(crate) extra: Vec<OsString>,
+}
+
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
+impl Spawner {
+    /// Starts the process of a role.
+    pub(crate) fn role(&self, p: &RoleProcess<'_>) -> std::io::Result<Child> {
+        let mut args: Vec<OsString> = vec!["--role".into(), p.role.into()];
+        args.extend(p.extra.iter().cloned());
+        args.push("--scenario".into());
+        args.push(absolute(p.scenario).into());
+        args.extend(self.common.iter().cloned());
+        match p.exec {
+            None => Command::new(p.exe.unwrap_or(&self.exe))
+                .arg("service")
+                .args(&args)
+                .spawn(),
+            Some(exec) => {
+                let json: Vec<String> = args
+                    .iter()
+                    .map(|a| a.to_string_lossy().into_owned())
+                    .collect();
+                let mut cmd = Command::new(&exec[0]);
+                cmd.args(&exec[1..])
+                    .current_dir(&self.workdir)
+                    .env(ARGS_ENV, serde_json::to_string(&json).unwrap_or_default());
+                if let Some(lib) = &self.cdylib {
+                    cmd.env(CDYLIB_ENV, lib);
+                }
+                cmd.spawn()
+            }
+        }
+    }
+
+    /// Starts the scheduler.
+    pub(crate) fn scheduler(&self, scenario: &Path, pace: Option<f64>) -> std::io::Result<Child> {
+        let mut cmd = Command::new(&self.exe);
+        cmd.arg(SCHEDULER)
+            .arg("--scenario")
+            .arg(absolute(scenario))
+            .args(&self.common);
+        if let Some(pace) = pace {
+            cmd.arg("--pace").arg(pace.to_string());
+        }
+        cmd.spawn()
+    }
+}
+
+/// The `exec` command of `role` in the scenario file `path` (read as plain TOML: a candidate's
+/// scenario decides how its process is started), if it has one.
+pub(crate) fn role_exec(path: &Path, role: &str) -> Option<Vec<String>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let doc: toml::Table = toml::from_str(&text).ok()?;
+    doc.get("roles")?
+        .get(role)?
+        .get("exec")?
+        .as_array()?
+        .iter()
+        .map(|v| v.as_str().map(str::to_string))
+        .collect()
+}
