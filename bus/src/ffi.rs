@@ -14,7 +14,7 @@
 use crate::app::App;
 use crate::cli::service::{serve as serve_role, ServiceArgs};
 use crate::foreign::{set_failure, Callbacks, InitFn, RestoreFn, StepFn};
-use crate::scenario::{Overrides, Scenario};
+use crate::scenario::Scenario;
 use clap::Parser;
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::sync::OnceLock;
@@ -192,15 +192,8 @@ fn context(app: &App) -> Result<serde_json::Value, String> {
     iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
     let args = service_args()?;
     let c = &args.common;
-    let scenario = Scenario::load(
-        &c.scenario,
-        &app.registry,
-        Overrides {
-            t_end_s: c.t_end,
-            wait: Some(c.wait),
-        },
-    )
-    .map_err(|e| e.to_string())?;
+    let scenario =
+        Scenario::load(&c.scenario, &app.registry, c.overrides()).map_err(|e| e.to_string())?;
     let role = scenario
         .roles
         .get(&args.role)

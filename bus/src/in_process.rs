@@ -161,6 +161,7 @@ mod tests {
         let overrides = Overrides {
             t_end_s: Some(0.2),
             wait: None,
+            ..Default::default()
         };
         let sc = Scenario::load(&path, &registry, overrides).unwrap();
         // One isolation per run: two runs on one isolation would share their topics.

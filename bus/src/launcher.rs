@@ -289,6 +289,9 @@ fn run_processes(
     if let Some(t) = opts.overrides.t_end_s {
         common.extend(["--t-end".into(), t.to_string().into()]);
     }
+    if let Some(policy) = opts.overrides.on_crash {
+        common.extend(["--on-crash".into(), policy.as_str().into()]);
+    }
     let workdir = std::path::absolute(&opts.scenario)
         .ok()
         .and_then(|p| p.parent().map(Path::to_path_buf))

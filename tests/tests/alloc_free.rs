@@ -66,6 +66,7 @@ fn scenario(dir: &Path, t_end_s: f64) -> Scenario {
         Overrides {
             t_end_s: Some(t_end_s),
             wait: None,
+            ..Default::default()
         },
     )
     .unwrap()

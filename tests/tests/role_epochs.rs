@@ -21,6 +21,7 @@ fn standby_process_of_another_epoch_is_ignored_and_stops_with_the_run() {
         Overrides {
             t_end_s: Some(5.0),
             wait: None,
+            ..Default::default()
         },
     )
     .unwrap();

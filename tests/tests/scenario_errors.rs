@@ -145,6 +145,7 @@ fn non_positive_dt_and_short_t_end_are_refused() {
         Overrides {
             t_end_s: Some(0.0),
             wait: None,
+            ..Default::default()
         },
     )
     .unwrap_err()

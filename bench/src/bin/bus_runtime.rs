@@ -355,6 +355,7 @@ fn scheduler(argv: &[String]) -> Result<ExitCode> {
         lockstep::scenario::Overrides {
             t_end_s: c.t_end,
             wait: Some(c.wait),
+            ..Default::default()
         },
     )
     .map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -3,7 +3,7 @@
 
 use super::App;
 use crate::launcher::{self, RunOptions, RunReport};
-use crate::scenario::Overrides;
+use crate::scenario::{OnCrash, Overrides};
 use crate::wait::WaitStrategy;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -20,6 +20,10 @@ pub struct RunFlags {
     /// Run length in seconds (overrides the scenario).
     #[arg(long = "t-end", value_name = "S")]
     pub t_end: Option<f64>,
+    /// What the run does when a role's process dies: stop (default) or restart it from its
+    /// last state on the bus (overrides the scenario).
+    #[arg(long, value_name = "POLICY")]
+    pub on_crash: Option<OnCrash>,
     /// Run every role in this process (same code, process-local transport).
     #[arg(long)]
     pub in_process: bool,
@@ -40,6 +44,7 @@ impl RunFlags {
             overrides: Overrides {
                 t_end_s: self.t_end,
                 wait: self.wait,
+                on_crash: self.on_crash,
             },
             in_process: self.in_process,
             pace: self.pace,

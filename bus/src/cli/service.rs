@@ -9,7 +9,7 @@ use crate::pin::pin_to_cpu;
 use crate::progress::StepProbe;
 use crate::protocol::paced_window;
 use crate::registry::{RECORDER, SCHEDULER};
-use crate::scenario::{Overrides, Scenario, ScenarioError};
+use crate::scenario::{OnCrash, Overrides, Scenario, ScenarioError};
 use crate::scheduler::{install_signal_handlers, Scheduler, EVENT_LOG};
 use crate::service_loop::{run_loop, LoopEnd, LoopSpec};
 use crate::shadow::shadow_topic;
@@ -39,6 +39,21 @@ pub struct Common {
     /// Run length override, s.
     #[arg(long = "t-end")]
     pub t_end: Option<f64>,
+    /// Crash policy override.
+    #[arg(long)]
+    pub on_crash: Option<OnCrash>,
+}
+
+impl Common {
+    /// The scenario overrides these arguments carry.
+    #[must_use]
+    pub fn overrides(&self) -> Overrides {
+        Overrides {
+            t_end_s: self.t_end,
+            wait: Some(self.wait),
+            on_crash: self.on_crash,
+        }
+    }
 }
 
 /// Arguments of `service`.
@@ -86,14 +101,7 @@ fn isolation(app: &App, c: &Common) -> BusIsolation {
 }
 
 fn load(app: &App, c: &Common) -> Result<Scenario, ScenarioError> {
-    Scenario::load(
-        &c.scenario,
-        &app.registry,
-        Overrides {
-            t_end_s: c.t_end,
-            wait: Some(c.wait),
-        },
-    )
+    Scenario::load(&c.scenario, &app.registry, c.overrides())
 }
 
 fn pin(scenario: &Scenario, role: &str) -> anyhow::Result<()> {

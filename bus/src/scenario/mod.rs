@@ -86,6 +86,19 @@ pub enum OnCrash {
     Restart,
 }
 
+impl std::str::FromStr for OnCrash {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "stop" => Ok(Self::Stop),
+            "restart" => Ok(Self::Restart),
+            _ => Err(format!(
+                "`{s}` is not a crash policy; choose stop or restart"
+            )),
+        }
+    }
+}
+
 impl OnCrash {
     /// The scenario spelling.
     #[must_use]
@@ -200,6 +213,8 @@ pub struct Overrides {
     pub t_end_s: Option<f64>,
     /// `--wait`.
     pub wait: Option<WaitStrategy>,
+    /// `--on-crash`.
+    pub on_crash: Option<OnCrash>,
 }
 
 impl Scenario {
@@ -529,7 +544,7 @@ impl Scenario {
                 },
                 stage_timeout,
                 connect_timeout,
-                on_crash: file.run.on_crash.unwrap_or_default(),
+                on_crash: overrides.on_crash.or(file.run.on_crash).unwrap_or_default(),
                 pinning: file.run.pinning.clone(),
             },
             stages,
