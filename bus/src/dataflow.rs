@@ -8,10 +8,10 @@
 //! goes is the scheduler's round trip between stages and the tick and ack messages of a step:
 //! one barrier per step, released and acknowledged in shared words.
 //!
-//! The words live in the run's step segment ([`crate::segment`]): [`TICKED`] holds
-//! k + 1 once step k is released, [`COMPLETED`] k + 1 once every role has acknowledged it,
-//! each topic's stamp word its last sent stamp + 1, and each role's [`Lane`] the epoch bound
-//! to it and its acks. A publisher stores its word, then reads the others' (sequentially
+//! The words ([`Word`], behind the trait [`StepWords`]) live in the run's step segment
+//! (`segment.rs`): the release gate holds k + 1 once step k is released,
+//! [`Word::Completed`] k + 1 once every role has acknowledged it, each topic's stamp word its
+//! last sent stamp + 1, and each role's lane the epoch bound to it and its acks. A publisher stores its word, then reads the others' (sequentially
 //! consistent), so of two producers finishing at once at least one sees the consumer ready. A
 //! wake-up is only a hint: a woken role re-checks, and a missed one costs one timed wait
 //! (20 ms), never a sample.
@@ -20,17 +20,15 @@
 //! step k leaves steps 0..k-1 on disk whatever the race), is woken every [`RECORDER_BATCH`]
 //! completed steps, and may lag at most [`RECORDER_LAG`] steps before the scheduler waits
 //! for it. On two cores it records while the roles step.
-//!
-//! [`Lane`]: crate::segment::Lane
 
 use crate::names::Namespace;
 use crate::protocol::{RECORDER_BATCH, RECORDER_LAG};
 use crate::registry::RECORDER;
 use crate::scenario::Scenario;
-use crate::segment::{StepSegment, COMPLETED, DECLINED, LANES, STAMP_WORDS, TICKED};
+use crate::segment::{StepSegment, LANES, STAMP_WORDS};
 use crate::wait::{AckCountdown, Doorbell, RingError, WaitSetupError, WaitStrategy};
+use crate::words::{StepWords, Word};
 use iceoryx2::prelude::*;
-use std::sync::atomic::Ordering;
 
 /// A process's plan could not be made from the scenario.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -232,9 +230,10 @@ impl FlowPlan {
     }
 }
 
-/// A process's view of the step words, with a doorbell per consumer.
-pub struct Dataflow<S: Service> {
-    segment: StepSegment,
+/// A process's view of the step words (in `W`: the run's segment by default), with a
+/// doorbell per consumer.
+pub struct Dataflow<S: Service, W: StepWords = StepSegment> {
+    segment: W,
     plan: FlowPlan,
     bells: Vec<Doorbell<S>>,
     release_bells: Vec<Doorbell<S>>,
@@ -252,13 +251,27 @@ fn horizon(gate: u64) -> u64 {
 }
 
 impl<S: Service> Dataflow<S> {
-    /// Opens the run's step words and a doorbell to each consumer of `plan`.
+    /// Opens the run's step words (its shared-memory segment) and a doorbell to each
+    /// consumer of `plan`.
     pub fn open(
         node: &Node<S>,
         strategy: WaitStrategy,
         plan: FlowPlan,
     ) -> Result<Self, WaitSetupError> {
         let prefix = node.config().global.prefix.to_string();
+        let segment = StepSegment::open(&prefix).map_err(WaitSetupError::Segment)?;
+        Self::with_words(node, strategy, plan, segment)
+    }
+}
+
+impl<S: Service, W: StepWords> Dataflow<S, W> {
+    /// The step words `words` and a doorbell to each consumer of `plan`.
+    pub fn with_words(
+        node: &Node<S>,
+        strategy: WaitStrategy,
+        plan: FlowPlan,
+        words: W,
+    ) -> Result<Self, WaitSetupError> {
         let bells = plan
             .consumers
             .iter()
@@ -275,7 +288,7 @@ impl<S: Service> Dataflow<S> {
             .map(|w| Doorbell::new(node, strategy, w))
             .transpose()?;
         Ok(Self {
-            segment: StepSegment::open(&prefix).map_err(WaitSetupError::Segment)?,
+            segment: words,
             plan,
             bells,
             release_bells,
@@ -293,13 +306,11 @@ impl<S: Service> Dataflow<S> {
     }
 
     fn ready(&self, needs: &[usize], k: u64) -> bool {
-        needs
-            .iter()
-            .all(|&w| self.segment.stamp(w).load(Ordering::SeqCst) > k)
+        needs.iter().all(|&w| self.segment.load(Word::Stamp(w)) > k)
     }
 
     fn gate(&self) -> u64 {
-        self.segment.stamp(TICKED).load(Ordering::SeqCst)
+        self.segment.load(Word::Gate)
     }
 
     /// Wakes each of `consumers` that is ready for step `k` (released, inputs in).
@@ -336,7 +347,7 @@ impl<S: Service> Dataflow<S> {
             (false, true) => k + 1,
             (false, false) => k,
         };
-        self.segment.stamp(w).fetch_max(stamp + 1, Ordering::SeqCst);
+        self.segment.fetch_max(Word::Stamp(w), stamp + 1);
         self.wake_ready(stamp)
     }
 
@@ -344,23 +355,20 @@ impl<S: Service> Dataflow<S> {
     /// participant to acknowledge a step below h - 1 releases the next one itself. Wakes
     /// every role whose inputs are there.
     pub fn ticked(&self, k: u64, h: u64) -> Result<(), RingError> {
-        self.segment
-            .stamp(TICKED)
-            .store(h.max(k + 1) << 32 | (k + 1), Ordering::SeqCst);
+        self.segment.store(Word::Gate, h.max(k + 1) << 32 | (k + 1));
         self.wake_ready_of(&self.plan.releases, &self.release_bells, k)
     }
 
     /// Scheduler: ends participants' releases at the step released now; returns the steps
     /// released (k + 1 for step k). Afterwards only the scheduler releases.
     pub fn take_control(&self) -> u64 {
-        let word = self.segment.stamp(TICKED);
-        let mut g = word.load(Ordering::SeqCst);
+        let mut g = self.segment.load(Word::Gate);
         loop {
             let r = released(g);
             if horizon(g) <= r {
                 return r;
             }
-            match word.compare_exchange(g, r << 32 | r, Ordering::SeqCst, Ordering::SeqCst) {
+            match self.segment.compare_exchange(Word::Gate, g, r << 32 | r) {
                 Ok(_) => return r,
                 Err(now) => g = now,
             }
@@ -375,26 +383,25 @@ impl<S: Service> Dataflow<S> {
     }
 
     /// True if the last participant of the step before `released` declined to release the
-    /// next (see [`DECLINED`]).
+    /// next (see [`Word::Declined`]).
     #[must_use]
     pub fn declined(&self, released: u64) -> bool {
-        self.segment.stamp(DECLINED).load(Ordering::SeqCst) >= released
+        self.segment.load(Word::Declined) >= released
     }
 
     /// The steps completed so far (k + 1 once every role has acknowledged step k).
     #[must_use]
     pub fn completed_steps(&self) -> u64 {
-        self.segment.stamp(COMPLETED).load(Ordering::SeqCst)
+        self.segment.load(Word::Completed)
     }
 
     /// True if every role (and a bound shadow) has acknowledged step k in its lane.
     #[must_use]
     pub fn all_acked(&self, k: u64) -> bool {
         self.plan.role_lanes.iter().all(|&i| {
-            let lane = self.segment.lane(i);
-            lane.acked.load(Ordering::Acquire) > k
-                && (lane.bound.load(Ordering::Acquire) >> 32 == 0
-                    || lane.shadow_acked.load(Ordering::Acquire) > k)
+            self.segment.load(Word::Acked(i)) > k
+                && (self.segment.load(Word::Bound(i)) >> 32 == 0
+                    || self.segment.load(Word::ShadowAcked(i)) > k)
         })
     }
 
@@ -410,22 +417,16 @@ impl<S: Service> Dataflow<S> {
             return Ok(false);
         }
         self.completed(k)?;
-        let word = self.segment.stamp(TICKED);
-        let g = word.load(Ordering::SeqCst);
+        let g = self.segment.load(Word::Gate);
         if released(g) != k + 1 || k + 2 > horizon(g) {
             return Ok(false);
         }
         if !self.recorder_keeps_up(k + 1) {
-            self.segment
-                .stamp(DECLINED)
-                .fetch_max(k + 1, Ordering::SeqCst);
+            self.segment.fetch_max(Word::Declined, k + 1);
             return Ok(false);
         }
         countdown.rearm();
-        if word
-            .compare_exchange(g, g + 1, Ordering::SeqCst, Ordering::SeqCst)
-            .is_err()
-        {
+        if self.segment.compare_exchange(Word::Gate, g, g + 1).is_err() {
             return Ok(false);
         }
         self.wake_ready_of(&self.plan.releases, &self.release_bells, k + 1)?;
@@ -434,9 +435,7 @@ impl<S: Service> Dataflow<S> {
 
     /// Scheduler: every role has acknowledged step k; wakes the recorder at a batch's end.
     pub fn completed(&self, k: u64) -> Result<(), RingError> {
-        self.segment
-            .stamp(COMPLETED)
-            .fetch_max(k + 1, Ordering::SeqCst);
+        self.segment.fetch_max(Word::Completed, k + 1);
         match &self.recorder_bell {
             Some(bell) if (k + 1).is_multiple_of(RECORDER_BATCH) => bell.ring(),
             _ => Ok(()),
@@ -475,12 +474,12 @@ impl<S: Service> Dataflow<S> {
     #[must_use]
     pub fn runnable(&self, epoch: u32, next: u64) -> Option<u64> {
         if self.plan.recorder {
-            let done = self.segment.stamp(COMPLETED).load(Ordering::SeqCst);
+            let done = self.segment.load(Word::Completed);
             return (next < done).then_some(next);
         }
-        let lane = self.segment.lane(self.plan.lane?);
+        let lane = self.plan.lane?;
         let k = released(self.gate()).checked_sub(1)?;
-        let bound = lane.bound.load(Ordering::Acquire);
+        let bound = self.segment.load(Word::Bound(lane));
         let mine = if self.plan.shadow {
             bound >> 32 == u64::from(epoch) + 1
         } else {
@@ -495,45 +494,38 @@ impl<S: Service> Dataflow<S> {
         let Some(i) = self.plan.lane else {
             return true;
         };
-        let sent = self.segment.lane(i).ticks_sent.load(Ordering::Acquire);
+        let sent = self.segment.load(Word::TicksSent(i));
         std::mem::replace(seen, sent) != sent
     }
 
     /// Participant: an ack message is sent.
     pub fn sent_ack(&self) {
         if let Some(i) = self.plan.lane {
-            self.segment
-                .lane(i)
-                .acks_sent
-                .fetch_add(1, Ordering::AcqRel);
+            self.segment.fetch_add(Word::AcksSent(i), 1);
         }
     }
 
     /// Scheduler: a tick message is sent to lane `i`.
     pub fn sent_tick(&self, i: usize) {
-        self.segment
-            .lane(i)
-            .ticks_sent
-            .fetch_add(1, Ordering::AcqRel);
+        self.segment.fetch_add(Word::TicksSent(i), 1);
     }
 
     /// Scheduler: true if lane `i`'s processes sent an ack message since `seen` was taken;
     /// updates `seen`.
     pub fn acks_pending(&self, i: usize, seen: &mut u64) -> bool {
-        let sent = self.segment.lane(i).acks_sent.load(Ordering::Acquire);
+        let sent = self.segment.load(Word::AcksSent(i));
         std::mem::replace(seen, sent) != sent
     }
 
     /// Participant: step k is done (the scheduler reads it in [`Dataflow::acked`]).
     pub fn ack(&self, k: u64) {
         if let Some(i) = self.plan.lane {
-            let lane = self.segment.lane(i);
             let word = if self.plan.shadow {
-                &lane.shadow_acked
+                Word::ShadowAcked(i)
             } else {
-                &lane.acked
+                Word::Acked(i)
             };
-            word.store(k + 1, Ordering::Release);
+            self.segment.store(word, k + 1);
         }
     }
 
@@ -542,20 +534,17 @@ impl<S: Service> Dataflow<S> {
     pub fn bind(&self, i: usize, epoch: u32, shadow: Option<u32>) {
         let high = shadow.map_or(0, |e| u64::from(e) + 1);
         self.segment
-            .lane(i)
-            .bound
-            .store(u64::from(epoch) | high << 32, Ordering::Release);
+            .store(Word::Bound(i), u64::from(epoch) | high << 32);
     }
 
     /// Scheduler: true if lane `i`'s process (or its shadow) has acknowledged step k.
     #[must_use]
     pub fn acked(&self, i: usize, k: u64, shadow: bool) -> bool {
-        let lane = self.segment.lane(i);
         let word = if shadow {
-            &lane.shadow_acked
+            Word::ShadowAcked(i)
         } else {
-            &lane.acked
+            Word::Acked(i)
         };
-        word.load(Ordering::Acquire) > k
+        self.segment.load(word) > k
     }
 }

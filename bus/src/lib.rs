@@ -62,6 +62,7 @@ pub(crate) mod supervisor;
 mod testkit;
 pub mod topic;
 pub mod wait;
+pub mod words;
 
 pub use fault::{Fault, FaultKind};
 pub use isolation::BusIsolation;

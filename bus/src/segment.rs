@@ -5,6 +5,7 @@
 //! words mean.
 
 use crate::shm::{map_named_shm, ShmError};
+use crate::words::{StepWords, Word};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 
 /// Number of doorbell words (wake names hash into them; a collision only wakes one waiter
@@ -142,5 +143,73 @@ impl Drop for StepSegment {
     fn drop(&mut self) {
         // SAFETY: unmapping our own mapping.
         unsafe { libc::munmap(self.base.cast(), SIZE) };
+    }
+}
+
+impl StepSegment {
+    fn atomic(&self, w: Word) -> (&AtomicU64, bool) {
+        match w {
+            Word::Gate => (self.stamp(TICKED), true),
+            Word::Stamp(i) => (self.stamp(i), true),
+            Word::Completed => (self.stamp(COMPLETED), true),
+            Word::Declined => (self.stamp(DECLINED), true),
+            Word::Bound(i) => (&self.lane(i).bound, false),
+            Word::Acked(i) => (&self.lane(i).acked, false),
+            Word::ShadowAcked(i) => (&self.lane(i).shadow_acked, false),
+            Word::TicksSent(i) => (&self.lane(i).ticks_sent, false),
+            Word::AcksSent(i) => (&self.lane(i).acks_sent, false),
+        }
+    }
+}
+
+impl StepWords for StepSegment {
+    fn load(&self, w: Word) -> u64 {
+        let (a, seq) = self.atomic(w);
+        a.load(if seq {
+            Ordering::SeqCst
+        } else {
+            Ordering::Acquire
+        })
+    }
+
+    fn store(&self, w: Word, value: u64) {
+        let (a, seq) = self.atomic(w);
+        a.store(
+            value,
+            if seq {
+                Ordering::SeqCst
+            } else {
+                Ordering::Release
+            },
+        );
+    }
+
+    fn fetch_max(&self, w: Word, value: u64) {
+        let (a, seq) = self.atomic(w);
+        a.fetch_max(
+            value,
+            if seq {
+                Ordering::SeqCst
+            } else {
+                Ordering::AcqRel
+            },
+        );
+    }
+
+    fn fetch_add(&self, w: Word, value: u64) -> u64 {
+        let (a, seq) = self.atomic(w);
+        a.fetch_add(
+            value,
+            if seq {
+                Ordering::SeqCst
+            } else {
+                Ordering::AcqRel
+            },
+        )
+    }
+
+    fn compare_exchange(&self, w: Word, current: u64, new: u64) -> Result<u64, u64> {
+        let (a, _) = self.atomic(w);
+        a.compare_exchange(current, new, Ordering::SeqCst, Ordering::SeqCst)
     }
 }

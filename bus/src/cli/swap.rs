@@ -1,7 +1,7 @@
 //! `swap ROLE --run DIR`: asks the launcher of a running run to start a candidate for a
 //! role; the scheduler binds it at the next step boundary after its hello (the old process
 //! gets a stop tick of its own epoch and exits cleanly) and the candidate's first step
-//! restores from the role's last sample on the bus (see [`crate::supervisor`] for the request
+//! restores from the role's last sample on the bus (see the supervisor (`supervisor.rs`) for the request
 //! channel, [`crate::mailbox`] for the state). Waits for the outcome and prints it.
 //!
 //! `--set key=value` (repeatable) starts the candidate with those parameters of the role's

@@ -1,4 +1,4 @@
-//! Futex operations on the doorbell words of the run's segment ([`crate::segment`]). The
+//! Futex operations on the doorbell words of the run's segment (`segment.rs`). The
 //! sender increments the word and wakes its waiters; a waiter sleeps only while the word still
 //! has the value it read before its last poll, so a ring between poll and sleep is never lost.
 //! Payloads stay in iceoryx2 samples; this only replaces the wake-up path, which costs

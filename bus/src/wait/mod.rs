@@ -6,7 +6,7 @@
 //! * `block`: sleep on an iceoryx2 event (`Listener::timed_wait`), woken by the sender's
 //!   `Notifier::notify` after it published.
 //! * `hybrid`: spin for a bounded time (`hybrid_spin_us`), then block as `block` does.
-//! * `futex`: sleep on a futex word in the run's step segment ([`crate::segment`], operations
+//! * `futex`: sleep on a futex word in the run's step segment (`segment.rs`, operations
 //!   in [`futex`]): the same hand-off as `block` without the socket.
 //!
 //! Payloads always travel in iceoryx2 samples; the wake-up only wakes. A wake-up sent before
