@@ -228,6 +228,11 @@ impl Registry {
         native: bool,
         check: fn(&BuildContext) -> Result<(), BuildError>,
     ) -> &mut Self {
+        // iceoryx2 checks a type's name and size only: the layout hash in the name is what
+        // makes a reordered field a refusal, so a stale one is a programming error.
+        if let Err(e) = crate::topic::check_type_name::<P::Output>() {
+            panic!("service `{name}`: {e}");
+        }
         assert!(
             self.get(name).is_none(),
             "service `{name}` registered twice"

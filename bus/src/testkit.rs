@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 crate::topic! {
     /// A counter's state: n(k + 1) = n(k) + 1.
-    pub struct Count = "test::Count/v1/0000000000000000" {
+    pub struct Count = "test::Count/v1/01f46146412f63e6" {
         /// The count.
         n: f64 = "1",
     }
@@ -17,7 +17,7 @@ crate::topic! {
 
 crate::topic! {
     /// Twice the count.
-    pub struct Double = "test::Double/v1/0000000000000000" {
+    pub struct Double = "test::Double/v1/88714b789e3f22ac" {
         /// Twice the count read at step k.
         twice: f64 = "1",
     }
