@@ -10,13 +10,11 @@ fn read(rel: &str) -> String {
 #[test]
 fn the_readme_shows_the_first_service_and_its_scenario_verbatim() {
     let readme = read("README.md");
-    for file in ["examples/falling_ball.rs"] {
-        let code = read(file);
-        assert!(
-            readme.contains(&format!("```rust\n{code}```")),
-            "README.md does not show {file} as it is"
-        );
-    }
+    let code = read("examples/falling_ball.rs");
+    assert!(
+        readme.contains(&format!("```rust\n{code}```")),
+        "README.md does not show examples/falling_ball.rs as it is"
+    );
     let scenario = read("examples/falling_ball.toml");
     let body: String = scenario
         .lines()
