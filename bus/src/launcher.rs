@@ -115,35 +115,52 @@ fn schema_hash(scenario: &Scenario) -> String {
     format!("{h:016x}")
 }
 
-fn write_manifest(
-    app: &App,
-    out: &Path,
-    scenario: &Scenario,
-    isolation: &BusIsolation,
-    mode: &str,
-    pids: &BTreeMap<String, u32>,
-    result: &str,
-) -> anyhow::Result<()> {
-    let manifest = serde_json::json!({
-        "scenario": { "name": scenario.name, "path": scenario.path.display().to_string() },
-        "application": app.namespace.as_str(),
-        "git_revision": git_revision(app.source_dir.as_deref(), scenario.path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))),
-        "schema_hash": schema_hash(scenario),
-        "roles": scenario.roles.iter().map(|(name, r)| (name.clone(), serde_json::json!({"service": r.service, "exec": r.exec}))).collect::<serde_json::Map<_, _>>(),
-        "topics": scenario.topics.iter().map(|t| serde_json::json!({"name": t.name, "writer": t.writer, "type_name": t.type_name})).collect::<Vec<_>>(),
-        "dt_s": scenario.run.dt_s,
-        "n_steps": scenario.run.n_steps,
-        "wait": scenario.run.wait.as_str(),
-        "pinning": scenario.run.pinning,
-        "mode": mode,
-        "iceoryx2": { "prefix": isolation.prefix, "root_path": isolation.root.display().to_string() },
-        "pids": pids,
-        "result": result,
-        "events": crate::scheduler::read_events(out),
-    });
-    let path = out.join("manifest.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&manifest)? + "\n")
-        .with_context(|| format!("writing {}", path.display()))
+/// What the manifest of a run says beside its result.
+struct Manifest<'a> {
+    app: &'a App,
+    out: &'a Path,
+    scenario: &'a Scenario,
+    isolation: &'a BusIsolation,
+    /// `in-process` or `multi-process`.
+    mode: &'a str,
+}
+
+impl Manifest<'_> {
+    /// Writes `<out>/manifest.json` with the processes that served the roles and `result`.
+    fn write(
+        &self,
+        pids: &BTreeMap<String, u32>,
+        epochs: &[crate::supervisor::Spawned],
+        result: &str,
+    ) -> anyhow::Result<()> {
+        let (app, scenario, isolation) = (self.app, self.scenario, self.isolation);
+        let scenario_dir = scenario
+            .path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let manifest = serde_json::json!({
+            "scenario": { "name": scenario.name, "path": scenario.path.display().to_string() },
+            "application": app.namespace.as_str(),
+            "git_revision": git_revision(app.source_dir.as_deref(), scenario_dir),
+            "schema_hash": schema_hash(scenario),
+            "roles": scenario.roles.iter().map(|(name, r)| (name.clone(), serde_json::json!({"service": r.service, "exec": r.exec, "params": r.params}))).collect::<serde_json::Map<_, _>>(),
+            "topics": scenario.topics.iter().map(|t| serde_json::json!({"name": t.name, "writer": t.writer, "type_name": t.type_name})).collect::<Vec<_>>(),
+            "dt_s": scenario.run.dt_s,
+            "n_steps": scenario.run.n_steps,
+            "wait": scenario.run.wait.as_str(),
+            "pinning": scenario.run.pinning,
+            "mode": self.mode,
+            "iceoryx2": { "prefix": isolation.prefix, "root_path": isolation.root.display().to_string() },
+            "pids": pids,
+            "epochs": epochs,
+            "result": result,
+            "events": crate::scheduler::read_events(self.out),
+        });
+        let path = self.out.join("manifest.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&manifest)? + "\n")
+            .with_context(|| format!("writing {}", path.display()))
+    }
 }
 
 /// Removes a run's iceoryx2 files when dropped.
@@ -199,15 +216,14 @@ fn run_in_process(
     pace: Option<f64>,
 ) -> anyhow::Result<u64> {
     let pids = BTreeMap::from([("in-process".to_string(), std::process::id())]);
-    write_manifest(
+    let manifest = Manifest {
         app,
         out,
         scenario,
         isolation,
-        "in-process",
-        &pids,
-        "running",
-    )?;
+        mode: "in-process",
+    };
+    manifest.write(&pids, &[], "running")?;
     let view = ProgressView::new(scenario.run.n_steps);
     let mut probe = StepProbe::new(scenario.run.dt_s, scenario.run.n_steps, pace, Some(out))
         .with_context(|| format!("writing {}", out.join("progress").display()))?;
@@ -232,7 +248,7 @@ fn run_in_process(
         |n| format!("completed {n} steps"),
     );
     view.finish();
-    write_manifest(app, out, scenario, isolation, "in-process", &pids, &result)?;
+    manifest.write(&pids, &[], &result)?;
     outcome
 }
 
@@ -348,15 +364,14 @@ fn run_processes(
         reap(&mut procs, Duration::from_secs(2));
         return Err(e);
     }
-    if let Err(e) = write_manifest(
+    let manifest = Manifest {
         app,
         out,
         scenario,
         isolation,
-        "multi-process",
-        &pids,
-        "running",
-    ) {
+        mode: "multi-process",
+    };
+    if let Err(e) = manifest.write(&pids, &[], "running") {
         kill_all(&mut procs, libc::SIGKILL);
         reap(&mut procs, Duration::from_secs(2));
         return Err(e);
@@ -393,15 +408,7 @@ fn run_processes(
     for p in &supervisor.spawned {
         pids.insert(format!("{}@{}", p.role, p.epoch), p.pid as u32);
     }
-    write_manifest(
-        app,
-        out,
-        scenario,
-        isolation,
-        "multi-process",
-        &pids,
-        &result,
-    )?;
+    manifest.write(&pids, &supervisor.spawned, &result)?;
     outcome.map(|()| scenario.run.n_steps)
 }
 

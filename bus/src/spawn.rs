@@ -98,3 +98,14 @@ pub(crate) fn role_exec(path: &Path, role: &str) -> Option<Vec<String>> {
         .map(|v| v.as_str().map(str::to_string))
         .collect()
 }
+
+/// The `params` table of `role` in the scenario file `path`, as JSON (`{}` without one).
+pub(crate) fn role_params(path: &Path, role: &str) -> serde_json::Value {
+    let params = std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
+        .and_then(|doc| doc.get("roles")?.get(role)?.get("params").cloned());
+    params
+        .and_then(|p| serde_json::to_value(p).ok())
+        .unwrap_or_else(|| serde_json::json!({}))
+}

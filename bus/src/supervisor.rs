@@ -13,7 +13,7 @@
 //! until it says hello (see `scheduler.rs`).
 
 use crate::scheduler::{read_events, EventKind};
-use crate::spawn::{role_exec, RoleProcess, Spawner};
+use crate::spawn::{role_exec, role_params, RoleProcess, Spawner};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::ffi::OsString;
@@ -37,7 +37,8 @@ pub struct SwapRequest {
     /// Run the candidate as a shadow (see `runtime/shadow.rs`).
     #[serde(default)]
     pub shadow: bool,
-    /// Take the role over from its shadow's state.
+    /// Make the role's shadow live: its configuration (scenario, binary) takes the role over
+    /// from the live process's last sample.
     #[serde(default)]
     pub promote: bool,
 }
@@ -66,6 +67,10 @@ pub struct Spawned {
     pub reason: String,
     /// The scenario it built its role from.
     pub scenario: PathBuf,
+    /// The role's parameters in that scenario.
+    pub params: serde_json::Value,
+    /// The binary it runs, if not the application's.
+    pub exe: Option<PathBuf>,
     /// The role's foreign command, if it runs one.
     pub exec: Option<Vec<String>>,
 }
@@ -136,10 +141,8 @@ impl Supervisor {
             epoch.to_string().into(),
             "--takeover".into(),
         ];
-        match reason {
-            "shadow" => extra.push("--shadow".into()),
-            "promote" => extra.push("--promote".into()),
-            _ => {}
+        if reason == "shadow" {
+            extra.push("--shadow".into());
         }
         let exec = role_exec(&scenario, role);
         let child = self.spawner.role(&RoleProcess {
@@ -155,7 +158,9 @@ impl Supervisor {
             epoch,
             pid: u64::from(child.id()),
             reason: reason.to_string(),
+            params: role_params(&scenario, role),
             scenario,
+            exe: exe.map(Path::to_path_buf),
             exec,
         });
         Ok((child, epoch))
@@ -206,11 +211,35 @@ impl Supervisor {
                         (_, true) => "promote",
                         _ => "swap",
                     };
-                    let scenario = req
-                        .scenario
-                        .clone()
-                        .unwrap_or_else(|| self.scenario.clone());
-                    match self.spawn(&req.role, req.exe.as_deref(), scenario, reason) {
+                    // A promotion starts the shadow's configuration (its scenario and binary)
+                    // as a candidate that takes the role over from the live process's last
+                    // sample: its first command then matches the live one (a service whose
+                    // configuration changed aligns itself, as for any swap).
+                    let shadow = (reason == "promote")
+                        .then(|| self.running_shadow(&req.role))
+                        .flatten();
+                    if req.promote && shadow.is_none() {
+                        let answer = SwapSpawned {
+                            pid: 0,
+                            epoch: 0,
+                            error: Some(format!(
+                                "no shadow of `{}` runs: start one with `swap {} --shadow` first",
+                                req.role, req.role
+                            )),
+                        };
+                        Self::answer(&dir, id, &path, &answer);
+                        continue;
+                    }
+                    let (scenario, exe) = match shadow {
+                        Some(sh) => (sh.scenario, sh.exe),
+                        None => (
+                            req.scenario
+                                .clone()
+                                .unwrap_or_else(|| self.scenario.clone()),
+                            req.exe.clone(),
+                        ),
+                    };
+                    match self.spawn(&req.role, exe.as_deref(), scenario, reason) {
                         Ok((child, epoch)) => {
                             let pid = u64::from(child.id());
                             self.candidates.push(pid);
@@ -229,14 +258,29 @@ impl Supervisor {
                     }
                 }
             };
-            let _ = std::fs::rename(&path, dir.join(format!("{id}.taken.json")));
-            let text = serde_json::to_string(&answer).unwrap_or_default();
-            let tmp = dir.join(format!("{id}.spawned.tmp"));
-            if std::fs::write(&tmp, text).is_ok() {
-                let _ = std::fs::rename(&tmp, dir.join(format!("{id}.spawned.json")));
-            }
+            Self::answer(&dir, id, &path, &answer);
         }
         started
+    }
+
+    /// Answers request `id` (whose file `path` is renamed taken).
+    fn answer(dir: &Path, id: &str, path: &Path, answer: &SwapSpawned) {
+        let _ = std::fs::rename(path, dir.join(format!("{id}.taken.json")));
+        let text = serde_json::to_string(answer).unwrap_or_default();
+        let tmp = dir.join(format!("{id}.spawned.tmp"));
+        if std::fs::write(&tmp, text).is_ok() {
+            let _ = std::fs::rename(&tmp, dir.join(format!("{id}.spawned.json")));
+        }
+    }
+
+    /// The live shadow of `role` started here, if one runs.
+    fn running_shadow(&self, role: &str) -> Option<Spawned> {
+        self.spawned
+            .iter()
+            .rev()
+            .find(|s| s.role == role && s.reason == "shadow")
+            .filter(|s| crate::scheduler::pid_alive(s.pid))
+            .cloned()
     }
 
     /// A service process of `role` ended unsuccessfully (`code`: its exit code, `None` if a

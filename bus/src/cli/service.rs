@@ -12,7 +12,6 @@ use crate::registry::{RECORDER, SCHEDULER};
 use crate::scenario::{OnCrash, Overrides, Scenario, ScenarioError};
 use crate::scheduler::{install_signal_handlers, Scheduler, EVENT_LOG};
 use crate::service_loop::{run_loop, LoopEnd, LoopSpec};
-use crate::shadow::shadow_topic;
 use crate::wait::{WaitStrategy, WaitTuning};
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
@@ -71,11 +70,8 @@ pub struct ServiceArgs {
     pub takeover: bool,
     /// With --takeover: run as a shadow beside the live process (publish on
     /// `<topic>/shadow`, record it in `<run>/shadow/`, never bound).
-    #[arg(long, requires = "takeover", conflicts_with = "promote")]
-    pub shadow: bool,
-    /// With --takeover: take the role over from the shadow's last sample.
     #[arg(long, requires = "takeover")]
-    pub promote: bool,
+    pub shadow: bool,
     /// Shared arguments.
     #[command(flatten)]
     pub common: Common,
@@ -166,20 +162,9 @@ pub fn serve(
                 build_shadow(scenario, registry, role, config, &c.out, foreign)
             }
             Ok(scenario) => {
-                let promoted_from = if args.promote {
-                    let writes = &scenario
-                        .roles
-                        .get(role)
-                        .ok_or_else(|| AssembleError::UnknownRole(role.to_string()))?
-                        .writes;
-                    Some(shadow_topic(writes))
-                } else {
-                    None
-                };
                 let binding = Binding {
-                    writes: None,
-                    restore_from: promoted_from.as_deref(),
                     foreign,
+                    ..Binding::default()
                 };
                 build_role_as::<ipc::Service>(scenario, registry, role, config, binding)
             }

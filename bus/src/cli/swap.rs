@@ -9,6 +9,8 @@
 //! service refuses makes the candidate's hello a refusal, and the old process keeps the role.
 
 use super::App;
+use crate::participant::BuildContext;
+use crate::scenario::{Overrides, Scenario};
 use crate::scheduler::{read_events, EventKind};
 use crate::supervisor::{requests_dir, SwapRequest, SwapSpawned};
 use anyhow::{bail, Context};
@@ -142,6 +144,29 @@ pub fn scenario_with_change(
     Ok(out)
 }
 
+/// Builds the candidate's role from its scenario once, as the launcher does before a run: a
+/// parameter the service refuses (an unknown key, a value out of its limits) is named here,
+/// before any process starts.
+fn check_candidate(app: &App, scenario: &Path, role: &str) -> anyhow::Result<()> {
+    let sc = Scenario::load(scenario, &app.registry, Overrides::default())
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let r = sc
+        .roles
+        .get(role)
+        .with_context(|| format!("the scenario has no role `{role}`"))?;
+    let entry = app
+        .registry
+        .get(&r.service)
+        .with_context(|| format!("unknown service `{}`", r.service))?;
+    let ctx = BuildContext {
+        role: role.to_string(),
+        dt_s: sc.run.dt_s,
+        scenario_path: sc.path.clone(),
+        params: r.params.clone(),
+    };
+    entry.check(&ctx).map_err(|e| anyhow::anyhow!("{e}"))
+}
+
 /// Sends the request, waits for the scheduler's verdict, prints it.
 pub fn run(app: &App, args: &SwapArgs) -> anyhow::Result<ExitCode> {
     let ns = &app.namespace;
@@ -180,6 +205,9 @@ pub fn run(app: &App, args: &SwapArgs) -> anyhow::Result<ExitCode> {
             (None, false) => None,
         },
     };
+    if args.promote && !change.is_empty() {
+        bail!("--promote makes the shadow's own configuration live; it takes no --set, --exec or --no-exec");
+    }
     let scenario = if change.is_empty() {
         None
     } else {
@@ -193,6 +221,16 @@ pub fn run(app: &App, args: &SwapArgs) -> anyhow::Result<ExitCode> {
             &id,
         )?)
     };
+    if let Some(candidate) = &scenario {
+        if let Err(e) = check_candidate(app, candidate, &args.role) {
+            let old = manifest["pids"][&args.role].as_u64().unwrap_or(0);
+            eprintln!(
+                "{ns} swap: refused the candidate for `{}`: {e}; pid {old} keeps the role",
+                args.role
+            );
+            return Ok(ExitCode::from(2));
+        }
+    }
     let exe = args
         .exe
         .as_ref()

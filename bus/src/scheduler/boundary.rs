@@ -154,7 +154,7 @@ impl Scheduler {
             (
                 EventKind::Promote,
                 format!(
-                    "{} swap --promote: state of shadow pid {}",
+                    "{} swap --promote: the configuration of shadow pid {}, from the live state",
                     self.names, sh.proc.pid
                 ),
             )
