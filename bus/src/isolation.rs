@@ -42,7 +42,7 @@ pub struct BusIsolation {
 impl BusIsolation {
     /// A fresh isolation for a run started now by this process: an id of 10 hex digits
     /// (FNV-1a of the pid and the wall clock in ns), prefix `<namespace>_<id>_`, root
-    /// `/tmp/<namespace>-iox2/<id>/`. Short on purpose: iceoryx2's event sockets live at
+    /// `/tmp/<namespace>-<uid>/<id>/`. Short on purpose: iceoryx2's event sockets live at
     /// `<root><prefix><33 digits>.event`, and a Unix socket path holds at most 107 bytes
     /// (hence the namespace's 16 characters).
     #[must_use]
@@ -84,7 +84,39 @@ impl BusIsolation {
         Ok(config)
     }
 
-    /// Removes every file of the run: `/dev/shm/<prefix>*` and the root path. Returns what it removed.
+    /// The run's id: its root directory's name.
+    fn id(&self) -> String {
+        self.root
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    }
+
+    /// The launcher's claim on the run: `<base>/<id>.launcher`, holding its pid.
+    fn claim_path(&self) -> Option<PathBuf> {
+        Some(self.root.parent()?.join(format!("{}.launcher", self.id())))
+    }
+
+    /// Creates the run's root (and the user's base directory) owner-only (0700), and the
+    /// launcher's claim holding this process's pid, so that a later run can tell a dead
+    /// launcher's files from a live one's ([`sweep_stale`]).
+    pub fn claim(&self) -> std::io::Result<()> {
+        use std::os::unix::fs::DirBuilderExt;
+        if let Some(base) = self.root.parent() {
+            std::fs::DirBuilder::new()
+                .recursive(true)
+                .mode(0o700)
+                .create(base)?;
+        }
+        std::fs::DirBuilder::new().mode(0o700).create(&self.root)?;
+        if let Some(claim) = self.claim_path() {
+            std::fs::write(claim, format!("{}\n", std::process::id()))?;
+        }
+        Ok(())
+    }
+
+    /// Removes every file of the run: `/dev/shm/<prefix>*`, the root path and the launcher's
+    /// claim. Returns what it removed.
     pub fn remove_files(&self) -> Vec<PathBuf> {
         let mut removed = Vec::new();
         for dir in [StdPath::new("/dev/shm"), StdPath::new("/tmp")] {
@@ -107,6 +139,11 @@ impl BusIsolation {
         if self.root.exists() && std::fs::remove_dir_all(&self.root).is_ok() {
             removed.push(self.root.clone());
         }
+        if let Some(claim) = self.claim_path().filter(|c| c.exists()) {
+            if std::fs::remove_file(&claim).is_ok() {
+                removed.push(claim);
+            }
+        }
         removed
     }
 
@@ -128,4 +165,36 @@ pub fn shm_files_with_prefix(prefix: &str) -> Vec<PathBuf> {
                 .collect()
         })
         .unwrap_or_default()
+}
+
+/// Removes the files of `namespace`'s runs whose launcher is dead (killed without its
+/// cleanup): for each claim `<base>/<id>.launcher` whose pid is gone, `/dev/shm/<ns>_<id>_*`,
+/// the root `<base>/<id>` and the claim. Returns what it removed.
+#[must_use]
+pub fn sweep_stale(namespace: &Namespace) -> Vec<PathBuf> {
+    let base = namespace.iceoryx2_base();
+    let Ok(entries) = std::fs::read_dir(&base) else {
+        return Vec::new();
+    };
+    let mut removed = Vec::new();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(id) = name.strip_suffix(".launcher") else {
+            continue;
+        };
+        let pid: u64 = std::fs::read_to_string(e.path())
+            .ok()
+            .and_then(|t| t.trim().parse().ok())
+            .unwrap_or(0);
+        if crate::process::pid_alive(pid) {
+            continue;
+        }
+        let stale = BusIsolation {
+            namespace: namespace.clone(),
+            prefix: format!("{namespace}_{id}_"),
+            root: base.join(id),
+        };
+        removed.extend(stale.remove_files());
+    }
+    removed
 }

@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::time::{Duration, Instant};
 
 /// What `run` was asked to do.
@@ -31,6 +31,66 @@ pub struct RunOptions {
     pub in_process: bool,
     /// Pace: virtual seconds per wall second (None: as fast as possible).
     pub pace: Option<f64>,
+    /// Replace a run that the output directory holds already.
+    pub force: bool,
+}
+
+/// What a run leaves in its directory (beside `scenario.toml`), removed by `--force`.
+pub const RUN_FILES: [&str; 9] = [
+    "manifest.json",
+    "events.jsonl",
+    FAULT_FILE,
+    "progress",
+    "record",
+    "shadow",
+    "requests",
+    "logs",
+    "figures",
+];
+
+/// Makes `out` ready for a run: refuses a directory that holds one (it has a
+/// `manifest.json`) unless `force`, in which case the old run's files go; creates it
+/// owner-only (0700) if it is new.
+pub fn prepare_out_dir(out: &Path, force: bool) -> anyhow::Result<()> {
+    if out.join("manifest.json").exists() {
+        if !force {
+            bail!(
+                "{} holds a run already (manifest.json): choose another --out, or pass --force to replace it",
+                out.display()
+            );
+        }
+        for name in RUN_FILES {
+            let p = out.join(name);
+            let removed = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+            if let Err(e) = removed.filter_not_found() {
+                bail!("--force: cannot remove {}: {e}", p.display());
+            }
+        }
+    }
+    use std::os::unix::fs::DirBuilderExt;
+    std::fs::DirBuilder::new()
+        .recursive(true)
+        .mode(0o700)
+        .create(out)
+        .with_context(|| format!("creating {}", out.display()))
+}
+
+/// `Err(NotFound)` is no error for a removal.
+trait FilterNotFound {
+    fn filter_not_found(self) -> std::io::Result<()>;
+}
+
+impl FilterNotFound for std::io::Result<()> {
+    fn filter_not_found(self) -> std::io::Result<()> {
+        match self {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+            other => other,
+        }
+    }
 }
 
 /// A finished run.
@@ -43,9 +103,31 @@ pub struct RunReport {
 }
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// The signal that interrupted the run (SIGINT, SIGTERM or SIGHUP).
+static SIGNAL: AtomicI32 = AtomicI32::new(0);
 
-extern "C" fn on_interrupt(_: libc::c_int) {
+extern "C" fn on_interrupt(signal: libc::c_int) {
+    SIGNAL.store(signal, Ordering::SeqCst);
     INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+/// SIGINT (Ctrl-C), SIGTERM (`kill PID`, a job control or a test harness) and SIGHUP (the
+/// terminal closed) all stop the run in order: the record is flushed up to the held step,
+/// the run's files are removed and the manifest says why.
+fn install_interrupt_handlers() {
+    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+        // SAFETY: the handler only stores to atomics.
+        unsafe { libc::signal(signal, on_interrupt as *const () as libc::sighandler_t) };
+    }
+}
+
+/// The name of the signal that interrupted the run.
+fn interrupting_signal() -> &'static str {
+    match SIGNAL.load(Ordering::SeqCst) {
+        libc::SIGTERM => "SIGTERM",
+        libc::SIGHUP => "SIGHUP",
+        _ => "SIGINT (Ctrl-C)",
+    }
 }
 
 /// `YYYYmmddTHHMMSSZ` of now (UTC).
@@ -180,10 +262,11 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
     let out = opts.out.clone().unwrap_or_else(|| {
         PathBuf::from("runs").join(format!("{}-{}", utc_timestamp(), scenario.name))
     });
+    prepare_out_dir(&out, opts.force)?;
     let record = out.join("record");
     std::fs::create_dir_all(&record).with_context(|| format!("creating {}", record.display()))?;
-    std::fs::write(out.join("scenario.toml"), &scenario.source).context("copying the scenario")?;
-    let _ = std::fs::remove_file(out.join(FAULT_FILE));
+    std::fs::write(out.join("scenario.toml"), &scenario.source)
+        .with_context(|| format!("copying the scenario into {}", out.display()))?;
     if let (true, Some((role, _))) = (
         opts.in_process,
         scenario.roles.iter().find(|(_, r)| r.exec.is_some()),
@@ -192,9 +275,19 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
             "role `{role}` runs a foreign participant (`exec`), which needs a process of its own: run without --in-process"
         );
     }
+    for f in crate::isolation::sweep_stale(&app.namespace) {
+        eprintln!(
+            "{} run: removed {} (a run whose launcher is gone)",
+            app.namespace,
+            f.display()
+        );
+    }
     let isolation = BusIsolation::fresh(&app.namespace);
     // Removes the run's files also if the launcher unwinds (e.g. its stderr pipe closed).
     let files = RemoveOnDrop(&isolation);
+    isolation
+        .claim()
+        .with_context(|| format!("creating {}", isolation.root.display()))?;
     let result = if opts.in_process {
         run_in_process(app, &scenario, &isolation, &out, opts.pace)
     } else {
@@ -230,13 +323,7 @@ fn run_in_process(
     let outcome = InProcessRun::new(scenario, &app.registry, isolation, &out.join("record"))
         .map_err(|e| anyhow::anyhow!("{e}"))
         .and_then(|mut run| {
-            // SAFETY: the handler only stores to an atomic.
-            unsafe {
-                libc::signal(
-                    libc::SIGINT,
-                    on_interrupt as *const () as libc::sighandler_t,
-                )
-            };
+            install_interrupt_handlers();
             run.run_until_probed(&INTERRUPTED, &mut |k| {
                 probe.at_step(k);
                 view.set(k);
@@ -318,13 +405,7 @@ fn run_processes(
         common,
         workdir,
     };
-    // SAFETY: the handler only stores to an atomic.
-    unsafe {
-        libc::signal(
-            libc::SIGINT,
-            on_interrupt as *const () as libc::sighandler_t,
-        )
-    };
+    install_interrupt_handlers();
     let mut procs: Vec<Proc> = Vec::new();
     let mut roles: Vec<String> = scenario.stages.iter().flatten().cloned().collect();
     roles.push(RECORDER.into());
@@ -538,7 +619,10 @@ fn supervise(
         .filter(|p| !p.excused)
         .all(|p| p.exit.is_some_and(|s| s.success()));
     if INTERRUPTED.load(Ordering::SeqCst) {
-        bail!("interrupted by Ctrl-C; the record is flushed up to the held step");
+        bail!(
+            "interrupted by {}; the record is flushed up to the held step",
+            interrupting_signal()
+        );
     }
     // The scheduler's own account of a held run names the role, step and reason.
     let held = std::fs::read_to_string(out.join(FAULT_FILE))

@@ -45,6 +45,7 @@ pub mod names;
 pub mod participant;
 pub mod pin;
 pub mod ports;
+pub mod process;
 pub mod progress;
 pub mod protocol;
 pub mod record;

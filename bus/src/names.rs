@@ -60,10 +60,13 @@ impl Namespace {
         self.wake_service(crate::registry::SCHEDULER)
     }
 
-    /// Directory under which every run's iceoryx2 root path lives (`/tmp/<name>-iox2`).
+    /// Directory under which the user's runs keep their iceoryx2 root paths and launcher
+    /// claims (`/tmp/<name>-<uid>`, owner-only).
     #[must_use]
     pub fn iceoryx2_base(&self) -> PathBuf {
-        PathBuf::from(format!("/tmp/{}-iox2", self.0))
+        // SAFETY: geteuid has no preconditions.
+        let uid = unsafe { libc::geteuid() };
+        PathBuf::from(format!("/tmp/{}-{uid}", self.0))
     }
 }
 
@@ -84,7 +87,12 @@ mod tests {
         assert_eq!(ns.ack_service("plant"), "my-sim2/ack/plant");
         assert_eq!(ns.wake_service("plant"), "my-sim2/wake/plant");
         assert_eq!(ns.scheduler_wake(), "my-sim2/wake/scheduler");
-        assert_eq!(ns.iceoryx2_base(), PathBuf::from("/tmp/my-sim2-iox2"));
+        // SAFETY: geteuid has no preconditions.
+        let uid = unsafe { libc::geteuid() };
+        assert_eq!(
+            ns.iceoryx2_base(),
+            PathBuf::from(format!("/tmp/my-sim2-{uid}"))
+        );
         for bad in ["", "Sim", "2sim", "a/b", "a_b", "abcdefghijklmnopq"] {
             assert_eq!(
                 Namespace::new(bad),

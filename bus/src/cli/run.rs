@@ -24,6 +24,9 @@ pub struct RunFlags {
     /// last state on the bus (overrides the scenario).
     #[arg(long, value_name = "POLICY")]
     pub on_crash: Option<OnCrash>,
+    /// Replace the run the output directory holds (its record, manifest, events, logs).
+    #[arg(long)]
+    pub force: bool,
     /// Run every role in this process (same code, process-local transport).
     #[arg(long)]
     pub in_process: bool,
@@ -48,6 +51,7 @@ impl RunFlags {
             },
             in_process: self.in_process,
             pace: self.pace,
+            force: self.force,
         }
     }
 }

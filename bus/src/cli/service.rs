@@ -120,8 +120,12 @@ pub fn serve(
     args: &ServiceArgs,
     foreign: Option<Callbacks>,
 ) -> anyhow::Result<ExitCode> {
-    // SAFETY: ignoring SIGINT: Ctrl-C goes to the launcher, which stops the run in order.
-    unsafe { libc::signal(libc::SIGINT, libc::SIG_IGN) };
+    // SAFETY: ignoring SIGINT and SIGHUP: Ctrl-C and a closed terminal reach the whole process
+    // group; the launcher stops the run in order.
+    unsafe {
+        libc::signal(libc::SIGINT, libc::SIG_IGN);
+        libc::signal(libc::SIGHUP, libc::SIG_IGN);
+    }
     crate::service_loop::install_stop_handler();
     let c = &args.common;
     let role = args.role.as_str();

@@ -18,15 +18,7 @@ pub const DEAD_WATCH_PERIOD: Duration = Duration::from_millis(20);
 /// Period of the dead-peer watch's iceoryx2 node listing (also run when a pid is gone).
 pub const NODE_LIST_PERIOD: Duration = Duration::from_millis(500);
 
-/// Whether process `pid` exists (a zombie counts; the launcher reaps its children at once).
-#[must_use]
-pub fn pid_alive(pid: u64) -> bool {
-    let Ok(pid) = libc::pid_t::try_from(pid) else {
-        return false;
-    };
-    // SAFETY: signal 0 only checks that the pid exists.
-    pid > 0 && unsafe { libc::kill(pid, 0) } == 0
-}
+pub use crate::process::pid_alive;
 
 /// The watch thread and what it reports.
 pub(crate) struct DeadWatch {

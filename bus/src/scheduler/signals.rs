@@ -1,5 +1,5 @@
-//! The scheduler's signals: SIGTERM ends the run in order (the launcher sends it); SIGINT is
-//! the launcher's (Ctrl-C reaches every process of the terminal's group).
+//! The scheduler's signals: SIGTERM ends the run in order (the launcher sends it); SIGINT and
+//! SIGHUP are the launcher's (Ctrl-C and a closed terminal reach every process of the group).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -10,7 +10,7 @@ extern "C" fn on_terminate(_: libc::c_int) {
     TERMINATE.store(true, Ordering::SeqCst);
 }
 
-/// Installs the SIGTERM handler (and ignores SIGINT: the launcher owns Ctrl-C).
+/// Installs the SIGTERM handler (and ignores SIGINT and SIGHUP: the launcher owns them).
 pub fn install_signal_handlers() {
     // SAFETY: the handler only stores to an atomic.
     unsafe {
@@ -19,6 +19,7 @@ pub fn install_signal_handlers() {
             on_terminate as *const () as libc::sighandler_t,
         );
         libc::signal(libc::SIGINT, libc::SIG_IGN);
+        libc::signal(libc::SIGHUP, libc::SIG_IGN);
     }
 }
 

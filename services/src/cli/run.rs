@@ -6,7 +6,7 @@
 
 use crate::paper;
 use crate::report::{figures, summary};
-use anyhow::{bail, Context};
+use anyhow::Context;
 use lockstep::cli::run::{launch, RunFlags};
 use lockstep::cli::App;
 use std::path::{Path, PathBuf};
@@ -51,7 +51,7 @@ pub fn run(app: &App, args: &RunArgs) -> anyhow::Result<ExitCode> {
                 .out
                 .clone()
                 .unwrap_or_else(|| default_out(&paper::scenario_name(t, a)));
-            (write_embedded(&out, t, a)?, Some(out))
+            (write_embedded(&out, t, a, args.flags.force)?, Some(out))
         }
     };
     let report = launch(app, &args.flags.options(scenario, out))?;
@@ -64,8 +64,8 @@ fn default_out(name: &str) -> PathBuf {
 }
 
 /// Writes the embedded paper scenario (t, a) as `<out>/scenario.toml` and returns its path.
-fn write_embedded(out: &Path, t: u8, a: u8) -> anyhow::Result<PathBuf> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+fn write_embedded(out: &Path, t: u8, a: u8, force: bool) -> anyhow::Result<PathBuf> {
+    lockstep::launcher::prepare_out_dir(out, force)?;
     let path = out.join("scenario.toml");
     std::fs::write(&path, paper::scenario_text(t, a)?)
         .with_context(|| format!("writing {}", path.display()))?;
@@ -89,10 +89,7 @@ fn run_all(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode> {
     for t in 1..=3u8 {
         for a in 1..=3u8 {
             let out = dir.join(paper::scenario_name(t, a));
-            if out.exists() {
-                bail!("{} exists: --all writes fresh run directories; remove it or choose another --out", out.display());
-            }
-            let scenario = write_embedded(&out, t, a)?;
+            let scenario = write_embedded(&out, t, a, args.flags.force)?;
             eprintln!("refuel run --all: tanker case {t}, allocation {a}");
             lockstep::launcher::run(app, &args.flags.options(scenario, Some(out.clone())))?;
             let r = paper::report_run(&out, !args.no_figures)?;
