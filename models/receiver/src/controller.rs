@@ -2,9 +2,12 @@
 //!
 //! u = u_trim(s) - Kx(s) (x - x_trim(s)) - Ki(s) int(xi - xi_ref) dt, where the position
 //! part of x - x_trim is xi - xi_ref (the reference replaces the trim position), and the
-//! schedule s = (commanded tanker speed, yaw-rate command through 1/(tau s + 1)).
-//! Held inputs of an allocation case have zero gain rows, so they stay at u_trim(s).
-//! Allocation-free; the state is plain data for handover.
+//! schedule s = (commanded tanker speed, scheduling yaw rate). The scheduling yaw rate is,
+//! as in the paper (Sec. VI), the turn step through 1/(tau s + 1) ([`ScheduleSignal::StepLag`]);
+//! or the tanker's own commanded yaw rate, the step through the turn case's filter, used
+//! directly ([`ScheduleSignal::TankerCommand`], not the paper's: the study of issue 17
+//! compares the two). Held inputs of an allocation case have zero gain rows, so they stay
+//! at u_trim(s). Allocation-free; the state is plain data for handover.
 
 use crate::actuators::Controls;
 use crate::design::{Allocation, ReceiverLaw, N_OUTPUTS};
@@ -17,8 +20,23 @@ use refuel_models::control::filter::LagChain;
 pub struct ScheduleCommand {
     /// Commanded tanker airspeed, m/s.
     pub tanker_speed_mps: f64,
-    /// Yaw-rate command (the step, before the 1/(10s+1) filter), rad/s.
+    /// Yaw-rate signal, rad/s: the step, before the 1/(10s+1) filter
+    /// ([`ScheduleSignal::StepLag`]), or the tanker's commanded yaw rate
+    /// ([`ScheduleSignal::TankerCommand`]).
     pub yaw_rate_radps: f64,
+}
+
+/// Which yaw rate the receiver schedules on (scenario key `schedule_signal`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ScheduleSignal {
+    /// The paper's: the turn step through 1/(tau s + 1), tau = 10 s. It leads the tanker's
+    /// own command (the step through the case's third- or fourth-order filter) by tens
+    /// of seconds in a turn's entry and exit.
+    #[default]
+    StepLag,
+    /// The tanker's commanded yaw rate (the rate the tanker's autopilot tracks), unfiltered.
+    TankerCommand,
 }
 
 /// The controller's complete state (for the bus and for handover).
@@ -37,6 +55,7 @@ pub struct ReceiverController {
     allocation: Allocation,
     integral: SVector<f64, N_OUTPUTS>,
     filter: LagChain<1>,
+    signal: ScheduleSignal,
 }
 
 impl ReceiverController {
@@ -55,6 +74,29 @@ impl ReceiverController {
             allocation,
             integral: SVector::zeros(),
             filter,
+            signal: ScheduleSignal::StepLag,
+        }
+    }
+
+    /// The same controller scheduling on `signal`.
+    #[must_use]
+    pub fn with_signal(mut self, signal: ScheduleSignal) -> Self {
+        self.signal = signal;
+        self
+    }
+
+    /// The scheduling signal.
+    #[must_use]
+    pub fn signal(&self) -> ScheduleSignal {
+        self.signal
+    }
+
+    /// The yaw rate the law is scheduled at for `sched`: the lag's output, or the signal.
+    #[must_use]
+    pub fn schedule_yaw_rate(&self, sched: &ScheduleCommand) -> f64 {
+        match self.signal {
+            ScheduleSignal::StepLag => self.filter.output(),
+            ScheduleSignal::TankerCommand => sched.yaw_rate_radps,
         }
     }
 
@@ -101,7 +143,7 @@ impl ReceiverController {
         xi_ref_bt_m: &Vector3<f64>,
         sched: &ScheduleCommand,
     ) -> Controls {
-        let s_yaw = self.filter.output();
+        let s_yaw = self.schedule_yaw_rate(sched);
         let p = self.law.blend(sched.tanker_speed_mps, s_yaw);
         let mut dx: SVector<f64, N_RIGID> = x.fixed_rows::<N_RIGID>(0) - p.x_trim;
         let pos_err = x.fixed_rows::<3>(0) - xi_ref_bt_m;
@@ -119,7 +161,11 @@ impl ReceiverController {
     ) -> Controls {
         let u = self.command(x, xi_ref_bt_m, sched);
         self.integral += (x.fixed_rows::<3>(0) - xi_ref_bt_m) * dt;
-        self.filter.step(sched.yaw_rate_radps, dt);
+        match self.signal {
+            ScheduleSignal::StepLag => self.filter.step(sched.yaw_rate_radps, dt),
+            // The published state is the rate last scheduled at.
+            ScheduleSignal::TankerCommand => self.filter.state[0] = sched.yaw_rate_radps,
+        }
         u
     }
 }

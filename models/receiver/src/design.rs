@@ -10,6 +10,13 @@
 //!   exactly at their (scheduled) trim values.
 //!
 //! Held inputs get zero rows in the full gain, so the control law leaves them at trim.
+//!
+//! Scheduling ([`refuel_models::control::envelope_lqi`], the default): the trim follows
+//! the scheduled condition (a table of trims at the contact position every 5 m/s and
+//! 0.1 deg/s over 180..220 m/s, 0..3 deg/s), the gains are bilinear over (V, |psi_dot|)
+//! on the paper's four design points and held at the grid's edge, and a tanker turning
+//! left is the mirror image ([`RECEIVER_MIRROR`]). [`ScheduleMode::PaperGrid`] keeps the
+//! old clamped 2 x 2 law for the attribution of its case-2 error.
 
 use crate::actuators::{
     CLAMSHELL, CONTROL_NAMES, ELEVON, N_CONTROLS, PITCH_FLAP, THROTTLE, TV_DY, TV_DZ,
@@ -19,17 +26,59 @@ use crate::plant::{ReceiverPlant, I_ALPHA, I_BETA, I_EULER, I_OMEGA, I_THRUST, I
 use crate::trim::{linearise, trim, Trim, TrimCondition, TrimError};
 use nalgebra::{DMatrix, SMatrix};
 use refuel_models::control::care::CareError;
+use refuel_models::control::envelope::ENVELOPE;
+use refuel_models::control::envelope_lqi::{EnvelopeLqi, LawMirror};
 use refuel_models::control::lqi::LqiDesign;
-use refuel_models::control::schedule::{Grid2, LqiPoint, ScheduledLqi};
+use refuel_models::control::mirror::Mirror;
+use refuel_models::control::schedule::{Grid2, LqiPoint, LqiSchedule, ScheduleMode, ScheduledLqi};
+use refuel_models::control::trim_table::{TableAxes, TrimTable};
 use serde::Serialize;
 use std::fmt::Write as _;
+use std::sync::Arc;
 
 /// Number of tracked outputs (x, y, z in B_T).
 pub const N_OUTPUTS: usize = 3;
 /// Augmented design state: 13 plant states + 3 error integrals.
 pub const N_AUG: usize = N_RIGID + N_OUTPUTS;
 /// The scheduled control law of the receiver.
-pub type ReceiverLaw = ScheduledLqi<N_RIGID, N_CONTROLS, N_OUTPUTS>;
+pub type ReceiverLaw = LqiSchedule<N_RIGID, N_CONTROLS, N_OUTPUTS>;
+
+/// The lateral mirror of the receiver's law: states x, y, z, V, beta, alpha, phi, theta,
+/// psi, p, q, r, T (y, beta, phi, psi, p, r change sign); inputs elevon, pitch flap,
+/// clamshell, delta_y, delta_z, throttle (the antisymmetric elevon, the clamshell and
+/// delta_z, the thrust vector's angle to the x-z plane, i.e. its y component); outputs
+/// x, y, z (y).
+pub const RECEIVER_MIRROR: LawMirror<N_RIGID, N_CONTROLS, N_OUTPUTS> = LawMirror {
+    x: Mirror::new([
+        false, true, false, false, true, false, true, false, true, true, false, true, false,
+    ]),
+    u: Mirror::new([true, false, true, false, true, false]),
+    y: Mirror::new([false, true, false]),
+};
+
+/// The nodes of the receiver's trim table: every 5 m/s and 0.1 deg/s over the envelope.
+#[must_use]
+pub fn trim_table_axes() -> TableAxes {
+    TableAxes {
+        airspeed_mps: ENVELOPE.airspeed_mps,
+        airspeed_nodes: 9,
+        max_yaw_rate_radps: ENVELOPE.max_yaw_rate_radps,
+        yaw_rate_nodes: 31,
+    }
+}
+
+/// The receiver's trims at the contact position over the envelope.
+pub fn trim_table(plant: &ReceiverPlant) -> Result<TrimTable<N_RIGID, N_CONTROLS>, TrimError> {
+    TrimTable::build(
+        trim_table_axes(),
+        RECEIVER_MIRROR.x,
+        RECEIVER_MIRROR.u,
+        |v, r| {
+            let t = trim(plant, &TrimCondition::design_point(plant, v, r))?;
+            Ok((t.x, t.u))
+        },
+    )
+}
 
 /// The paper's three control-allocation cases.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
@@ -175,6 +224,8 @@ pub struct ReceiverDesign {
     pub grid: Grid2,
     /// Points `[iv][ir]`.
     pub points: [[PointDesign; 2]; 2],
+    /// Trims at contact over the envelope.
+    pub trims: Arc<TrimTable<N_RIGID, N_CONTROLS>>,
 }
 
 fn design_point(
@@ -238,12 +289,32 @@ impl ReceiverDesign {
             allocation,
             grid,
             points: [[pt(0, 0)?, pt(0, 1)?], [pt(1, 0)?, pt(1, 1)?]],
+            trims: Arc::new(trim_table(plant)?),
         })
     }
 
-    /// The fixed-size scheduled control law.
+    /// The scheduled control law over the envelope.
     #[must_use]
     pub fn law(&self) -> ReceiverLaw {
+        self.law_with(ScheduleMode::Envelope)
+    }
+
+    /// The scheduled control law of `mode`.
+    #[must_use]
+    pub fn law_with(&self, mode: ScheduleMode) -> ReceiverLaw {
+        match mode {
+            ScheduleMode::Envelope => LqiSchedule::Envelope(EnvelopeLqi::new(
+                &self.grid_law(),
+                Arc::clone(&self.trims),
+                RECEIVER_MIRROR,
+            )),
+            ScheduleMode::PaperGrid => LqiSchedule::PaperGrid(self.grid_law()),
+        }
+    }
+
+    /// The four design points as a clamped 2 x 2 law.
+    #[must_use]
+    pub fn grid_law(&self) -> ScheduledLqi<N_RIGID, N_CONTROLS, N_OUTPUTS> {
         let point = |p: &PointDesign| LqiPoint {
             x_trim: p.trim.x,
             u_trim: p.trim.u,

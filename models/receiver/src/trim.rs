@@ -31,8 +31,19 @@ impl TrimCondition {
     /// at the contact position and altitude of the parameters' `[design]` table.
     #[must_use]
     pub fn design_point(plant: &ReceiverPlant, v_mps: f64, psi_dot_radps: f64) -> Self {
+        Self::at_altitude(plant, v_mps, psi_dot_radps, plant.params.design.altitude_m)
+    }
+
+    /// As [`Self::design_point`] at altitude `altitude_m` instead of the design altitude.
+    #[must_use]
+    pub fn at_altitude(
+        plant: &ReceiverPlant,
+        v_mps: f64,
+        psi_dot_radps: f64,
+        altitude_m: f64,
+    ) -> Self {
         let d = &plant.params.design;
-        let atm = Atmosphere::isa(d.altitude_m);
+        let atm = Atmosphere::isa(altitude_m);
         let weight_n = d.tanker_mass_kg * refuel_models::G0;
         let bank = (v_mps * psi_dot_radps / refuel_models::G0).atan();
         let cl = weight_n / bank.cos() / (atm.dynamic_pressure(v_mps) * d.tanker_wing_area_m2);
@@ -41,7 +52,7 @@ impl TrimCondition {
                 airspeed_mps: v_mps,
                 psi_dot_radps,
                 alpha_rad: (cl - d.tanker_cl0) / d.tanker_cl_alpha,
-                altitude_m: d.altitude_m,
+                altitude_m,
                 density_kgpm3: atm.density_kgpm3,
                 weight_n,
             },

@@ -126,23 +126,24 @@ fn case2_keeps_thrust_vectoring_exactly_zero() {
     assert!(check_limits(&p, &trace) <= 1.0);
 }
 
-/// Issue test 4 (case 3) and 5: pitch flap and clamshell stay exactly at the trim.
+/// Issue test 4 (case 3) and 5: pitch flap and clamshell stay exactly at the scheduled
+/// trim, which is the exact straight-flight trim made mirror-symmetric (clamshell 0).
 #[test]
 fn case3_keeps_pitch_flap_and_clamshell_exactly_at_trim() {
     let p = plant();
     let trace = straight_approach(&p, Allocation::Case3, 200.0, 300.0).unwrap();
     summary("case 3", &trace);
-    let t = trim(&p, &TrimCondition::design_point(&p, 200.0, 0.0)).unwrap();
+    let exact = trim(&p, &TrimCondition::design_point(&p, 200.0, 0.0)).unwrap();
+    let law = ReceiverDesign::new(&p, Allocation::Case3).unwrap().law();
+    let t = law.blend(200.0, 0.0);
+    assert!((t.u_trim - exact.u).amax() < 1e-12 && t.u_trim[CLAMSHELL] == 0.0);
+    let t = t.u_trim;
     for r in &trace.rows {
         for i in [PITCH_FLAP, CLAMSHELL] {
-            assert_eq!(
-                r.u[i], t.u[i],
-                "command {} at {} s",
-                CONTROL_NAMES[i], r.t_s
-            );
+            assert_eq!(r.u[i], t[i], "command {} at {} s", CONTROL_NAMES[i], r.t_s);
             assert_eq!(
                 r.x[I_DEFL + i],
-                t.u[i],
+                t[i],
                 "position {} at {} s",
                 CONTROL_NAMES[i],
                 r.t_s

@@ -10,15 +10,16 @@
 //! u = u_trim(s) - Kx(s) (x - x_trim(s)) - Ki(s) xi,    s = (V_cmd, psi_dot_cmd)
 //! ```
 //!
-//! Scheduling: trims and gains are interpolated bilinearly on the commanded airspeed and
-//! yaw rate ([`ScheduledLqi`]), and clamped outside the grid. Bilinear, because it is the
-//! simplest interpolation that is continuous in both variables and exact at the design
-//! points, so that the command moves the law smoothly and never jumps; it is scheduled on
-//! the commands rather than on measured states so the gains do not feed back on the
-//! motion. The trim altitude is replaced by the commanded altitude (every point is trimmed
-//! at one altitude; the dynamics barely change over the few metres of a turn). Case 2
-//! (2.2 deg/s) lies beyond the grid and flies with the 1.7 deg/s gains and trim; the
-//! integrators make up the difference.
+//! Scheduling (paper Sec. V: on the commanded speed and yaw rate, so the gains do not feed
+//! back on the motion), by default over the whole envelope
+//! ([`refuel_models::control::envelope_lqi`]): the trim follows the commanded condition
+//! (a table of trims every 5 m/s and 0.1 deg/s over 180..220 m/s, 0..3 deg/s, computed
+//! here at design time; the paper's 1.7 and 2.2 deg/s are nodes), the gains are bilinear over (V, |psi_dot|) on the four design
+//! points and held at the grid's edge beyond them, and a left turn uses the mirror image
+//! of the right-turn trim and gains ([`TANKER_MIRROR`]). The trim altitude is replaced by
+//! the commanded altitude (every point is trimmed at one altitude). The old law (trims and
+//! gains clamped to the 2 x 2 grid, [`ScheduleMode::PaperGrid`]) stays selectable for the
+//! attribution of the case-2 error it caused.
 //!
 //! Weights: Bryson's rule, Q_ii = 1 / (acceptable excursion)^2, R_jj = 1 / (acceptable
 //! input)^2; the values are in [`AutopilotWeights::default`].
@@ -29,8 +30,13 @@ use crate::plant::{idx, TankerInput, TankerState, NU};
 use crate::trim::{trim, Trim, TrimCondition, TrimError};
 use nalgebra::{DMatrix, SMatrix, SVector};
 use refuel_models::control::care::CareError;
+use refuel_models::control::envelope::ENVELOPE;
+use refuel_models::control::envelope_lqi::{EnvelopeLqi, LawMirror};
 use refuel_models::control::lqi::LqiDesign;
-use refuel_models::control::schedule::{Grid2, LqiPoint, ScheduledLqi};
+use refuel_models::control::mirror::Mirror;
+use refuel_models::control::schedule::{Grid2, LqiPoint, LqiSchedule, ScheduleMode, ScheduledLqi};
+use refuel_models::control::trim_table::{TableAxes, TrimTable};
+use std::sync::Arc;
 
 /// Augmented design order (states plus error integrals).
 pub const NZ: usize = NXR + NY;
@@ -49,6 +55,28 @@ pub fn paper_grid() -> Grid2 {
 
 /// The refuelling altitude of the paper, m (every design point is trimmed there).
 pub const DESIGN_ALTITUDE_M: f64 = 7010.0;
+
+/// The lateral mirror of the tanker's law: design states V, beta, alpha, p, q, r, phi,
+/// theta, down, T (beta, p, r, phi change sign); inputs aileron, elevator, rudder,
+/// throttle (aileron, rudder); outputs V, h, psi_dot (psi_dot).
+pub const TANKER_MIRROR: LawMirror<NXR, NU, NY> = LawMirror {
+    x: Mirror::new([
+        false, true, false, true, false, true, true, false, false, false,
+    ]),
+    u: Mirror::new([true, false, true, false]),
+    y: Mirror::new([false, false, true]),
+};
+
+/// The nodes of the tanker's trim table: every 5 m/s and 0.1 deg/s over the envelope.
+#[must_use]
+pub fn trim_table_axes() -> TableAxes {
+    TableAxes {
+        airspeed_mps: ENVELOPE.airspeed_mps,
+        airspeed_nodes: 9,
+        max_yaw_rate_radps: ENVELOPE.max_yaw_rate_radps,
+        yaw_rate_nodes: 31,
+    }
+}
 
 /// LQR weights as acceptable excursions (Bryson's rule).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -144,7 +172,7 @@ impl DesignPoint {
     }
 }
 
-/// The four design points of the paper's grid.
+/// The four design points of the paper's grid and the trims over the envelope.
 #[derive(Debug, Clone)]
 pub struct AutopilotDesign {
     /// The grid.
@@ -153,6 +181,8 @@ pub struct AutopilotDesign {
     pub weights: AutopilotWeights,
     /// Points `[iv][ir]` matching the grid.
     pub points: [[DesignPoint; 2]; 2],
+    /// Trims (design states, inputs) over the envelope, at [`DESIGN_ALTITUDE_M`].
+    pub trims: Arc<TrimTable<NXR, NU>>,
 }
 
 impl AutopilotDesign {
@@ -182,10 +212,27 @@ impl AutopilotDesign {
                 lqi,
             })
         };
+        let trims = TrimTable::build(
+            trim_table_axes(),
+            TANKER_MIRROR.x,
+            TANKER_MIRROR.u,
+            |v, r| {
+                let t = trim(
+                    params,
+                    &TrimCondition {
+                        airspeed_mps: v,
+                        altitude_m: DESIGN_ALTITUDE_M,
+                        yaw_rate_radps: r,
+                    },
+                )?;
+                Ok::<_, DesignError>((design_state(&t.state), t.input.to_vector()))
+            },
+        )?;
         Ok(Self {
             grid,
             weights,
             points: [[point(0, 0)?, point(0, 1)?], [point(1, 0)?, point(1, 1)?]],
+            trims: Arc::new(trims),
         })
     }
 
@@ -206,10 +253,29 @@ impl AutopilotDesign {
         }
     }
 
-    /// A controller with zero integrators.
+    /// The run-time law of `mode`.
+    #[must_use]
+    pub fn law(&self, mode: ScheduleMode) -> LqiSchedule<NXR, NU, NY> {
+        match mode {
+            ScheduleMode::Envelope => LqiSchedule::Envelope(EnvelopeLqi::new(
+                &self.schedule(),
+                Arc::clone(&self.trims),
+                TANKER_MIRROR,
+            )),
+            ScheduleMode::PaperGrid => LqiSchedule::PaperGrid(self.schedule()),
+        }
+    }
+
+    /// A controller scheduled over the envelope, with zero integrators.
     #[must_use]
     pub fn autopilot(&self) -> Autopilot {
-        Autopilot::from_state(self.schedule(), AutopilotState::default())
+        self.autopilot_with(ScheduleMode::Envelope)
+    }
+
+    /// A controller running the law of `mode`, with zero integrators.
+    #[must_use]
+    pub fn autopilot_with(&self, mode: ScheduleMode) -> Autopilot {
+        Autopilot::from_state(self.law(mode), AutopilotState::default())
     }
 }
 
@@ -237,17 +303,18 @@ pub struct AutopilotState {
     pub error_integrals: [f64; NY],
 }
 
-/// The run-time autopilot: a schedule plus its integrators. No allocation per step.
+/// The run-time autopilot: a schedule plus its integrators. No allocation per step (and
+/// cloning shares the trim table).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Autopilot {
-    schedule: ScheduledLqi<NXR, NU, NY>,
+    schedule: LqiSchedule<NXR, NU, NY>,
     state: AutopilotState,
 }
 
 impl Autopilot {
     /// A controller on `schedule` resuming from `state` (e.g. taken from the bus).
     #[must_use]
-    pub fn from_state(schedule: ScheduledLqi<NXR, NU, NY>, state: AutopilotState) -> Self {
+    pub fn from_state(schedule: LqiSchedule<NXR, NU, NY>, state: AutopilotState) -> Self {
         Self { schedule, state }
     }
 
@@ -259,7 +326,7 @@ impl Autopilot {
 
     /// The schedule.
     #[must_use]
-    pub fn schedule(&self) -> &ScheduledLqi<NXR, NU, NY> {
+    pub fn schedule(&self) -> &LqiSchedule<NXR, NU, NY> {
         &self.schedule
     }
 

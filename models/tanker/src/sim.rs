@@ -9,19 +9,17 @@ use crate::autopilot::{Autopilot, TankerCommand};
 use crate::params::TankerParams;
 use crate::plant::{step, TankerInput, TankerState};
 use crate::trim::{trim, TrimCondition, TrimError};
-use crate::turn::{TankerCase, TurnCommand};
+use crate::turn::{TankerCase, TurnCommand, TurnPlan};
 
 /// A closed-loop run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
-    /// The turn case.
-    pub case: TankerCase,
+    /// The turns: case, rate, direction, step-on times.
+    pub plan: TurnPlan,
     /// Integration step, s.
     pub dt_s: f64,
     /// Number of steps.
     pub steps: u64,
-    /// Turn-command step-on time, s.
-    pub t_on_s: f64,
     /// Record every this many steps (1: every step).
     pub record_every: u64,
     /// Commanded airspeed, m/s.
@@ -35,13 +33,18 @@ impl SimConfig {
     /// 120 s after the step switches off, recording every 0.1 s.
     #[must_use]
     pub fn paper(case: TankerCase, t_on_s: f64) -> Self {
+        Self::planned(TurnPlan::single(case, t_on_s))
+    }
+
+    /// As [`Self::paper`] for any plan: run until 120 s after its last step switches off.
+    #[must_use]
+    pub fn planned(plan: TurnPlan) -> Self {
         let dt_s = 0.01;
-        let t_end = TurnCommand::new(case, t_on_s).t_off_s() + 120.0;
+        let t_end = plan.off_s(plan.count - 1) + 120.0;
         Self {
-            case,
+            plan,
             dt_s,
             steps: (t_end / dt_s).ceil() as u64,
-            t_on_s,
             record_every: 10,
             airspeed_mps: 200.0,
             altitude_m: 7010.0,
@@ -166,7 +169,7 @@ impl ClosedLoop {
         Ok(Self::from_parts(
             start.state,
             autopilot.clone(),
-            TurnCommand::new(cfg.case, cfg.t_on_s),
+            TurnCommand::planned(cfg.plan),
             0,
             cfg,
         ))

@@ -1,4 +1,4 @@
-//! Yaw-rate commands of the paper's three tanker cases (Sec. VI).
+//! Yaw-rate commands of the paper's three tanker cases (Sec. VI), and of a racetrack.
 //!
 //! A step of height A switched on at t_on passes through a unit-DC-gain filter:
 //! - case 1: A = 1.7 deg/s through 1 / ((10 s + 1)^3 (s + 1));
@@ -10,6 +10,12 @@
 //! exactly A (t_off - t_on)), so the commanded heading change is pi: 180 deg, whatever the
 //! filter. The switch instants need not lie on the step grid: a step that contains one is
 //! split there into two RK4 sub-steps, so the integral is exact to RK4 accuracy.
+//!
+//! A [`TurnPlan`] flies up to [`MAX_TURNS`] such U-turns, all in one direction (a
+//! racetrack: straight leg, U-turn, straight leg, U-turn back to the start heading), to
+//! the right (psi_dot > 0) or the left, at the case's rate or another one. The filter is
+//! linear, so the command is the sum of the turns' filtered steps and each turn still
+//! commands exactly 180 deg.
 
 use refuel_models::control::filter::LagChain;
 
@@ -62,6 +68,147 @@ impl TankerCase {
     }
 }
 
+/// Most U-turns one plan flies.
+pub const MAX_TURNS: usize = 4;
+
+/// Which way the tanker turns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TurnDirection {
+    /// Clockwise seen from above: psi_dot > 0 (the paper's turns).
+    #[default]
+    Right,
+    /// psi_dot < 0: the mirror image.
+    Left,
+}
+
+impl TurnDirection {
+    /// +1 for right, -1 for left.
+    #[must_use]
+    pub fn sign(self) -> f64 {
+        match self {
+            Self::Right => 1.0,
+            Self::Left => -1.0,
+        }
+    }
+}
+
+/// The U-turns one run flies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurnPlan {
+    /// The case: its filter, and its rate unless `rate_radps` says otherwise.
+    pub case: TankerCase,
+    /// Step height |A|, rad/s (> 0).
+    pub rate_radps: f64,
+    /// Direction of every turn.
+    pub direction: TurnDirection,
+    /// Step-on times, s, ascending (first `count` entries used).
+    pub on_s: [f64; MAX_TURNS],
+    /// Number of U-turns (1..=[`MAX_TURNS`]).
+    pub count: usize,
+}
+
+/// Why a turn plan is invalid.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TurnPlanError {
+    /// No turn, or more than [`MAX_TURNS`].
+    #[error("a plan flies 1 to {MAX_TURNS} U-turns, not {0}")]
+    Count(usize),
+    /// A turn starts before the previous one's step has switched off.
+    #[error(
+        "U-turn {index} steps on at {on_s} s, before U-turn {prev} switches off at {prev_off_s} s"
+    )]
+    Overlap {
+        /// 1-based index of the turn.
+        index: usize,
+        /// Its step-on time, s.
+        on_s: f64,
+        /// The previous turn.
+        prev: usize,
+        /// Its step-off time, s.
+        prev_off_s: f64,
+    },
+    /// A non-positive or non-finite rate or time.
+    #[error("turn rate {rate_dps} deg/s and step-on times must be finite, the rate > 0 and the times >= 0")]
+    Value {
+        /// The rate, deg/s.
+        rate_dps: f64,
+    },
+}
+
+impl TurnPlan {
+    /// One right U-turn of `case` at its rate, stepping on at `t_on_s` (the paper's runs).
+    #[must_use]
+    pub fn single(case: TankerCase, t_on_s: f64) -> Self {
+        let mut on_s = [f64::INFINITY; MAX_TURNS];
+        on_s[0] = t_on_s;
+        Self {
+            case,
+            rate_radps: case.yaw_rate_radps(),
+            direction: TurnDirection::Right,
+            on_s,
+            count: 1,
+        }
+    }
+
+    /// U-turns of `case` at `rate_radps` (> 0) in `direction`, stepping on at `on_s`.
+    pub fn new(
+        case: TankerCase,
+        rate_radps: f64,
+        direction: TurnDirection,
+        on_s: &[f64],
+    ) -> Result<Self, TurnPlanError> {
+        if on_s.is_empty() || on_s.len() > MAX_TURNS {
+            return Err(TurnPlanError::Count(on_s.len()));
+        }
+        let ok = |v: f64| v.is_finite() && v >= 0.0;
+        if !(rate_radps.is_finite() && rate_radps > 0.0 && on_s.iter().all(|&t| ok(t))) {
+            return Err(TurnPlanError::Value {
+                rate_dps: rate_radps.to_degrees(),
+            });
+        }
+        let mut p = Self::single(case, on_s[0]);
+        p.rate_radps = rate_radps;
+        p.direction = direction;
+        p.count = on_s.len();
+        p.on_s[..on_s.len()].copy_from_slice(on_s);
+        for i in 1..p.count {
+            if p.on_s[i] < p.off_s(i - 1) {
+                return Err(TurnPlanError::Overlap {
+                    index: i + 1,
+                    on_s: p.on_s[i],
+                    prev: i,
+                    prev_off_s: p.off_s(i - 1),
+                });
+            }
+        }
+        Ok(p)
+    }
+
+    /// Step-off time of turn `i`: on + pi / |A| (a 180 deg heading change).
+    #[must_use]
+    pub fn off_s(&self, i: usize) -> f64 {
+        self.on_s[i] + std::f64::consts::PI / self.rate_radps
+    }
+
+    /// The signed step height, rad/s.
+    #[must_use]
+    pub fn signed_rate_radps(&self) -> f64 {
+        self.direction.sign() * self.rate_radps
+    }
+
+    /// The unfiltered step at time t: the signed rate on any [on_i, off_i), else 0.
+    #[must_use]
+    pub fn step_input_radps(&self, t_s: f64) -> f64 {
+        let on = (0..self.count).any(|i| t_s >= self.on_s[i] && t_s < self.off_s(i));
+        if on {
+            self.signed_rate_radps()
+        } else {
+            0.0
+        }
+    }
+}
+
 /// The command generator's complete state, plain data for the bus.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TurnState {
@@ -90,25 +237,36 @@ impl Filter {
     }
 }
 
-/// The yaw-rate command of one tanker case.
+/// The yaw-rate command of one plan.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TurnCommand {
-    case: TankerCase,
-    t_on_s: f64,
+    plan: TurnPlan,
     filter: Filter,
 }
 
 impl TurnCommand {
-    /// A generator at rest for `case`, stepping on at `t_on_s`.
+    /// A generator at rest for one right U-turn of `case`, stepping on at `t_on_s`.
     #[must_use]
     pub fn new(case: TankerCase, t_on_s: f64) -> Self {
-        Self::from_state(case, t_on_s, TurnState::default())
+        Self::planned(TurnPlan::single(case, t_on_s))
     }
 
-    /// A generator resuming from `state`.
+    /// A generator at rest for `plan`.
+    #[must_use]
+    pub fn planned(plan: TurnPlan) -> Self {
+        Self::resume(plan, TurnState::default())
+    }
+
+    /// A generator for one right U-turn of `case` resuming from `state`.
     #[must_use]
     pub fn from_state(case: TankerCase, t_on_s: f64, state: TurnState) -> Self {
-        let filter = match case {
+        Self::resume(TurnPlan::single(case, t_on_s), state)
+    }
+
+    /// A generator for `plan` resuming from `state`.
+    #[must_use]
+    pub fn resume(plan: TurnPlan, state: TurnState) -> Self {
+        let filter = match plan.case {
             TankerCase::One | TankerCase::Two => {
                 let mut f = LagChain::new(FOURTH_ORDER_TAU_S);
                 f.state = state.lags.into();
@@ -120,11 +278,7 @@ impl TurnCommand {
                 Filter::Two(f)
             }
         };
-        Self {
-            case,
-            t_on_s,
-            filter,
-        }
+        Self { plan, filter }
     }
 
     /// The state, to publish.
@@ -138,32 +292,34 @@ impl TurnCommand {
         TurnState { lags }
     }
 
+    /// The plan.
+    #[must_use]
+    pub fn plan(&self) -> &TurnPlan {
+        &self.plan
+    }
+
     /// The case.
     #[must_use]
     pub fn case(&self) -> TankerCase {
-        self.case
+        self.plan.case
     }
 
-    /// Step-on time, s.
+    /// First step-on time, s.
     #[must_use]
     pub fn t_on_s(&self) -> f64 {
-        self.t_on_s
+        self.plan.on_s[0]
     }
 
-    /// Step-off time t_on + pi / A, s (a 180 deg commanded heading change).
+    /// First step-off time t_on + pi / A, s (a 180 deg commanded heading change).
     #[must_use]
     pub fn t_off_s(&self) -> f64 {
-        self.t_on_s + std::f64::consts::PI / self.case.yaw_rate_radps()
+        self.plan.off_s(0)
     }
 
-    /// The unfiltered step at time t: A on [t_on, t_off), else 0.
+    /// The unfiltered step at time t (signed).
     #[must_use]
     pub fn step_input_radps(&self, t_s: f64) -> f64 {
-        if t_s >= self.t_on_s && t_s < self.t_off_s() {
-            self.case.yaw_rate_radps()
-        } else {
-            0.0
-        }
+        self.plan.step_input_radps(t_s)
     }
 
     /// The commanded yaw rate (filter output), rad/s.
@@ -172,15 +328,17 @@ impl TurnCommand {
         self.filter.output()
     }
 
-    /// Advance over step k, [k dt, (k+1) dt], splitting at t_on and t_off if they fall inside.
+    /// Advance over step k, [k dt, (k+1) dt], splitting at every switch instant inside it.
     pub fn advance(&mut self, k: u64, dt: f64) {
         let t0 = k as f64 * dt;
         let t1 = (k + 1) as f64 * dt;
         let mut t = t0;
-        for edge in [self.t_on_s, self.t_off_s()] {
-            if edge > t && edge < t1 {
-                self.filter.step(self.step_input_radps(t), edge - t);
-                t = edge;
+        for i in 0..self.plan.count {
+            for edge in [self.plan.on_s[i], self.plan.off_s(i)] {
+                if edge > t && edge < t1 {
+                    self.filter.step(self.step_input_radps(t), edge - t);
+                    t = edge;
+                }
             }
         }
         self.filter.step(self.step_input_radps(t), t1 - t);
@@ -229,5 +387,33 @@ mod tests {
             b.advance(1234, 0.01);
             assert_eq!(a.yaw_rate_radps().to_bits(), b.yaw_rate_radps().to_bits());
         }
+    }
+
+    /// A left racetrack: two U-turns, each 180 deg, both to the left, so the heading comes
+    /// back to the start; the command is the exact mirror of the right racetrack's.
+    #[test]
+    fn racetrack_turns_back_to_the_start_heading_and_left_mirrors_right() {
+        let on = [20.003, 150.0];
+        let plan = |d| TurnPlan::new(TankerCase::Three, 2.0f64.to_radians(), d, &on).unwrap();
+        let (mut r, mut l) = (
+            TurnCommand::planned(plan(TurnDirection::Right)),
+            TurnCommand::planned(plan(TurnDirection::Left)),
+        );
+        let (dt, mut heading) = (0.01, 0.0);
+        for k in 0..40_000u64 {
+            let y0 = l.yaw_rate_radps();
+            r.advance(k, dt);
+            l.advance(k, dt);
+            heading += 0.5 * dt * (y0 + l.yaw_rate_radps());
+            assert_eq!(l.yaw_rate_radps(), -r.yaw_rate_radps());
+        }
+        assert!(
+            (heading + 2.0 * std::f64::consts::PI).abs() < 1e-6,
+            "{heading}"
+        );
+        let e = TurnPlan::new(TankerCase::One, 0.03, TurnDirection::Right, &[10.0, 50.0])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("U-turn 2 steps on at 50 s"), "{e}");
     }
 }

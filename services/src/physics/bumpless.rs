@@ -34,11 +34,12 @@ pub fn bumpless_integrals(
             error_integral_m_s: [0.0; 3],
             schedule_yaw_rate_radps: keep.schedule_yaw_rate_radps,
         },
-    );
+    )
+    .with_signal(controller.signal());
     let u0 = zeroed.command(x, xi_ref_bt_m, sched);
     let ki = controller
         .law()
-        .blend(sched.tanker_speed_mps, keep.schedule_yaw_rate_radps)
+        .blend(sched.tanker_speed_mps, zeroed.schedule_yaw_rate(sched))
         .ki;
     let mut a = SMatrix::<f64, 6, 3>::zeros();
     let mut b = SVector::<f64, 6>::zeros();

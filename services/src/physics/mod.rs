@@ -58,7 +58,50 @@ pub fn build_error(ctx: &BuildContext, what: impl std::fmt::Display) -> BuildErr
     ))
 }
 
-/// Checks `lo <= value <= hi`, naming the key and its limits.
+/// A build error about parameter `key` of the role: names the file, the line the key is
+/// on (when the scenario file can be read and the key found in the role's table) and the
+/// key.
+pub fn key_error(ctx: &BuildContext, key: &str, what: impl std::fmt::Display) -> BuildError {
+    let at = match param_line(ctx, key) {
+        Some(line) => format!("{}:{line}", ctx.scenario_path.display()),
+        None => ctx.scenario_path.display().to_string(),
+    };
+    BuildError(format!("{at}: [roles.{}.params]: `{key}` {what}", ctx.role))
+}
+
+/// 1-based line of parameter `key` (the last dotted component, e.g. `receiver.shape`
+/// looks for `shape`) inside the `[roles.<role>]` section of the scenario file.
+#[must_use]
+pub fn param_line(ctx: &BuildContext, key: &str) -> Option<usize> {
+    let text = std::fs::read_to_string(&ctx.scenario_path).ok()?;
+    let name = key.rsplit('.').next()?;
+    let header = format!("[roles.{}", ctx.role);
+    let mut inside = false;
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim_start();
+        if t.starts_with('[') && !t.starts_with("[[") {
+            let h = t.trim_end();
+            inside = h == format!("{header}]") || h.starts_with(&format!("{header}."));
+            continue;
+        }
+        if inside && assigns(line, name) {
+            return Some(i + 1);
+        }
+    }
+    None
+}
+
+/// True if `line` holds `name = ...` (also inside an inline table).
+fn assigns(line: &str, name: &str) -> bool {
+    let code = line.split('#').next().unwrap_or("");
+    code.match_indices(name).any(|(at, _)| {
+        let before = code[..at].chars().next_back();
+        let after = code[at + name.len()..].trim_start();
+        matches!(before, None | Some(' ' | '\t' | '{' | ',')) && after.starts_with('=')
+    })
+}
+
+/// Checks `lo <= value <= hi`, naming the file, line, key and its limits.
 pub fn check_range(
     ctx: &BuildContext,
     key: &str,
@@ -69,9 +112,62 @@ pub fn check_range(
     if value.is_finite() && (lo..=hi).contains(&value) {
         Ok(())
     } else {
-        Err(build_error(
+        Err(key_error(
             ctx,
-            format!("`{key}` = {value} is out of range: allowed {lo} ..= {hi}"),
+            key,
+            format!("= {value} is out of range: allowed {lo} ..= {hi}"),
         ))
+    }
+}
+
+/// Checks a commanded condition against the controllers' scheduling envelope
+/// ([`refuel_models::control::envelope::ENVELOPE`]), naming the file, line, key and limits.
+pub fn check_envelope(
+    ctx: &BuildContext,
+    key: &str,
+    check: Result<(), refuel_models::control::envelope::OutsideEnvelope>,
+) -> Result<(), BuildError> {
+    check.map_err(|e| key_error(ctx, key, format!("= {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ctx(text: &str, role: &str) -> BuildContext {
+        let path = std::env::temp_dir().join(format!(
+            "refuel-param-line-{}-{role}.toml",
+            std::process::id()
+        ));
+        std::fs::write(&path, text).unwrap();
+        BuildContext {
+            role: role.into(),
+            dt_s: 0.01,
+            scenario_path: path,
+            params: toml::Table::new(),
+        }
+    }
+
+    #[test]
+    fn param_line_finds_the_key_in_the_role_table_only() {
+        let text = "[run]\nairspeed_mps = 1\n[roles.a]\nservice = \"x\"\nparams = { altitude_m = 5, airspeed_mps = 3 }\n[roles.b.params]\nairspeed_mps = 4 # turn_on_s = 2\n";
+        let a = ctx(text, "a");
+        assert_eq!(param_line(&a, "airspeed_mps"), Some(5));
+        assert_eq!(param_line(&a, "speed_mps"), None);
+        let b = ctx(text, "b");
+        assert_eq!(param_line(&b, "airspeed_mps"), Some(7));
+        assert_eq!(param_line(&b, "turn_on_s"), None);
+        let e = check_range(&b, "airspeed_mps", 4.0, 180.0, 220.0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.ends_with(
+                ":7: [roles.b.params]: `airspeed_mps` = 4 is out of range: allowed 180 ..= 220"
+            ),
+            "{e}"
+        );
+        for c in [a, b] {
+            std::fs::remove_file(c.scenario_path).unwrap();
+        }
     }
 }

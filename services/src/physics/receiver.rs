@@ -10,13 +10,17 @@
 use super::convert::{
     prev_tanker, receiver_vector, tanker_motion, write_prev_tanker, write_receiver_state,
 };
-use super::{build_error, check_range};
+use super::{build_error, check_envelope};
 use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
 use nalgebra::Vector3;
 use refuel_models::atmosphere::Atmosphere;
+use refuel_models::control::envelope::ENVELOPE;
+use refuel_models::control::schedule::ScheduleMode;
 use refuel_models::motion_builders::SteadyLevelTurn;
 use refuel_receiver::actuators::Controls;
-use refuel_receiver::controller::{ControllerState, ReceiverController, ScheduleCommand};
+use refuel_receiver::controller::{
+    ControllerState, ReceiverController, ScheduleCommand, ScheduleSignal,
+};
 use refuel_receiver::design::{Allocation, ReceiverDesign};
 use refuel_receiver::params::ReceiverParams;
 use refuel_receiver::plant::{ReceiverPlant, StateVector, WindInput};
@@ -47,9 +51,10 @@ pub struct ReceiverPlantParams {
     pub aircraft: Option<String>,
     /// Tanker data file for the initial trim (default: the embedded kc135r.toml).
     pub tanker_aircraft: Option<String>,
-    /// Tanker airspeed of the initial trim, m/s (default 200).
+    /// Tanker airspeed of the initial trim, m/s (default 200; inside the controllers'
+    /// envelope, 180..220).
     pub airspeed_mps: Option<f64>,
-    /// Altitude of the initial trim, m (default 7010).
+    /// Altitude of the initial trim, m (default 7010; inside the envelope, 6010..8010).
     pub altitude_m: Option<f64>,
     /// Initial position in B_T, m (default: the paper's observation point).
     pub xi0_bt_m: Option<[f64; 3]>,
@@ -79,8 +84,8 @@ impl Participant for ReceiverPlantService {
         };
         let v = p.airspeed_mps.unwrap_or(200.0);
         let h = p.altitude_m.unwrap_or(7010.0);
-        check_range(ctx, "airspeed_mps", v, 150.0, 250.0)?;
-        check_range(ctx, "altitude_m", h, 0.0, 11_000.0)?;
+        check_envelope(ctx, "airspeed_mps", ENVELOPE.check_airspeed_mps(v))?;
+        check_envelope(ctx, "altitude_m", ENVELOPE.check_altitude_m(h))?;
         let t_trim = refuel_tanker::trim::trim(
             &tanker,
             &refuel_tanker::trim::TrimCondition {
@@ -167,6 +172,12 @@ pub struct ReceiverControlParams {
     pub allocation: u8,
     /// Receiver data file the controller is designed on (default: data/aircraft/ice.toml).
     pub aircraft: Option<String>,
+    /// Scheduled law: `"envelope"` (default) or `"paper-grid"` (the law before issue 17;
+    /// see `refuel_models::control::schedule`).
+    pub schedule: Option<ScheduleMode>,
+    /// Yaw rate scheduled on: `"step-lag"` (default, the paper's: the turn step through
+    /// 1/(10s+1)) or `"tanker-command"` (the tanker's commanded yaw rate).
+    pub schedule_signal: Option<ScheduleSignal>,
 }
 
 /// The receiver controller: reads x_k and the reference, publishes u_k and its state.
@@ -192,7 +203,13 @@ impl Participant for ReceiverControlService {
             .map_err(|e| build_error(ctx, format!("receiver design: {e}")))?;
         let tau_s = plant.params.controller.schedule_filter_tau_s;
         Ok(Self {
-            controller: ReceiverController::new(design.law(), case, tau_s, 0.0),
+            controller: ReceiverController::new(
+                design.law_with(p.schedule.unwrap_or_default()),
+                case,
+                tau_s,
+                0.0,
+            )
+            .with_signal(p.schedule_signal.unwrap_or_default()),
             tau_s,
             dt_s: ctx.dt_s,
             bumpless_from: None,
@@ -211,7 +228,10 @@ impl Participant for ReceiverControlService {
     ) -> Result<(), StepError> {
         let sched = ScheduleCommand {
             tanker_speed_mps: r.tanker_airspeed_cmd_mps,
-            yaw_rate_radps: r.yaw_rate_step_radps,
+            yaw_rate_radps: match self.controller.signal() {
+                ScheduleSignal::StepLag => r.yaw_rate_step_radps,
+                ScheduleSignal::TankerCommand => r.tanker_yaw_rate_cmd_radps,
+            },
         };
         if let Some(u_last) = self.bumpless_from.take() {
             let z = super::bumpless::bumpless_integrals(
@@ -232,7 +252,8 @@ impl Participant for ReceiverControlService {
                 self.controller.allocation(),
                 self.tau_s,
                 &state,
-            );
+            )
+            .with_signal(self.controller.signal());
         }
         let u = self.controller.step(
             &receiver_vector(s),
@@ -258,7 +279,8 @@ impl Participant for ReceiverControlService {
         };
         let law = self.controller.law().clone();
         self.controller =
-            ReceiverController::from_state(law, self.controller.allocation(), self.tau_s, &state);
+            ReceiverController::from_state(law, self.controller.allocation(), self.tau_s, &state)
+                .with_signal(self.controller.signal());
         if last.allocation != u32::from(self.controller.allocation().number()) {
             let mut u = Controls::zeros();
             for (i, d) in last.deflection_cmd_rad.iter().enumerate() {

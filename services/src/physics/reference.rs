@@ -1,24 +1,55 @@
 //! `paper-reference`: the tanker's commands (airspeed, altitude, the turn case's yaw-rate
-//! command, paper Sec. VI) and the receiver's reference trajectory in B_T (Sec. V).
+//! command, paper Sec. VI; one U-turn, or the two of a racetrack) and the receiver's
+//! reference trajectory in B_T (Sec. V).
 
-use super::{build_error, check_range};
+use super::{build_error, check_envelope, check_range, key_error};
 use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
+use refuel_models::control::envelope::ENVELOPE;
 use refuel_receiver::reference::{Reference as ReceiverReference, ReferenceParams};
 use refuel_schema::physics::Reference;
-use refuel_tanker::turn::{TankerCase, TurnCommand, TurnState};
+use refuel_tanker::turn::{TankerCase, TurnCommand, TurnDirection, TurnPlan, TurnState};
 use serde::Deserialize;
+
+/// One step-on time or several (a racetrack's U-turns), s.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum TurnTimes {
+    /// One U-turn.
+    One(f64),
+    /// U-turns in order, each 180 deg, all in `turn_direction`.
+    Many(Vec<f64>),
+}
+
+impl TurnTimes {
+    /// The times as a slice.
+    #[must_use]
+    pub fn as_slice(&self) -> &[f64] {
+        match self {
+            Self::One(t) => std::slice::from_ref(t),
+            Self::Many(v) => v,
+        }
+    }
+}
 
 /// `[roles.reference.params]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceServiceParams {
-    /// Tanker turn case 1, 2 or 3 (paper Sec. VI).
+    /// Tanker turn case 1, 2 or 3 (paper Sec. VI): the command filter, and the rate
+    /// unless `turn_rate_dps` is given.
     pub tanker_case: u8,
-    /// Time the turn step switches on, s.
-    pub turn_on_s: f64,
-    /// Commanded tanker airspeed, m/s (paper: 200).
+    /// Time the turn step switches on, s; or a list of them, one per U-turn (a
+    /// racetrack: `[200.0, 460.0]`).
+    pub turn_on_s: TurnTimes,
+    /// `"right"` (default, the paper's turns) or `"left"`.
+    #[serde(default)]
+    pub turn_direction: TurnDirection,
+    /// Step height, deg/s (default: the case's, 1.7 or 2.2), inside the controllers'
+    /// envelope (|rate| <= 3).
+    pub turn_rate_dps: Option<f64>,
+    /// Commanded tanker airspeed, m/s (paper: 200; envelope 180..220).
     pub airspeed_mps: f64,
-    /// Commanded tanker altitude, m (paper: 7010).
+    /// Commanded tanker altitude, m (paper: 7010; envelope 6010..8010).
     pub altitude_m: f64,
     /// The receiver's reference trajectory (defaults: the paper's points and times).
     #[serde(default)]
@@ -54,13 +85,43 @@ impl Participant for PaperReference {
                 ),
             )
         })?;
-        check_range(ctx, "airspeed_mps", p.airspeed_mps, 150.0, 250.0)?;
-        check_range(ctx, "altitude_m", p.altitude_m, 0.0, 11_000.0)?;
-        check_range(ctx, "turn_on_s", p.turn_on_s, 0.0, 1.0e6)?;
+        check_envelope(
+            ctx,
+            "airspeed_mps",
+            ENVELOPE.check_airspeed_mps(p.airspeed_mps),
+        )?;
+        check_envelope(ctx, "altitude_m", ENVELOPE.check_altitude_m(p.altitude_m))?;
+        for &t in p.turn_on_s.as_slice() {
+            check_range(ctx, "turn_on_s", t, 0.0, 1.0e6)?;
+        }
+        let rate_dps = p
+            .turn_rate_dps
+            .unwrap_or_else(|| case.yaw_rate_radps().to_degrees());
+        if p.turn_rate_dps.is_some()
+            && rate_dps.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+        {
+            return Err(key_error(
+                ctx,
+                "turn_rate_dps",
+                format!("= {rate_dps} must be > 0 (the direction is `turn_direction`)"),
+            ));
+        }
+        check_envelope(
+            ctx,
+            "turn_rate_dps",
+            ENVELOPE.check_yaw_rate_dps(p.turn_direction.sign() * rate_dps),
+        )?;
+        let plan = TurnPlan::new(
+            case,
+            rate_dps.to_radians(),
+            p.turn_direction,
+            p.turn_on_s.as_slice(),
+        )
+        .map_err(|e| key_error(ctx, "turn_on_s", format!(": {e}")))?;
         let receiver = ReceiverReference::new(p.receiver.unwrap_or_default())
             .map_err(|e| build_error(ctx, format!("`receiver`: {e}")))?;
         Ok(Self {
-            turn: TurnCommand::new(case, p.turn_on_s),
+            turn: TurnCommand::planned(plan),
             receiver,
             airspeed_mps: p.airspeed_mps,
             altitude_m: p.altitude_m,
@@ -87,9 +148,8 @@ impl Participant for PaperReference {
     }
 
     fn restore(&mut self, last: &Reference) -> Result<(), StepError> {
-        self.turn = TurnCommand::from_state(
-            self.turn.case(),
-            self.turn.t_on_s(),
+        self.turn = TurnCommand::resume(
+            *self.turn.plan(),
             TurnState {
                 lags: last.turn_lags_radps,
             },

@@ -1,8 +1,10 @@
 //! `tanker-plant` (Eqs. 1-4, RK4) and `tanker-autopilot` (gain-scheduled LQR + integral).
 
-use super::build_error;
 use super::convert::{tanker_model_state, write_tanker_state};
+use super::{build_error, check_envelope};
 use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
+use refuel_models::control::envelope::ENVELOPE;
+use refuel_models::control::schedule::ScheduleMode;
 use refuel_schema::physics::{Reference, TankerControl, TankerState};
 use refuel_tanker::autopilot::{Autopilot, AutopilotDesign, AutopilotState, TankerCommand};
 use refuel_tanker::params::TankerParams;
@@ -16,9 +18,10 @@ use serde::Deserialize;
 pub struct TankerPlantParams {
     /// Aircraft data file (relative to the scenario; default: the embedded kc135r.toml).
     pub aircraft: Option<String>,
-    /// Airspeed of the initial straight-level trim, m/s (default 200).
+    /// Airspeed of the initial straight-level trim, m/s (default 200; inside the
+    /// controllers' envelope, 180..220).
     pub airspeed_mps: Option<f64>,
-    /// Altitude of the initial trim, m (default 7010).
+    /// Altitude of the initial trim, m (default 7010; inside the envelope, 6010..8010).
     pub altitude_m: Option<f64>,
 }
 
@@ -28,6 +31,10 @@ pub struct TankerPlantParams {
 pub struct TankerControlParams {
     /// Aircraft data file the autopilot is designed on (default: the embedded kc135r.toml).
     pub aircraft: Option<String>,
+    /// Scheduled law: `"envelope"` (default: trims at the commanded condition, mirrored
+    /// left turns) or `"paper-grid"` (trims and gains clamped to the paper's 2 x 2 grid,
+    /// the law before issue 17, kept for the attribution of its case-2 error).
+    pub schedule: Option<ScheduleMode>,
 }
 
 fn load_params(ctx: &BuildContext, aircraft: &Option<String>) -> Result<TankerParams, BuildError> {
@@ -60,8 +67,16 @@ impl Participant for TankerPlantService {
             altitude_m: p.altitude_m.unwrap_or(7010.0),
             yaw_rate_radps: 0.0,
         };
-        super::check_range(ctx, "airspeed_mps", cond.airspeed_mps, 150.0, 250.0)?;
-        super::check_range(ctx, "altitude_m", cond.altitude_m, 0.0, 11_000.0)?;
+        check_envelope(
+            ctx,
+            "airspeed_mps",
+            ENVELOPE.check_airspeed_mps(cond.airspeed_mps),
+        )?;
+        check_envelope(
+            ctx,
+            "altitude_m",
+            ENVELOPE.check_altitude_m(cond.altitude_m),
+        )?;
         let t = trim(&params, &cond).map_err(|e| build_error(ctx, format!("initial trim: {e}")))?;
         Ok(Self {
             params,
@@ -119,7 +134,7 @@ impl Participant for TankerAutopilotService {
         let design = AutopilotDesign::paper(&params)
             .map_err(|e| build_error(ctx, format!("autopilot design: {e}")))?;
         Ok(Self {
-            autopilot: design.autopilot(),
+            autopilot: design.autopilot_with(p.schedule.unwrap_or_default()),
             dt_s: ctx.dt_s,
         })
     }
