@@ -95,7 +95,7 @@ pub fn report_run(dir: &Path, figures_too: bool) -> Result<RunReport> {
         .context("the run's scenario has no `paper-reference` role: not a paper scenario")?;
     let receiver = ReceiverParams::load_default()?;
     let record = dir.join("record");
-    let m = RunMeasures::from_record(&record, &receiver, reference_params_of(&text)?.contact_bt_m)?;
+    let m = RunMeasures::from_record(&record, &receiver, &reference_params_of(&text)?)?;
     let name = dir
         .file_name()
         .map_or_else(|| "run".to_string(), |n| n.to_string_lossy().into_owned());
@@ -119,11 +119,25 @@ pub fn report_run(dir: &Path, figures_too: bool) -> Result<RunReport> {
 #[must_use]
 pub fn one_line(r: &RunReport) -> String {
     let m = &r.measures;
-    let dev = |i: usize| format!("{:+.2}..{:+.2}", m.turn_dev_m[i].min, m.turn_dev_m[i].max);
-    let turn = if m.turn_s.is_some() {
-        format!("turn deviation x {} y {} z {} m", dev(0), dev(1), dev(2))
-    } else {
+    let turns: Vec<String> = m
+        .turns
+        .iter()
+        .enumerate()
+        .map(|(i, tm)| {
+            let dev = |j: usize| format!("{:+.2}..{:+.2}", tm.dev_m[j].min, tm.dev_m[j].max);
+            format!(
+                "turn {} deviation x {} y {} z {} m",
+                i + 1,
+                dev(0),
+                dev(1),
+                dev(2)
+            )
+        })
+        .collect();
+    let turn = if turns.is_empty() {
         "no tanker turn in this run".to_string()
+    } else {
+        turns.join(", ")
     };
     format!(
         "tanker case {}, allocation {}: contact {}, {turn}, longest limit dwell {:.2} s",
@@ -131,7 +145,7 @@ pub fn one_line(r: &RunReport) -> String {
         m.allocation,
         m.t_contact_s
             .map_or("not reached".into(), |t| format!("at {t:.1} s")),
-        m.limit_dwell_s.iter().fold(0.0f64, |a, &b| a.max(b)),
+        m.longest_dwell_s(),
     )
 }
 

@@ -56,7 +56,7 @@ fn numbers(cells: &[String]) -> Vec<f64> {
     cells.iter().map(|c| c.parse().unwrap()).collect()
 }
 
-/// Contract 1: the default scenario (400 s, all services as processes) records exactly
+/// Contract 1: the default scenario (450 s, all services as processes) records exactly
 /// what the in-process mode records.
 #[test]
 fn default_scenario_multi_process_record_equals_in_process() {
@@ -82,7 +82,7 @@ fn default_scenario_multi_process_record_equals_in_process() {
             "record/{name} differs between in-process and multi-process"
         );
     }
-    assert_eq!(column(&a, "reference", "step").len(), 40_000);
+    assert_eq!(column(&a, "reference", "step").len(), 45_000);
     let summary = std::fs::read_to_string(b.join("summary.md")).unwrap();
     assert!(
         summary.contains("Tanker case 1, allocation case 1"),

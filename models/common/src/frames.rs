@@ -6,7 +6,10 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-/// Skew-symmetric matrix S(v) with S(v) x = v x x (the paper's S(.)).
+/// The cross-product matrix `[v x]`: `skew(v) * x = v x x`.
+///
+/// This is the negative of the paper's S(.): its Eqs. (3) and (7), R R_dot^T = -S(omega),
+/// fix S(a) b = -(a x b) = b x a (see `refuel-receiver`'s plant), so S(a) = -skew(a).
 #[must_use]
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)

@@ -1,12 +1,36 @@
 //! The receiver's reference trajectory in B_T (paper Secs. V-VI): observation, lateral
 //! move, forward move to contact, stationkeeping, fly-away.
 //!
-//! Each move is a quintic minimum-jerk blend s(u) = 10u^3 - 15u^4 + 6u^5, u = (t - t0)/T,
-//! whose velocity and acceleration vanish at both ends, so the trajectory is C2
-//! (continuous position, velocity and acceleration) everywhere.
+//! The paper does not state the shape of its moves. Two are offered ([`Shape`]):
+//! - `filtered-step` (the default): each move is a step through 1/(T s + 1)^2, the kind of
+//!   low-order filter the paper shapes its turn commands with, T = duration / 6 (the
+//!   response is 98.3 % complete at the move's duration; T = 10 s for the paper's 60 s
+//!   lateral move, the paper's filter time constant). Its velocity starts at zero but its
+//!   acceleration jumps to Delta / T^2 when a move starts, so the receiver is asked for a
+//!   sudden sideways or forward force there: this gives the paper's Fig. 3 its "two
+//!   spikes in the z plot ... when the lateral and forward maneuvers start". The moves
+//!   add up (the filter is linear), so a move's tail overlaps the next one's start.
+//! - `min-jerk`: each move is a quintic minimum-jerk blend s(u) = 10u^3 - 15u^4 + 6u^5,
+//!   u = (t - t0)/T, whose velocity and acceleration vanish at both ends, so the
+//!   trajectory is C2 everywhere and a move starts without any jump; it ends exactly at
+//!   the stated duration.
 
 use nalgebra::Vector3;
 use serde::Deserialize;
+
+/// The shape of each reference move (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Shape {
+    /// A step through 1/(T s + 1)^2, T = duration / 6.
+    #[default]
+    FilteredStep,
+    /// A quintic minimum-jerk blend over the duration.
+    MinJerk,
+}
+
+/// Ratio of a filtered-step move's duration to its time constant T.
+pub const FILTERED_STEP_DURATION_OVER_TAU: f64 = 6.0;
 
 /// Times and points of the reference (scenario-editable; defaults are the paper's).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -31,6 +55,8 @@ pub struct ReferenceParams {
     /// Fly-away end point in B_T, m (default: back out to the pre-contact point
     /// directly behind the tanker at the observation distance, (-40.56, 0, 6.46)).
     pub flyaway_bt_m: [f64; 3],
+    /// Shape of every move (default `filtered-step`).
+    pub shape: Shape,
 }
 
 impl Default for ReferenceParams {
@@ -45,6 +71,7 @@ impl Default for ReferenceParams {
             flyaway_start_s: 600.0,
             flyaway_duration_s: 50.0,
             flyaway_bt_m: [-40.56, 0.0, 6.46],
+            shape: Shape::default(),
         }
     }
 }
@@ -75,6 +102,16 @@ pub struct Reference {
     pub params: ReferenceParams,
     /// The moves: (start s, duration s, from, to).
     legs: [(f64, f64, Vector3<f64>, Vector3<f64>); 3],
+}
+
+/// Step response of 1/(T s + 1)^2 at `tau` = (t - t0) / T and its first two derivatives
+/// in tau: 1 - (1 + tau) e^-tau, tau e^-tau, (1 - tau) e^-tau (zero before the step).
+fn filtered_step(tau: f64) -> (f64, f64, f64) {
+    if tau <= 0.0 {
+        return (0.0, 0.0, 0.0);
+    }
+    let e = (-tau).exp();
+    (1.0 - (1.0 + tau) * e, tau * e, (1.0 - tau) * e)
 }
 
 /// Minimum-jerk blend and its first two derivatives in u.
@@ -136,6 +173,32 @@ impl Reference {
     /// Position, velocity and acceleration at time `t_s`.
     #[must_use]
     pub fn at(&self, t_s: f64) -> ReferencePoint {
+        match self.params.shape {
+            Shape::MinJerk => self.min_jerk_at(t_s),
+            Shape::FilteredStep => self.filtered_step_at(t_s),
+        }
+    }
+
+    /// The filtered-step trajectory: the start point plus every move's filtered step.
+    fn filtered_step_at(&self, t_s: f64) -> ReferencePoint {
+        let mut p = ReferencePoint {
+            pos_bt_m: self.legs[0].2,
+            vel_bt_mps: Vector3::zeros(),
+            acc_bt_mps2: Vector3::zeros(),
+        };
+        for &(t0, dur, from, to) in &self.legs {
+            let tau_s = dur / FILTERED_STEP_DURATION_OVER_TAU;
+            let (s, sd, sdd) = filtered_step((t_s - t0) / tau_s);
+            let d = to - from;
+            p.pos_bt_m += d * s;
+            p.vel_bt_mps += d * (sd / tau_s);
+            p.acc_bt_mps2 += d * (sdd / (tau_s * tau_s));
+        }
+        p
+    }
+
+    /// The minimum-jerk trajectory: the active move's blend.
+    fn min_jerk_at(&self, t_s: f64) -> ReferencePoint {
         // The active leg is the last one that has started (or the first, before any).
         let leg = self
             .legs
@@ -160,9 +223,17 @@ impl Reference {
 mod tests {
     use super::*;
 
+    fn min_jerk() -> Reference {
+        Reference::new(ReferenceParams {
+            shape: Shape::MinJerk,
+            ..ReferenceParams::default()
+        })
+        .unwrap()
+    }
+
     #[test]
     fn paper_waypoints_are_met() {
-        let r = Reference::paper();
+        let r = min_jerk();
         assert_eq!(r.at(0.0).pos_bt_m, Vector3::new(-40.56, 60.96, 6.46));
         assert_eq!(r.at(49.0).pos_bt_m, Vector3::new(-40.56, 60.96, 6.46));
         assert_eq!(r.at(115.0).pos_bt_m, Vector3::new(-40.56, 0.0, 6.46));
@@ -174,7 +245,7 @@ mod tests {
     /// and velocity/acceleration the derivatives of position.
     #[test]
     fn trajectory_is_c2_and_consistent() {
-        let r = Reference::paper();
+        let r = min_jerk();
         let h = 1e-6;
         for t in [50.0, 110.0, 125.0, 175.0, 600.0, 650.0] {
             let (a, b) = (r.at(t - h), r.at(t + h));
@@ -212,5 +283,36 @@ mod tests {
         };
         let e = Reference::new(p).unwrap_err().to_string();
         assert!(e.contains("lateral [50, 110]"), "{e}");
+    }
+
+    /// The filtered step: at rest exactly at the observation point before the first move,
+    /// velocity continuous and acceleration jumping to Delta / T^2 where a move starts
+    /// (the paper's z spikes), velocity and acceleration the derivatives of position, and
+    /// 98.3 % of each move done at its stated duration.
+    #[test]
+    fn filtered_step_starts_with_an_acceleration_jump_and_settles() {
+        let r = Reference::paper();
+        assert_eq!(r.params.shape, Shape::FilteredStep);
+        let obs = Vector3::from(r.params.observation_bt_m);
+        assert_eq!(r.at(50.0).pos_bt_m, obs);
+        let h = 1e-6;
+        let (a, b) = (r.at(50.0 - h), r.at(50.0 + h));
+        assert!((a.vel_bt_mps - b.vel_bt_mps).norm() < 1e-6);
+        let tau = 60.0 / FILTERED_STEP_DURATION_OVER_TAU;
+        let jump = (b.acc_bt_mps2 - a.acc_bt_mps2).y;
+        assert!((jump - (0.0 - 60.96) / (tau * tau)).abs() < 1e-4, "{jump}");
+        for t in [60.0, 80.0, 140.0, 160.0] {
+            let h = 1e-4;
+            let (a, m, b) = (r.at(t - h), r.at(t), r.at(t + h));
+            assert!(((b.pos_bt_m - a.pos_bt_m) / (2.0 * h) - m.vel_bt_mps).norm() < 1e-7);
+            assert!(((b.vel_bt_mps - a.vel_bt_mps) / (2.0 * h) - m.acc_bt_mps2).norm() < 1e-7);
+        }
+        let done = (r.at(110.0).pos_bt_m.y - obs.y) / (0.0 - obs.y);
+        assert!(
+            (done - (1.0 - 7.0 * (-6.0f64).exp())).abs() < 1e-12,
+            "{done}"
+        );
+        let contact = Vector3::from(r.params.contact_bt_m);
+        assert!((r.at(600.0).pos_bt_m - contact).norm() < 1e-9);
     }
 }

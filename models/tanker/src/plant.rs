@@ -309,9 +309,11 @@ pub fn evaluate(
         // r x P_T with the thrust line at (0, 0, Delta_z_T): nose-up for a low thrust line.
         moment_b_nm.y += params.engine.moment_arm_z_m * thrust_n * c_dt;
     }
-    // Eq. (4): I omega_dot = M - omega x (I omega). (The paper prints "+ I^-1 S(omega) I omega";
-    // with S(omega) x = omega x x the physical sign is minus; the free rigid-body test,
-    // which conserves angular momentum in I, pins it.)
+    // Eq. (4): omega_dot = I^-1 M + I^-1 S(omega) I omega. The paper's S is fixed by its
+    // Eqs. (3) and (7), R R_dot^T = -S(omega): S(a) b = -(a x b) = b x a, so
+    // S(omega) I omega = -(omega x I omega) and Eq. (4) is Euler's equation as printed,
+    // I omega_dot = M - omega x (I omega). The free rigid-body test (angular momentum in I
+    // conserved) checks the sign.
     let inertia = params.inertia();
     let omega_dot = params.inertia_inverse() * (moment_b_nm - omega.cross(&(inertia * omega)));
     // Euler form of Eq. (3), and Eq. (1) in still air.

@@ -44,11 +44,7 @@ pub fn series(record_dir: &Path, label: &str, m: &RunMeasures) -> Result<RunSeri
         rel_euler_deg: arr3(&rs, "euler_br_bt_rad", deg)?,
         wind_mps: arr3(&wk, "w_br_mps", id)?,
         wind_pqr_radps: arr3(&wk, "pqr_w_radps", id)?,
-        turn: if m.turn_steps.is_empty() {
-            0..n
-        } else {
-            m.turn_steps.clone()
-        },
+        turn: m.turns_steps().unwrap_or(0..n),
     })
 }
 

@@ -1,0 +1,201 @@
+//! Issue 17, Show 2 and 3: the two racetracks (`scenarios/racetrack-{right,left}.toml`),
+//! in-process: both complete with the receiver in contact through both U-turns, no effector
+//! on a limit for more than 0.1 s, the tanker's steady bank within 1 deg of the coordinated
+//! turn's, the heading back to the start; and the left-hand run is the mirror image of the
+//! right-hand one over the whole run, wake included.
+
+use refuel::paper::report_run;
+use refuel::report::measures::CONTACT_KEPT_RADIUS_M;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const EXE: &str = env!("CARGO_BIN_EXE_refuel");
+
+/// Largest |left - M right| allowed, relative to the column's largest magnitude (at least
+/// 1): the mirror is exact in the models (multiplying by -1 is exact), but the wake's
+/// sums over the receiver's span points and the two vortex filaments of a pair run in
+/// the other order in the mirror image, so rounding differs at 1e-16 and the closed loop
+/// carries it (1e-12 measured over 710 s).
+const MIRROR_TOLERANCE: f64 = 1e-9;
+
+/// Columns that change sign in the mirror image (the lateral ones), per topic.
+const LATERAL: [(&str, &[&str]); 6] = [
+    (
+        "receiver-state",
+        &[
+            "xi_bt_m_1",
+            "beta_rad",
+            "euler_br_bt_rad_0",
+            "euler_br_bt_rad_2",
+            "omega_br_bt_radps_0",
+            "omega_br_bt_radps_2",
+            "deflection_rad_0",
+            "deflection_rad_2",
+            "deflection_rad_4",
+            "prev_tanker_pos_i_m_1",
+            "prev_tanker_vel_bt_mps_1",
+            "prev_tanker_euler_rad_0",
+            "prev_tanker_euler_rad_2",
+            "prev_tanker_omega_radps_0",
+            "prev_tanker_omega_radps_2",
+            "prev_tanker_omega_dot_radps2_0",
+            "prev_tanker_omega_dot_radps2_2",
+        ],
+    ),
+    (
+        "receiver-control",
+        &[
+            "deflection_cmd_rad_0",
+            "deflection_cmd_rad_2",
+            "deflection_cmd_rad_4",
+            "error_integral_m_s_1",
+            "schedule_yaw_rate_radps",
+        ],
+    ),
+    (
+        "reference",
+        &[
+            "tanker_yaw_rate_cmd_radps",
+            "yaw_rate_step_radps",
+            "turn_lags_radps_0",
+            "turn_lags_radps_1",
+            "turn_lags_radps_2",
+            "turn_lags_radps_3",
+            "xi_ref_bt_m_1",
+            "xi_ref_vel_bt_mps_1",
+        ],
+    ),
+    (
+        "tanker-control",
+        &["aileron_rad", "rudder_rad", "error_integrals_2"],
+    ),
+    (
+        "tanker-state",
+        &[
+            "beta_rad",
+            "omega_bt_radps_0",
+            "omega_bt_radps_2",
+            "euler_bt_i_rad_0",
+            "euler_bt_i_rad_2",
+            "pos_i_m_1",
+            "vel_bt_mps_1",
+            "omega_dot_bt_radps2_0",
+            "omega_dot_bt_radps2_2",
+        ],
+    ),
+    (
+        "wake",
+        &[
+            "w_br_mps_1",
+            "w_dot_br_mps2_1",
+            "pqr_w_radps_0",
+            "pqr_w_radps_2",
+        ],
+    ),
+];
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("refuel-racetrack-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run(direction: &str) -> PathBuf {
+    let out = scratch(direction);
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("../scenarios/racetrack-{direction}.toml"));
+    let o = Command::new(EXE)
+        .args(["run", "--in-process", "--no-figures", "--scenario"])
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+/// `record/<topic>.csv` as named columns.
+fn columns(dir: &Path, topic: &str) -> BTreeMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(dir.join("record").join(format!("{topic}.csv"))).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let mut cols: BTreeMap<String, Vec<f64>> =
+        header.iter().map(|h| (h.clone(), Vec::new())).collect();
+    for l in lines {
+        for (h, v) in header.iter().zip(l.split(',')) {
+            cols.get_mut(h).unwrap().push(v.parse().unwrap());
+        }
+    }
+    cols
+}
+
+#[test]
+fn racetracks_keep_contact_through_both_turns_and_left_mirrors_right() {
+    let (right, left) = (run("right"), run("left"));
+    for (dir, sign) in [(&right, 1.0), (&left, -1.0)] {
+        let r = report_run(dir, false).unwrap();
+        let m = &r.measures;
+        assert_eq!(m.turns.len(), 2, "two U-turns");
+        let c = m.contact.expect("contact reached");
+        assert!(
+            c.kept() && c.window_s.0 < m.turns[0].window_s.0,
+            "contact within {CONTACT_KEPT_RADIUS_M} m from before turn 1 to the fly-away: {c:?}"
+        );
+        assert!(c.window_s.1 >= m.turns[1].window_s.1);
+        assert!(m.limits_ok(0.1), "limit dwell {:?}", m.limit_dwell_s);
+        for tm in &m.turns {
+            assert!(tm.rolled_out_s.is_some(), "rolled out before the fly-away");
+            assert_eq!(tm.rate_dps.signum(), sign);
+            let ideal = tm.coordinated_bank_deg;
+            assert!(
+                (tm.steady_bank_deg.min - ideal).abs() < 1.0
+                    && (tm.steady_bank_deg.max - ideal).abs() < 1.0,
+                "steady bank {:?} vs {ideal} deg",
+                tm.steady_bank_deg
+            );
+        }
+        // Two U-turns the same way: the heading comes back to the start's (+-360 deg).
+        let psi = &columns(dir, "tanker-state")["euler_bt_i_rad_2"];
+        let turned = (psi[psi.len() - 1] - psi[0]).to_degrees();
+        assert!(
+            (turned - sign * 360.0).abs() < 0.5,
+            "heading change {turned} deg"
+        );
+    }
+    let mut worst: (f64, String) = (0.0, String::new());
+    for (topic, lateral) in LATERAL {
+        let (a, b) = (columns(&right, topic), columns(&left, topic));
+        assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+        for (name, x) in &a {
+            let y = &b[name];
+            assert_eq!(x.len(), y.len());
+            let s = if lateral.contains(&name.as_str()) {
+                -1.0
+            } else {
+                1.0
+            };
+            let scale = x.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            for (xi, yi) in x.iter().zip(y) {
+                let e = (yi - s * xi).abs() / scale;
+                assert!(e <= MIRROR_TOLERANCE, "{topic}/{name}: {yi} vs {}", s * xi);
+                if e > worst.0 {
+                    worst = (e, format!("{topic}/{name}"));
+                }
+            }
+        }
+    }
+    eprintln!(
+        "left vs mirrored right: largest relative difference {:e} ({})",
+        worst.0, worst.1
+    );
+    for d in [right, left] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
