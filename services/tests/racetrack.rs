@@ -6,94 +6,20 @@
 
 use refuel::paper::report_run;
 use refuel::report::measures::CONTACT_KEPT_RADIUS_M;
+use refuel::report::mirror::mirror_difference;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const EXE: &str = env!("CARGO_BIN_EXE_refuel");
 
-/// Largest |left - M right| allowed, relative to the column's largest magnitude (at least
-/// 1): the mirror is exact in the models (multiplying by -1 is exact), but the wake's
+/// Largest |left - M right| allowed (`refuel::report::mirror`: lateral columns change sign,
+/// the rest stay), relative to the column's largest magnitude (at least 1): the mirror is
+/// exact in the models (multiplying by -1 is exact), but the wake's
 /// sums over the receiver's span points and the two vortex filaments of a pair run in
 /// the other order in the mirror image, so rounding differs at 1e-16 and the closed loop
 /// carries it (1e-12 measured over 710 s).
 const MIRROR_TOLERANCE: f64 = 1e-9;
-
-/// Columns that change sign in the mirror image (the lateral ones), per topic.
-const LATERAL: [(&str, &[&str]); 6] = [
-    (
-        "receiver-state",
-        &[
-            "xi_bt_m_1",
-            "beta_rad",
-            "euler_br_bt_rad_0",
-            "euler_br_bt_rad_2",
-            "omega_br_bt_radps_0",
-            "omega_br_bt_radps_2",
-            "deflection_rad_0",
-            "deflection_rad_2",
-            "deflection_rad_4",
-            "prev_tanker_pos_i_m_1",
-            "prev_tanker_vel_bt_mps_1",
-            "prev_tanker_euler_rad_0",
-            "prev_tanker_euler_rad_2",
-            "prev_tanker_omega_radps_0",
-            "prev_tanker_omega_radps_2",
-            "prev_tanker_omega_dot_radps2_0",
-            "prev_tanker_omega_dot_radps2_2",
-        ],
-    ),
-    (
-        "receiver-control",
-        &[
-            "deflection_cmd_rad_0",
-            "deflection_cmd_rad_2",
-            "deflection_cmd_rad_4",
-            "error_integral_m_s_1",
-            "schedule_yaw_rate_radps",
-        ],
-    ),
-    (
-        "reference",
-        &[
-            "tanker_yaw_rate_cmd_radps",
-            "yaw_rate_step_radps",
-            "turn_lags_radps_0",
-            "turn_lags_radps_1",
-            "turn_lags_radps_2",
-            "turn_lags_radps_3",
-            "xi_ref_bt_m_1",
-            "xi_ref_vel_bt_mps_1",
-        ],
-    ),
-    (
-        "tanker-control",
-        &["aileron_rad", "rudder_rad", "error_integrals_2"],
-    ),
-    (
-        "tanker-state",
-        &[
-            "beta_rad",
-            "omega_bt_radps_0",
-            "omega_bt_radps_2",
-            "euler_bt_i_rad_0",
-            "euler_bt_i_rad_2",
-            "pos_i_m_1",
-            "vel_bt_mps_1",
-            "omega_dot_bt_radps2_0",
-            "omega_dot_bt_radps2_2",
-        ],
-    ),
-    (
-        "wake",
-        &[
-            "w_br_mps_1",
-            "w_dot_br_mps2_1",
-            "pqr_w_radps_0",
-            "pqr_w_radps_2",
-        ],
-    ),
-];
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("refuel-racetrack-{}-{name}", std::process::id()));
@@ -169,32 +95,10 @@ fn racetracks_keep_contact_through_both_turns_and_left_mirrors_right() {
             "heading change {turned} deg"
         );
     }
-    let mut worst: (f64, String) = (0.0, String::new());
-    for (topic, lateral) in LATERAL {
-        let (a, b) = (columns(&right, topic), columns(&left, topic));
-        assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
-        for (name, x) in &a {
-            let y = &b[name];
-            assert_eq!(x.len(), y.len());
-            let s = if lateral.contains(&name.as_str()) {
-                -1.0
-            } else {
-                1.0
-            };
-            let scale = x.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-            for (xi, yi) in x.iter().zip(y) {
-                let e = (yi - s * xi).abs() / scale;
-                assert!(e <= MIRROR_TOLERANCE, "{topic}/{name}: {yi} vs {}", s * xi);
-                if e > worst.0 {
-                    worst = (e, format!("{topic}/{name}"));
-                }
-            }
-        }
-    }
-    eprintln!(
-        "left vs mirrored right: largest relative difference {:e} ({})",
-        worst.0, worst.1
-    );
+    let d = mirror_difference(&right, &left).unwrap();
+    eprintln!("left vs mirrored right: {d:?}");
+    assert!(d.columns > 90 && d.steps == 71_000, "{d:?}");
+    assert!(d.relative <= MIRROR_TOLERANCE, "{d:?}");
     for d in [right, left] {
         std::fs::remove_dir_all(d).unwrap();
     }

@@ -77,6 +77,15 @@ pub struct GeometryParams {
     pub chord_m: f64,
     /// Nozzle position on the body x axis from the c.g., m (negative: aft) (E).
     pub nozzle_x_m: f64,
+    /// Quarter-chord sweep of the wing, deg (C from an E leading-edge sweep and taper).
+    pub wing_sweep_deg: f64,
+    /// Wing dihedral, deg (E).
+    pub wing_dihedral_deg: f64,
+    /// Distance from the c.g. aft to the wing's aerodynamic centre, m (C: the static
+    /// margin -Cm_alpha / CL_alpha of the chord).
+    pub ac_aft_of_cg_m: f64,
+    /// Spanwise station of the mean aerodynamic chord over the semi-span (C from the taper).
+    pub mac_station_over_semispan: f64,
 }
 
 /// First-order engine with constant maximum thrust (paper Sec. III).
@@ -324,6 +333,38 @@ impl ReceiverParams {
                 });
             }
         }
+        let g = &self.geometry;
+        let wing: [(&'static str, f64, f64, f64); 4] = [
+            ("geometry.wing_sweep_deg", g.wing_sweep_deg, -75.0, 75.0),
+            (
+                "geometry.wing_dihedral_deg",
+                g.wing_dihedral_deg,
+                -45.0,
+                45.0,
+            ),
+            (
+                "geometry.ac_aft_of_cg_m",
+                g.ac_aft_of_cg_m,
+                -g.chord_m,
+                g.chord_m,
+            ),
+            (
+                "geometry.mac_station_over_semispan",
+                g.mac_station_over_semispan,
+                0.0,
+                1.0,
+            ),
+        ];
+        for (key, value, lo, hi) in wing {
+            if !(value.is_finite() && (lo..=hi).contains(&value)) {
+                return Err(ParamsError::Range {
+                    path: path.to_owned(),
+                    key,
+                    value,
+                    limits: "sweep in -75..75 deg, dihedral in -45..45 deg, a.c. within one chord of the c.g., MAC station in 0..1",
+                });
+            }
+        }
         let d = &self.design;
         if !(d.speeds_mps[0] > 0.0 && d.speeds_mps[1] > d.speeds_mps[0]) {
             return Err(ParamsError::Range {
@@ -407,6 +448,15 @@ mod tests {
         // MODEL-DATA.md: K = 1/(pi e AR), e = 0.9, is about 0.20.
         let k = 1.0 / (std::f64::consts::PI * 0.9 * p.aspect_ratio());
         assert!((k - p.aero.k_induced).abs() < 0.01, "{k}");
+    }
+
+    /// The a.c. offset in the data file is the one the pitch derivatives imply: the
+    /// static margin -Cm_alpha / CL_alpha times the chord (to the file's 1 mm).
+    #[test]
+    fn ac_offset_matches_the_static_margin_of_the_derivatives() {
+        let p = ReceiverParams::load_default().unwrap();
+        let sm = -p.aero.cm_alpha / p.aero.cl_alpha * p.geometry.chord_m;
+        assert!((p.geometry.ac_aft_of_cg_m - sm).abs() < 1e-3, "{sm}");
     }
 
     #[test]

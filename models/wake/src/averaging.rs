@@ -1,8 +1,9 @@
 //! The averaging of the induced wind over the receiver (paper Sec. IV; the original
 //! weighting is unpublished, this is the reconstruction of MODEL-DATA.md).
 //!
-//! Sample points lie on three lines through the receiver c.g. in B_R: the wing span
-//! (along y), the fuselage (along x) and the fin (along -z, `fin_arm` aft). The effective
+//! Sample points lie on three lines in B_R: the wing span (along y, on the swept and
+//! dihedralled quarter-chord line through the wing's aerodynamic centre, [`WingLine`]), the
+//! fuselage (along x through the c.g.) and the fin (along -z, `fin_arm` aft). The effective
 //! wind W is a set of line means (Wx, Wz over the span; Wy over fuselage and fin); the
 //! rotational wind terms are least-squares slopes, the discrete form of
 //! Pw = (12/b^3) int w y dy, Qw = -(12/l^3) int w x dx, Rw = (12/l^3) int v x dx,
@@ -11,6 +12,8 @@
 //! linear combination of the point velocities, so each point carries five weights.
 
 use crate::params::ReceiverLines;
+#[cfg(doc)]
+use crate::params::WingLine;
 
 /// Sample points in B_R (relative to the receiver c.g.) and their averaging weights.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,9 +79,10 @@ impl SamplePoints {
             w_r: vec![0.0; n],
         };
         for y in midpoints(lines.span_m, ns) {
-            p.x_m.push(0.0);
+            let [x, y, z] = lines.wing.point_m(y, lines.span_m);
+            p.x_m.push(x);
             p.y_m.push(y);
-            p.z_m.push(0.0);
+            p.z_m.push(z);
         }
         for x in midpoints(lines.fuselage_length_m, nf) {
             p.x_m.push(x);

@@ -146,8 +146,45 @@ pub struct SwitchParams {
     pub ramp_duration_s: f64,
 }
 
-/// The receiver's averaging lines in B_R: wing span (along y), fuselage (along x) and fin
-/// (along -z, at `fin_arm_m` aft of the c.g.), all through the receiver c.g.
+/// Where the receiver's span line lies (paper Sec. IV: "the wing's sweep angle and
+/// dihedral angle and the relative distance between the center of mass of the aircraft and
+/// the aerodynamic center of the wing"). All zero: the span line passes straight through the
+/// c.g. along y. Values for the ICE: `data/aircraft/ice.toml` `[geometry]`, set by the
+/// services from there.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WingLine {
+    /// Quarter-chord sweep, deg (positive: tips aft).
+    pub sweep_deg: f64,
+    /// Dihedral, deg (positive: tips up, i.e. towards -z in B_R).
+    pub dihedral_deg: f64,
+    /// Distance from the c.g. aft to the wing's aerodynamic centre, m.
+    pub ac_aft_of_cg_m: f64,
+    /// Spanwise station of the mean aerodynamic chord as a fraction of the semi-span (where
+    /// the quarter-chord line passes through the aerodynamic centre).
+    pub mac_station_over_semispan: f64,
+}
+
+impl WingLine {
+    /// The point of the span line at spanwise station `y_m`, in B_R about the c.g.: on
+    /// the swept quarter-chord line through the aerodynamic centre at the MAC station,
+    /// raised by the dihedral, `(x_apex - |y| tan(sweep), y, -|y| tan(dihedral))` with
+    /// `x_apex = -ac_aft + y_mac tan(sweep)` (the tanker's horseshoes are placed alike).
+    #[must_use]
+    pub fn point_m(&self, y_m: f64, span_m: f64) -> [f64; 3] {
+        let ts = self.sweep_deg.to_radians().tan();
+        let y_mac = self.mac_station_over_semispan * 0.5 * span_m;
+        let x_apex = -self.ac_aft_of_cg_m + y_mac * ts;
+        [
+            x_apex - y_m.abs() * ts,
+            y_m,
+            -y_m.abs() * self.dihedral_deg.to_radians().tan(),
+        ]
+    }
+}
+
+/// The receiver's averaging lines in B_R: wing span (along y, placed by [`WingLine`]),
+/// fuselage (along x through the c.g.) and fin (along -z, at `fin_arm_m` aft of the c.g.).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReceiverLines {
@@ -165,6 +202,9 @@ pub struct ReceiverLines {
     pub fin_height_m: f64,
     /// Number of sample points along the fin (0 for a tailless receiver).
     pub fin_points: usize,
+    /// Sweep, dihedral and a.c. offset of the span line (default: through the c.g.).
+    #[serde(default)]
+    pub wing: WingLine,
 }
 
 impl ReceiverLines {
@@ -337,6 +377,36 @@ impl WakeParams {
                 "receiver.fuselage_length_m",
                 r.fuselage_length_m,
                 "must be positive",
+            );
+        }
+        let wl = &r.wing;
+        if !(-75.0..75.0).contains(&wl.sweep_deg) {
+            return err(
+                "receiver.wing.sweep_deg",
+                wl.sweep_deg,
+                "must lie in (-75, 75) deg",
+            );
+        }
+        if !(-45.0..45.0).contains(&wl.dihedral_deg) {
+            return err(
+                "receiver.wing.dihedral_deg",
+                wl.dihedral_deg,
+                "must lie in (-45, 45) deg",
+            );
+        }
+        let half = 0.5 * r.fuselage_length_m;
+        if !(-half..=half).contains(&wl.ac_aft_of_cg_m) {
+            return err(
+                "receiver.wing.ac_aft_of_cg_m",
+                wl.ac_aft_of_cg_m,
+                "must lie within half the fuselage length of the c.g.",
+            );
+        }
+        if !(0.0..=1.0).contains(&wl.mac_station_over_semispan) {
+            return err(
+                "receiver.wing.mac_station_over_semispan",
+                wl.mac_station_over_semispan,
+                "must lie in [0, 1]",
             );
         }
         if r.fin_points > 0 && !positive(r.fin_height_m) {

@@ -1,5 +1,5 @@
 //! The averaging returns value and slopes of an exactly linear field (issue 5, show 3).
-use refuel_wake::params::ReceiverLines;
+use refuel_wake::params::{ReceiverLines, WingLine};
 use refuel_wake::SamplePoints;
 
 fn lines(fin_points: usize) -> ReceiverLines {
@@ -11,6 +11,7 @@ fn lines(fin_points: usize) -> ReceiverLines {
         fin_arm_m: 4.0,
         fin_height_m: 3.0,
         fin_points,
+        wing: WingLine::default(),
     }
 }
 
@@ -96,4 +97,49 @@ fn points_lie_on_their_lines_with_the_configured_counts() {
         "fin points up to its height: {fin_top}"
     );
     assert!(sp.x_m[20..].iter().all(|&x| x == -4.0));
+}
+
+/// A swept, dihedralled span line through an a.c. aft of the c.g. (issue 17): the span
+/// means are the field at the line's centroid, and the slopes stay exact, because the
+/// line's x and z are even in y (symmetric points), so they do not leak into dw/dy.
+#[test]
+fn a_swept_span_line_averages_at_its_centroid_with_exact_slopes() {
+    let wing = WingLine {
+        sweep_deg: 59.0,
+        dihedral_deg: 5.0,
+        ac_aft_of_cg_m: 0.31,
+        mac_station_over_semispan: 0.36,
+    };
+    let l = ReceiverLines { wing, ..lines(0) };
+    let sp = SamplePoints::new(&l);
+    let ns = l.span_points;
+    let cx = sp.x_m[..ns].iter().sum::<f64>() / ns as f64;
+    let cz = sp.z_m[..ns].iter().sum::<f64>() / ns as f64;
+    assert!(cx < -1.0 && cz < 0.0, "centroid aft and up: {cx} {cz}");
+    // The quarter-chord line passes through the a.c. at the MAC station.
+    let y_mac = 0.36 * 0.5 * 11.4;
+    assert!((wing.point_m(y_mac, 11.4)[0] + 0.31).abs() < 1e-12);
+    assert_eq!(wing.point_m(-2.0, 11.4)[0], wing.point_m(2.0, 11.4)[0]);
+    let v0 = [0.7, -2.3, 5.1];
+    let g = [
+        [0.013, -0.02, 0.004],
+        [0.031, 0.017, -0.05],
+        [-0.047, 0.062, 0.009],
+    ];
+    let [u, v, w] = linear_field(&sp, v0, g);
+    let e = sp.average(&u, &v, &w);
+    close(
+        e.w_br_mps[0],
+        v0[0] + g[0][0] * cx + g[0][2] * cz,
+        "Wx at the centroid",
+    );
+    close(
+        e.w_br_mps[2],
+        v0[2] + g[2][0] * cx + g[2][2] * cz,
+        "Wz at the centroid",
+    );
+    close(e.w_br_mps[1], v0[1], "Wy over the fuselage");
+    close(e.pqr_w_radps[0], g[2][1], "Pw = dw/dy");
+    close(e.pqr_w_radps[1], -g[2][0], "Qw = -dw/dx");
+    close(e.pqr_w_radps[2], g[1][0], "Rw = dv/dx");
 }

@@ -8,7 +8,8 @@
 //!
 //! The tanker is the KC-135R of `data/aircraft/kc135r.toml` trimmed straight and level at
 //! 200 m/s and 7010 m (the paper's refuelling condition), with the wake at full strength
-//! (after the switch-on ramp).
+//! (after the switch-on ramp). The receiver's span line is its swept wing line
+//! (`data/aircraft/ice.toml` `[geometry]`), or straight through its c.g. with `--through-cg`.
 
 use anyhow::{ensure, Context};
 use refuel_plots::wake::{lateral_sweep, plane_map, Marker, PlaneField};
@@ -39,6 +40,10 @@ pub struct WakeArgs {
     /// Wake parameter file (default: the built-in `data/wake.toml`).
     #[arg(long)]
     pub params: Option<PathBuf>,
+    /// Average on a span line straight through the receiver's c.g. instead of its swept
+    /// wing line (`[geometry]` of data/aircraft/ice.toml).
+    #[arg(long)]
+    pub through_cg: bool,
 }
 
 /// Parses `X,Y,Z` (three comma-separated numbers, metres).
@@ -213,10 +218,15 @@ pub fn write_maps(params: &WakeParams, out: &Path) -> anyhow::Result<Vec<PathBuf
 
 /// Runs `refuel wake`.
 pub fn run(args: WakeArgs) -> anyhow::Result<ExitCode> {
-    let params = match &args.params {
+    let mut params = match &args.params {
         Some(p) => WakeParams::from_file(p)?,
         None => WakeParams::project_default(),
     };
+    if !args.through_cg {
+        params.receiver.wing = crate::physics::vortex::receiver_wing_line(
+            &refuel_receiver::params::ReceiverParams::load_default()?,
+        );
+    }
     ensure!(
         args.at.is_some() || args.map,
         "refuel wake: give --at X,Y,Z or --map"

@@ -5,9 +5,23 @@ use super::build_error;
 use super::convert::tanker_motion;
 use crate::runtime::participant::{BuildContext, BuildError, Participant, StepError};
 use nalgebra::Vector3;
+use refuel_receiver::params::ReceiverParams;
 use refuel_schema::physics::{ReceiverState, TankerState, Wake as WakeSample};
+use refuel_wake::params::WingLine;
 use refuel_wake::{Wake, WakeParams, WindRate};
 use serde::Deserialize;
+
+/// Where the receiver's span line for the averaging lies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AveragingLines {
+    /// On the receiver's swept quarter-chord line through its wing's aerodynamic centre,
+    /// with its dihedral (`[geometry]` of the receiver's data file; paper Sec. IV).
+    #[default]
+    WingGeometry,
+    /// Straight through the c.g. along y (refuel before issue 17; kept for comparison).
+    ThroughCg,
+}
 
 /// `[roles.vortex.params]`.
 #[derive(Debug, Deserialize)]
@@ -17,6 +31,23 @@ pub struct VortexParams {
     pub wake: Option<String>,
     /// Override of the switch-on time, s (paper: 10).
     pub on_time_s: Option<f64>,
+    /// Receiver data file whose wing geometry places the span line (default: the
+    /// embedded data/aircraft/ice.toml).
+    pub receiver_aircraft: Option<String>,
+    /// `"wing-geometry"` (default) or `"through-cg"`.
+    pub averaging_lines: Option<AveragingLines>,
+}
+
+/// The receiver's span line from its data file (sweep, dihedral, a.c. offset, MAC station).
+#[must_use]
+pub fn receiver_wing_line(p: &ReceiverParams) -> WingLine {
+    let g = &p.geometry;
+    WingLine {
+        sweep_deg: g.wing_sweep_deg,
+        dihedral_deg: g.wing_dihedral_deg,
+        ac_aft_of_cg_m: g.ac_aft_of_cg_m,
+        mac_station_over_semispan: g.mac_station_over_semispan,
+    }
 }
 
 /// The vortex service.
@@ -42,6 +73,17 @@ impl Participant for WakeVortexService {
             super::check_range(ctx, "on_time_s", t, 0.0, 1.0e6)?;
             params.switch.on_time_s = t;
         }
+        params.receiver.wing = match p.averaging_lines.unwrap_or_default() {
+            AveragingLines::ThroughCg => WingLine::default(),
+            AveragingLines::WingGeometry => {
+                let r = match &p.receiver_aircraft {
+                    Some(f) => ReceiverParams::from_file(&super::resolve(ctx, f)),
+                    None => ReceiverParams::load_default(),
+                }
+                .map_err(|e| build_error(ctx, e))?;
+                receiver_wing_line(&r)
+            }
+        };
         Ok(Self {
             wake: Wake::new(params),
             rate: WindRate::new(ctx.dt_s),

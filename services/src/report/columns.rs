@@ -7,6 +7,7 @@ use std::path::Path;
 /// One `record/<topic>.csv`, column-major.
 #[derive(Debug, Clone)]
 pub struct Columns {
+    names: Vec<String>,
     index: HashMap<String, usize>,
     data: Vec<Vec<f64>>,
 }
@@ -38,7 +39,14 @@ impl Columns {
                 data[i].push(v);
             }
         }
-        Ok(Self { index, data })
+        let names = headers.iter().map(str::to_string).collect();
+        Ok(Self { names, index, data })
+    }
+
+    /// The column names, in the file's order.
+    #[must_use]
+    pub fn names(&self) -> Vec<&str> {
+        self.names.iter().map(String::as_str).collect()
     }
 
     /// Number of rows.

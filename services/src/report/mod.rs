@@ -5,6 +5,7 @@
 pub mod columns;
 pub mod figures;
 pub mod measures;
+pub mod mirror;
 pub mod summary;
 
 pub use measures::RunMeasures;
