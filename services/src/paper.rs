@@ -26,6 +26,18 @@ pub const SCENARIOS: [[&str; 3]; 3] = [
     ],
 ];
 
+/// `scenarios/racetrack-{right,left}.toml`, by name.
+pub const RACETRACKS: [(&str, &str); 2] = [
+    (
+        "racetrack-right",
+        include_str!("../../scenarios/racetrack-right.toml"),
+    ),
+    (
+        "racetrack-left",
+        include_str!("../../scenarios/racetrack-left.toml"),
+    ),
+];
+
 /// The embedded scenario text of tanker case `t` and allocation `a` (both 1..=3).
 pub fn scenario_text(t: u8, a: u8) -> Result<&'static str> {
     anyhow::ensure!(

@@ -18,7 +18,7 @@ const EXE: &str = env!("CARGO_BIN_EXE_refuel");
 /// exact in the models (multiplying by -1 is exact), but the wake's
 /// sums over the receiver's span points and the two vortex filaments of a pair run in
 /// the other order in the mirror image, so rounding differs at 1e-16 and the closed loop
-/// carries it (1e-12 measured over 710 s).
+/// carries it (under 1e-12 measured over 710 s).
 const MIRROR_TOLERANCE: f64 = 1e-9;
 
 fn scratch(name: &str) -> PathBuf {

@@ -110,6 +110,57 @@ fn emit(text: String) -> Result<()> {
     }
 }
 
+/// One tanker case flown alone (plant and autopilot, no receiver): what `refuel design
+/// tanker --figures` reports and draws.
+pub struct TankerTurn {
+    /// The case.
+    pub case: TankerCase,
+    /// Heading change over the run, deg.
+    pub heading_change_deg: f64,
+    /// Altitude change from the commanded altitude over the run, m.
+    pub altitude_m: (f64, f64),
+    /// Largest |bank|, deg.
+    pub max_bank_deg: f64,
+    /// Largest |pitch|, deg.
+    pub max_pitch_deg: f64,
+    /// The recorded run.
+    pub trace: refuel_tanker::sim::TurnTrace,
+}
+
+/// Flies the three tanker cases with the turn step on at `t_on_s`.
+pub fn tanker_turns(
+    params: &TankerParams,
+    design: &AutopilotDesign,
+    t_on_s: f64,
+) -> Result<Vec<TankerTurn>> {
+    let autopilot = design.autopilot();
+    TankerCase::ALL
+        .into_iter()
+        .map(|case| {
+            let cfg = SimConfig::paper(case, t_on_s);
+            let tr = simulate(params, &autopilot, &cfg)
+                .with_context(|| format!("tanker case {}", case.number()))?;
+            let (h_lo, h_hi) = tr
+                .altitude_m
+                .iter()
+                .map(|h| h - cfg.altitude_m)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                    (a.min(x), b.max(x))
+                });
+            let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            let n = tr.t_s.len();
+            Ok(TankerTurn {
+                case,
+                heading_change_deg: (tr.psi_rad[n - 1] - tr.psi_rad[0]).to_degrees(),
+                altitude_m: (h_lo, h_hi),
+                max_bank_deg: max_abs(&tr.phi_rad).to_degrees(),
+                max_pitch_deg: max_abs(&tr.theta_rad).to_degrees(),
+                trace: tr,
+            })
+        })
+        .collect()
+}
+
 /// Flies the three tanker cases (turn on at `t_on_s`) and writes Figs. 1-2 into `dir`;
 /// returns one summary line per case and one per file written.
 fn tanker_figures(
@@ -118,29 +169,19 @@ fn tanker_figures(
     t_on_s: f64,
     dir: &Path,
 ) -> Result<Vec<String>> {
-    let autopilot = design.autopilot();
     let mut series = Vec::new();
     let mut lines = Vec::new();
-    for case in TankerCase::ALL {
-        let cfg = SimConfig::paper(case, t_on_s);
-        let tr = simulate(params, &autopilot, &cfg)
-            .with_context(|| format!("tanker case {}", case.number()))?;
+    for turn in tanker_turns(params, design, t_on_s)? {
+        let (case, tr) = (turn.case, &turn.trace);
         let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
-        let (h_lo, h_hi) = tr
-            .altitude_m
-            .iter()
-            .map(|h| h - cfg.altitude_m)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                (a.min(x), b.max(x))
-            });
-        let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        let n = tr.t_s.len();
         lines.push(format!(
-            "tanker case {}: heading change {:.3} deg, altitude {h_lo:+.3} .. {h_hi:+.3} m, max bank {:.2} deg, max pitch {:.2} deg",
+            "tanker case {}: heading change {:.3} deg, altitude {:+.3} .. {:+.3} m, max bank {:.2} deg, max pitch {:.2} deg",
             case.number(),
-            (tr.psi_rad[n - 1] - tr.psi_rad[0]).to_degrees(),
-            max_abs(&tr.phi_rad).to_degrees(),
-            max_abs(&tr.theta_rad).to_degrees(),
+            turn.heading_change_deg,
+            turn.altitude_m.0,
+            turn.altitude_m.1,
+            turn.max_bank_deg,
+            turn.max_pitch_deg,
         ));
         let filter = if case == TankerCase::Three {
             "1/(10s+1)^2"

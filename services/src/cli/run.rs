@@ -2,7 +2,9 @@
 //! paper's scenarios `summary.md` and `figures/`.
 //!
 //! Without `--scenario` it runs one of the paper's nine embedded scenarios (default: tanker
-//! case 1, allocation case 1); `--all` runs the nine and writes one comparison table.
+//! case 1, allocation case 1); `--all` runs the nine and writes one comparison table;
+//! `--study` runs the study behind the README's results (`crate::report::study`) and
+//! writes its markdown blocks, splicing them into the files given with `--splice`.
 
 use crate::launcher::{self, RunOptions};
 use crate::paper;
@@ -29,6 +31,14 @@ pub struct RunArgs {
     /// Run all nine paper cases into `DIR/paper-t<T>-a<A>/` and write `DIR/comparison.md`.
     #[arg(long, requires = "out", conflicts_with_all = ["scenario", "tanker_case", "allocation"])]
     pub all: bool,
+    /// Run the study behind the README's results into `DIR/<run>/` (the nine cases, the
+    /// case-2 attribution variants, the racetracks, the shape and averaging comparisons)
+    /// and write `DIR/readme/<block>.md`.
+    #[arg(long, requires = "out", conflicts_with_all = ["scenario", "tanker_case", "allocation", "all"])]
+    pub study: bool,
+    /// With `--study`: rewrite the `<!-- paper-table:begin NAME -->` blocks of FILE in place.
+    #[arg(long, value_name = "FILE", requires = "study")]
+    pub splice: Vec<PathBuf>,
     /// Output directory (default `runs/<UTC timestamp>-<scenario>/`).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -70,6 +80,10 @@ pub fn run(registry: &Registry, args: &RunArgs) -> anyhow::Result<ExitCode> {
     if args.all {
         let dir = args.out.clone().context("--all needs --out DIR")?;
         return run_all(registry, args, overrides, &dir);
+    }
+    if args.study {
+        let dir = args.out.clone().context("--study needs --out DIR")?;
+        return run_study(registry, args, overrides, &dir);
     }
     let (scenario, out) = match &args.scenario {
         Some(s) => (s.clone(), args.out.clone()),
@@ -180,5 +194,85 @@ fn run_all(
         }
     }
     println!("comparison: {}", dir.join("comparison.md").display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_study(
+    registry: &Registry,
+    args: &RunArgs,
+    overrides: Overrides,
+    dir: &Path,
+) -> anyhow::Result<ExitCode> {
+    use crate::report::study::{self, Study, TankerTurnNumbers, WakeNumbers};
+    let mut runs = std::collections::BTreeMap::new();
+    for r in study::runs()? {
+        let out = dir.join(&r.name);
+        if out.exists() {
+            bail!("{} exists: --study writes fresh run directories; remove it or choose another --out", out.display());
+        }
+        std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+        for (name, text) in &r.files {
+            std::fs::write(out.join(name), text).with_context(|| format!("writing {name}"))?;
+        }
+        let scenario = out.join("scenario.toml");
+        std::fs::write(&scenario, &r.scenario).context("writing scenario.toml")?;
+        eprintln!("refuel run --study: {}", r.name);
+        launcher::run(
+            registry,
+            &RunOptions {
+                scenario,
+                out: Some(out.clone()),
+                overrides,
+                in_process: args.in_process,
+                pace: args.pace,
+            },
+        )?;
+        let rep = paper::report_run(&out, !args.no_figures)?;
+        println!("{}: {}", r.name, paper::one_line(&rep));
+        runs.insert(r.name, rep);
+    }
+    let mirror = crate::report::mirror::mirror_difference(
+        &dir.join("racetrack-right"),
+        &dir.join("racetrack-left"),
+    )?;
+    let tanker = refuel_tanker::params::TankerParams::kc135r();
+    let design = refuel_tanker::autopilot::AutopilotDesign::paper(&tanker)?;
+    let tanker_turns = super::design::tanker_turns(&tanker, &design, 200.0)?
+        .iter()
+        .map(|t| TankerTurnNumbers {
+            case: t.case.number(),
+            heading_change_deg: t.heading_change_deg,
+            altitude_m: t.altitude_m,
+            max_bank_deg: t.max_bank_deg,
+        })
+        .collect();
+    let wp = super::wake::wake_params(None, false)?;
+    let wake = WakeNumbers::new(wp.wing.span_m, |p| {
+        let r = super::wake::at_report(&wp, p);
+        (r.induced, r.w, [r.p, r.q, r.r])
+    });
+    let blocks = study::blocks(&Study {
+        runs,
+        mirror,
+        tanker_turns,
+        wake,
+    })?;
+    let readme = dir.join("readme");
+    std::fs::create_dir_all(&readme)?;
+    let mut all = String::from("# refuel: the study behind the README's results\n\n");
+    for (name, text) in &blocks {
+        std::fs::write(readme.join(format!("{name}.md")), text)?;
+        all.push_str(&format!("## {name}\n\n{text}\n\n"));
+    }
+    std::fs::write(dir.join("study.md"), all).context("writing study.md")?;
+    for file in &args.splice {
+        let text =
+            std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+        let spliced = study::splice(&text, &blocks)
+            .with_context(|| format!("splicing {}", file.display()))?;
+        std::fs::write(file, spliced).with_context(|| format!("writing {}", file.display()))?;
+        println!("rewrote the paper-table blocks of {}", file.display());
+    }
+    println!("study: {}", dir.join("study.md").display());
     Ok(ExitCode::SUCCESS)
 }

@@ -216,17 +216,25 @@ pub fn write_maps(params: &WakeParams, out: &Path) -> anyhow::Result<Vec<PathBuf
     Ok(paths)
 }
 
-/// Runs `refuel wake`.
-pub fn run(args: WakeArgs) -> anyhow::Result<ExitCode> {
-    let mut params = match &args.params {
+/// The wake parameters of `file` (default: the built-in `data/wake.toml`) with the
+/// receiver's span line on its swept wing line from `data/aircraft/ice.toml`, or through
+/// its c.g. (`through_cg`).
+pub fn wake_params(file: Option<&Path>, through_cg: bool) -> anyhow::Result<WakeParams> {
+    let mut params = match file {
         Some(p) => WakeParams::from_file(p)?,
         None => WakeParams::project_default(),
     };
-    if !args.through_cg {
+    if !through_cg {
         params.receiver.wing = crate::physics::vortex::receiver_wing_line(
             &refuel_receiver::params::ReceiverParams::load_default()?,
         );
     }
+    Ok(params)
+}
+
+/// Runs `refuel wake`.
+pub fn run(args: WakeArgs) -> anyhow::Result<ExitCode> {
+    let params = wake_params(args.params.as_deref(), args.through_cg)?;
     ensure!(
         args.at.is_some() || args.map,
         "refuel wake: give --at X,Y,Z or --map"

@@ -22,8 +22,12 @@ pub const CONTACT_RADIUS_M: f64 = 0.5;
 pub const CONTACT_KEPT_RADIUS_M: f64 = 1.5;
 /// Bank under which the tanker counts as rolled out after a turn, deg.
 pub const ROLLED_OUT_BANK_DEG: f64 = 1.0;
-/// How long after a reference move starts its z transient is looked at, s.
-pub const MOVE_START_WINDOW_S: f64 = 15.0;
+/// How long after a reference move starts its z transient is looked at, as a fraction of
+/// the move's duration: 1/6, the time constant T of the filtered-step shape, where its
+/// acceleration (Delta/T^2 at the start) has decayed through zero; later the lateral move
+/// is into the wake crossing.
+pub const MOVE_START_WINDOW_OVER_DURATION: f64 =
+    1.0 / refuel_receiver::reference::FILTERED_STEP_DURATION_OVER_TAU;
 /// How long before a turn's step switches off its steady bank is sampled, s.
 pub const STEADY_BANK_WINDOW_S: f64 = 5.0;
 /// Effector names, in the order of the records' deflection columns.
@@ -82,6 +86,10 @@ pub struct TurnMeasures {
     pub rolled_out_s: Option<f64>,
     /// Position deviation x - x_ref, y - y_ref, z - z_ref in the window, m.
     pub dev_m: [Span; 3],
+    /// When each deviation had its minimum and its maximum, s.
+    pub dev_t_s: [(f64, f64); 3],
+    /// Largest |tanker roll rate p_T| in the window, deg/s.
+    pub max_roll_rate_dps: f64,
     /// Relative attitude (phi, theta, psi) change from its value at the step-on, deg.
     pub att_dev_deg: [Span; 3],
     /// Largest |xi - xi_ref| in the window, m.
@@ -103,7 +111,9 @@ pub struct TurnMeasures {
 pub struct MoveStart {
     /// When the move starts, s.
     pub t_s: f64,
-    /// z - z_ref over [start, start + [`MOVE_START_WINDOW_S`]], m.
+    /// How long after it is looked at, s ([`MOVE_START_WINDOW_OVER_DURATION`]).
+    pub window_s: f64,
+    /// z - z_ref over [start, start + window], m.
     pub z_dev_m: Span,
 }
 
@@ -232,6 +242,7 @@ impl RunMeasures {
         };
         let step = rf.col("yaw_rate_step_radps")?;
         let bank = ts.col("euler_bt_i_rad_0")?;
+        let roll_rate = ts.col("omega_bt_radps_0")?;
         let airspeed = ts.col("airspeed_mps")?;
         let alt: Vec<f64> = ts.map("pos_i_m_2", n, |d| -d)?;
         let contact_pt = reference.contact_bt_m;
@@ -256,6 +267,18 @@ impl RunMeasures {
             let w = k_on..k_end;
             let span = |f: &dyn Fn(usize) -> f64| Span::of(w.clone().map(f));
             let dev = |i: usize| span(&|j| xi[i][j] - xr[i][j]);
+            let dev_t = |i: usize| {
+                let d = |j: &usize| xi[i][*j] - xr[i][*j];
+                let lo = w
+                    .clone()
+                    .min_by(|a, b| d(a).total_cmp(&d(b)))
+                    .unwrap_or(k_on);
+                let hi = w
+                    .clone()
+                    .max_by(|a, b| d(a).total_cmp(&d(b)))
+                    .unwrap_or(k_on);
+                (t[lo], t[hi])
+            };
             let att_dev = |i: usize| span(&|j| (att[i][j] - att[i][k_on]).to_degrees());
             let k_steady = k_off
                 .saturating_sub(step_of(STEADY_BANK_WINDOW_S))
@@ -268,6 +291,11 @@ impl RunMeasures {
                 steps: w.clone(),
                 rolled_out_s: k_roll.filter(|&j| j < k_end).map(|j| t[j]),
                 dev_m: [dev(0), dev(1), dev(2)],
+                dev_t_s: [dev_t(0), dev_t(1), dev_t(2)],
+                max_roll_rate_dps: w
+                    .clone()
+                    .map(|j| roll_rate[j].abs().to_degrees())
+                    .fold(0.0, f64::max),
                 att_dev_deg: [att_dev(0), att_dev(1), att_dev(2)],
                 max_dist_m: w.clone().map(dist).fold(0.0, f64::max),
                 rate_dps: rate.to_degrees(),
@@ -295,11 +323,13 @@ impl RunMeasures {
         let kz = (0..approach_end)
             .max_by(|&a, &b| zdev(a).abs().total_cmp(&zdev(b).abs()))
             .unwrap_or(0);
-        let move_start = |s: f64| {
+        let move_start = |s: f64, duration: f64| {
+            let window_s = duration * MOVE_START_WINDOW_OVER_DURATION;
             let k0 = step_of(s).min(n - 1);
-            let k1 = step_of(s + MOVE_START_WINDOW_S).max(k0 + 1).min(n);
+            let k1 = step_of(s + window_s).max(k0 + 1).min(n);
             MoveStart {
                 t_s: s,
+                window_s,
                 z_dev_m: Span::of((k0..k1).map(zdev)),
             }
         };
@@ -358,8 +388,8 @@ impl RunMeasures {
             approach_max_err_m,
             approach_z_extreme: (t[kz], zdev(kz)),
             move_starts: [
-                move_start(reference.lateral_start_s),
-                move_start(reference.forward_start_s),
+                move_start(reference.lateral_start_s, reference.lateral_duration_s),
+                move_start(reference.forward_start_s, reference.forward_duration_s),
             ],
             max_deflection_deg,
             limit_dwell_s,

@@ -2,7 +2,7 @@
 
 use super::measures::{
     RunMeasures, Span, TurnMeasures, CONTACT_KEPT_RADIUS_M, CONTACT_RADIUS_M, EFFECTORS,
-    MOVE_START_WINDOW_S, ROLLED_OUT_BANK_DEG, STEADY_BANK_WINDOW_S,
+    ROLLED_OUT_BANK_DEG, STEADY_BANK_WINDOW_S,
 };
 use std::fmt::Write as _;
 
@@ -86,7 +86,8 @@ pub fn one_run(title: &str, tanker_case: u8, m: &RunMeasures) -> String {
     for (name, ms) in ["lateral", "forward"].iter().zip(&m.move_starts) {
         let _ = writeln!(
             s,
-            "- z - z_ref in the {MOVE_START_WINDOW_S} s after the {name} move starts ({:.0} s): {} m (paper Fig. 3: a spike as each move starts).",
+            "- z - z_ref in the {:.1} s after the {name} move starts ({:.0} s): {} m (paper Fig. 3: a spike as each move starts).",
+            ms.window_s,
             ms.t_s,
             span(&ms.z_dev_m)
         );
