@@ -231,10 +231,10 @@ fn run_study(
         println!("{}: {}", r.name, paper::one_line(&rep));
         runs.insert(r.name, rep);
     }
-    let mirror = crate::report::mirror::mirror_difference(
-        &dir.join("racetrack-right"),
-        &dir.join("racetrack-left"),
-    )?;
+    let mirror = study::RACETRACK_RUNS
+        .iter()
+        .map(|(r, l)| crate::report::mirror::mirror_difference(&dir.join(r), &dir.join(l)))
+        .collect::<anyhow::Result<_>>()?;
     let tanker = refuel_tanker::params::TankerParams::kc135r();
     let design = refuel_tanker::autopilot::AutopilotDesign::paper(&tanker)?;
     let tanker_turns = super::design::tanker_turns(&tanker, &design, 200.0)?

@@ -11,7 +11,7 @@
 //!   span line through the c.g.) changing only the scheduling (`tanker`, `receiver`,
 //!   `both`); and `attr-command-a<A>`: this build with the receiver scheduled on the
 //!   tanker's commanded yaw rate;
-//! - `racetrack-right`, `racetrack-left`;
+//! - `racetrack-right`, `racetrack-left`, and both flown at tanker case 2's rate (`-t2`);
 //! - `shape-min-jerk`, `lines-through-cg`: tanker case 1, allocation 1 with the previous
 //!   reference shape, or the previous averaging lines.
 
@@ -89,6 +89,14 @@ const RECEIVER_AIRCRAFT: &[&str] = &["roles", "receiver-control", "params", "air
 const RECEIVER_SIGNAL: &[&str] = &["roles", "receiver-control", "params", "schedule_signal"];
 const SHAPE: &[&str] = &["roles", "reference", "params", "receiver", "shape"];
 const LINES: &[&str] = &["roles", "vortex", "params", "averaging_lines"];
+const TANKER_CASE: &[&str] = &["roles", "reference", "params", "tanker_case"];
+
+/// The racetrack runs, (right, left): each left run mirrors its right one; `-t2` flies
+/// tanker case 2's turns.
+pub const RACETRACK_RUNS: [(&str, &str); 2] = [
+    ("racetrack-right", "racetrack-left"),
+    ("racetrack-right-t2", "racetrack-left-t2"),
+];
 
 /// The attribution configurations: (name, tanker law, receiver law); all but `command`
 /// on the settings before issue 17 otherwise.
@@ -153,6 +161,14 @@ pub fn runs() -> Result<Vec<StudyRun>> {
             files: Vec::new(),
         });
     }
+    for (name, text) in crate::paper::RACETRACKS {
+        let name = format!("{name}-t2");
+        out.push(StudyRun {
+            scenario: variant(text, &name, &[(TANKER_CASE, toml::Value::Integer(2))])?,
+            name,
+            files: Vec::new(),
+        });
+    }
     let t1a1 = crate::paper::scenario_text(1, 1)?;
     out.push(StudyRun {
         name: "shape-min-jerk".into(),
@@ -172,8 +188,8 @@ pub fn runs() -> Result<Vec<StudyRun>> {
 pub struct Study {
     /// Run name -> report.
     pub runs: BTreeMap<String, RunReport>,
-    /// racetrack-left against the mirror image of racetrack-right.
-    pub mirror: MirrorDifference,
+    /// Each left racetrack against the mirror image of its right one ([`RACETRACK_RUNS`]).
+    pub mirror: Vec<MirrorDifference>,
     /// The three tanker cases flown alone (`refuel design tanker --figures`).
     pub tanker_turns: Vec<TankerTurnNumbers>,
     /// The wake at contact and along the lateral sweep (`refuel wake`).
@@ -631,11 +647,11 @@ fn attribution(s: &Study, o: &mut String) -> Result<()> {
 }
 
 fn racetracks(s: &Study, o: &mut String) -> Result<()> {
-    let _ = writeln!(o, "**Racetracks** (`scenarios/racetrack-right.toml`, `racetrack-left.toml`: two U-turns the same way, tanker case 1 turns, allocation 1):\n");
+    let _ = writeln!(o, "**Racetracks** (`scenarios/racetrack-right.toml`, `racetrack-left.toml`: two U-turns the same way with tanker case 1's command, allocation 1; `-t2`: the same with tanker case 2's, 2.2 deg/s):\n");
     let _ = writeln!(o, "| racetrack | turn | x dev (m) | y dev (m) | z dev (m) | phi / theta / psi dev (deg) | steady bank (deg) | atan(V psi_dot / g) (deg) | rolled out (s) |");
     let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|");
     let mut contact = Vec::new();
-    for name in ["racetrack-right", "racetrack-left"] {
+    for name in RACETRACK_RUNS.iter().flat_map(|(r, l)| [*r, *l]) {
         let m = s.m(name)?;
         for (i, tm) in m.turns.iter().enumerate() {
             let _ = writeln!(
@@ -664,15 +680,24 @@ fn racetracks(s: &Study, o: &mut String) -> Result<()> {
             f2(m.longest_dwell_s())
         ));
     }
-    let d = &s.mirror;
+    let mirrors: Vec<String> = RACETRACK_RUNS
+        .iter()
+        .zip(&s.mirror)
+        .map(|((r, l), d)| {
+            format!(
+                "{l} is the mirror image of {r} to {:.1e} (worst: `{}`)",
+                d.relative, d.column
+            )
+        })
+        .collect();
+    let d0 = s.mirror.first().context("no mirror comparison")?;
     let _ = writeln!(
         o,
-        "\n{} The left-hand record is the mirror image of the right-hand one (lateral columns negated, the rest equal) to {:.1e} of each column's largest value, over {} columns and {} steps (worst: `{}`; the wake's sums run in the other order in the mirror image).\n",
+        "\n{} Mirror images (lateral columns negated, the rest equal; difference relative to each column's largest value, over {} columns and {} steps): {}; the wake's sums run in the other order in the mirror image.\n",
         contact.join(" "),
-        d.relative,
-        d.columns,
-        d.steps,
-        d.column
+        d0.columns,
+        d0.steps,
+        list(&mirrors),
     );
     Ok(())
 }
@@ -827,7 +852,7 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), runs.len());
-        assert_eq!(runs.len(), 9 + 15 + 2 + 2);
+        assert_eq!(runs.len(), 9 + 15 + 4 + 2);
         let r = runs.iter().find(|r| r.name == "attr-tanker-a3").unwrap();
         let t: toml::Table = toml::from_str(&r.scenario).unwrap();
         let roles = &t["roles"];
