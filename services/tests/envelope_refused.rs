@@ -54,7 +54,7 @@ fn out_of_envelope_scenarios_are_refused_with_file_line_key_and_limits() {
             "turn-rate",
             "turn_on_s = 200.0,",
             "turn_on_s = 200.0, turn_rate_dps = 3.5, turn_direction = \"left\",",
-            "[roles.reference.params]: `turn_rate_dps` = -3.5 deg/s is outside the scheduling envelope of the controllers: allowed -3 ..= 3 deg/s",
+            "[roles.reference.params]: `turn_rate_dps` = 3.5 deg/s is outside the scheduling envelope of the controllers: allowed -3 ..= 3 deg/s",
         ),
         (
             "altitude",

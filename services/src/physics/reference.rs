@@ -106,11 +106,8 @@ impl Participant for PaperReference {
                 format!("= {rate_dps} must be > 0 (the direction is `turn_direction`)"),
             ));
         }
-        check_envelope(
-            ctx,
-            "turn_rate_dps",
-            ENVELOPE.check_yaw_rate_dps(p.turn_direction.sign() * rate_dps),
-        )?;
+        // The envelope is symmetric: the rate is checked as written (a magnitude).
+        check_envelope(ctx, "turn_rate_dps", ENVELOPE.check_yaw_rate_dps(rate_dps))?;
         let plan = TurnPlan::new(
             case,
             rate_dps.to_radians(),
