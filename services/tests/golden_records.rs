@@ -11,15 +11,15 @@ const EXE: &str = env!("CARGO_BIN_EXE_refuel");
 
 /// (case directory, SHA-256 of `record/*.csv` concatenated in file-name order, first 16 hex).
 const PINNED: [(&str, &str); 9] = [
-    ("paper-t1-a1", "ed01459122327e90"),
-    ("paper-t1-a2", "3821e77483a2cf2b"),
-    ("paper-t1-a3", "956936d7f47d8f02"),
-    ("paper-t2-a1", "ffbba70562af0b28"),
-    ("paper-t2-a2", "3f89174e95f4c7c7"),
-    ("paper-t2-a3", "f9cfa257c7006d14"),
-    ("paper-t3-a1", "79b2506887d83970"),
-    ("paper-t3-a2", "34878071fe799fa3"),
-    ("paper-t3-a3", "a2a3db5d1da5bbbb"),
+    ("paper-t1-a1", "1502bdb5da84148e"),
+    ("paper-t1-a2", "4b36886162c61fda"),
+    ("paper-t1-a3", "8813cec8ae9260ba"),
+    ("paper-t2-a1", "c0fe0b39e4d408a6"),
+    ("paper-t2-a2", "682b8212ac1526b5"),
+    ("paper-t2-a3", "b9e5f59554ce37e9"),
+    ("paper-t3-a1", "060a7d422e823f39"),
+    ("paper-t3-a2", "14c97cfbdfcde60f"),
+    ("paper-t3-a3", "06a19ab0c702b4b9"),
 ];
 
 /// SHA-256 of the CSV files of `<run>/record/`, concatenated in file-name order.

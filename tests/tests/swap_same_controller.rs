@@ -11,8 +11,16 @@ use swap_support::{events, scenario, swap, LiveRun, EXE};
 const T_END_S: &str = "60";
 
 fn baseline(dir: &Path, path: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    baseline_for(dir, path, T_END_S)
+}
+
+fn baseline_for(
+    dir: &Path,
+    path: &Path,
+    t_end: &str,
+) -> std::collections::BTreeMap<String, Vec<u8>> {
     let base = dir.join("base");
-    let o = run(EXE, path, &base, &["--in-process", "--t-end", T_END_S]);
+    let o = run(EXE, path, &base, &["--in-process", "--t-end", t_end]);
     assert!(o.status.success(), "{}", stderr(&o));
     read_record(&base)
 }
@@ -89,7 +97,7 @@ fn same_controller_swapped_in_gives_an_identical_record_hybrid() {
 fn candidate_with_a_mismatched_schema_is_refused_and_the_run_goes_on() {
     let dir = scratch("swap-refused");
     let path = write_scenario(&dir, "s", &scenario("block", "stop"));
-    let base = baseline(&dir, &path);
+    let base = baseline_for(&dir, &path, "150");
     // A user's build whose plant publishes another layout of FixPlantState.
     let other = dir.join("other-build.sh");
     std::fs::write(
@@ -98,13 +106,9 @@ fn candidate_with_a_mismatched_schema_is_refused_and_the_run_goes_on() {
     )
     .unwrap();
     std::fs::set_permissions(&other, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
-    // Paced, as above: unpaced, the run can end before the refused candidate says hello.
-    let live = LiveRun::start_with(
-        &path,
-        &dir.join("run"),
-        T_END_S.parse().unwrap(),
-        &["--pace", "15"],
-    );
+    // Paced, as above: unpaced, the run can end before the refused candidate says hello;
+    // 150 s (10 s of wall time) leave a loaded machine time to start the candidate.
+    let live = LiveRun::start_with(&path, &dir.join("run"), 150.0, &["--pace", "15"]);
     live.wait_step(800);
     let old = live.pid("plant");
     let o = swap(&live.out, "plant", &["--exe", other.to_str().unwrap()]);

@@ -1,5 +1,5 @@
 //! Recorder row formatting: ns per CSV row of the widest topic (`ReceiverState`, 37 floats)
-//! through `refuel::runtime::record::write_row` into a 64 KiB `BufWriter` (the recorder's
+//! through `lockstep::record::write_row` into a 64 KiB `BufWriter` (the recorder's
 //! writer) over a sink, so only formatting and buffering are timed, not the disk.
 //!
 //! For comparison the same rows go through `write_row_fmt`, the recorder's writer before it

@@ -2,7 +2,9 @@
 //! paper's scenarios `summary.md` and `figures/`.
 //!
 //! Without `--scenario` it runs one of the paper's nine embedded scenarios (default: tanker
-//! case 1, allocation case 1); `--all` runs the nine and writes one comparison table.
+//! case 1, allocation case 1); `--all` runs the nine and writes one comparison table;
+//! `--study` runs the study behind the README's results (`crate::report::study`) and
+//! writes its markdown blocks, splicing them into the files given with `--splice`.
 
 use crate::paper;
 use crate::report::{figures, summary};
@@ -28,6 +30,14 @@ pub struct RunArgs {
     /// (needs --out DIR).
     #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation"])]
     pub all: bool,
+    /// Run the study behind the README's results into `DIR/<run>/` (the nine cases, the
+    /// case-2 attribution variants, the racetracks, the shape and averaging comparisons)
+    /// and write `DIR/readme/<block>.md` (needs --out DIR).
+    #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation", "all"])]
+    pub study: bool,
+    /// With `--study`: rewrite the `<!-- paper-table:begin NAME -->` blocks of FILE in place.
+    #[arg(long, value_name = "FILE", requires = "study")]
+    pub splice: Vec<PathBuf>,
     /// The run's flags (out, wait, t-end, in-process, pace).
     #[command(flatten)]
     pub flags: RunFlags,
@@ -41,6 +51,10 @@ pub fn run(app: &App, args: &RunArgs) -> anyhow::Result<ExitCode> {
     if args.all {
         let dir = args.flags.out.clone().context("--all needs --out DIR")?;
         return run_all(app, args, &dir);
+    }
+    if args.study {
+        let dir = args.flags.out.clone().context("--study needs --out DIR")?;
+        return run_study(app, args, &dir);
     }
     let (scenario, out) = match &args.scenario {
         Some(s) => (s.clone(), args.flags.out.clone()),
@@ -121,5 +135,68 @@ fn run_all(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode> {
         }
     }
     println!("comparison: {}", dir.join("comparison.md").display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_study(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode> {
+    use crate::report::study::{self, Study, TankerTurnNumbers, WakeNumbers};
+    let mut runs = std::collections::BTreeMap::new();
+    for r in study::runs()? {
+        let out = dir.join(&r.name);
+        lockstep::launcher::prepare_out_dir(&out, args.flags.force)?;
+        for (name, text) in &r.files {
+            std::fs::write(out.join(name), text).with_context(|| format!("writing {name}"))?;
+        }
+        let scenario = out.join("scenario.toml");
+        std::fs::write(&scenario, &r.scenario).context("writing scenario.toml")?;
+        eprintln!("refuel run --study: {}", r.name);
+        lockstep::launcher::run(app, &args.flags.options(scenario, Some(out.clone())))?;
+        let rep = paper::report_run(&out, !args.no_figures)?;
+        println!("{}: {}", r.name, paper::one_line(&rep));
+        runs.insert(r.name, rep);
+    }
+    let mirror = study::RACETRACK_RUNS
+        .iter()
+        .map(|(r, l)| crate::report::mirror::mirror_difference(&dir.join(r), &dir.join(l)))
+        .collect::<anyhow::Result<_>>()?;
+    let tanker = refuel_tanker::params::TankerParams::kc135r();
+    let design = refuel_tanker::autopilot::AutopilotDesign::paper(&tanker)?;
+    let tanker_turns = super::design::tanker_turns(&tanker, &design, 200.0)?
+        .iter()
+        .map(|t| TankerTurnNumbers {
+            case: t.case.number(),
+            heading_change_deg: t.heading_change_deg,
+            altitude_m: t.altitude_m,
+            max_bank_deg: t.max_bank_deg,
+        })
+        .collect();
+    let wp = super::wake::wake_params(None, false)?;
+    let wake = WakeNumbers::new(wp.wing.span_m, |p| {
+        let r = super::wake::at_report(&wp, p);
+        (r.induced, r.w, [r.p, r.q, r.r])
+    });
+    let blocks = study::blocks(&Study {
+        runs,
+        mirror,
+        tanker_turns,
+        wake,
+    })?;
+    let readme = dir.join("readme");
+    std::fs::create_dir_all(&readme)?;
+    let mut all = String::from("# refuel: the study behind the README's results\n\n");
+    for (name, text) in &blocks {
+        std::fs::write(readme.join(format!("{name}.md")), text)?;
+        all.push_str(&format!("## {name}\n\n{text}\n\n"));
+    }
+    std::fs::write(dir.join("study.md"), all).context("writing study.md")?;
+    for file in &args.splice {
+        let text =
+            std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+        let spliced = study::splice(&text, &blocks)
+            .with_context(|| format!("splicing {}", file.display()))?;
+        std::fs::write(file, spliced).with_context(|| format!("writing {}", file.display()))?;
+        println!("rewrote the paper-table blocks of {}", file.display());
+    }
+    println!("study: {}", dir.join("study.md").display());
     Ok(ExitCode::SUCCESS)
 }
