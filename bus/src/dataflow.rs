@@ -240,14 +240,29 @@ pub struct Dataflow<S: Service, W: StepWords = StepSegment> {
     recorder_bell: Option<Doorbell<S>>,
 }
 
+/// Bits of the gate holding the steps released; the 8 above hold the horizon's distance.
+const RELEASED_BITS: u32 = 56;
+const RELEASED_MASK: u64 = (1 << RELEASED_BITS) - 1;
+
+/// The most steps a run may have: the gate counts released steps in 56 bits (a scenario is
+/// held far below it by [`crate::scenario::MAX_STEPS`]).
+pub const GATE_MAX_STEPS: u64 = RELEASED_MASK;
+
+/// A gate value: `released` steps released (step k released: k + 1) and participants
+/// releasing the steps below `horizon` themselves (at most 255 steps ahead).
+fn gate(released: u64, horizon: u64) -> u64 {
+    debug_assert!(released <= RELEASED_MASK && horizon >= released && horizon - released <= 0xff);
+    (horizon - released) << RELEASED_BITS | released
+}
+
 /// Steps released so far (step k released: k + 1) in a gate value.
 fn released(gate: u64) -> u64 {
-    gate & 0xffff_ffff
+    gate & RELEASED_MASK
 }
 
 /// The horizon of a gate value: participants release the steps below it.
 fn horizon(gate: u64) -> u64 {
-    gate >> 32
+    released(gate) + (gate >> RELEASED_BITS)
 }
 
 impl<S: Service> Dataflow<S> {
@@ -355,7 +370,7 @@ impl<S: Service, W: StepWords> Dataflow<S, W> {
     /// participant to acknowledge a step below h - 1 releases the next one itself. Wakes
     /// every role whose inputs are there.
     pub fn ticked(&self, k: u64, h: u64) -> Result<(), RingError> {
-        self.segment.store(Word::Gate, h.max(k + 1) << 32 | (k + 1));
+        self.segment.store(Word::Gate, gate(k + 1, h.max(k + 1)));
         self.wake_ready_of(&self.plan.releases, &self.release_bells, k)
     }
 
@@ -368,7 +383,7 @@ impl<S: Service, W: StepWords> Dataflow<S, W> {
             if horizon(g) <= r {
                 return r;
             }
-            match self.segment.compare_exchange(Word::Gate, g, r << 32 | r) {
+            match self.segment.compare_exchange(Word::Gate, g, gate(r, r)) {
                 Ok(_) => return r,
                 Err(now) => g = now,
             }
@@ -426,7 +441,11 @@ impl<S: Service, W: StepWords> Dataflow<S, W> {
             return Ok(false);
         }
         countdown.rearm();
-        if self.segment.compare_exchange(Word::Gate, g, g + 1).is_err() {
+        if self
+            .segment
+            .compare_exchange(Word::Gate, g, gate(k + 2, horizon(g)))
+            .is_err()
+        {
             return Ok(false);
         }
         self.wake_ready_of(&self.plan.releases, &self.release_bells, k + 1)?;
@@ -546,5 +565,114 @@ impl<S: Service, W: StepWords> Dataflow<S, W> {
             Word::Acked(i)
         };
         self.segment.load(word) > k
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{Overrides, Scenario};
+    use crate::testkit;
+    use std::collections::HashMap;
+    use std::sync::Mutex;
+
+    /// The step words in a map: a second implementation of [`StepWords`].
+    #[derive(Default)]
+    struct MapWords(Mutex<HashMap<Word, u64>>);
+
+    impl StepWords for MapWords {
+        fn load(&self, w: Word) -> u64 {
+            self.0.lock().unwrap().get(&w).copied().unwrap_or(0)
+        }
+        fn store(&self, w: Word, value: u64) {
+            self.0.lock().unwrap().insert(w, value);
+        }
+        fn fetch_max(&self, w: Word, value: u64) {
+            let mut m = self.0.lock().unwrap();
+            let v = m.entry(w).or_insert(0);
+            *v = (*v).max(value);
+        }
+        fn fetch_add(&self, w: Word, value: u64) -> u64 {
+            let mut m = self.0.lock().unwrap();
+            let v = m.entry(w).or_insert(0);
+            let old = *v;
+            *v += value;
+            old
+        }
+        fn compare_exchange(&self, w: Word, current: u64, new: u64) -> Result<u64, u64> {
+            let mut m = self.0.lock().unwrap();
+            let v = m.entry(w).or_insert(0);
+            if *v == current {
+                *v = new;
+                Ok(current)
+            } else {
+                Err(*v)
+            }
+        }
+    }
+
+    #[test]
+    fn gate_values_hold_56_bits_of_released_steps_and_a_horizon_up_to_255_ahead() {
+        let near = [
+            0,
+            1,
+            (1 << 32) - 1,
+            1 << 32,
+            (1 << 32) + 1,
+            GATE_MAX_STEPS - 300,
+        ];
+        for r in near {
+            for ahead in [0, 1, 127, 128, 255] {
+                let g = gate(r, r + ahead);
+                assert_eq!((released(g), horizon(g)), (r, r + ahead), "{r} + {ahead}");
+            }
+        }
+    }
+
+    /// The participants release the steps of a window themselves across k = 2^32 (where a
+    /// 32-bit count of released steps would wrap), and stop at the horizon.
+    #[test]
+    fn participants_release_steps_across_two_to_the_32_and_stop_at_the_horizon() {
+        let dir = testkit::scratch("gate-wrap");
+        let path = dir.join("s.toml");
+        std::fs::write(&path, testkit::SCENARIO).unwrap();
+        let sc = Scenario::load(&path, &testkit::registry(), Overrides::default()).unwrap();
+        let iso = testkit::isolation();
+        let node =
+            crate::ports::create_node::<local::Service>("gate", &iso.config().unwrap()).unwrap();
+        let plan = FlowPlan::for_role(&sc, &iso.namespace, "doubler").unwrap();
+        let flow =
+            Dataflow::with_words(&node, WaitStrategy::Spin, plan, MapWords::default()).unwrap();
+        let countdown = AckCountdown::open(&node).unwrap();
+        let lanes = flow.plan.role_lanes.clone();
+        let recorder = flow.plan.recorder_lane.unwrap();
+        flow.segment.store(Word::Acked(recorder), u64::MAX);
+        let k0 = (1u64 << 32) - 3;
+        let h = k0 + 8;
+        flow.ticked(k0, h).unwrap();
+        assert_eq!(flow.released(), (k0 + 1, h));
+        let mut k = k0;
+        loop {
+            for &i in &lanes {
+                flow.segment.store(Word::Acked(i), k + 1);
+            }
+            let released_next = flow.complete_and_release(k, &countdown).unwrap();
+            assert_eq!(flow.completed_steps(), k + 1, "step {k} completed");
+            if !released_next {
+                break;
+            }
+            assert_eq!(flow.released(), (k + 2, h), "step {} released", k + 1);
+            k += 1;
+        }
+        assert_eq!(
+            k,
+            h - 1,
+            "the last step released is the one below the horizon"
+        );
+        assert!(flow.completed_steps() > 1 << 32);
+        assert_eq!(flow.take_control(), h);
+        drop((flow, countdown, node));
+        iso.remove_files();
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

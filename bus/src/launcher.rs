@@ -328,7 +328,17 @@ fn run_in_process(
                 probe.at_step(k);
                 view.set(k);
             })
-            .map_err(|f| anyhow::anyhow!("run held at step {}: {f}", f.step))
+            .map_err(|f| {
+                if INTERRUPTED.load(Ordering::SeqCst) {
+                    anyhow::anyhow!(
+                        "interrupted by {}; the record is flushed up to the held step (run held at step {})",
+                        interrupting_signal(),
+                        f.step
+                    )
+                } else {
+                    anyhow::anyhow!("run held at step {}: {f}", f.step)
+                }
+            })
         });
     let result = outcome.as_ref().map_or_else(
         |e| format!("failed: {e}"),

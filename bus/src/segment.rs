@@ -13,8 +13,8 @@ use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 const WORDS: usize = 1024;
 /// Stamp words (`u64`) after the countdown line: [`TICKED`], then one per topic.
 pub const STAMP_WORDS: usize = 64;
-/// The release gate: k + 1 once step k is released (low 32 bits) and the horizon below which
-/// participants release steps themselves (high 32 bits).
+/// The release gate: k + 1 once step k is released (low 56 bits) and how far above it the
+/// horizon lies, below which participants release steps themselves (high 8 bits).
 pub const TICKED: usize = 0;
 /// The stamp word holding k + 1 once every role has acknowledged step k.
 pub const COMPLETED: usize = STAMP_WORDS - 1;

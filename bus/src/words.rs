@@ -6,9 +6,10 @@
 //! another implementation: see `bus/README.md` for what it needs.
 
 /// A word of the step protocol.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Word {
-    /// The release gate: steps released (low 32 bits) and the horizon (high 32 bits).
+    /// The release gate: steps released (low 56 bits) and the horizon's distance from them
+    /// (high 8 bits).
     Gate,
     /// Stamp word of topic `i` (1-based in the scenario's topic order): its last sent stamp + 1.
     Stamp(usize),

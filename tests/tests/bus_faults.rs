@@ -268,18 +268,65 @@ fn sigkill_of_a_participant_stops_the_run_naming_it_and_keeps_the_record() {
 }
 
 #[test]
-fn ctrl_c_stops_the_run_in_order_with_the_record_flushed() {
-    for (name, extra) in [
-        ("sigint", &[][..]),
-        ("sigint-in-process", &["--in-process"][..]),
+fn ctrl_c_sigterm_and_sighup_stop_the_run_in_order_with_the_record_flushed() {
+    for (name, signal, said, extra) in [
+        ("sigint", libc::SIGINT, "SIGINT", &[][..]),
+        (
+            "sigint-in-process",
+            libc::SIGINT,
+            "SIGINT",
+            &["--in-process"][..],
+        ),
+        ("sigterm", libc::SIGTERM, "SIGTERM", &[][..]),
+        ("sighup", libc::SIGHUP, "SIGHUP", &[][..]),
     ] {
-        let (err, took, out, _dir) = interrupt_run(name, "launcher", libc::SIGINT, extra);
+        let (err, took, out, _dir) = interrupt_run(name, "launcher", signal, extra);
         assert!(took < STOP_BOUND, "{name}: stopping took {took:?}");
-        assert!(err.contains("interrupted"), "{name}: {err}");
+        assert!(
+            err.contains(&format!("interrupted by {said}")),
+            "{name}: {err}"
+        );
         let k = held_step(&err);
         assert_record_is_prefix_of_in_process(&out, out.parent().unwrap(), k);
+        let m = manifest(&out);
+        let result = m["result"].as_str().unwrap();
+        assert!(
+            result.starts_with("failed: interrupted by"),
+            "{name}: {result}"
+        );
+        let root = std::path::PathBuf::from(m["iceoryx2"]["root_path"].as_str().unwrap());
+        assert!(!root.exists(), "{name}: {} left behind", root.display());
         assert_no_shm(&out);
     }
+}
+
+/// A launcher killed outright (SIGKILL: no handler runs) leaves its run's files; the next run
+/// of the same application removes them, naming what it removed.
+#[test]
+fn a_later_run_sweeps_the_files_of_a_run_whose_launcher_was_killed() {
+    let (_err, _took, out, dir) = interrupt_run("swept", "launcher", libc::SIGKILL, &[]);
+    let m = manifest(&out);
+    let prefix = m["iceoryx2"]["prefix"].as_str().unwrap().to_string();
+    // Its services end once they see their parent gone; their shared memory stays.
+    let deadline = Instant::now() + Duration::from_secs(10);
+    for role in ["reference", "controller", "plant", "recorder", "scheduler"] {
+        let pid = m["pids"][role].as_u64().unwrap() as libc::pid_t;
+        // SAFETY: signal 0 only checks that the pid exists.
+        while unsafe { libc::kill(pid, 0) } == 0 && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+    // (Another test's run may sweep them first: every run of the application does.)
+    let next = dir.join("next");
+    let s = write_scenario(&dir, "short", &variant("t_end_s = 20.0", "t_end_s = 0.5"));
+    let o = run(EXE, &s, &next, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        lockstep::isolation::shm_files_with_prefix(&prefix).is_empty(),
+        "the next run did not sweep {prefix}"
+    );
+    let root = std::path::PathBuf::from(m["iceoryx2"]["root_path"].as_str().unwrap());
+    assert!(!root.exists(), "{} left behind", root.display());
 }
 
 #[test]

@@ -221,3 +221,52 @@ fn pinning_to_an_unknown_role_or_a_missing_cpu_is_refused() {
         .unwrap_err()
         .starts_with("bad.toml: key `run.pinning.plant`: CPU 4096 does not exist"));
 }
+
+/// Issue 14: limits checked at load, each named with its file, line and key; a huge step
+/// count or deadline is refused, never a panic or a run that fills the disk.
+#[test]
+fn run_lengths_deadlines_and_role_counts_beyond_their_limits_are_refused_with_the_limit_named() {
+    let text = variant("t_end_s = 20.0", "t_end_s = 1e300");
+    let err = parse(&text).unwrap_err();
+    let line = line_of(&text, "t_end_s = 1e300");
+    assert!(
+        err.starts_with(&format!("bad.toml:{line}: key `run.t_end_s`:"))
+            && err.contains("at most 1099511627776 (2^40) steps"),
+        "{err}"
+    );
+    for (key, value, limit) in [
+        ("stage_timeout_s", "1.8e19", "allowed > 0 ..= 1000000 s"),
+        ("stage_timeout_s", "0.0", "allowed > 0 ..= 1000000 s"),
+        ("connect_timeout_s", "inf", "allowed > 0 ..= 1000000 s"),
+    ] {
+        let text = variant("stage_timeout_s = 5.0", &format!("{key} = {value}"));
+        let err = parse(&text).unwrap_err();
+        let line = line_of(&text, &format!("{key} = {value}"));
+        assert!(
+            err.starts_with(&format!("bad.toml:{line}: key `run.{key}`:")) && err.contains(limit),
+            "{key} = {value}: {err}"
+        );
+    }
+    let text = variant("stage_timeout_s = 5.0", "hybrid_spin_us = 5000000");
+    let err = parse(&text).unwrap_err();
+    assert!(
+        err.contains("`run.hybrid_spin_us`") && err.contains("0 ..= 1000000 us"),
+        "{err}"
+    );
+    // 32 roles: one too many for the step lanes.
+    let mut many = fixture_scenario();
+    let mut stage: Vec<String> = Vec::new();
+    for i in 0..29 {
+        many.push_str(&format!(
+            "\n[roles.extra{i:02}]\nservice = \"reference\"\nwrites = \"fix/extra{i:02}\"\nparams = {{ amplitude_m = 1.0, omega_radps = 1.0 }}\n"
+        ));
+        stage.push(format!("\"extra{i:02}\""));
+    }
+    let many = many.replacen(
+        "stages = [[\"reference\"]",
+        &format!("stages = [[\"reference\", {}]", stage.join(", ")),
+        1,
+    );
+    let err = parse(&many).unwrap_err();
+    assert!(err.contains("32 roles; a run has at most 31"), "{err}");
+}

@@ -58,20 +58,33 @@ pub struct RunSection {
     /// Wait strategy (default `block`).
     pub wait: Option<WaitStrategy>,
     /// Hybrid: how long to spin before blocking, us (default 50).
-    pub hybrid_spin_us: Option<u64>,
+    pub hybrid_spin_us: Option<Spanned<u64>>,
     /// Spin and hybrid: polls spun before every further poll yields the core (default 0;
     /// raise it when every process has its own core).
     pub spin_pure_polls: Option<u32>,
     /// Watchdog: wall-clock deadline of one stage, s (default 5).
-    pub stage_timeout_s: Option<f64>,
+    pub stage_timeout_s: Option<Spanned<f64>>,
     /// Wall-clock deadline for every participant to connect, s (default 30).
-    pub connect_timeout_s: Option<f64>,
+    pub connect_timeout_s: Option<Spanned<f64>>,
     /// What the run does when a service process dies (default `stop`).
     pub on_crash: Option<OnCrash>,
     /// CPU per role (`scheduler` and `recorder` included).
     #[serde(default)]
     pub pinning: BTreeMap<String, usize>,
 }
+
+/// The most steps a run may have (2^40: 35 years at 1 kHz): the step words count far beyond
+/// it, a scenario asking for more is a mistake (a `t_end_s` of 1e300, say).
+pub const MAX_STEPS: u64 = 1 << 40;
+/// The most roles a scenario may have (the step segment has a lane per role and one for the
+/// recorder; each role writes one topic, so the topics fit its stamp words too).
+pub const MAX_ROLES: usize = 31;
+const _: () =
+    assert!(MAX_ROLES < crate::segment::LANES && MAX_ROLES + 3 <= crate::segment::STAMP_WORDS);
+/// The longest stage or connect deadline, s (11.6 days).
+pub const MAX_TIMEOUT_S: f64 = 1.0e6;
+/// The longest spin of the hybrid wait, us (1 s).
+pub const MAX_HYBRID_SPIN_US: u64 = 1_000_000;
 
 /// `[run] on_crash`: what happens when a service process (not the scheduler or the
 /// recorder) dies.
@@ -280,21 +293,54 @@ impl Scenario {
                 format!("t_end must be finite and >= dt = {dt_s} s, got {t_end_s}"),
             ));
         }
-        let n_steps = (t_end_s / dt_s + 1e-9).floor() as u64;
-        let secs = |v: Option<f64>, default: f64, key: &str| -> Result<Duration, ScenarioError> {
-            let s = v.unwrap_or(default);
-            if s.is_finite() && s > 0.0 {
+        let steps = (t_end_s / dt_s + 1e-9).floor();
+        if steps > MAX_STEPS as f64 {
+            return Err(err(
+                t_end_span.or(Some(file.run.dt_s.span())),
+                t_end_key,
+                format!(
+                    "t_end / dt = {steps:e} steps; a run has at most {MAX_STEPS} (2^40) steps: shorten t_end or lengthen dt"
+                ),
+            ));
+        }
+        let n_steps = steps as u64;
+        let secs = |v: Option<&Spanned<f64>>,
+                    default: f64,
+                    key: &str|
+         -> Result<Duration, ScenarioError> {
+            let s = v.map_or(default, |v| *v.get_ref());
+            if s.is_finite() && s > 0.0 && s <= MAX_TIMEOUT_S {
                 Ok(Duration::from_secs_f64(s))
             } else {
                 Err(err(
-                    None,
+                    v.map(Spanned::span),
                     key,
-                    format!("must be a finite number of seconds > 0, got {s}"),
+                    format!("{s} is out of range: allowed > 0 ..= {MAX_TIMEOUT_S} s"),
                 ))
             }
         };
-        let stage_timeout = secs(file.run.stage_timeout_s, 5.0, "run.stage_timeout_s")?;
-        let connect_timeout = secs(file.run.connect_timeout_s, 30.0, "run.connect_timeout_s")?;
+        let stage_timeout = secs(
+            file.run.stage_timeout_s.as_ref(),
+            5.0,
+            "run.stage_timeout_s",
+        )?;
+        let connect_timeout = secs(
+            file.run.connect_timeout_s.as_ref(),
+            30.0,
+            "run.connect_timeout_s",
+        )?;
+        let hybrid_spin_us = file
+            .run
+            .hybrid_spin_us
+            .as_ref()
+            .map_or(50, |v| *v.get_ref());
+        if hybrid_spin_us > MAX_HYBRID_SPIN_US {
+            return Err(err(
+                file.run.hybrid_spin_us.as_ref().map(Spanned::span),
+                "run.hybrid_spin_us",
+                format!("{hybrid_spin_us} is out of range: allowed 0 ..= {MAX_HYBRID_SPIN_US} us"),
+            ));
+        }
 
         // [roles]
         let mut roles = BTreeMap::new();
@@ -415,6 +461,22 @@ impl Scenario {
                 Some(stages_span),
                 "schedule.stages",
                 format!("role `{name}` is in no stage"),
+            ));
+        }
+
+        if roles.len() > MAX_ROLES {
+            let (name, r) = file
+                .roles
+                .iter()
+                .nth(MAX_ROLES)
+                .expect("more than MAX_ROLES");
+            return Err(err(
+                Some(r.service.span()),
+                &format!("roles.{name}"),
+                format!(
+                    "{} roles; a run has at most {MAX_ROLES} (one step lane each, the recorder takes another)",
+                    roles.len()
+                ),
             ));
         }
 
@@ -539,7 +601,7 @@ impl Scenario {
                     .or(file.run.wait)
                     .unwrap_or(WaitStrategy::Block),
                 tuning: WaitTuning {
-                    hybrid_spin: Duration::from_micros(file.run.hybrid_spin_us.unwrap_or(50)),
+                    hybrid_spin: Duration::from_micros(hybrid_spin_us),
                     pure_spin_polls: file.run.spin_pure_polls.unwrap_or(0),
                 },
                 stage_timeout,

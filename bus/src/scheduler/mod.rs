@@ -174,7 +174,7 @@ impl Scheduler {
     /// Steps the participants release between two scheduler boundaries (at least 1; see
     /// [`crate::protocol::paced_window`] for a paced run: the clock is met at the boundaries).
     pub fn set_window(&mut self, steps: u64) {
-        self.window = steps.max(1);
+        self.window = steps.clamp(1, FREE_RUN_WINDOW);
     }
 
     /// Appends every role event to `path` as a JSON line when it happens.
