@@ -476,12 +476,18 @@ fn run_processes(
     );
     let mut view = ProgressView::new(scenario.run.n_steps);
     let ns = app.namespace.as_str();
+    let watch = SchedulerWatch::new(
+        out,
+        opts.pace.is_some(),
+        scenario.run.stage_timeout + scenario.run.connect_timeout + Duration::from_secs(5),
+    );
     let outcome = supervise(
         ns,
         out,
         &mut procs,
         &mut || view.update_from(out),
         &mut supervisor,
+        watch,
     );
     view.finish();
     let result = outcome.as_ref().map_or_else(
@@ -537,21 +543,37 @@ fn supervise(
     procs: &mut Vec<Proc>,
     tick: &mut dyn FnMut(),
     supervisor: &mut Supervisor,
+    mut watch: SchedulerWatch,
 ) -> anyhow::Result<()> {
     let sched = procs.len() - 1;
     let mut first_death: Option<(Instant, String)> = None;
     let mut terminated_at: Option<Instant> = None;
     loop {
+        if let (None, Some(hung)) = (&first_death, watch.hung(procs[sched].child.id())) {
+            // SAFETY: our own unreaped child; it does not answer a SIGTERM while stopped.
+            unsafe { libc::kill(procs[sched].child.id() as libc::pid_t, libc::SIGKILL) };
+            let death = format!(
+                "the scheduler (pid {}) {hung}: ended it; the run stopped",
+                procs[sched].child.id()
+            );
+            eprintln!("{ns} run: {death}");
+            first_death = Some((Instant::now(), death));
+        }
         let mut started = Vec::new();
         for p in procs.iter_mut().filter(|p| p.exit.is_none()) {
             if let Ok(Some(s)) = p.child.try_wait() {
                 p.exit = Some(s);
                 if p.role != SCHEDULER && !s.success() && first_death.is_none() {
+                    let pid = u64::from(p.child.id());
+                    let mut why = None;
                     let replacement =
-                        match supervisor.on_death(&p.role, u64::from(p.child.id()), s.code()) {
+                        match supervisor.on_death(&p.role, pid, s.code(), &describe(s)) {
                             Death::Restarted(c) => Some(Some(c)),
                             Death::Harmless => Some(None),
-                            Death::Fatal => None,
+                            Death::Fatal(reason) => {
+                                why = reason;
+                                None
+                            }
                         };
                     if let Some(replacement) = replacement {
                         eprintln!(
@@ -569,15 +591,17 @@ fn supervise(
                         started.extend(replacement.map(|c| (p.role.clone(), c)));
                         continue;
                     }
-                    first_death = Some((
-                        Instant::now(),
-                        format!(
-                            "service `{}` (pid {}) {}",
-                            p.role,
-                            p.child.id(),
-                            describe(s)
-                        ),
-                    ));
+                    let mut death = format!(
+                        "service `{}` (pid {}) {}",
+                        p.role,
+                        p.child.id(),
+                        describe(s)
+                    );
+                    if let Some(why) = why {
+                        death.push_str(&format!("; {why}"));
+                        eprintln!("{ns} run: {death}");
+                    }
+                    first_death = Some((Instant::now(), death));
                 }
             }
         }
@@ -638,9 +662,13 @@ fn supervise(
     let held = std::fs::read_to_string(out.join(FAULT_FILE))
         .ok()
         .filter(|t| !t.trim().is_empty());
+    // When the launcher stopped the run (a death it would not restart), its account wins.
+    let launcher_stopped = terminated_at.is_some() && first_death.is_some();
     match (sched_ok && all_ok, first_death) {
         (true, _) => Ok(()),
-        (false, _) if held.is_some() => bail!("{}", held.unwrap_or_default().trim()),
+        (false, _) if held.is_some() && !launcher_stopped => {
+            bail!("{}", held.unwrap_or_default().trim())
+        }
         (false, Some((_, death))) => {
             bail!("{death}; the run stopped (see the scheduler's report above)")
         }
@@ -652,6 +680,69 @@ fn supervise(
             ),
             _ => bail!("the run failed (see the scheduler's report above)"),
         },
+    }
+}
+
+/// The launcher's watch over the scheduler: stopped (SIGSTOP, a debugger) for longer than
+/// `bound`, or, in an unpaced run, no new progress line for longer than `bound` (the
+/// scheduler rewrites `<run>/progress` every 100 ms while steps go on; the longest it waits
+/// without a step is a stage deadline or a replacement's connect deadline), it is hung.
+struct SchedulerWatch {
+    progress: PathBuf,
+    paced: bool,
+    bound: Duration,
+    last_text: String,
+    last_change: Instant,
+    stopped_since: Option<Instant>,
+    next_check: Instant,
+}
+
+impl SchedulerWatch {
+    fn new(out: &Path, paced: bool, bound: Duration) -> Self {
+        Self {
+            progress: crate::progress::progress_path(out),
+            paced,
+            bound,
+            last_text: String::new(),
+            last_change: Instant::now(),
+            stopped_since: None,
+            next_check: Instant::now(),
+        }
+    }
+
+    /// Why the scheduler `pid` counts as hung, if it does (checked every 100 ms).
+    fn hung(&mut self, pid: u32) -> Option<String> {
+        let now = Instant::now();
+        if now < self.next_check {
+            return None;
+        }
+        self.next_check = now + Duration::from_millis(100);
+        let state = std::fs::read_to_string(format!("/proc/{pid}/stat"))
+            .ok()
+            .and_then(|s| s.rsplit_once(") ").map(|(_, rest)| rest.chars().next()))
+            .flatten();
+        if matches!(state, Some('T' | 't')) {
+            let since = *self.stopped_since.get_or_insert(now);
+            if now.duration_since(since) > self.bound {
+                return Some(format!(
+                    "was stopped for {:.0} s",
+                    now.duration_since(since).as_secs_f64()
+                ));
+            }
+        } else {
+            self.stopped_since = None;
+        }
+        let text = std::fs::read_to_string(&self.progress).unwrap_or_default();
+        if text != self.last_text {
+            self.last_text = text;
+            self.last_change = now;
+        } else if !self.paced && now.duration_since(self.last_change) > self.bound {
+            return Some(format!(
+                "made no progress for {:.0} s",
+                now.duration_since(self.last_change).as_secs_f64()
+            ));
+        }
+        None
     }
 }
 

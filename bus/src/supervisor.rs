@@ -93,7 +93,14 @@ pub struct Supervisor {
     last_poll: Instant,
     /// Every process started here, in order.
     pub spawned: Vec<Spawned>,
+    /// Recent deaths per role (when, how), for the restart budget.
+    deaths: BTreeMap<String, Vec<(Instant, String)>>,
 }
+
+/// Restarts a role may have within [`RESTART_WINDOW`].
+pub const RESTART_BUDGET: usize = 3;
+/// The window of the restart budget.
+pub const RESTART_WINDOW: Duration = Duration::from_secs(60);
 
 impl Supervisor {
     /// A supervisor of the run in `out` of `scenario`, starting processes with `spawner`;
@@ -116,6 +123,7 @@ impl Supervisor {
             candidates: Vec::new(),
             last_poll: Instant::now(),
             spawned: Vec::new(),
+            deaths: BTreeMap::new(),
         }
     }
 
@@ -284,9 +292,11 @@ impl Supervisor {
     }
 
     /// A service process of `role` ended unsuccessfully (`code`: its exit code, `None` if a
-    /// signal ended it): what the run does about it. Codes 2 (it faulted and told the
-    /// scheduler) and 3 (the scheduler aborted the run) are orderly ends, not crashes.
-    pub fn on_death(&mut self, role: &str, pid: u64, code: Option<i32>) -> Death {
+    /// signal ended it; `exit` says how): what the run does about it. Codes 2 (it faulted and
+    /// told the scheduler) and 3 (the scheduler aborted the run) are orderly ends, not
+    /// crashes. A role restarted [`RESTART_BUDGET`] times within [`RESTART_WINDOW`] is not
+    /// restarted again: a participant that fails the same way each time stops the run.
+    pub fn on_death(&mut self, role: &str, pid: u64, code: Option<i32>, exit: &str) -> Death {
         let bound = !self.candidates.contains(&pid) || was_bound_by_swap(&self.out, pid);
         if !bound {
             return Death::Harmless;
@@ -295,11 +305,24 @@ impl Supervisor {
             || !self.restartable.iter().any(|r| r == role)
             || matches!(code, Some(2 | 3))
         {
-            return Death::Fatal;
+            return Death::Fatal(None);
+        }
+        let now = Instant::now();
+        let history = self.deaths.entry(role.to_string()).or_default();
+        history.retain(|(t, _)| now.duration_since(*t) < RESTART_WINDOW);
+        history.push((now, format!("pid {pid} {exit}")));
+        if history.len() > RESTART_BUDGET {
+            let seen: Vec<&str> = history.iter().map(|(_, e)| e.as_str()).collect();
+            return Death::Fatal(Some(format!(
+                "restart budget of `{role}` spent: {} deaths within {} s ({}); not restarted again",
+                history.len(),
+                RESTART_WINDOW.as_secs(),
+                seen.join("; ")
+            )));
         }
         let scenario = self.scenario_of(pid);
         self.spawn(role, None, scenario, "restart")
-            .map_or(Death::Fatal, |(child, _)| Death::Restarted(child))
+            .map_or(Death::Fatal(None), |(child, _)| Death::Restarted(child))
     }
 }
 
@@ -310,8 +333,9 @@ pub enum Death {
     Restarted(Child),
     /// A candidate that was never bound (e.g. refused): nothing to do.
     Harmless,
-    /// The run stops (policy `stop`, or the role cannot be restarted).
-    Fatal,
+    /// The run stops (policy `stop`, the role cannot be restarted, or, with the reason, its
+    /// restart budget is spent).
+    Fatal(Option<String>),
 }
 
 /// Whether the scheduler's event log names `pid` as the new process of a swap.

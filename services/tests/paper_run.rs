@@ -214,11 +214,10 @@ fn paced_run_is_watchable_and_records_the_same_bits() {
         let o = refuel(&["status", paced.to_str().unwrap()]);
         let text = String::from_utf8_lossy(&o.stdout);
         if text.contains("result    running") && text.contains("progress  step") {
-            assert!(
-                text.contains("receiver-plant") && text.contains("alive"),
-                "{text}"
-            );
-            seen_live = true;
+            // Every role is listed; as the run ends, its processes exit before the manifest
+            // says so, so "alive" is required of one poll, not of each.
+            assert!(text.contains("receiver-plant"), "{text}");
+            seen_live |= text.contains("receiver-plant") && text.contains("alive");
         }
     }
     assert!(child.wait().unwrap().success());

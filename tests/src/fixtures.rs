@@ -201,6 +201,9 @@ pub struct PlantParams {
     pub vel0_mps: f64,
     /// Fault injection: stamp the output of this step one too high.
     pub wrong_stamp_at_step: Option<u64>,
+    /// Fault injection: the process aborts (a crash, no cleanup) in this step, every time it
+    /// runs it: a participant that fails the same way after each restart.
+    pub abort_at_step: Option<u64>,
 }
 
 /// How a plant state layout is written (two layouts of the same type).
@@ -278,6 +281,9 @@ impl<L: PlantLayout> Participant for DoubleIntegrator<L> {
         Ok(())
     }
     fn step(&mut self, k: u64, (u,): &(FixControl,), out: &mut L) -> Result<(), StepError> {
+        if self.params.abort_at_step == Some(k) {
+            std::process::abort();
+        }
         (self.pos_m, self.vel_mps) = Self::advance(
             self.pos_m,
             self.vel_mps,

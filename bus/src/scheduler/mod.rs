@@ -323,6 +323,21 @@ impl Scheduler {
         if result.is_ok() {
             result = loop {
                 match self.wait_acks(&ids, k, ph, self.stage_timeout, window) {
+                    Err(f) if self.hung_and_restartable(&f, ph) => {
+                        // A participant that missed its deadline is ended and replaced
+                        // like a dead one (policy `restart`).
+                        let f = self.end_hung(f);
+                        let d = self.slots.iter().position(|s| s.binding.role == f.role);
+                        self.stages[stage] = ids.clone();
+                        let r = match d {
+                            Some(d) => self.recover(d, f.step, ph, f),
+                            None => Err(f),
+                        };
+                        self.stages[stage] = Vec::new();
+                        if let Err(f) = r {
+                            break Err(f);
+                        }
+                    }
                     Err(f) if matches!(f.kind, FaultKind::Dead(_)) => {
                         let d = self.slots.iter().position(|s| s.binding.role == f.role);
                         // The stage's ids are back in place while the role is restarted.
@@ -342,6 +357,43 @@ impl Scheduler {
         }
         self.stages[stage] = ids;
         result
+    }
+
+    /// True if `f` is a participant's missed deadline in a step and the run restarts hung
+    /// participants (policy `restart`; not the recorder, whose restart is its own).
+    fn hung_and_restartable(&self, f: &Fault, ph: u32) -> bool {
+        matches!(f.kind, FaultKind::Deadline { .. })
+            && self.on_crash == OnCrash::Restart
+            && ph == phase::STEP
+            && self.slots[..self.slots.len() - 1]
+                .iter()
+                .any(|s| s.binding.role == f.role)
+    }
+
+    /// Ends the hung process of `f`'s role (SIGKILL: it does not answer; its replacement
+    /// restores from the bus) and waits until it is gone; the fault becomes its death.
+    fn end_hung(&mut self, f: Fault) -> Fault {
+        let Some(slot) = self.slots.iter().find(|s| s.binding.role == f.role) else {
+            return f;
+        };
+        let pid = slot.binding.pid;
+        eprintln!(
+            "{} scheduler: `{}` (pid {pid}) {} at step {}: ending it for a replacement",
+            self.names, f.role, f.kind, f.step
+        );
+        if let Ok(p) = libc::pid_t::try_from(pid) {
+            // SAFETY: a process of this run (its hello named the pid); it does not answer.
+            unsafe { libc::kill(p, libc::SIGKILL) };
+        }
+        let until = Instant::now() + Duration::from_secs(2);
+        while pid_alive(pid) && Instant::now() < until {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        Fault::new(
+            &f.role,
+            f.step,
+            FaultKind::Dead(format!("hung ({}); pid {pid} ended", f.kind)),
+        )
     }
 
     /// Before releasing step k: the recorder may lag [`RECORDER_LAG`] steps at most (its

@@ -1,0 +1,131 @@
+//! Issue 14: a participant that hangs (SIGSTOP) misses its deadline and, under `on_crash =
+//! "restart"`, is ended and replaced with the record unchanged; a participant that crashes the
+//! same way after every restart spends its restart budget and stops the run naming the role,
+//! the step and the exits; a hung scheduler is ended by the launcher.
+
+mod swap_support;
+
+use refuel_tests::harness::{manifest, read_record, run, scratch, stderr, write_scenario};
+use std::time::{Duration, Instant};
+use swap_support::{events, scenario, LiveRun, EXE};
+
+const T_END_S: &str = "40";
+
+/// The fixture scenario with the restart policy and 1 s deadlines.
+fn quick_deadlines(extra_plant: &str) -> String {
+    scenario("block", "restart")
+        .replace(
+            "stage_timeout_s = 5.0",
+            "stage_timeout_s = 1.0\nconnect_timeout_s = 2.0",
+        )
+        .replace(
+            "vel0_mps = -0.1 }",
+            &format!("vel0_mps = -0.1{extra_plant} }}"),
+        )
+}
+
+#[test]
+fn a_stopped_participant_is_ended_at_its_deadline_and_replaced_with_the_record_unchanged() {
+    let dir = scratch("hang-controller");
+    let path = write_scenario(&dir, "s", &quick_deadlines(""));
+    let base = dir.join("base");
+    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let live = LiveRun::start_with(
+        &path,
+        &dir.join("hang"),
+        T_END_S.parse().unwrap(),
+        &["--pace", "20"],
+    );
+    live.wait_step(800);
+    let victim = live.pid("controller");
+    // SAFETY: stopping a process of the run we started.
+    assert_eq!(
+        unsafe { libc::kill(victim as libc::pid_t, libc::SIGSTOP) },
+        0
+    );
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("missed the stage deadline of 1 s") && err.contains("ending it"),
+        "{err}"
+    );
+    let ev = events(&out);
+    assert_eq!(ev.len(), 1, "{ev:?}");
+    assert_eq!(ev[0]["kind"], "restart");
+    assert_eq!(ev[0]["old_pid"], u64::from(victim));
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record after a hang differs"
+    );
+}
+
+#[test]
+fn a_participant_that_crashes_after_every_restart_spends_its_budget_and_stops_the_run() {
+    let dir = scratch("budget");
+    let path = write_scenario(&dir, "s", &quick_deadlines(", abort_at_step = 300"));
+    let out = dir.join("run");
+    let o = run(EXE, &path, &out, &["--t-end", T_END_S]);
+    let err = stderr(&o);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("restart budget of `plant` spent: 4 deaths within 60 s")
+            && err.contains("was killed by signal 6"),
+        "{err}"
+    );
+    let restarts = events(&out)
+        .iter()
+        .filter(|e| e["kind"] == "restart" && e["role"] == "plant" && e["step"] == 300)
+        .count();
+    assert_eq!(restarts, 3, "three restarts at step 300, then the budget");
+    let rows = read_record(&out)["fix_control.csv"]
+        .split(|b| *b == b'\n')
+        .filter(|l| !l.is_empty())
+        .count();
+    assert_eq!(rows, 1 + 300, "the record holds steps 0..299");
+    let m = manifest(&out);
+    assert!(
+        m["result"].as_str().unwrap().contains("restart budget"),
+        "{m}"
+    );
+}
+
+#[test]
+fn a_stopped_scheduler_is_ended_by_the_launcher() {
+    let dir = scratch("hang-scheduler");
+    let path = write_scenario(&dir, "s", &quick_deadlines(""));
+    let live = LiveRun::start_with(
+        &path,
+        &dir.join("run"),
+        T_END_S.parse().unwrap(),
+        &["--pace", "20"],
+    );
+    live.wait_step(400);
+    let scheduler = live.pid("scheduler");
+    // SAFETY: stopping a process of the run we started.
+    assert_eq!(
+        unsafe { libc::kill(scheduler as libc::pid_t, libc::SIGSTOP) },
+        0
+    );
+    let stopped = Instant::now();
+    let out = live.out.clone();
+    let o = live.finish();
+    let took = stopped.elapsed();
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains(&format!("the scheduler (pid {scheduler}) was stopped for")),
+        "{err}"
+    );
+    // The bound: stage + connect deadlines + 5 s, checked every 100 ms; then the teardown.
+    assert!(took < Duration::from_secs(15), "took {took:?}");
+    let m = manifest(&out);
+    assert!(
+        m["result"].as_str().unwrap().contains("was stopped for"),
+        "{m}"
+    );
+    let prefix = m["iceoryx2"]["prefix"].as_str().unwrap();
+    assert!(lockstep::isolation::shm_files_with_prefix(prefix).is_empty());
+}
