@@ -55,18 +55,19 @@ impl App {
         self
     }
 
-    /// The C ABI library beside the binary `exe` (or in `deps/` beside it, where `cargo
-    /// test` leaves it), if the application names one.
+    /// The C ABI library beside the binary `exe`, or in `deps/` beside it (where `cargo
+    /// test` leaves it), whichever was built last, if the application names one.
     #[must_use]
     pub fn cdylib_path(&self, exe: &std::path::Path) -> Option<PathBuf> {
         let name = self.cdylib.as_ref()?;
         let dir = exe.parent().unwrap_or_else(|| std::path::Path::new("."));
+        let built = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
         let beside = dir.join(name);
         let in_deps = dir.join("deps").join(name);
-        Some(if !beside.exists() && in_deps.exists() {
-            in_deps
-        } else {
-            beside
+        Some(match (built(&beside), built(&in_deps)) {
+            (Some(a), Some(b)) if b > a => in_deps,
+            (None, Some(_)) => in_deps,
+            _ => beside,
         })
     }
 }

@@ -81,6 +81,14 @@ impl BusIsolation {
             detail: format!("{e:?}"),
         })?;
         config.global.set_root_path(&root);
+        // A dead process's resources stay until the scheduler removes them once the recorder
+        // has recorded its last step (or the run's teardown removes every file): its samples
+        // queued at a lagging recorder, or sent in the step it died in, are still read after
+        // its replacement started. iceoryx2 would otherwise clean them up on every node
+        // creation, destruction and service opening.
+        config.global.node.cleanup_dead_nodes_on_creation = false;
+        config.global.node.cleanup_dead_nodes_on_destruction = false;
+        config.global.service.cleanup_dead_nodes_on_open = false;
         Ok(config)
     }
 

@@ -6,7 +6,6 @@ use crate::mailbox::Mailbox;
 use crate::protocol::{RECORDER_BUFFER, SUBSCRIBER_BUFFER};
 use crate::topic::{split_type_name, Topic};
 use iceoryx2::config::Config;
-use iceoryx2::node::NodeView;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
@@ -257,22 +256,6 @@ pub fn open_event<S: Service>(
         })
 }
 
-/// Roles whose iceoryx2 node is dead (its process died without cleaning up). Cleans their
-/// stale resources on the way.
-pub fn dead_roles(config: &Config) -> Vec<String> {
-    let mut dead = Vec::new();
-    let _ = Node::<ipc::Service>::list(config, |state| {
-        if let NodeState::Dead(view) = state {
-            if let Some(details) = view.details() {
-                dead.push(details.name().as_str().to_string());
-            }
-            let _ = view.try_remove_stale_resources();
-        }
-        CallbackProgression::Continue
-    });
-    dead
-}
-
 /// The sample stamped `k` of a topic's mailbox.
 pub fn from_box<T: Topic>(mailbox: &Mailbox<T>, topic: &str, k: u64) -> Result<T, FaultKind> {
     mailbox
@@ -284,30 +267,39 @@ pub fn from_box<T: Topic>(mailbox: &Mailbox<T>, topic: &str, k: u64) -> Result<T
         })
 }
 
-/// Takes the next sample of one topic, requiring stamp `k`.
+/// Takes the next sample of one topic, requiring stamp `k`. A sample stamped earlier is a
+/// duplicate of one already read and is dropped: a process taking a role over re-sends its
+/// predecessor's last output when the predecessor died between sending it and marking it
+/// sent (a publisher's own stamps only rise: the bus sets them and refuses an overwrite).
+/// A later stamp is refused.
 pub fn receive_one<S: Service, T: Topic>(
     sub: &Subscriber<S, T, ()>,
     topic: &str,
     k: u64,
 ) -> Result<T, FaultKind> {
-    match sub.receive() {
-        Ok(Some(sample)) => {
-            let got = sample.payload().stamp();
-            if got == k {
-                Ok(*sample.payload())
-            } else {
-                Err(FaultKind::WrongStamp {
-                    topic: topic.to_string(),
-                    expected: k,
-                    got,
-                })
+    loop {
+        return match sub.receive() {
+            Ok(Some(sample)) => {
+                let got = sample.payload().stamp();
+                if got < k {
+                    continue;
+                }
+                if got == k {
+                    Ok(*sample.payload())
+                } else {
+                    Err(FaultKind::WrongStamp {
+                        topic: topic.to_string(),
+                        expected: k,
+                        got,
+                    })
+                }
             }
-        }
-        Ok(None) => Err(FaultKind::MissingSample {
-            topic: topic.to_string(),
-            expected: k,
-        }),
-        Err(e) => Err(FaultKind::Transport(format!("receive on `{topic}`: {e:?}"))),
+            Ok(None) => Err(FaultKind::MissingSample {
+                topic: topic.to_string(),
+                expected: k,
+            }),
+            Err(e) => Err(FaultKind::Transport(format!("receive on `{topic}`: {e:?}"))),
+        };
     }
 }
 
@@ -339,8 +331,12 @@ mod tests {
             err.to_string(),
             "refused a sample on topic `test/count` stamped 3, expected stamp 2"
         );
-        c.set_stamp(4);
-        p.send_copy(c).unwrap();
+        // A duplicate of an earlier step (a takeover's re-send) is dropped.
+        for stamp in [4, 4, 5] {
+            c.set_stamp(stamp);
+            p.send_copy(c).unwrap();
+        }
         assert_eq!(receive_one(&s, "test/count", 4).map(|c| c.stamp()), Ok(4));
+        assert_eq!(receive_one(&s, "test/count", 5).map(|c| c.stamp()), Ok(5));
     }
 }

@@ -8,6 +8,10 @@ use crate::shm::{map_named_shm, ShmError};
 use crate::words::{StepWords, Word};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 
+/// Version of this segment's layout and of the meaning of its words; raised with every
+/// change of either (2: the release gate counts 56 bits).
+pub const LAYOUT_VERSION: u32 = 2;
+
 /// Number of doorbell words (wake names hash into them; a collision only wakes one waiter
 /// more, who re-polls and sleeps again).
 const WORDS: usize = 1024;
@@ -61,8 +65,28 @@ unsafe impl Send for StepSegment {}
 impl StepSegment {
     /// Opens (or creates, zero-filled) the doorbell segment of the run with iceoryx2 `prefix`.
     pub fn open(prefix: &str) -> Result<Self, ShmError> {
-        let base = map_named_shm(&format!("/{prefix}doorbells"), SIZE)?;
-        Ok(Self { base: base.cast() })
+        let name = format!("/{prefix}doorbells");
+        let base = map_named_shm(&name, SIZE)?;
+        let segment = Self { base: base.cast() };
+        // The first process of the run stamps the layout version; every other checks it (a
+        // participant built from another version of the bus, a stale C ABI library, say,
+        // would read the words otherwise).
+        let version = segment.version();
+        match version.compare_exchange(0, LAYOUT_VERSION, Ordering::AcqRel, Ordering::Acquire) {
+            Ok(_) => Ok(segment),
+            Err(v) if v == LAYOUT_VERSION => Ok(segment),
+            Err(v) => Err(ShmError::Layout {
+                name,
+                found: v,
+                ours: LAYOUT_VERSION,
+            }),
+        }
+    }
+
+    /// The layout version word (in the countdown's cache line).
+    fn version(&self) -> &AtomicU32 {
+        // SAFETY: word WORDS + 2 is in the trailing cache line, inside the mapping.
+        unsafe { &*self.base.add(WORDS + 2) }
     }
 
     /// The word index of a wake name: the first free or matching entry of the name table
@@ -211,5 +235,30 @@ impl StepWords for StepSegment {
     fn compare_exchange(&self, w: Word, current: u64, new: u64) -> Result<u64, u64> {
         let (a, _) = self.atomic(w);
         a.compare_exchange(current, new, Ordering::SeqCst, Ordering::SeqCst)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A process of another layout version is refused the run's segment, naming both.
+    #[test]
+    fn a_segment_of_another_layout_version_is_refused_naming_both() {
+        let prefix = format!("lssegtest{}_", std::process::id());
+        let first = StepSegment::open(&prefix).unwrap();
+        assert!(StepSegment::open(&prefix).is_ok(), "the same version opens");
+        first.version().store(LAYOUT_VERSION + 7, Ordering::Release);
+        let err = StepSegment::open(&prefix)
+            .err()
+            .expect("another version is refused");
+        let text = err.to_string();
+        assert!(
+            text.contains(&format!("layout version {}", LAYOUT_VERSION + 7))
+                && text.contains(&format!("speaks version {LAYOUT_VERSION}")),
+            "{text}"
+        );
+        drop(first);
+        let _ = std::fs::remove_file(format!("/dev/shm/{prefix}doorbells"));
     }
 }

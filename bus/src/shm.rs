@@ -23,6 +23,16 @@ pub enum ShmError {
         /// The OS error.
         source: std::io::Error,
     },
+    /// The object was made by a process speaking another layout version.
+    #[error("{name:?} has layout version {found}; this build of the bus speaks version {ours} (is a library or binary of another build in the run?)")]
+    Layout {
+        /// Object name.
+        name: String,
+        /// Version found.
+        found: u32,
+        /// This build's version.
+        ours: u32,
+    },
     /// `mmap` failed.
     #[error("mmap {name:?}: {source}")]
     Map {

@@ -5,6 +5,7 @@
 
 use crate::protocol::{ARGS_ENV, CDYLIB_ENV};
 use crate::registry::SCHEDULER;
+use crate::stepper::FAULT_ENV;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
@@ -49,11 +50,18 @@ impl Spawner {
         args.push("--scenario".into());
         args.push(absolute(p.scenario).into());
         args.extend(self.common.iter().cloned());
+        // A process joining a running run never inherits an injected fault: it is the
+        // replacement the fault is there to test.
+        let joining = !p.extra.is_empty();
         match p.exec {
-            None => Command::new(p.exe.unwrap_or(&self.exe))
-                .arg("service")
-                .args(&args)
-                .spawn(),
+            None => {
+                let mut cmd = Command::new(p.exe.unwrap_or(&self.exe));
+                cmd.arg("service").args(&args);
+                if joining {
+                    cmd.env_remove(FAULT_ENV);
+                }
+                cmd.spawn()
+            }
             Some(exec) => {
                 let json: Vec<String> = args
                     .iter()
@@ -65,6 +73,9 @@ impl Spawner {
                     .env(ARGS_ENV, serde_json::to_string(&json).unwrap_or_default());
                 if let Some(lib) = &self.cdylib {
                     cmd.env(CDYLIB_ENV, lib);
+                }
+                if joining {
+                    cmd.env_remove(FAULT_ENV);
                 }
                 cmd.spawn()
             }

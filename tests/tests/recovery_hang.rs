@@ -129,3 +129,81 @@ fn a_stopped_scheduler_is_ended_by_the_launcher() {
     let prefix = m["iceoryx2"]["prefix"].as_str().unwrap();
     assert!(lockstep::isolation::shm_files_with_prefix(prefix).is_empty());
 }
+
+/// The controller dies between sending its sample of step 500 and marking it sent: its
+/// replacement re-runs the step and sends it again; the readers drop the duplicate and the
+/// record is the uninterrupted run's.
+#[test]
+fn a_death_between_send_and_sent_mark_is_survived_without_a_duplicate_in_the_record() {
+    let dir = scratch("double-send");
+    let path = write_scenario(&dir, "s", &quick_deadlines(""));
+    let base = dir.join("base");
+    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("run");
+    let o = std::process::Command::new(EXE)
+        .args(["run", "--scenario"])
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .args(["--t-end", T_END_S])
+        .env(
+            lockstep::stepper::FAULT_ENV,
+            "crash-after-send:controller:500",
+        )
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("was killed by signal 6"), "{err}");
+    let ev = events(&out);
+    assert_eq!(ev.len(), 1, "{ev:?}");
+    assert_eq!(
+        (ev[0]["kind"].as_str(), ev[0]["step"].as_u64()),
+        (Some("restart"), Some(500))
+    );
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record differs"
+    );
+}
+
+/// The recorder is stopped (it lags: the run waits for it at its 32-step bound) while the
+/// controller is killed and replaced: the dead controller's samples still queued at the
+/// recorder are recorded after the replacement started, none lost.
+#[test]
+fn a_crash_while_the_recorder_lags_loses_no_sample() {
+    let dir = scratch("lagging-recorder");
+    let path = write_scenario(
+        &dir,
+        "s",
+        &quick_deadlines("").replace("stage_timeout_s = 1.0", "stage_timeout_s = 5.0"),
+    );
+    let base = dir.join("base");
+    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let live = LiveRun::start_with(
+        &path,
+        &dir.join("lag"),
+        T_END_S.parse().unwrap(),
+        &["--pace", "20"],
+    );
+    live.wait_step(600);
+    let (recorder, controller) = (live.pid("recorder"), live.pid("controller"));
+    // SAFETY: signalling processes of the run we started.
+    unsafe {
+        assert_eq!(libc::kill(recorder as libc::pid_t, libc::SIGSTOP), 0);
+        std::thread::sleep(Duration::from_millis(300));
+        assert_eq!(libc::kill(controller as libc::pid_t, libc::SIGKILL), 0);
+        std::thread::sleep(Duration::from_millis(700));
+        assert_eq!(libc::kill(recorder as libc::pid_t, libc::SIGCONT), 0);
+    }
+    let out = live.out.clone();
+    let o = live.finish();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(events(&out).len(), 1, "{:?}", events(&out));
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record differs"
+    );
+}

@@ -145,6 +145,7 @@ impl Scheduler {
         slot.binding.epoch = new.epoch;
         slot.binding.pid = new.pid;
         self.watch.bind(i, new.pid);
+        self.stale.push((old.pid, k));
         let (kind, reason) = if !pid_alive(old.pid) {
             (
                 EventKind::Restart,
@@ -227,6 +228,7 @@ impl Scheduler {
             std::thread::sleep(Duration::from_millis(1));
         };
         self.watch.clear();
+        self.stale.push((old.pid, k));
         let slot = &mut self.slots[d];
         slot.binding.epoch = new.epoch;
         slot.binding.pid = new.pid;

@@ -5,6 +5,8 @@
 //! role (index + 1, and the dead process's pid) in atomics, which the scheduler reads while
 //! it waits (no allocation in its loop). The watch goes on after a report: the scheduler
 //! clears it when it has dealt with the death (a restart), and each death is reported once.
+//! A dead node's resources are not removed here (see [`crate::isolation::BusIsolation::config`]):
+//! a lagging recorder still reads the samples it sent.
 
 use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
@@ -30,14 +32,14 @@ pub(crate) struct DeadWatch {
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
-/// Lists the dead nodes of the run: for each whose name is in `roles` and while no report is
-/// pending, reports it (index + 1 and pid) and removes its stale resources; other dead nodes
-/// are removed at once.
+/// Lists the dead nodes of the run: each whose name is in `roles` and whose pid was not
+/// reported before is reported (index + 1 and pid) while no report is pending.
 fn report_dead(
     config: &iceoryx2::config::Config,
     roles: &[String],
     dead: &AtomicUsize,
     dead_pid: &AtomicU64,
+    reported: &mut Vec<u64>,
 ) {
     let _ = Node::<ipc::Service>::list(config, |state| {
         if let NodeState::Dead(view) = state {
@@ -49,15 +51,11 @@ fn report_dead(
                 .id()
                 .pid::<ipc::Service>()
                 .map_or(0, |p| p.value() as u64);
-            match role {
-                Some(i) if dead.load(Ordering::Acquire) == 0 => {
+            if let Some(i) = role {
+                if dead.load(Ordering::Acquire) == 0 && !reported.contains(&pid) {
+                    reported.push(pid);
                     dead_pid.store(pid, Ordering::Relaxed);
                     dead.store(i + 1, Ordering::Release);
-                    let _ = view.try_remove_stale_resources();
-                }
-                Some(_) => {}
-                None => {
-                    let _ = view.try_remove_stale_resources();
                 }
             }
         }
@@ -75,19 +73,21 @@ impl DeadWatch {
         let (d, p, b, s) = (dead.clone(), dead_pid.clone(), pids.clone(), stop.clone());
         let thread = std::thread::spawn(move || {
             let mut next_list = Instant::now();
+            let mut reported = Vec::new();
             while !s.load(Ordering::Relaxed) {
                 let gone = b.iter().enumerate().find_map(|(i, pid)| {
                     let pid = pid.load(Ordering::Relaxed);
                     (pid != 0 && !pid_alive(pid)).then_some((i, pid))
                 });
                 if let Some((i, pid)) = gone {
-                    if d.load(Ordering::Acquire) == 0 && p.load(Ordering::Relaxed) != pid {
+                    if d.load(Ordering::Acquire) == 0 && !reported.contains(&pid) {
+                        reported.push(pid);
                         p.store(pid, Ordering::Relaxed);
                         d.store(i + 1, Ordering::Release);
                     }
                 }
                 if gone.is_some() || Instant::now() >= next_list {
-                    report_dead(&config, &roles, &d, &p);
+                    report_dead(&config, &roles, &d, &p, &mut reported);
                     next_list = Instant::now() + NODE_LIST_PERIOD;
                 }
                 std::thread::sleep(DEAD_WATCH_PERIOD);

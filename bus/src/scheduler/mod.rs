@@ -51,6 +51,7 @@ use crate::wait::{AckCountdown, Doorbell, WaitSetupError, Waiter};
 use acks::AckWait;
 use dead_watch::DeadWatch;
 use events::EventLog;
+use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
 use roles::Slot;
 use signals::terminated;
@@ -99,6 +100,10 @@ pub struct Scheduler {
     on_crash: OnCrash,
     names: Namespace,
     events: EventLog,
+    /// Dead processes whose iceoryx2 resources go once the recorder has recorded the step
+    /// (its samples may still be queued there until then): (pid, step).
+    stale: Vec<(u64, u64)>,
+    config: iceoryx2::config::Config,
     _node: Node<ipc::Service>,
 }
 
@@ -146,7 +151,7 @@ impl Scheduler {
         let countdown = AckCountdown::open(&node)?;
         let flow = Dataflow::open(&node, wait, FlowPlan::for_scheduler(scenario, &names)?)?;
         let watch = DeadWatch::start(
-            config,
+            config.clone(),
             slots.iter().map(|s| s.binding.role.clone()).collect(),
         );
         Ok(Self {
@@ -167,6 +172,8 @@ impl Scheduler {
             on_crash: scenario.run.on_crash,
             names,
             events: EventLog::new(None),
+            stale: Vec::new(),
+            config,
             _node: node,
         })
     }
@@ -230,6 +237,7 @@ impl Scheduler {
                 return Err(Fault::new(SCHEDULER, k, FaultKind::Interrupted));
             }
             self.rebind_at_boundary(k)?;
+            self.remove_stale();
             self.wait_for_recorder(k)?;
             // The participants release the steps of the window themselves (see
             // `crate::dataflow`); the scheduler is back at its boundary.
@@ -359,6 +367,38 @@ impl Scheduler {
         result
     }
 
+    /// Removes the iceoryx2 resources of dead processes whose last step the recorder has
+    /// recorded (nothing of theirs is queued any more). Allocates nothing when none waits.
+    fn remove_stale(&mut self) {
+        let Some(rec) = self.flow.recorder_lane() else {
+            return;
+        };
+        if self.stale.is_empty() {
+            return;
+        }
+        let flow = &self.flow;
+        let (done, waiting): (Vec<_>, Vec<_>) = self
+            .stale
+            .drain(..)
+            .partition(|&(_, k)| flow.acked(rec, k, false));
+        self.stale = waiting;
+        if done.is_empty() {
+            return;
+        }
+        let _ = Node::<ipc::Service>::list(&self.config, |state| {
+            if let NodeState::Dead(view) = state {
+                let pid = view
+                    .id()
+                    .pid::<ipc::Service>()
+                    .map_or(0, |p| p.value() as u64);
+                if done.iter().any(|&(p, _)| p == pid) {
+                    let _ = view.try_remove_stale_resources();
+                }
+            }
+            CallbackProgression::Continue
+        });
+    }
+
     /// True if `f` is a participant's missed deadline in a step and the run restarts hung
     /// participants (policy `restart`; not the recorder, whose restart is its own).
     fn hung_and_restartable(&self, f: &Fault, ph: u32) -> bool {
@@ -420,7 +460,21 @@ impl Scheduler {
         let slot = &mut self.slots[rec];
         slot.done = false;
         slot.counted = false;
-        self.wait_acks(&[rec], due, phase::STEP, self.stage_timeout, false)
+        loop {
+            match self.wait_acks(&[rec], due, phase::STEP, self.stage_timeout, false) {
+                // A participant died between steps while the recorder caught up: with the
+                // restart policy it is replaced (it takes over at the next released step).
+                Err(f) if matches!(f.kind, FaultKind::Dead(_)) && f.role != RECORDER => {
+                    let d = self.slots.iter().position(|s| s.binding.role == f.role);
+                    let next = self.flow.completed_steps();
+                    match d {
+                        Some(d) => self.recover(d, next, phase::STEP, f)?,
+                        None => return Err(f),
+                    }
+                }
+                other => return other,
+            }
+        }
     }
 
     fn tick_and_wait(
