@@ -3,7 +3,9 @@
 
 use crate::participant::{BuildContext, BuildError};
 use crate::ports::{create_node, NodeError};
-use crate::record::RecordError;
+use crate::protocol::RECORDER_BUFFER;
+use crate::record::{RecordError, RecordedTopic, RecorderError};
+use crate::recorder::McapRecorder;
 use crate::registry::{Registry, Transport, RECORDER};
 use crate::scenario::{Role, Scenario, ScenarioError};
 use crate::shadow::{shadow_dir, shadow_topic, ShadowStepper};
@@ -61,6 +63,12 @@ pub enum AssembleError {
     /// A record tap could not be created.
     #[error("recorder: {0}")]
     Record(#[from] RecordError),
+    /// The record file could not be created.
+    #[error("recorder: {0}")]
+    Recorder(#[from] RecorderError),
+    /// A topic could not be subscribed to.
+    #[error("recorder: {0}")]
+    Port(#[from] crate::ports::PortError),
 }
 
 fn context(scenario: &Scenario, role: &str, r: &Role) -> BuildContext {
@@ -181,8 +189,41 @@ pub fn build_shadow(
     Ok(Box::new(ShadowStepper::new(inner, tap, node)))
 }
 
-/// Builds the recorder: one tap per topic of the scenario, files in `record_dir`.
+/// Builds the recorder: one channel per topic of the scenario in `record_dir/run.mcap`.
 pub fn build_recorder<S: Transport + 'static>(
+    scenario: &Scenario,
+    registry: &Registry,
+    config: &Config,
+    record_dir: &Path,
+) -> Result<Box<dyn Stepper>, AssembleError> {
+    create_dir(record_dir)?;
+    let node = create_node::<S>(RECORDER, config)?;
+    let mut topics = Vec::new();
+    for topic in &scenario.topics {
+        let service = &scenario.roles[&topic.writer].service;
+        let entry = entry_of(registry, service)?;
+        let reader = (S::reader_fn(&entry.output))(&node, &topic.name, RECORDER_BUFFER)?;
+        topics.push(RecordedTopic {
+            topic: topic.name.clone(),
+            writer: topic.writer.clone(),
+            info: entry.output.info,
+            reader,
+        });
+    }
+    let recorder = McapRecorder::create(
+        node,
+        topics,
+        record_dir,
+        scenario.run.dt_s,
+        scenario.run.n_steps,
+        &run_facts(scenario),
+    )?;
+    Ok(Box::new(recorder))
+}
+
+/// Builds the CSV recorder the MCAP recorder replaced (one `<topic>.csv` tap per topic in
+/// `record_dir`): kept for the benchmark that compares the two (`role_cost`).
+pub fn build_csv_recorder<S: Transport + 'static>(
     scenario: &Scenario,
     registry: &Registry,
     config: &Config,
@@ -198,4 +239,57 @@ pub fn build_recorder<S: Transport + 'static>(
         taps.push((topic.name.clone(), tap));
     }
     Ok(Box::new(RecorderStepper::new(node, taps)))
+}
+
+/// FNV-1a 64 over the sorted type names of a scenario's topics (the manifest's and the
+/// record's `schema_hash`).
+#[must_use]
+pub fn schema_hash(scenario: &Scenario) -> String {
+    let mut names: Vec<&str> = scenario
+        .topics
+        .iter()
+        .map(|t| t.type_name.as_str())
+        .collect();
+    names.sort_unstable();
+    let h = names
+        .join("\n")
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
+        });
+    format!("{h:016x}")
+}
+
+/// The facts of a run that go into its record: those that the scenario and the binary fix
+/// (name, step, steps, topics and their types), none that change from one run of it to the
+/// next (pids, prefix, wait strategy, mode, paths, wall clock), so the record is the same
+/// file whatever process timing, mode or wait strategy ran it.
+#[must_use]
+pub fn run_facts(scenario: &Scenario) -> crate::record::RecordMeta {
+    let topics: Vec<serde_json::Value> = scenario
+        .topics
+        .iter()
+        .map(|t| serde_json::json!({"name": t.name, "writer": t.writer, "type_name": t.type_name}))
+        .collect();
+    let facts = vec![
+        ("scenario".to_string(), scenario.name.clone()),
+        (
+            "dt_s".to_string(),
+            ryu::Buffer::new().format(scenario.run.dt_s).to_string(),
+        ),
+        ("n_steps".to_string(), scenario.run.n_steps.to_string()),
+        ("schema_hash".to_string(), schema_hash(scenario)),
+        (
+            "topics".to_string(),
+            serde_json::Value::Array(topics).to_string(),
+        ),
+        (
+            "time".to_string(),
+            "log_time = publish_time = k dt in ns".to_string(),
+        ),
+    ];
+    crate::record::RecordMeta {
+        facts,
+        scenario: scenario.source.clone(),
+    }
 }

@@ -151,7 +151,7 @@ mod tests {
     use crate::testkit;
 
     /// `step_marked` marks every stepper boundary in `roles()` order and steps exactly as
-    /// `step` does: the two records of 20 steps are byte-identical.
+    /// `step` does: the two records of 20 steps are byte-identical MCAP files.
     #[test]
     fn step_marked_marks_each_boundary_and_records_as_step_does() {
         let dir = testkit::scratch("step-marked");
@@ -184,14 +184,14 @@ mod tests {
         drop(marked);
         iso_plain.remove_files();
         iso_marked.remove_files();
+        let file = crate::record::RECORD_FILE;
+        let a = std::fs::read(dir.join("plain").join(file)).unwrap();
+        let b = std::fs::read(dir.join("marked").join(file)).unwrap();
+        assert!(a == b, "{file} differs");
+        let record = crate::record::RecordFile::open(&dir.join("plain").join(file)).unwrap();
         for topic in &sc.topics {
-            let file = format!("{}.csv", topic.name.replace('/', "_"));
-            let a = std::fs::read(dir.join("plain").join(&file)).unwrap();
-            let b = std::fs::read(dir.join("marked").join(&file)).unwrap();
-            assert!(
-                a == b && a.iter().filter(|c| **c == b'\n').count() > 20,
-                "{file}"
-            );
+            let c = record.columns(&topic.name).unwrap();
+            assert!(c.data[0].len() >= 20, "{}", topic.name);
         }
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -96,23 +96,6 @@ fn git_revision(source: Option<&Path>, scenario_dir: &Path) -> String {
         .unwrap_or_else(|| "unknown".to_string())
 }
 
-/// FNV-1a 64 over the sorted type names of the run's topics.
-fn schema_hash(scenario: &Scenario) -> String {
-    let mut names: Vec<&str> = scenario
-        .topics
-        .iter()
-        .map(|t| t.type_name.as_str())
-        .collect();
-    names.sort_unstable();
-    let h = names
-        .join("\n")
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
-        });
-    format!("{h:016x}")
-}
-
 fn write_manifest(
     app: &App,
     out: &Path,
@@ -126,7 +109,7 @@ fn write_manifest(
         "scenario": { "name": scenario.name, "path": scenario.path.display().to_string() },
         "application": app.namespace.as_str(),
         "git_revision": git_revision(app.source_dir.as_deref(), scenario.path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))),
-        "schema_hash": schema_hash(scenario),
+        "schema_hash": crate::assemble::schema_hash(scenario),
         "topics": scenario.topics.iter().map(|t| serde_json::json!({"name": t.name, "writer": t.writer, "type_name": t.type_name})).collect::<Vec<_>>(),
         "dt_s": scenario.run.dt_s,
         "n_steps": scenario.run.n_steps,
@@ -179,6 +162,14 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
     result.map(|n_steps| RunReport { out, n_steps })
 }
 
+/// After the run, off the step path: the record's CSV export (`record/<topic>.csv`), also
+/// of a run that failed (its record holds the steps before the held one).
+fn export_record_csv(out: &Path) -> anyhow::Result<()> {
+    crate::record::export_run_csv(out)
+        .map(|_| ())
+        .map_err(|e| anyhow::anyhow!("exporting the record as CSV: {e}"))
+}
+
 fn run_in_process(
     app: &App,
     scenario: &Scenario,
@@ -220,8 +211,9 @@ fn run_in_process(
         |n| format!("completed {n} steps"),
     );
     view.finish();
+    let exported = export_record_csv(out);
     write_manifest(app, out, scenario, isolation, "in-process", &pids, &result)?;
-    outcome
+    outcome.and_then(|n| exported.map(|()| n))
 }
 
 struct Proc {
@@ -356,6 +348,7 @@ fn run_processes(
         |e| format!("failed: {e}"),
         |()| format!("completed {} steps", scenario.run.n_steps),
     );
+    let exported = export_record_csv(out);
     if let Some(text) = crate::supervisor::shadow_divergence(out) {
         eprintln!(
             "{ns} run: shadow records compared ({}):\n{text}",
@@ -376,7 +369,7 @@ fn run_processes(
         &pids,
         &result,
     )?;
-    outcome.map(|()| scenario.run.n_steps)
+    outcome.and(exported).map(|()| scenario.run.n_steps)
 }
 
 fn kill_all(procs: &mut [Proc], signal: libc::c_int) {

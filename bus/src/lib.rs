@@ -22,7 +22,8 @@
 //!   `status`, `swap`.
 //! - Inside: [`scheduler`] (step boundaries, swaps, restarts, dead peers), [`dataflow`]
 //!   (the step protocol in shared words), [`wait`] (spin, block, hybrid, futex),
-//!   [`service_loop`] (the participant process), [`record`] (the recorder), [`mailbox`]
+//!   [`service_loop`] (the participant process), [`recorder`] and [`record`] (the recorder
+//!   and its MCAP record, read back and exported as CSV), [`mailbox`]
 //!   (last samples for takeover), [`in_process`] (every role in one process).
 //!
 //! The bus knows nothing of any application: the [`Namespace`] an application gives names
@@ -46,6 +47,7 @@ pub mod ports;
 pub mod progress;
 pub mod protocol;
 pub mod record;
+pub mod recorder;
 pub mod registry;
 pub mod scenario;
 pub mod scheduler;

@@ -3,8 +3,11 @@
 //! the same binary for every role.
 
 use crate::participant::{BuildContext, BuildError, InputSet, Participant};
+use crate::ports::PortError;
+use crate::record::sample_io::{SampleReader, SampleWriter, TypedReader, TypedWriter};
 use crate::record::{RecordError, RecordTap, Tap};
 use crate::stepper::{ParticipantStepper, RoleBindingSpec, Stepper, StepperError};
+use crate::topic::generate::TopicInfo;
 use crate::topic::Topic;
 use iceoryx2::config::Config;
 use iceoryx2::prelude::*;
@@ -16,6 +19,11 @@ pub type BuildFn =
 /// Creates a record tap of one topic type over transport `S`.
 pub type TapFn<S> = fn(&Node<S>, &str, &Path, f64) -> Result<Box<dyn RecordTap>, RecordError>;
 
+/// Subscribes to a topic of one type over transport `S`, untyped (buffer in samples).
+pub type ReaderFn<S> = fn(&Node<S>, &str, usize) -> Result<Box<dyn SampleReader>, PortError>;
+/// Creates a publisher on a topic of one type over shared memory, untyped.
+pub type WriterFn = fn(&Node<ipc::Service>, &str) -> Result<Box<dyn SampleWriter>, PortError>;
+
 /// The role of the scheduler process (no scenario role may take it).
 pub const SCHEDULER: &str = "scheduler";
 /// The role of the recorder process (no scenario role may take it).
@@ -26,8 +34,14 @@ pub const RECORDER: &str = "recorder";
 pub struct TopicEntry {
     /// iceoryx2 type name.
     pub type_name: &'static str,
+    /// Its struct name, field table and size.
+    pub info: TopicInfo,
     tap_ipc: TapFn<ipc::Service>,
     tap_local: TapFn<local::Service>,
+    reader_ipc: ReaderFn<ipc::Service>,
+    reader_local: ReaderFn<local::Service>,
+    /// Publishes bytes as samples of this type (replay).
+    pub writer: WriterFn,
 }
 
 /// A service (participant type) the registry knows.
@@ -59,6 +73,8 @@ pub trait Transport: Service {
     fn build_fn(entry: &ServiceEntry) -> BuildFn;
     /// The tap constructor of `entry` on this transport.
     fn tap_fn(entry: &TopicEntry) -> TapFn<Self>;
+    /// The untyped subscriber constructor of `entry` on this transport.
+    fn reader_fn(entry: &TopicEntry) -> ReaderFn<Self>;
 }
 
 impl Transport for ipc::Service {
@@ -68,6 +84,9 @@ impl Transport for ipc::Service {
     fn tap_fn(entry: &TopicEntry) -> TapFn<Self> {
         entry.tap_ipc
     }
+    fn reader_fn(entry: &TopicEntry) -> ReaderFn<Self> {
+        entry.reader_ipc
+    }
 }
 
 impl Transport for local::Service {
@@ -76,6 +95,9 @@ impl Transport for local::Service {
     }
     fn tap_fn(entry: &TopicEntry) -> TapFn<Self> {
         entry.tap_local
+    }
+    fn reader_fn(entry: &TopicEntry) -> ReaderFn<Self> {
+        entry.reader_local
     }
 }
 
@@ -102,15 +124,47 @@ fn tap<S: Service + 'static, T: Topic>(
     Ok(Box::new(Tap::<S, T>::create(node, topic, dir, dt_s)?))
 }
 
+fn reader<S: Service + 'static, T: Topic>(
+    node: &Node<S>,
+    topic: &str,
+    buffer: usize,
+) -> Result<Box<dyn SampleReader>, PortError> {
+    Ok(Box::new(TypedReader::<S, T>::create(node, topic, buffer)?))
+}
+
+fn writer<T: Topic>(
+    node: &Node<ipc::Service>,
+    topic: &str,
+) -> Result<Box<dyn SampleWriter>, PortError> {
+    Ok(Box::new(TypedWriter::<ipc::Service, T>::create(
+        node, topic,
+    )?))
+}
+
 impl TopicEntry {
     /// The entry of topic type `T`.
     #[must_use]
     pub fn of<T: Topic>() -> Self {
         Self {
             type_name: T::TYPE_NAME,
+            info: TopicInfo::of::<T>(),
             tap_ipc: tap::<ipc::Service, T>,
             tap_local: tap::<local::Service, T>,
+            reader_ipc: reader::<ipc::Service, T>,
+            reader_local: reader::<local::Service, T>,
+            writer: writer::<T>,
         }
+    }
+
+    /// Subscribes to `topic` over shared memory, untyped, holding up to `buffer` samples
+    /// (the live tools: a reader that falls behind loses samples, the writer never waits).
+    pub fn reader_ipc(
+        &self,
+        node: &Node<ipc::Service>,
+        topic: &str,
+        buffer: usize,
+    ) -> Result<Box<dyn SampleReader>, PortError> {
+        (self.reader_ipc)(node, topic, buffer)
     }
 }
 
@@ -159,6 +213,15 @@ impl Registry {
     #[must_use]
     pub fn get(&self, name: &str) -> Option<&ServiceEntry> {
         self.services.iter().find(|s| s.name == name)
+    }
+
+    /// The topic type named `type_name` (the output of some registered service).
+    #[must_use]
+    pub fn topic_type(&self, type_name: &str) -> Option<&TopicEntry> {
+        self.services
+            .iter()
+            .map(|s| &s.output)
+            .find(|t| t.type_name == type_name)
     }
 
     /// Every registered service name, sorted.

@@ -57,7 +57,7 @@ fn numbers(cells: &[String]) -> Vec<f64> {
 }
 
 /// Contract 1: the default scenario (400 s, all services as processes) records exactly
-/// what the in-process mode records.
+/// what the in-process mode records: `record/run.mcap` and its CSV export, byte for byte.
 #[test]
 fn default_scenario_multi_process_record_equals_in_process() {
     let (a, b) = (scratch("default-ip"), scratch("default-mp"));
@@ -75,7 +75,9 @@ fn default_scenario_multi_process_record_equals_in_process() {
         b.to_str().unwrap(),
     ]));
     let (ra, rb) = (record(&a), record(&b));
-    assert_eq!(ra.len(), 6, "topics: {:?}", ra.keys());
+    // One CSV per topic and the MCAP record, each byte-identical.
+    assert_eq!(ra.len(), 7, "topics: {:?}", ra.keys());
+    assert!(ra.contains_key("run.mcap"), "{:?}", ra.keys());
     for (name, bytes) in &ra {
         assert!(
             rb.get(name) == Some(bytes),

@@ -1,6 +1,8 @@
 //! Show 1: the multi-process record is byte-identical to the in-process one, for every wait
 //! strategy, pinned or not, also with the other core loaded by a busy process; and the
-//! record obeys the plant's exact update.
+//! record obeys the plant's exact update. "The record" is `record/run.mcap` and its CSV
+//! export, compared byte for byte (a pinned scenario is another scenario file, which the MCAP
+//! carries as an attachment: there the messages and the CSV files are compared).
 
 use refuel_tests::fixtures::{DoubleIntegrator, FixPlantState};
 use refuel_tests::harness::{
@@ -25,6 +27,20 @@ fn record_of(dir: &Path, scenario: &Path, name: &str, extra: &[&str]) -> BTreeMa
         "run {name} left /dev/shm files"
     );
     read_record(&out)
+}
+
+/// Every message of an MCAP record: (topic, log time, bytes).
+fn messages(mcap: &[u8]) -> Vec<(String, u64, Vec<u8>)> {
+    let file = std::env::temp_dir().join(format!("refuel-messages-{}.mcap", std::process::id()));
+    std::fs::write(&file, mcap).unwrap();
+    let record = lockstep::record::RecordFile::open(&file).unwrap();
+    let mut all = Vec::new();
+    record
+        .messages(|c, t, payload| all.push((c.topic.clone(), t, payload.to_vec())))
+        .unwrap();
+    std::fs::remove_file(&file).unwrap();
+    assert!(all.len() > 6000, "{} messages", all.len());
+    all
 }
 
 struct Busy(Child);
@@ -53,7 +69,8 @@ fn multi_process_records_equal_in_process_for_every_wait_strategy_also_under_loa
     let dir = scratch("determinism");
     let scenario = write_scenario(&dir, "bus-fixture", &fixture_scenario());
     let reference = record_of(&dir, &scenario, "in-process", &["--in-process"]);
-    assert_eq!(reference.len(), 3, "one CSV per topic");
+    assert_eq!(reference.len(), 4, "one CSV per topic and run.mcap");
+    assert!(reference.contains_key("run.mcap"));
     for wait in ["block", "spin", "hybrid", "futex"] {
         let rec = record_of(&dir, &scenario, wait, &["--wait", wait]);
         assert!(
@@ -77,10 +94,16 @@ fn multi_process_records_equal_in_process_for_every_wait_strategy_also_under_loa
             &format!("stage_timeout_s = 5.0\npinning = {pins}"),
         );
         let pinned = write_scenario(&dir, name, &text);
-        let rec = record_of(&dir, &pinned, name, &["--wait", "futex"]);
+        let mut rec = record_of(&dir, &pinned, name, &["--wait", "futex"]);
+        let mut csv_only = reference.clone();
+        let (mcap, mcap_ref) = (rec.remove("run.mcap"), csv_only.remove("run.mcap"));
         assert!(
-            rec == reference,
-            "{name}: the multi-process record differs from the in-process one"
+            rec == csv_only,
+            "{name}: the multi-process CSV export differs from the in-process one"
+        );
+        assert!(
+            messages(&mcap.unwrap()) == messages(&mcap_ref.unwrap()),
+            "{name}: the multi-process MCAP messages differ from the in-process ones"
         );
         assert_eq!(
             manifest(&dir.join(name))["pinning"]["plant"],
@@ -151,7 +174,7 @@ fn a_stage_of_two_roles_is_one_barrier_and_stays_deterministic() {
         + "\n[roles.lag]\nservice = \"control-lag\"\nreads = [\"fix/control\"]\nwrites = \"fix/lag\"\nparams = { alpha = 0.25 }\n";
     let scenario = write_scenario(&dir, "two", &text);
     let ip = record_of(&dir, &scenario, "ip", &["--in-process", "--t-end", "5"]);
-    assert_eq!(ip.len(), 4);
+    assert_eq!(ip.len(), 5, "four CSV files and run.mcap");
     for wait in ["futex", "block"] {
         let mp = record_of(&dir, &scenario, wait, &["--wait", wait, "--t-end", "5"]);
         assert!(mp == ip, "{wait}: record differs from the in-process one");

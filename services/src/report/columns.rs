@@ -1,10 +1,30 @@
-//! A recorded topic read back as named columns of f64.
+//! A recorded topic read back as named columns of f64 (from the run's MCAP record).
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
+use lockstep::record::{RecordFile, RECORD_FILE};
 use std::collections::HashMap;
 use std::path::Path;
 
-/// One `record/<topic>.csv`, column-major.
+fn open(record_dir: &Path) -> Result<RecordFile> {
+    Ok(RecordFile::open(&record_dir.join(RECORD_FILE))?)
+}
+
+impl From<lockstep::record::Columns> for Columns {
+    fn from(c: lockstep::record::Columns) -> Self {
+        let index = c
+            .names
+            .into_iter()
+            .enumerate()
+            .map(|(i, h)| (h, i))
+            .collect();
+        Self {
+            index,
+            data: c.data,
+        }
+    }
+}
+
+/// One recorded topic, column-major (columns as in `record/<topic>.csv`).
 #[derive(Debug, Clone)]
 pub struct Columns {
     index: HashMap<String, usize>,
@@ -12,33 +32,10 @@ pub struct Columns {
 }
 
 impl Columns {
-    /// Reads `<record_dir>/<topic>.csv`.
+    /// Reads `topic` from the record `<record_dir>/run.mcap`.
     pub fn read(record_dir: &Path, topic: &str) -> Result<Self> {
-        let path = record_dir.join(format!("{}.csv", topic.replace('/', "_")));
-        let mut rd =
-            csv::Reader::from_path(&path).with_context(|| format!("reading {}", path.display()))?;
-        let headers = rd.headers()?.clone();
-        let index: HashMap<String, usize> = headers
-            .iter()
-            .enumerate()
-            .map(|(i, h)| (h.to_string(), i))
-            .collect();
-        let mut data = vec![Vec::new(); headers.len()];
-        for (line, rec) in rd.records().enumerate() {
-            let rec = rec.with_context(|| format!("{}: row {}", path.display(), line + 2))?;
-            for (i, field) in rec.iter().enumerate() {
-                let v: f64 = field.parse().with_context(|| {
-                    format!(
-                        "{}: row {}, column {}: `{field}` is not a number",
-                        path.display(),
-                        line + 2,
-                        headers.get(i).unwrap_or("?")
-                    )
-                })?;
-                data[i].push(v);
-            }
-        }
-        Ok(Self { index, data })
+        let record = open(record_dir)?;
+        Ok(Self::from(record.columns(topic)?))
     }
 
     /// Number of rows.
@@ -87,11 +84,20 @@ pub struct PaperRecord {
 impl PaperRecord {
     /// Reads the record in `record_dir`.
     pub fn read(record_dir: &Path) -> Result<Self> {
-        let rs = Columns::read(record_dir, "receiver-state")?;
-        let rc = Columns::read(record_dir, "receiver-control")?;
-        let rf = Columns::read(record_dir, "reference")?;
-        let ts = Columns::read(record_dir, "tanker-state")?;
-        let wk = Columns::read(record_dir, "wake")?;
+        let topics = [
+            "receiver-state",
+            "receiver-control",
+            "reference",
+            "tanker-state",
+            "wake",
+        ];
+        let [rs, rc, rf, ts, wk] = open(record_dir)?
+            .columns_of(&topics)?
+            .into_iter()
+            .map(Columns::from)
+            .collect::<Vec<_>>()
+            .try_into()
+            .map_err(|_| anyhow::anyhow!("five topics asked, another number read"))?;
         let n = [&rs, &rc, &rf, &ts, &wk]
             .iter()
             .map(|c| c.len())
@@ -113,21 +119,35 @@ mod tests {
     use super::*;
 
     #[test]
-    fn reads_columns_by_name_and_names_a_bad_cell() {
+    fn reads_columns_by_name_from_the_record_and_names_a_missing_topic() {
+        use lockstep::record::mcap::{McapOptions, McapWriter};
         let dir = std::env::temp_dir().join(format!("refuel-columns-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(dir.join("a.csv"), "step,t,x_0\n0,0,1.5\n1,0.01,-2e-3\n").unwrap();
+        let file = std::fs::File::create(dir.join(RECORD_FILE)).unwrap();
+        let mut w = McapWriter::new(file, "ros2", "test", McapOptions::default()).unwrap();
+        w.add_metadata("run", &[("dt_s", "0.01")]).unwrap();
+        let schema = w
+            .add_schema("t/msg/A", "ros2msg", b"uint64 step\nfloat64[1] x\n")
+            .unwrap();
+        let ch = w.add_channel(schema, "a", "cdr", &[], 20).unwrap();
+        for (k, x) in [(0u64, 1.5f64), (1, -2e-3)] {
+            let buf = w.begin_message(ch, k as u32, k, k, 20);
+            buf[4..12].copy_from_slice(&k.to_le_bytes());
+            buf[12..20].copy_from_slice(&x.to_le_bytes());
+            w.commit_message().unwrap();
+        }
+        w.finish().unwrap();
         let c = Columns::read(&dir, "a").unwrap();
         assert_eq!(c.len(), 2);
         assert_eq!(c.col("x_0").unwrap(), &[1.5, -2e-3]);
+        assert_eq!(c.col("t").unwrap(), &[0.0, 0.01]);
         assert!(c
             .col("y")
             .unwrap_err()
             .to_string()
             .contains("no column `y`"));
-        std::fs::write(dir.join("b.csv"), "step,t\n0,zz\n").unwrap();
         let e = format!("{:#}", Columns::read(&dir, "b").unwrap_err());
-        assert!(e.contains("row 2, column t"), "{e}");
+        assert!(e.contains("no channel `b` (the record has a)"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

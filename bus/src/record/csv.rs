@@ -1,4 +1,5 @@
-//! Record files: `record/<topic>.csv`, columns `step,t,<fields...>`, floats in the
+//! CSV rows of a typed sample (`step,t,<fields...>`), and the CSV tap a shadow records its
+//! topic with (`<run>/shadow/<topic>.csv`). Floats are written in the
 //! shortest text that parses back to the same bits (`ryu`), so records compare byte for byte.
 //!
 //! `ryu` (and `itoa` for integers) replaced `core::fmt` here for speed: formatting took

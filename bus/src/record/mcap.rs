@@ -1,0 +1,585 @@
+//! A small MCAP writer (<https://mcap.dev/spec>) for the recorder: zstd chunks, message
+//! indexes, a summary (schemas, channels, statistics, chunk, attachment and metadata indexes)
+//! with summary offsets, every CRC computed. Nothing wall-clock goes in: the same records in
+//! the same order give the same bytes.
+//!
+//! Hand-written rather than `mcap::Writer` (the `mcap` crate, 0.26, is used to *read* the
+//! file back in the tests and the export): that writer allocates on the step path (a message
+//! index `Vec` grown per message, a fresh `BTreeMap`, encoder and header `String` per chunk)
+//! and starts zstd worker threads by default. This one allocates nothing per message once
+//! built: a message is written into a chunk buffer reserved for a whole chunk, its index entry
+//! into a per-channel vector reserved for a whole chunk, and a full chunk is compressed by one
+//! reused zstd context into a buffer reserved for the worst case (libzstd reuses its workspace
+//! across chunks of the same size). The chunk-index part of the summary grows by one record
+//! per chunk; it is reserved for the run's expected size.
+
+use std::io::{self, Write};
+
+/// The MCAP magic, at both ends of the file.
+pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+
+/// MCAP record opcodes.
+mod op {
+    pub const HEADER: u8 = 0x01;
+    pub const FOOTER: u8 = 0x02;
+    pub const SCHEMA: u8 = 0x03;
+    pub const CHANNEL: u8 = 0x04;
+    pub const MESSAGE: u8 = 0x05;
+    pub const CHUNK: u8 = 0x06;
+    pub const MESSAGE_INDEX: u8 = 0x07;
+    pub const CHUNK_INDEX: u8 = 0x08;
+    pub const ATTACHMENT: u8 = 0x09;
+    pub const ATTACHMENT_INDEX: u8 = 0x0A;
+    pub const STATISTICS: u8 = 0x0B;
+    pub const METADATA: u8 = 0x0C;
+    pub const METADATA_INDEX: u8 = 0x0D;
+    pub const SUMMARY_OFFSET: u8 = 0x0E;
+    pub const DATA_END: u8 = 0x0F;
+}
+
+/// Opcode, length and fixed fields of a message record before its data.
+pub const MESSAGE_OVERHEAD: usize = 1 + 8 + 2 + 4 + 8 + 8;
+
+/// How the writer chunks and compresses.
+#[derive(Debug, Clone, Copy)]
+pub struct McapOptions {
+    /// A chunk is closed once its uncompressed records reach this many bytes.
+    pub chunk_size: usize,
+    /// zstd level of the chunks.
+    pub zstd_level: i32,
+    /// The largest message payload the writer will be given (reserved once per chunk).
+    pub max_message: usize,
+    /// Message bytes the file is expected to hold in all (sizes the summary's chunk index).
+    pub expected_bytes: u64,
+}
+
+impl Default for McapOptions {
+    fn default() -> Self {
+        Self {
+            chunk_size: 128 * 1024,
+            zstd_level: 1,
+            max_message: 4096,
+            expected_bytes: 0,
+        }
+    }
+}
+
+/// Appends MCAP primitives to a byte buffer.
+struct Enc<'a>(&'a mut Vec<u8>);
+
+impl Enc<'_> {
+    fn u8(&mut self, v: u8) -> &mut Self {
+        self.0.push(v);
+        self
+    }
+    fn u16(&mut self, v: u16) -> &mut Self {
+        self.0.extend_from_slice(&v.to_le_bytes());
+        self
+    }
+    fn u32(&mut self, v: u32) -> &mut Self {
+        self.0.extend_from_slice(&v.to_le_bytes());
+        self
+    }
+    fn u64(&mut self, v: u64) -> &mut Self {
+        self.0.extend_from_slice(&v.to_le_bytes());
+        self
+    }
+    fn str(&mut self, s: &str) -> &mut Self {
+        self.u32(s.len() as u32);
+        self.0.extend_from_slice(s.as_bytes());
+        self
+    }
+    fn bytes32(&mut self, b: &[u8]) -> &mut Self {
+        self.u32(b.len() as u32);
+        self.0.extend_from_slice(b);
+        self
+    }
+    fn map(&mut self, entries: &[(&str, &str)]) -> &mut Self {
+        let len: usize = entries.iter().map(|(k, v)| 8 + k.len() + v.len()).sum();
+        self.u32(len as u32);
+        for (k, v) in entries {
+            self.str(k).str(v);
+        }
+        self
+    }
+}
+
+/// Builds one record (opcode, length, content) in a fresh buffer.
+fn record(opcode: u8, content: impl FnOnce(&mut Enc<'_>)) -> Vec<u8> {
+    let mut buf = vec![opcode, 0, 0, 0, 0, 0, 0, 0, 0];
+    content(&mut Enc(&mut buf));
+    let len = (buf.len() - 9) as u64;
+    buf[1..9].copy_from_slice(&len.to_le_bytes());
+    buf
+}
+
+/// A writer that counts its position and keeps a CRC of everything written.
+struct Out<W: Write> {
+    inner: W,
+    pos: u64,
+    crc: crc32fast::Hasher,
+}
+
+impl<W: Write> Out<W> {
+    fn write(&mut self, bytes: &[u8]) -> io::Result<()> {
+        self.inner.write_all(bytes)?;
+        self.crc.update(bytes);
+        self.pos += bytes.len() as u64;
+        Ok(())
+    }
+}
+
+/// One channel's bookkeeping.
+struct ChannelBook {
+    id: u16,
+    /// (log time, offset in the chunk's records) of this chunk's messages.
+    index: Vec<(u64, u64)>,
+    /// Messages written in all.
+    count: u64,
+}
+
+/// An MCAP file being written: header, schemas, channels, metadata and attachments first,
+/// then messages (in chunks), then [`McapWriter::finish`] writes the summary and footer.
+pub struct McapWriter<W: Write> {
+    out: Out<W>,
+    opts: McapOptions,
+    compressor: zstd::bulk::Compressor<'static>,
+    chunk: Vec<u8>,
+    compressed: Vec<u8>,
+    chunk_bounds: Option<(u64, u64)>,
+    /// Start in `chunk` of the message being written ([`McapWriter::begin_message`]).
+    pending: Option<usize>,
+    channels: Vec<ChannelBook>,
+    /// Schema and channel records, repeated in the summary.
+    summary_schemas: Vec<u8>,
+    summary_channels: Vec<u8>,
+    summary_chunk_indexes: Vec<u8>,
+    summary_attachment_indexes: Vec<u8>,
+    summary_metadata_indexes: Vec<u8>,
+    counts: Counts,
+    finished: bool,
+}
+
+#[derive(Default)]
+struct Counts {
+    messages: u64,
+    schemas: u16,
+    attachments: u32,
+    metadata: u32,
+    chunks: u32,
+    bounds: Option<(u64, u64)>,
+}
+
+fn widen(bounds: Option<(u64, u64)>, t: u64) -> Option<(u64, u64)> {
+    Some(bounds.map_or((t, t), |(a, b)| (a.min(t), b.max(t))))
+}
+
+impl<W: Write> McapWriter<W> {
+    /// Starts a file on `out`: magic and header (profile `profile`, library `library`).
+    pub fn new(out: W, profile: &str, library: &str, opts: McapOptions) -> io::Result<Self> {
+        let mut compressor = zstd::bulk::Compressor::new(opts.zstd_level)?;
+        // One thread, no worker pool: the recorder's core is the one it is given.
+        compressor.set_parameter(zstd::zstd_safe::CParameter::NbWorkers(0))?;
+        compressor.include_checksum(false)?;
+        compressor.include_contentsize(true)?;
+        let chunk_cap = opts.chunk_size + MESSAGE_OVERHEAD + opts.max_message;
+        let chunks = opts.expected_bytes / opts.chunk_size.max(1) as u64 + 2;
+        let mut w = Self {
+            out: Out {
+                inner: out,
+                pos: 0,
+                crc: crc32fast::Hasher::new(),
+            },
+            opts,
+            compressor,
+            chunk: Vec::with_capacity(chunk_cap),
+            compressed: Vec::with_capacity(zstd::zstd_safe::compress_bound(chunk_cap)),
+            chunk_bounds: None,
+            pending: None,
+            channels: Vec::new(),
+            summary_schemas: Vec::new(),
+            summary_channels: Vec::new(),
+            // A chunk index is about 80 bytes and 10 per channel; reserved generously.
+            summary_chunk_indexes: Vec::with_capacity(2 * chunks as usize * 256),
+            summary_attachment_indexes: Vec::new(),
+            summary_metadata_indexes: Vec::new(),
+            counts: Counts::default(),
+            finished: false,
+        };
+        w.out.write(MAGIC)?;
+        let header = record(op::HEADER, |e| {
+            e.str(profile).str(library);
+        });
+        w.out.write(&header)?;
+        Ok(w)
+    }
+
+    /// Adds a schema (before any message); returns its id (1, 2, ...).
+    pub fn add_schema(&mut self, name: &str, encoding: &str, data: &[u8]) -> io::Result<u16> {
+        self.counts.schemas += 1;
+        let id = self.counts.schemas;
+        let rec = record(op::SCHEMA, |e| {
+            e.u16(id).str(name).str(encoding).bytes32(data);
+        });
+        self.out.write(&rec)?;
+        self.summary_schemas.extend_from_slice(&rec);
+        Ok(id)
+    }
+
+    /// Adds a channel (before any message); returns its id (0, 1, ...). `metadata` is
+    /// written in the order given; `message_size` (payload bytes) sizes its chunk index.
+    pub fn add_channel(
+        &mut self,
+        schema_id: u16,
+        topic: &str,
+        message_encoding: &str,
+        metadata: &[(&str, &str)],
+        message_size: usize,
+    ) -> io::Result<u16> {
+        let id = self.channels.len() as u16;
+        let rec = record(op::CHANNEL, |e| {
+            e.u16(id)
+                .u16(schema_id)
+                .str(topic)
+                .str(message_encoding)
+                .map(metadata);
+        });
+        self.out.write(&rec)?;
+        self.summary_channels.extend_from_slice(&rec);
+        let per_chunk = self.opts.chunk_size / (MESSAGE_OVERHEAD + message_size).max(1) + 2;
+        self.channels.push(ChannelBook {
+            id,
+            index: Vec::with_capacity(per_chunk),
+            count: 0,
+        });
+        Ok(id)
+    }
+
+    /// Adds a metadata record `name` (before any message).
+    pub fn add_metadata(&mut self, name: &str, entries: &[(&str, &str)]) -> io::Result<()> {
+        let offset = self.out.pos;
+        let rec = record(op::METADATA, |e| {
+            e.str(name).map(entries);
+        });
+        self.out.write(&rec)?;
+        self.counts.metadata += 1;
+        Enc(&mut self.summary_metadata_indexes)
+            .u8(op::METADATA_INDEX)
+            .u64((8 + 8 + 4 + name.len()) as u64)
+            .u64(offset)
+            .u64(rec.len() as u64)
+            .str(name);
+        Ok(())
+    }
+
+    /// Adds an attachment (before any message), with times 0: nothing wall-clock goes in.
+    pub fn add_attachment(&mut self, name: &str, media_type: &str, data: &[u8]) -> io::Result<()> {
+        let offset = self.out.pos;
+        let mut rec = record(op::ATTACHMENT, |e| {
+            e.u64(0)
+                .u64(0)
+                .str(name)
+                .str(media_type)
+                .u64(data.len() as u64);
+            e.0.extend_from_slice(data);
+        });
+        // The CRC covers every field before it (log time .. data).
+        let crc = crc32fast::hash(&rec[9..]);
+        rec.extend_from_slice(&crc.to_le_bytes());
+        let len = (rec.len() - 9) as u64;
+        rec[1..9].copy_from_slice(&len.to_le_bytes());
+        self.out.write(&rec)?;
+        self.counts.attachments += 1;
+        let content = 8 + 8 + 8 + 8 + 8 + 4 + name.len() + 4 + media_type.len();
+        Enc(&mut self.summary_attachment_indexes)
+            .u8(op::ATTACHMENT_INDEX)
+            .u64(content as u64)
+            .u64(offset)
+            .u64(rec.len() as u64)
+            .u64(0)
+            .u64(0)
+            .u64(data.len() as u64)
+            .str(name)
+            .str(media_type);
+        Ok(())
+    }
+
+    /// Starts a message of `len` payload bytes on `channel` and returns the payload to fill
+    /// (zeroed). Follow with [`McapWriter::commit_message`] or [`McapWriter::discard_message`].
+    pub fn begin_message(
+        &mut self,
+        channel: u16,
+        sequence: u32,
+        log_time: u64,
+        publish_time: u64,
+        len: usize,
+    ) -> &mut [u8] {
+        debug_assert!(self.pending.is_none(), "a message is already begun");
+        let start = self.chunk.len();
+        self.pending = Some(start);
+        let mut e = Enc(&mut self.chunk);
+        e.u8(op::MESSAGE)
+            .u64((2 + 4 + 8 + 8 + len) as u64)
+            .u16(channel)
+            .u32(sequence)
+            .u64(log_time)
+            .u64(publish_time);
+        let data = self.chunk.len();
+        self.chunk.resize(data + len, 0);
+        &mut self.chunk[data..]
+    }
+
+    /// Drops the message begun last (its sample was not there).
+    pub fn discard_message(&mut self) {
+        if let Some(start) = self.pending.take() {
+            self.chunk.truncate(start);
+        }
+    }
+
+    /// Keeps the message begun last; a full chunk is compressed and written.
+    pub fn commit_message(&mut self) -> io::Result<()> {
+        let Some(start) = self.pending.take() else {
+            return Ok(());
+        };
+        let rec = &self.chunk[start..];
+        let channel = u16::from_le_bytes([rec[9], rec[10]]);
+        let log_time = u64::from_le_bytes(rec[15..23].try_into().expect("8 bytes"));
+        let book = &mut self.channels[usize::from(channel)];
+        book.index.push((log_time, start as u64));
+        book.count += 1;
+        self.counts.messages += 1;
+        self.counts.bounds = widen(self.counts.bounds, log_time);
+        self.chunk_bounds = widen(self.chunk_bounds, log_time);
+        if self.chunk.len() >= self.opts.chunk_size {
+            self.write_chunk()?;
+        }
+        Ok(())
+    }
+
+    /// Compresses and writes the open chunk and its message indexes (nothing if empty).
+    fn write_chunk(&mut self) -> io::Result<()> {
+        let Some((start_time, end_time)) = self.chunk_bounds.take() else {
+            return Ok(());
+        };
+        self.compressed.clear();
+        self.compressor
+            .compress_to_buffer(&self.chunk, &mut self.compressed)?;
+        let chunk_start = self.out.pos;
+        let compression = "zstd";
+        let content_len = 8 + 8 + 8 + 4 + 4 + compression.len() + 8 + self.compressed.len();
+        let mut head = [0u8; 9 + 8 + 8 + 8 + 4 + 4 + 4 + 8];
+        {
+            let mut at = 0;
+            let mut put = |b: &[u8]| {
+                head[at..at + b.len()].copy_from_slice(b);
+                at += b.len();
+            };
+            put(&[op::CHUNK]);
+            put(&(content_len as u64).to_le_bytes());
+            put(&start_time.to_le_bytes());
+            put(&end_time.to_le_bytes());
+            put(&(self.chunk.len() as u64).to_le_bytes());
+            put(&crc32fast::hash(&self.chunk).to_le_bytes());
+            put(&(compression.len() as u32).to_le_bytes());
+            put(compression.as_bytes());
+            put(&(self.compressed.len() as u64).to_le_bytes());
+        }
+        self.out.write(&head)?;
+        self.out.write(&self.compressed)?;
+        let chunk_length = self.out.pos - chunk_start;
+        // Message indexes, one per channel with messages in the chunk, in channel order.
+        let index_start = self.out.pos;
+        let with_messages = self.channels.iter().filter(|c| !c.index.is_empty()).count();
+        let ci = &mut self.summary_chunk_indexes;
+        let mut e = Enc(ci);
+        let ci_start = e.0.len();
+        e.u8(op::CHUNK_INDEX).u64(0);
+        e.u64(start_time)
+            .u64(end_time)
+            .u64(chunk_start)
+            .u64(chunk_length)
+            .u32((with_messages * 10) as u32);
+        let mut pos = index_start;
+        for c in self.channels.iter().filter(|c| !c.index.is_empty()) {
+            e.u16(c.id).u64(pos);
+            pos += (9 + 2 + 4 + 16 * c.index.len()) as u64;
+        }
+        let index_length = pos - index_start;
+        e.u64(index_length)
+            .str(compression)
+            .u64(self.compressed.len() as u64)
+            .u64(self.chunk.len() as u64);
+        let ci_len = (e.0.len() - ci_start - 9) as u64;
+        ci[ci_start + 1..ci_start + 9].copy_from_slice(&ci_len.to_le_bytes());
+        for c in self.channels.iter_mut().filter(|c| !c.index.is_empty()) {
+            let n = c.index.len();
+            let mut head = [0u8; 9 + 2 + 4];
+            head[0] = op::MESSAGE_INDEX;
+            head[1..9].copy_from_slice(&((2 + 4 + 16 * n) as u64).to_le_bytes());
+            head[9..11].copy_from_slice(&c.id.to_le_bytes());
+            head[11..15].copy_from_slice(&((16 * n) as u32).to_le_bytes());
+            self.out.write(&head)?;
+            for (t, off) in c.index.drain(..) {
+                let mut entry = [0u8; 16];
+                entry[..8].copy_from_slice(&t.to_le_bytes());
+                entry[8..].copy_from_slice(&off.to_le_bytes());
+                self.out.write(&entry)?;
+            }
+        }
+        debug_assert_eq!(self.out.pos, pos);
+        self.counts.chunks += 1;
+        self.chunk.clear();
+        Ok(())
+    }
+
+    /// Writes the open chunk, the data end, the summary, the summary offsets, the footer and
+    /// the closing magic, then flushes. Later calls do nothing.
+    pub fn finish(&mut self) -> io::Result<()> {
+        if self.finished {
+            return Ok(());
+        }
+        self.discard_message();
+        self.write_chunk()?;
+        self.finished = true;
+        let data_crc = self.out.crc.clone().finalize();
+        let mut data_end = [0u8; 13];
+        data_end[0] = op::DATA_END;
+        data_end[1..9].copy_from_slice(&4u64.to_le_bytes());
+        data_end[9..].copy_from_slice(&data_crc.to_le_bytes());
+        self.out.write(&data_end)?;
+        // The summary is CRC'd on its own.
+        self.out.crc = crc32fast::Hasher::new();
+        let summary_start = self.out.pos;
+        let mut offsets: Vec<(u8, u64, u64)> = Vec::new();
+        let stats = {
+            let (t0, t1) = self.counts.bounds.unwrap_or((0, 0));
+            record(op::STATISTICS, |e| {
+                e.u64(self.counts.messages)
+                    .u16(self.counts.schemas)
+                    .u32(self.channels.len() as u32)
+                    .u32(self.counts.attachments)
+                    .u32(self.counts.metadata)
+                    .u32(self.counts.chunks)
+                    .u64(t0)
+                    .u64(t1)
+                    .u32((self.channels.iter().filter(|c| c.count > 0).count() * 10) as u32);
+                for c in self.channels.iter().filter(|c| c.count > 0) {
+                    e.u16(c.id).u64(c.count);
+                }
+            })
+        };
+        let groups: [(u8, &[u8]); 6] = [
+            (op::SCHEMA, &self.summary_schemas),
+            (op::CHANNEL, &self.summary_channels),
+            (op::STATISTICS, &stats),
+            (op::CHUNK_INDEX, &self.summary_chunk_indexes),
+            (op::ATTACHMENT_INDEX, &self.summary_attachment_indexes),
+            (op::METADATA_INDEX, &self.summary_metadata_indexes),
+        ];
+        for (opcode, bytes) in groups {
+            if !bytes.is_empty() {
+                offsets.push((opcode, self.out.pos, bytes.len() as u64));
+                self.out.write(bytes)?;
+            }
+        }
+        let summary_offset_start = self.out.pos;
+        for (opcode, start, len) in offsets {
+            let rec = record(op::SUMMARY_OFFSET, |e| {
+                e.u8(opcode).u64(start).u64(len);
+            });
+            self.out.write(&rec)?;
+        }
+        let mut footer = [0u8; 9 + 8 + 8];
+        footer[0] = op::FOOTER;
+        footer[1..9].copy_from_slice(&20u64.to_le_bytes());
+        footer[9..17].copy_from_slice(&summary_start.to_le_bytes());
+        footer[17..25].copy_from_slice(&summary_offset_start.to_le_bytes());
+        self.out.write(&footer)?;
+        let summary_crc = self.out.crc.clone().finalize();
+        self.out.write(&summary_crc.to_le_bytes())?;
+        self.out.write(MAGIC)?;
+        self.out.inner.flush()
+    }
+
+    /// Bytes written so far (the open chunk not included).
+    #[must_use]
+    pub fn position(&self) -> u64 {
+        self.out.pos
+    }
+
+    /// The underlying writer.
+    pub fn get_mut(&mut self) -> &mut W {
+        &mut self.out.inner
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Written by this writer, read by the `mcap` crate: every message back in order, chunk
+    /// CRCs valid, the summary's statistics, chunk indexes, metadata and attachment right.
+    #[test]
+    fn the_mcap_crate_reads_back_every_record_and_the_summary() {
+        let opts = McapOptions {
+            chunk_size: 4096,
+            zstd_level: 1,
+            max_message: 64,
+            expected_bytes: 0,
+        };
+        let mut w = McapWriter::new(Vec::new(), "ros2", "test", opts).unwrap();
+        w.add_metadata("run", &[("dt_s", "0.01"), ("n", "3")])
+            .unwrap();
+        w.add_attachment("scenario.toml", "application/toml", b"[run]\n")
+            .unwrap();
+        let s = w
+            .add_schema("t/msg/A", "ros2msg", b"uint64 step\n")
+            .unwrap();
+        let a = w.add_channel(s, "a", "cdr", &[("k", "v")], 12).unwrap();
+        let b = w.add_channel(s, "b", "cdr", &[], 12).unwrap();
+        for k in 0..2000u64 {
+            for ch in [a, b] {
+                let buf = w.begin_message(ch, k as u32, k * 10, k * 10, 12);
+                buf[4..].copy_from_slice(&k.to_le_bytes());
+                w.commit_message().unwrap();
+            }
+            // A begun and discarded message leaves nothing.
+            let _ = w.begin_message(a, 0, 0, 0, 12);
+            w.discard_message();
+        }
+        w.finish().unwrap();
+        let bytes = w.get_mut().clone();
+        let options = mcap::read::Options::ValidateChunkCrcs.into();
+        let msgs: Vec<_> = mcap::MessageStream::new_with_options(&bytes, options)
+            .unwrap()
+            .map(Result::unwrap)
+            .collect();
+        assert_eq!(msgs.len(), 4000);
+        for (i, m) in msgs.iter().enumerate() {
+            let k = (i / 2) as u64;
+            assert_eq!(m.channel.topic, if i % 2 == 0 { "a" } else { "b" });
+            assert_eq!((m.log_time, m.sequence), (k * 10, k as u32));
+            assert_eq!(m.data[4..], k.to_le_bytes());
+        }
+        assert_eq!(msgs[0].channel.metadata["k"], "v");
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let stats = summary.stats.as_ref().unwrap();
+        assert_eq!(stats.message_count, 4000);
+        assert_eq!(
+            (stats.message_start_time, stats.message_end_time),
+            (0, 19_990)
+        );
+        assert_eq!(stats.channel_message_counts[&a], 2000);
+        assert_eq!(stats.chunk_count as usize, summary.chunk_indexes.len());
+        assert!(summary.chunk_indexes.len() > 10);
+        // Every chunk's message indexes list its messages.
+        let idx = summary
+            .read_message_indexes(&bytes, &summary.chunk_indexes[3])
+            .unwrap();
+        assert_eq!(idx.len(), 2);
+        let meta = mcap::read::metadata(&bytes, &summary.metadata_indexes[0]).unwrap();
+        assert_eq!(meta.metadata["n"], "3");
+        let att = mcap::read::attachment(&bytes, &summary.attachment_indexes[0]).unwrap();
+        assert_eq!(&att.data[..], b"[run]\n");
+    }
+}

@@ -1,0 +1,112 @@
+//! Untyped access to a topic's samples, for the recorder, the live tools and replay: a
+//! [`SampleReader`] copies the next sample's bytes out of a typed subscriber, a
+//! [`SampleWriter`] publishes bytes as a typed sample. The registry makes them per type
+//! ([`crate::registry::TopicEntry`]), so the ports carry the type's own iceoryx2 type name.
+
+use crate::ports::{publisher, subscriber_buffered, PortError};
+use crate::record::cdr::copy_fields;
+use crate::topic::Topic;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+
+/// The next sample of a topic, as bytes.
+pub trait SampleReader {
+    /// Takes the next sample if one is there: copies its fields into `out` (`size` bytes,
+    /// padding left as it is) and returns its stamp. Allocation-free.
+    fn take_into(&mut self, out: &mut [u8]) -> Result<Option<u64>, String>;
+    /// Bytes of one sample.
+    fn size(&self) -> usize;
+}
+
+/// Publishes samples given as bytes.
+pub trait SampleWriter {
+    /// Publishes `bytes` (exactly `size` bytes, a sample of the type) as one sample.
+    fn publish(&mut self, bytes: &[u8]) -> Result<(), String>;
+    /// Bytes of one sample.
+    fn size(&self) -> usize;
+}
+
+/// A [`SampleReader`] over a subscriber of `T`.
+pub struct TypedReader<S: Service, T: Topic> {
+    sub: Subscriber<S, T, ()>,
+    topic: String,
+}
+
+impl<S: Service, T: Topic> TypedReader<S, T> {
+    /// Subscribes to `topic` with a buffer of `buffer` samples.
+    pub fn create(node: &Node<S>, topic: &str, buffer: usize) -> Result<Self, PortError> {
+        Ok(Self {
+            sub: subscriber_buffered::<S, T>(node, topic, false, buffer)?,
+            topic: topic.to_string(),
+        })
+    }
+}
+
+impl<S: Service, T: Topic> SampleReader for TypedReader<S, T> {
+    fn take_into(&mut self, out: &mut [u8]) -> Result<Option<u64>, String> {
+        match self.sub.receive() {
+            Ok(Some(sample)) => {
+                copy_fields(sample.payload(), out);
+                Ok(Some(sample.payload().stamp()))
+            }
+            Ok(None) => Ok(None),
+            Err(e) => Err(format!("receive on `{}`: {e:?}", self.topic)),
+        }
+    }
+
+    fn size(&self) -> usize {
+        core::mem::size_of::<T>()
+    }
+}
+
+/// A [`SampleWriter`] over a publisher of `T`.
+pub struct TypedWriter<S: Service, T: Topic> {
+    publisher: Publisher<S, T, ()>,
+    topic: String,
+}
+
+impl<S: Service, T: Topic> TypedWriter<S, T> {
+    /// Creates a publisher on `topic` (the data topics' settings).
+    pub fn create(node: &Node<S>, topic: &str) -> Result<Self, PortError> {
+        Ok(Self {
+            publisher: publisher::<S, T>(node, topic, false)?,
+            topic: topic.to_string(),
+        })
+    }
+}
+
+impl<S: Service, T: Topic> SampleWriter for TypedWriter<S, T> {
+    fn publish(&mut self, bytes: &[u8]) -> Result<(), String> {
+        if bytes.len() != core::mem::size_of::<T>() {
+            return Err(format!(
+                "`{}`: a sample of {} is {} bytes, got {}",
+                self.topic,
+                T::TYPE_NAME,
+                core::mem::size_of::<T>(),
+                bytes.len()
+            ));
+        }
+        let mut value = T::default();
+        // SAFETY: `T` is plain data (`topic!`: only f64, u64, u32 and arrays of them, for
+        // which every bit pattern is valid) and `bytes` holds exactly size_of::<T>() bytes.
+        unsafe {
+            core::ptr::copy_nonoverlapping(
+                bytes.as_ptr(),
+                core::ptr::from_mut(&mut value).cast::<u8>(),
+                bytes.len(),
+            );
+        }
+        self.publisher
+            .loan_uninit()
+            .map_err(|e| format!("loan on `{}`: {e:?}", self.topic))?
+            .write_payload(value)
+            .send()
+            .map(|_| ())
+            .map_err(|e| format!("send on `{}`: {e:?}", self.topic))
+    }
+
+    fn size(&self) -> usize {
+        core::mem::size_of::<T>()
+    }
+}
