@@ -1,12 +1,28 @@
 #!/usr/bin/env bash
-# Installs what refuel needs beyond the Rust toolchain, if it is missing: plotters renders
-# text through fontconfig/freetype, and the figures use the DejaVu fonts (Debian packages).
-# Safe to run again; does nothing when everything is there.
+# Installs what refuel needs beyond the Rust toolchain, if it is missing. Safe to run again;
+# does nothing that is already done (and so needs no network then).
+#  - plotters renders text through fontconfig/freetype, and the figures use the DejaVu fonts
+#    (Debian packages);
+#  - the Python side (tests and clients): a virtual environment `.venv/` in the repository
+#    with iceoryx2==0.10.0, numpy, mcap and mcap-ros2-support (the reference MCAP reader)
+#    from PyPI, and the repository's own package `python/` installed into it.
 set -euo pipefail
-if pkg-config --exists fontconfig freetype2 2>/dev/null && fc-list 2>/dev/null | grep -qi dejavu; then
-    exit 0
+cd "$(dirname "$0")/.."
+
+if ! { pkg-config --exists fontconfig freetype2 2>/dev/null && fc-list 2>/dev/null | grep -qi dejavu; }; then
+    SUDO=""
+    [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core
 fi
-SUDO=""
-[ "$(id -u)" -ne 0 ] && SUDO="sudo"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core
+
+VENV=.venv
+PY=$VENV/bin/python
+[ -x "$PY" ] || python3 -m venv "$VENV"
+if ! "$PY" -c "import iceoryx2, numpy, mcap, mcap_ros2, wheel, setuptools" 2>/dev/null; then
+    "$PY" -m pip install -q "iceoryx2==0.10.0" numpy mcap mcap-ros2-support wheel "setuptools>=61"
+fi
+# The package from this checkout, as a user installs it (`pip install ./python`); its
+# dependencies are in already, so no network is needed here.
+"$PY" -m pip install -q --no-build-isolation --no-deps --force-reinstall ./python
+rm -rf python/build python/*.egg-info

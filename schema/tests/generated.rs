@@ -27,6 +27,22 @@ fn c_header_is_current() {
     );
 }
 
+/// The Python package (`python/refuel/schema.py`) carries the same generated module.
+#[test]
+fn python_package_schema_is_current() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../python/refuel/schema.py");
+    let expected = python_module(NAMESPACE, &product_topics(), &product_services());
+    if std::env::var_os("REFUEL_BLESS").is_some() {
+        std::fs::write(&path, &expected).expect("write generated file");
+    }
+    let actual = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        actual == expected,
+        "{} is stale; regenerate with `REFUEL_BLESS=1 cargo test -p refuel-schema --test generated`",
+        path.display()
+    );
+}
+
 #[test]
 fn python_module_is_current() {
     check(
