@@ -145,6 +145,7 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
     });
     let record = out.join("record");
     std::fs::create_dir_all(&record).with_context(|| format!("creating {}", record.display()))?;
+    crate::logs::log_to(&out, "launcher");
     std::fs::write(out.join("scenario.toml"), &scenario.source).context("copying the scenario")?;
     let isolation = BusIsolation::fresh(&app.namespace);
     // Removes the run's files also if the launcher unwinds (e.g. its stderr pipe closed).
@@ -492,6 +493,7 @@ fn supervise(
         }
     }
     eprint!("{ns} run: process exits:\n{report}");
+    tracing::info!("process exits:\n{report}");
     let sched_ok = procs[sched].exit.is_some_and(|s| s.success());
     let all_ok = procs
         .iter()

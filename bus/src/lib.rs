@@ -39,6 +39,8 @@ pub mod fault;
 pub mod in_process;
 pub mod isolation;
 pub mod launcher;
+pub mod live;
+pub mod logs;
 pub mod mailbox;
 pub mod names;
 pub mod participant;
@@ -55,6 +57,7 @@ pub(crate) mod segment;
 pub mod service_loop;
 pub mod shadow;
 pub(crate) mod shm;
+pub mod stats;
 pub mod stepper;
 pub(crate) mod supervisor;
 #[cfg(test)]

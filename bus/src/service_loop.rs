@@ -165,6 +165,8 @@ pub fn run_loop(
     let bell = Doorbell::new(&node, wait, &names.scheduler_wake())?;
     let countdown = AckCountdown::open(&node)?;
     let flow = Dataflow::open(&node, wait, plan)?;
+    // Step cost and waits for `top` (never in a record); a run without it still runs.
+    let stats = crate::stats::StepStats::create(&isolation.prefix, role, epoch).ok();
     // The build error is reported in the hello, as text.
     let mut stepper = stepper(&config).map_err(|e| e.to_string());
     let parent = unsafe { libc::getppid() };
@@ -245,6 +247,7 @@ pub fn run_loop(
                 return Err(e);
             }
         };
+        let began = std::time::Instant::now();
         let (result, end) = match (&mut stepper, tick.phase) {
             (Err(e), _) => (Err(e.clone()), Some(LoopEnd::Faulted(e.clone()))),
             (Ok(s), phase::HELLO) => (Ok(s.hello()), None),
@@ -280,6 +283,22 @@ pub fn run_loop(
                 (Ok(String::new()), Some(LoopEnd::Aborted))
             }
         };
+        if tick.phase == phase::STEP {
+            if let Some(stats) = &stats {
+                stats.stepped(began, waiter.waits());
+            }
+        } else {
+            let name = match tick.phase {
+                phase::HELLO => "hello",
+                phase::INIT => "init",
+                phase::STOP => "stop",
+                _ => "abort",
+            };
+            tracing::info!(role, epoch, step = tick.step, "{name} answered");
+        }
+        if let Err(e) = &result {
+            tracing::error!(role, epoch, step = tick.step, "fault: {e}");
+        }
         if result.is_ok() && matches!(tick.phase, phase::INIT | phase::STEP) {
             flow.published(tick.step, tick.phase == phase::INIT)?;
         }

@@ -1,4 +1,5 @@
-//! The command line an application completes: the bus's verbs (`run`, `status`, `swap`, and
+//! The command line an application completes: the bus's verbs (`run`, `status`, `swap`, the
+//! record and live tools `export`, `topic`, `top`, `logs`, `replay`, and
 //! the internal `service` and `scheduler` the launcher spawns), the application's registry
 //! and namespace, and the application's own verbs beside them (or instead of a bus verb of
 //! the same name).
@@ -14,10 +15,15 @@
 //! }
 //! ```
 
+pub mod export;
+pub mod logs;
+pub mod replay;
 pub mod run;
 pub mod service;
 pub mod status;
 pub mod swap;
+pub mod top;
+pub mod topic;
 
 use clap::{ArgMatches, FromArgMatches, Subcommand};
 use std::process::ExitCode;
@@ -102,6 +108,25 @@ impl AppVerbs for NoVerbs {
     }
 }
 
+/// The log name of a spawned service process: `<role>`, `<role>@<epoch>` for one swapped in
+/// or restarted, `<role>.shadow@<epoch>` for a shadow.
+fn service_log_name(args: &service::ServiceArgs) -> String {
+    match (args.shadow, args.epoch) {
+        (true, e) => format!("{}.shadow@{e}", args.role),
+        (false, 0) => args.role.clone(),
+        (false, e) => format!("{}@{e}", args.role),
+    }
+}
+
+/// Logs how a spawned process ends.
+fn logged(result: anyhow::Result<ExitCode>) -> anyhow::Result<ExitCode> {
+    match &result {
+        Ok(code) => tracing::info!("ended: {code:?}"),
+        Err(e) => tracing::error!("ended with an error: {e:#}"),
+    }
+    result
+}
+
 /// The bus's verbs.
 #[derive(Debug, Subcommand)]
 pub enum BusVerb {
@@ -111,6 +136,18 @@ pub enum BusVerb {
     Status(status::StatusArgs),
     /// Swap the process behind a role at a step boundary (or run one as its shadow).
     Swap(swap::SwapArgs),
+    /// Export a run's record (`record/run.mcap`) as CSV files.
+    #[command(subcommand)]
+    Export(export::ExportArgs),
+    /// Live topics of a running run (or a replay): list, echo, hz.
+    #[command(subcommand)]
+    Topic(topic::TopicArgs),
+    /// Per role of a running run: pid, CPU %, step cost p50/p99, waits per step.
+    Top(top::TopArgs),
+    /// Print a role's log (`<run>/logs/<role>.log`).
+    Logs(logs::LogsArgs),
+    /// Publish a recorded run on a fresh bus, paced, for the live tools and outside clients.
+    Replay(replay::ReplayArgs),
     /// (internal) Serve one role; spawned by `run`.
     #[command(hide = true)]
     Service(service::ServiceArgs),
@@ -126,8 +163,19 @@ impl BusVerb {
             Self::Run(args) => run::run(app, &args),
             Self::Status(args) => status::run(&args),
             Self::Swap(args) => swap::run(app, &args),
-            Self::Service(args) => service::run_service(app, &args),
-            Self::Scheduler(args) => service::run_scheduler(app, &args),
+            Self::Service(args) => {
+                crate::logs::log_to(&args.common.out, &service_log_name(&args));
+                logged(service::run_service(app, &args))
+            }
+            Self::Scheduler(args) => {
+                crate::logs::log_to(&args.common.out, crate::registry::SCHEDULER);
+                logged(service::run_scheduler(app, &args))
+            }
+            Self::Export(args) => export::run(&args),
+            Self::Topic(args) => topic::run(app, &args),
+            Self::Top(args) => top::run(&args),
+            Self::Logs(args) => logs::run(&args),
+            Self::Replay(args) => replay::run(app, &args),
         }
     }
 }

@@ -126,6 +126,9 @@ pub struct Waiter<S: Service> {
     strategy: WaitStrategy,
     tuning: WaitTuning,
     sleep: Sleep<S>,
+    /// Waits that found nothing to do at once (slept, or spun, until woken): `top`'s
+    /// wake-ups.
+    waits: core::cell::Cell<u64>,
 }
 
 fn prefix_of<S: Service>(node: &Node<S>) -> String {
@@ -177,7 +180,14 @@ impl<S: Service> Waiter<S> {
             strategy,
             tuning,
             sleep,
+            waits: core::cell::Cell::new(0),
         })
+    }
+
+    /// Waits so far that found nothing to do at once and waited to be woken.
+    #[must_use]
+    pub fn waits(&self) -> u64 {
+        self.waits.get()
     }
 
     /// Waits until `poll` yields a value; runs `check` every [`CHECK_PERIOD`] of waiting
@@ -204,6 +214,7 @@ impl<S: Service> Waiter<S> {
         if let Some(v) = condition.poll()? {
             return Ok(v);
         }
+        self.waits.set(self.waits.get() + 1);
         let start = Instant::now();
         let mut next_check = start + CHECK_PERIOD;
         let mut polls: u32 = 0;

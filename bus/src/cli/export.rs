@@ -1,0 +1,42 @@
+//! `export csv RUN [--out DIR]`: a record's topics as `<topic>.csv` (columns `step,t,<fields>`,
+//! shortest round-trip floats), from `RUN/record/run.mcap`; the bytes `run` leaves.
+
+use crate::record::{export_csv, RecordFile};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Formats a record exports to.
+#[derive(Debug, clap::Subcommand)]
+pub enum ExportArgs {
+    /// One CSV file per topic (what `run` leaves in `record/`).
+    Csv(CsvArgs),
+}
+
+/// Arguments of `export csv`.
+#[derive(Debug, clap::Args)]
+pub struct CsvArgs {
+    /// Run directory (its `record/run.mcap`), or an MCAP record file.
+    pub run: PathBuf,
+    /// Directory of the CSV files (default: the record's directory).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs the export.
+pub fn run(args: &ExportArgs) -> anyhow::Result<ExitCode> {
+    let ExportArgs::Csv(a) = args;
+    let file = if a.run.extension().is_some_and(|e| e == "mcap") {
+        a.run.clone()
+    } else {
+        crate::record::record_path(&a.run)
+    };
+    let record = RecordFile::open(&file)?;
+    let out = a.out.clone().unwrap_or_else(|| {
+        file.parent()
+            .map_or_else(|| PathBuf::from("."), std::path::Path::to_path_buf)
+    });
+    for path in export_csv(&record, &out)? {
+        println!("{}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
