@@ -241,7 +241,19 @@ fn assert_record_is_prefix_of_in_process(out: &Path, dir: &Path, k: u64) {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let full = read_record(&ip);
-    for (topic, bytes) in &rec {
+    // The MCAP record was finished (summary and footer) on the abort and holds exactly the
+    // messages of its CSV export, checked below row by row.
+    let mcap = lockstep::record::RecordFile::open_run(out).expect("a readable run.mcap");
+    let mut messages = 0u64;
+    mcap.messages(|_, _, _| messages += 1)
+        .expect("every message readable");
+    let csv_rows: u64 = rec
+        .iter()
+        .filter(|(f, _)| f.ends_with(".csv"))
+        .map(|(_, b)| rows(b).len() as u64 - 1)
+        .sum();
+    assert_eq!(messages, csv_rows, "MCAP messages vs CSV rows");
+    for (topic, bytes) in rec.iter().filter(|(f, _)| f.ends_with(".csv")) {
         let got = rows(bytes);
         // Header plus every step before the held step k.
         assert_eq!(got.len() as u64, 1 + k, "{topic}: rows up to step {k}");
