@@ -22,6 +22,14 @@ pub enum InProcessError {
     Assemble(#[from] AssembleError),
 }
 
+/// Builds a run's recorder stepper ([`build_recorder`], or the CSV one for the benchmark).
+type BuildRecorder = fn(
+    &Scenario,
+    &Registry,
+    &iceoryx2::config::Config,
+    &Path,
+) -> Result<Box<dyn Stepper>, AssembleError>;
+
 /// Every stepper of a scenario, in stage order, the recorder last.
 pub struct InProcessRun {
     steppers: Vec<(String, Box<dyn Stepper>)>,
@@ -47,6 +55,40 @@ impl InProcessRun {
         isolation: &BusIsolation,
         record_dir: &Path,
     ) -> Result<Self, InProcessError> {
+        Self::with_recorder::<S>(
+            scenario,
+            registry,
+            isolation,
+            record_dir,
+            build_recorder::<S>,
+        )
+    }
+
+    /// As [`InProcessRun::with_transport`], recording with the CSV recorder the MCAP one
+    /// replaced ([`crate::assemble::build_csv_recorder`]): the recorder benchmark compares
+    /// the two in one run.
+    pub fn with_csv_recorder<S: Transport + 'static>(
+        scenario: &Scenario,
+        registry: &Registry,
+        isolation: &BusIsolation,
+        record_dir: &Path,
+    ) -> Result<Self, InProcessError> {
+        Self::with_recorder::<S>(
+            scenario,
+            registry,
+            isolation,
+            record_dir,
+            crate::assemble::build_csv_recorder::<S>,
+        )
+    }
+
+    fn with_recorder<S: Transport + 'static>(
+        scenario: &Scenario,
+        registry: &Registry,
+        isolation: &BusIsolation,
+        record_dir: &Path,
+        recorder: BuildRecorder,
+    ) -> Result<Self, InProcessError> {
         let config = isolation.config()?;
         let mut steppers = Vec::new();
         for stage in &scenario.stages {
@@ -59,7 +101,7 @@ impl InProcessRun {
         }
         steppers.push((
             RECORDER.to_string(),
-            build_recorder::<S>(scenario, registry, &config, record_dir)?,
+            recorder(scenario, registry, &config, record_dir)?,
         ));
         Ok(Self {
             steppers,

@@ -35,8 +35,10 @@ pub struct McapRecorder<S: Service> {
     _node: Node<S>,
 }
 
-/// zstd level of the record's chunks (see `bench/results/role-cost.md`).
-pub const ZSTD_LEVEL: i32 = 1;
+/// zstd level of the record's chunks: -1 (the fastest standard level), about twice as fast
+/// as level 1 on these records at nearly the same ratio (2.65 against 2.69 on 1 MiB of the
+/// default run, `zstd -b1` against `zstd --fast=1 -b`, 128 KiB blocks).
+pub const ZSTD_LEVEL: i32 = -1;
 /// Uncompressed bytes of a chunk: small enough that compressing one (a fraction of a
 /// millisecond) stays within the recorder's allowed lag.
 pub const CHUNK_SIZE: usize = 128 * 1024;

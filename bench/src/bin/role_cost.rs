@@ -46,9 +46,36 @@ struct Args {
     /// Transports to measure, in order.
     #[arg(long, value_delimiter = ',', default_value = "local,ipc")]
     transport: Vec<TransportKind>,
+    /// Recorders to measure, in order: `mcap` (today's, `record/run.mcap`) and `csv` (the
+    /// one it replaced, rows formatted on the step path), each over every transport.
+    #[arg(long, value_delimiter = ',', default_value = "mcap,csv")]
+    recorder: Vec<RecorderKind>,
+    /// Measure each (recorder, transport) this many times and keep the least disturbed
+    /// repetition (smallest timed wall time): on a shared 2-core machine another process's
+    /// preemption otherwise lands in the means.
+    #[arg(long, default_value_t = 3)]
+    repeat: usize,
     /// Directory of `role-cost.md` and the `role-cost-<transport>-<role>.hgrm` files.
     #[arg(long, default_value = "bench/results")]
     out: PathBuf,
+}
+
+/// A recorder of the in-process run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum RecorderKind {
+    /// The MCAP recorder (`record/run.mcap`, zstd chunks; the CSV files are exported after).
+    Mcap,
+    /// The CSV recorder it replaced (a row per topic per step, `ryu`/`itoa`).
+    Csv,
+}
+
+impl RecorderKind {
+    fn slug(self) -> &'static str {
+        match self {
+            RecorderKind::Mcap => "mcap",
+            RecorderKind::Csv => "csv",
+        }
+    }
 }
 
 /// A transport of [`InProcessRun::with_transport`].
@@ -119,6 +146,7 @@ impl Timed {
 /// What one timed run measured.
 struct Measured {
     transport: TransportKind,
+    recorder: RecorderKind,
     /// Per stepper, in step order (`recorder` last).
     roles: Vec<Timed>,
     /// Per-step sum of the [`CLOSED_LOOP`] roles.
@@ -156,13 +184,18 @@ fn timer_overhead_ns() -> u64 {
 /// Builds the scenario's run on transport `S` over a fresh bus isolation (two runs on one
 /// isolation would share topics), runs `body` on it, then removes the isolation's files.
 fn on_fresh_bus<S: Transport + 'static, R>(
+    recorder: RecorderKind,
     scenario: &Scenario,
     registry: &Registry,
     record: &Path,
     body: impl FnOnce(&mut InProcessRun) -> anyhow::Result<R>,
 ) -> anyhow::Result<R> {
     let isolation = BusIsolation::fresh(&refuel::cli::app().namespace);
-    let result = InProcessRun::with_transport::<S>(scenario, registry, &isolation, record)
+    let build = match recorder {
+        RecorderKind::Mcap => InProcessRun::with_transport::<S>,
+        RecorderKind::Csv => InProcessRun::with_csv_recorder::<S>,
+    };
+    let result = build(scenario, registry, &isolation, record)
         .map_err(|e| anyhow::anyhow!("{e}"))
         .and_then(|mut run| body(&mut run));
     isolation.remove_files();
@@ -175,28 +208,31 @@ fn on_fresh_bus<S: Transport + 'static, R>(
 /// clock read at every stepper boundary.
 fn measure<S: Transport + 'static>(
     transport: TransportKind,
+    recorder: RecorderKind,
     scenario: &Scenario,
     registry: &Registry,
     work: &Path,
 ) -> anyhow::Result<Measured> {
     let n_steps = scenario.run.n_steps;
-    let dir = work.join(transport.slug());
-    let untimed_wall = on_fresh_bus::<S, _>(scenario, registry, &dir.join("untimed"), |run| {
-        run.init()?;
-        let start = Instant::now();
-        for k in 0..n_steps {
-            run.step(k)?;
-        }
-        let wall = start.elapsed();
-        run.stop()?;
-        Ok(wall)
-    })?;
+    let dir = work.join(transport.slug()).join(recorder.slug());
+    let untimed_wall =
+        on_fresh_bus::<S, _>(recorder, scenario, registry, &dir.join("untimed"), |run| {
+            run.init()?;
+            let start = Instant::now();
+            for k in 0..n_steps {
+                run.step(k)?;
+            }
+            let wall = start.elapsed();
+            run.stop()?;
+            Ok(wall)
+        })?;
     let (roles, closed_loop, step, timed_wall) =
-        on_fresh_bus::<S, _>(scenario, registry, &dir.join("timed"), |run| {
+        on_fresh_bus::<S, _>(recorder, scenario, registry, &dir.join("timed"), |run| {
             time_steps(run, n_steps)
         })?;
     Ok(Measured {
         transport,
+        recorder,
         roles,
         closed_loop,
         step,
@@ -246,8 +282,17 @@ fn time_steps(run: &mut InProcessRun, n_steps: u64) -> anyhow::Result<StepTimes>
     Ok((roles, closed_loop, step, timed_wall))
 }
 
-fn write_hgrm(dir: &Path, transport: TransportKind, t: &Timed) -> anyhow::Result<PathBuf> {
-    let path = dir.join(format!("role-cost-{}-{}.hgrm", transport.slug(), t.name));
+fn write_hgrm(dir: &Path, m: &Measured, t: &Timed) -> anyhow::Result<PathBuf> {
+    // The MCAP recorder's files keep the names they had; the CSV recorder's carry `csv-`.
+    let tag = match m.recorder {
+        RecorderKind::Mcap => String::new(),
+        RecorderKind::Csv => "csv-".to_string(),
+    };
+    let path = dir.join(format!(
+        "role-cost-{}-{tag}{}.hgrm",
+        m.transport.slug(),
+        t.name
+    ));
     let mut w = std::io::BufWriter::new(
         std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?,
     );
@@ -348,22 +393,73 @@ fn markdown(args: &Args, runs: &[Measured], p: &Provenance) -> String {
     );
     let _ = writeln!(
         md,
-        "Reproduce: `cargo build --release -p refuel-bench --bin role_cost && target/release/role_cost --core {} --tanker-case {} --allocation {} --transport {}`.",
+        "Reproduce: `cargo build --release -p refuel-bench --bin role_cost && target/release/role_cost --core {} --tanker-case {} --allocation {} --transport {} --recorder {} --repeat {}` (each table: the least disturbed of the repetitions, by timed wall time).",
         args.core,
         args.tanker_case,
         args.allocation,
-        transports.join(",")
+        transports.join(","),
+        args.recorder.iter().map(|r| r.slug()).collect::<Vec<_>>().join(","),
+        args.repeat
     );
     for m in runs {
         section(&mut md, args, m);
     }
+    recorder_comparison(&mut md, runs);
     md
+}
+
+/// Per transport: the recorder's cost per step with MCAP against CSV, measured in this run.
+fn recorder_comparison(md: &mut String, runs: &[Measured]) {
+    let recorder = |m: &Measured| {
+        m.roles
+            .iter()
+            .find(|t| t.name == "recorder")
+            .map(|t| (t.summary().p50_ns as f64, t.mean_ns()))
+    };
+    let mut lines = Vec::new();
+    for mcap in runs.iter().filter(|m| m.recorder == RecorderKind::Mcap) {
+        let Some(csv) = runs
+            .iter()
+            .find(|m| m.recorder == RecorderKind::Csv && m.transport == mcap.transport)
+        else {
+            continue;
+        };
+        if let (Some((p50_m, mean_m)), Some((p50_c, mean_c))) = (recorder(mcap), recorder(csv)) {
+            lines.push(format!(
+                "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2}x | {:.2} | {:.2} |",
+                mcap.transport.slug(),
+                us(p50_c),
+                us(mean_c),
+                us(p50_m),
+                us(mean_m),
+                mean_c / mean_m,
+                mcap.untimed_wall.as_secs_f64() * 1e6 / mcap.n_steps as f64,
+                csv.untimed_wall.as_secs_f64() * 1e6 / csv.n_steps as f64,
+            ));
+        }
+    }
+    if !lines.is_empty() {
+        let _ = writeln!(
+            md,
+            "\n## Recorder: MCAP against the CSV recorder it replaced (same run)\n"
+        );
+        let _ = writeln!(md, "| transport | CSV p50 us | CSV mean us | MCAP p50 us | MCAP mean us | CSV / MCAP (mean) | step loop us/step, MCAP | step loop us/step, CSV |");
+        let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|");
+        for l in lines {
+            let _ = writeln!(md, "{l}");
+        }
+        let _ = writeln!(md, "\nThe MCAP recorder's mean includes compressing its 128 KiB chunks (zstd level -1); its CSV files are written after the steps (`export csv`), not in this loop.");
+    }
 }
 
 /// One transport's table, timer, wall-time and floor lines.
 fn section(md: &mut String, args: &Args, m: &Measured) {
     let step_mean = m.step.mean_ns();
-    let _ = writeln!(md, "\n## {}\n", m.transport.describe());
+    let recorder = match m.recorder {
+        RecorderKind::Mcap => "MCAP recorder (`record/run.mcap`, zstd chunks)",
+        RecorderKind::Csv => "CSV recorder (before issue 12: rows formatted on the step path)",
+    };
+    let _ = writeln!(md, "\n## {}, {recorder}\n", m.transport.describe());
     let _ = writeln!(
         md,
         "| role | closed loop | p50 us | p90 us | p99 us | max us | mean us | total s | share of step |"
@@ -443,8 +539,9 @@ fn main() -> anyhow::Result<()> {
         for t in m.roles.iter().chain([&m.closed_loop, &m.step]) {
             let s = t.summary();
             println!(
-                "{:<5} {:<16} p50={:>8.3} p90={:>8.3} p99={:>8.3} max={:>10.3} mean={:>8.3} us  total={:.4} s  -> {}",
+                "{:<5} {:<4} {:<16} p50={:>8.3} p90={:>8.3} p99={:>8.3} max={:>10.3} mean={:>8.3} us  total={:.4} s  -> {}",
                 m.transport.slug(),
+                m.recorder.slug(),
                 t.name,
                 us(s.p50_ns as f64),
                 us(s.p90_ns as f64),
@@ -452,7 +549,7 @@ fn main() -> anyhow::Result<()> {
                 us(s.max_ns as f64),
                 us(t.mean_ns()),
                 t.total_ns as f64 * 1e-9,
-                write_hgrm(&args.out, m.transport, t)?.display(),
+                write_hgrm(&args.out, m, t)?.display(),
             );
         }
     }
@@ -474,19 +571,30 @@ fn run_all(args: &Args, registry: &Registry, work: &Path) -> anyhow::Result<Vec<
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     check_roles(&scenario, registry).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut runs = Vec::new();
-    for &t in &args.transport {
-        let m = match t {
-            TransportKind::Local => measure::<local::Service>(t, &scenario, registry, work)?,
-            TransportKind::Ipc => measure::<ipc::Service>(t, &scenario, registry, work)?,
-        };
-        ensure!(
-            m.step.hist.histogram().len() == m.n_steps,
-            "{}: {} steps timed of {}",
-            t.slug(),
-            m.step.hist.histogram().len(),
-            m.n_steps
-        );
-        runs.push(m);
+    for &r in &args.recorder {
+        for &t in &args.transport {
+            let mut best: Option<Measured> = None;
+            for _ in 0..args.repeat.max(1) {
+                let m = match t {
+                    TransportKind::Local => {
+                        measure::<local::Service>(t, r, &scenario, registry, work)?
+                    }
+                    TransportKind::Ipc => measure::<ipc::Service>(t, r, &scenario, registry, work)?,
+                };
+                if best.as_ref().is_none_or(|b| m.timed_wall < b.timed_wall) {
+                    best = Some(m);
+                }
+            }
+            let m = best.expect("at least one repetition");
+            ensure!(
+                m.step.hist.histogram().len() == m.n_steps,
+                "{}: {} steps timed of {}",
+                t.slug(),
+                m.step.hist.histogram().len(),
+                m.n_steps
+            );
+            runs.push(m);
+        }
     }
     Ok(runs)
 }

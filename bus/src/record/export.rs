@@ -65,15 +65,52 @@ pub fn write_row_raw(
 }
 
 /// Writes `<dir>/<topic>.csv` for every channel of `record` (a header only for a channel
-/// without messages); returns the files written.
+/// without messages); returns the files written. The channels are split over two threads
+/// (each reads the record and formats its own topics): the export runs after the steps, and
+/// on two cores it takes about half the wall time.
 pub fn export_csv(record: &RecordFile, dir: &Path) -> Result<Vec<PathBuf>, ExportError> {
     let dt_s = record.dt_s()?;
     std::fs::create_dir_all(dir).map_err(|source| ExportError::Write {
         path: dir.to_path_buf(),
         source,
     })?;
+    // Two groups of channels of about equal bytes per step.
+    let mut channels: Vec<&RecordChannel> = record.channels().iter().collect();
+    channels.sort_by_key(|c| std::cmp::Reverse(c.layout.end));
+    let mut groups: [(usize, Vec<&RecordChannel>); 2] = [(0, Vec::new()), (0, Vec::new())];
+    for c in channels {
+        let g = usize::from(groups[1].0 < groups[0].0);
+        groups[g].0 += c.layout.end;
+        groups[g].1.push(c);
+    }
+    let results: Vec<Result<Vec<PathBuf>, ExportError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = groups
+            .iter()
+            .filter(|(_, g)| !g.is_empty())
+            .map(|(_, g)| scope.spawn(move || export_channels(record, g, dir, dt_s)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("export thread"))
+            .collect()
+    });
+    let mut written = Vec::new();
+    for r in results {
+        written.extend(r?);
+    }
+    written.sort();
+    Ok(written)
+}
+
+/// Writes the CSV files of `channels`.
+fn export_channels(
+    record: &RecordFile,
+    channels: &[&RecordChannel],
+    dir: &Path,
+    dt_s: f64,
+) -> Result<Vec<PathBuf>, ExportError> {
     let mut files: BTreeMap<u16, (PathBuf, BufWriter<std::fs::File>)> = BTreeMap::new();
-    for c in record.channels() {
+    for c in channels {
         let path = dir.join(csv_file_name(&c.topic));
         let write_error = |source| ExportError::Write {
             path: path.clone(),

@@ -57,7 +57,7 @@ impl Default for McapOptions {
     fn default() -> Self {
         Self {
             chunk_size: 128 * 1024,
-            zstd_level: 1,
+            zstd_level: -1,
             max_message: 4096,
             expected_bytes: 0,
         }
