@@ -18,11 +18,12 @@ OUT=${OUT:-$ROOT/bench/results}
 WORK=$(mktemp -d /tmp/refuel-bench-record.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
 
-# one <binary> <dir>: prints "to_record_s total_s"
+# one <binary> <dir> [flags]: prints "to_record_s total_s"
 one() {
     local bin=$1 dir=$2 t0 t1 t2
+    shift 2
     t0=$(date +%s.%N)
-    "$bin" run --in-process --no-figures --out "$dir" 2>/dev/null | while read -r line; do
+    "$bin" run --in-process --no-figures --out "$dir" "$@" 2>/dev/null | while read -r line; do
         case $line in "refuel run: "*) date +%s.%N >"$dir.rec" ;; esac
     done
     t2=$(date +%s.%N)
@@ -31,14 +32,16 @@ one() {
 }
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 
-: >"$WORK/base" ; : >"$WORK/new"
+: >"$WORK/base" ; : >"$WORK/new" ; : >"$WORK/bare"
 for i in $(seq "$REPS"); do
     one "$BASE" "$WORK/b$i" >>"$WORK/base"
     one "$NEW" "$WORK/n$i" >>"$WORK/new"
-    rm -rf "$WORK/b$i" "$WORK/n$i"
+    one "$NEW" "$WORK/m$i" --no-csv >>"$WORK/bare"
+    rm -rf "$WORK/b$i" "$WORK/n$i" "$WORK/m$i"
 done
 b_rec=$(cut -d' ' -f1 "$WORK/base" | median); b_tot=$(cut -d' ' -f2 "$WORK/base" | median)
 n_rec=$(cut -d' ' -f1 "$WORK/new" | median); n_tot=$(cut -d' ' -f2 "$WORK/new" | median)
+m_rec=$(cut -d' ' -f1 "$WORK/bare" | median); m_tot=$(cut -d' ' -f2 "$WORK/bare" | median)
 mkdir -p "$OUT"
 {
     echo "# In-process wall time, MCAP recorder against the CSV recorder (issue 12, Show 3)"
@@ -50,11 +53,12 @@ mkdir -p "$OUT"
     echo "| binary | to record s | total s | to record / CSV recorder's |"
     echo "|---|---:|---:|---:|"
     printf "| CSV recorder (before) | %.3f | %.3f | 1.00x |\n" "$b_rec" "$b_tot"
-    printf "| MCAP recorder + CSV export (after) | %.3f | %.3f | %.2fx |\n" "$n_rec" "$n_tot" "$(echo "$n_rec / $b_rec" | bc -l)"
+    printf "| MCAP recorder + CSV export (after, the default) | %.3f | %.3f | %.2fx |\n" "$n_rec" "$n_tot" "$(echo "$n_rec / $b_rec" | bc -l)"
+    printf "| MCAP recorder only (after, \`--no-csv\`) | %.3f | %.3f | %.2fx |\n" "$m_rec" "$m_tot" "$(echo "$m_rec / $b_rec" | bc -l)"
     echo
     echo "Every repetition (to record s, total s):"
     echo
     echo '```'
-    paste -d' ' "$WORK/base" "$WORK/new" | awk '{printf "before %s %s   after %s %s\n", $1, $2, $3, $4}'
+    paste -d' ' "$WORK/base" "$WORK/new" "$WORK/bare" | awk '{printf "before %s %s   after %s %s   --no-csv %s %s\n", $1, $2, $3, $4, $5, $6}'
     echo '```'
 } | tee "$OUT/record-e2e.md"

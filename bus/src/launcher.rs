@@ -29,6 +29,8 @@ pub struct RunOptions {
     pub in_process: bool,
     /// Pace: virtual seconds per wall second (None: as fast as possible).
     pub pace: Option<f64>,
+    /// Leave only `record/run.mcap` (no CSV export after the run).
+    pub no_csv: bool,
 }
 
 /// A finished run.
@@ -151,7 +153,7 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
     // Removes the run's files also if the launcher unwinds (e.g. its stderr pipe closed).
     let files = RemoveOnDrop(&isolation);
     let result = if opts.in_process {
-        run_in_process(app, &scenario, &isolation, &out, opts.pace)
+        run_in_process(app, &scenario, &isolation, &out, opts)
     } else {
         run_processes(app, &scenario, &isolation, &out, opts)
     };
@@ -165,7 +167,10 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
 
 /// After the run, off the step path: the record's CSV export (`record/<topic>.csv`), also
 /// of a run that failed (its record holds the steps before the held one).
-fn export_record_csv(out: &Path) -> anyhow::Result<()> {
+fn export_record_csv(out: &Path, skip: bool) -> anyhow::Result<()> {
+    if skip {
+        return Ok(());
+    }
     crate::record::export_run_csv(out)
         .map(|_| ())
         .map_err(|e| anyhow::anyhow!("exporting the record as CSV: {e}"))
@@ -176,8 +181,9 @@ fn run_in_process(
     scenario: &Scenario,
     isolation: &BusIsolation,
     out: &Path,
-    pace: Option<f64>,
+    opts: &RunOptions,
 ) -> anyhow::Result<u64> {
+    let pace = opts.pace;
     let pids = BTreeMap::from([("in-process".to_string(), std::process::id())]);
     write_manifest(
         app,
@@ -212,7 +218,7 @@ fn run_in_process(
         |n| format!("completed {n} steps"),
     );
     view.finish();
-    let exported = export_record_csv(out);
+    let exported = export_record_csv(out, opts.no_csv);
     write_manifest(app, out, scenario, isolation, "in-process", &pids, &result)?;
     outcome.and_then(|n| exported.map(|()| n))
 }
@@ -349,7 +355,7 @@ fn run_processes(
         |e| format!("failed: {e}"),
         |()| format!("completed {} steps", scenario.run.n_steps),
     );
-    let exported = export_record_csv(out);
+    let exported = export_record_csv(out, opts.no_csv);
     if let Some(text) = crate::supervisor::shadow_divergence(out) {
         eprintln!(
             "{ns} run: shadow records compared ({}):\n{text}",

@@ -302,6 +302,13 @@ fn export_and_logs_of_a_finished_run() {
             "{f}"
         );
     }
+    // `--no-csv` leaves the record alone, the same file.
+    let bare = dir.join("bare");
+    let o = run(EXE, &scenario, &bare, &["--t-end", "2", "--no-csv"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let files = read_record(&bare);
+    assert_eq!(files.keys().collect::<Vec<_>>(), ["run.mcap"]);
+    assert_eq!(files["run.mcap"], read_record(&out)["run.mcap"]);
     let bad = tool(&["export", "csv", dir.join("nothing").to_str().unwrap()]);
     assert!(!bad.status.success());
     assert!(

@@ -27,6 +27,10 @@ pub struct RunFlags {
     /// change a live run (`status`, `swap`).
     #[arg(long, value_name = "F", value_parser = parse_pace)]
     pub pace: Option<f64>,
+    /// Leave only the record `record/run.mcap` (no CSV export after the run; `export csv`
+    /// writes it later).
+    #[arg(long)]
+    pub no_csv: bool,
 }
 
 impl RunFlags {
@@ -43,6 +47,7 @@ impl RunFlags {
             },
             in_process: self.in_process,
             pace: self.pace,
+            no_csv: self.no_csv,
         }
     }
 }
