@@ -22,6 +22,14 @@ pub enum InProcessError {
     Assemble(#[from] AssembleError),
 }
 
+/// Builds a run's recorder stepper ([`build_recorder`], or the CSV one for the benchmark).
+type BuildRecorder = fn(
+    &Scenario,
+    &Registry,
+    &iceoryx2::config::Config,
+    &Path,
+) -> Result<Box<dyn Stepper>, AssembleError>;
+
 /// Every stepper of a scenario, in stage order, the recorder last.
 pub struct InProcessRun {
     steppers: Vec<(String, Box<dyn Stepper>)>,
@@ -47,6 +55,40 @@ impl InProcessRun {
         isolation: &BusIsolation,
         record_dir: &Path,
     ) -> Result<Self, InProcessError> {
+        Self::with_recorder::<S>(
+            scenario,
+            registry,
+            isolation,
+            record_dir,
+            build_recorder::<S>,
+        )
+    }
+
+    /// As [`InProcessRun::with_transport`], recording with the CSV recorder the MCAP one
+    /// replaced ([`crate::assemble::build_csv_recorder`]): the recorder benchmark compares
+    /// the two in one run.
+    pub fn with_csv_recorder<S: Transport + 'static>(
+        scenario: &Scenario,
+        registry: &Registry,
+        isolation: &BusIsolation,
+        record_dir: &Path,
+    ) -> Result<Self, InProcessError> {
+        Self::with_recorder::<S>(
+            scenario,
+            registry,
+            isolation,
+            record_dir,
+            crate::assemble::build_csv_recorder::<S>,
+        )
+    }
+
+    fn with_recorder<S: Transport + 'static>(
+        scenario: &Scenario,
+        registry: &Registry,
+        isolation: &BusIsolation,
+        record_dir: &Path,
+        recorder: BuildRecorder,
+    ) -> Result<Self, InProcessError> {
         let config = isolation.config()?;
         let mut steppers = Vec::new();
         for stage in &scenario.stages {
@@ -59,7 +101,7 @@ impl InProcessRun {
         }
         steppers.push((
             RECORDER.to_string(),
-            build_recorder::<S>(scenario, registry, &config, record_dir)?,
+            recorder(scenario, registry, &config, record_dir)?,
         ));
         Ok(Self {
             steppers,
@@ -151,7 +193,7 @@ mod tests {
     use crate::testkit;
 
     /// `step_marked` marks every stepper boundary in `roles()` order and steps exactly as
-    /// `step` does: the two records of 20 steps are byte-identical.
+    /// `step` does: the two records of 20 steps are byte-identical MCAP files.
     #[test]
     fn step_marked_marks_each_boundary_and_records_as_step_does() {
         let dir = testkit::scratch("step-marked");
@@ -185,14 +227,14 @@ mod tests {
         drop(marked);
         iso_plain.remove_files();
         iso_marked.remove_files();
+        let file = crate::record::RECORD_FILE;
+        let a = std::fs::read(dir.join("plain").join(file)).unwrap();
+        let b = std::fs::read(dir.join("marked").join(file)).unwrap();
+        assert!(a == b, "{file} differs");
+        let record = crate::record::RecordFile::open(&dir.join("plain").join(file)).unwrap();
         for topic in &sc.topics {
-            let file = format!("{}.csv", topic.name.replace('/', "_"));
-            let a = std::fs::read(dir.join("plain").join(&file)).unwrap();
-            let b = std::fs::read(dir.join("marked").join(&file)).unwrap();
-            assert!(
-                a == b && a.iter().filter(|c| **c == b'\n').count() > 20,
-                "{file}"
-            );
+            let c = record.columns(&topic.name).unwrap();
+            assert!(c.data[0].len() >= 20, "{}", topic.name);
         }
         std::fs::remove_dir_all(&dir).unwrap();
     }

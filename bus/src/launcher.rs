@@ -33,6 +33,8 @@ pub struct RunOptions {
     pub pace: Option<f64>,
     /// Replace a run that the output directory holds already.
     pub force: bool,
+    /// Leave only `record/run.mcap` (no CSV export after the run).
+    pub no_csv: bool,
 }
 
 /// What a run leaves in its directory (beside `scenario.toml`), removed by `--force`.
@@ -180,23 +182,6 @@ fn git_revision(source: Option<&Path>, scenario_dir: &Path) -> String {
         .unwrap_or_else(|| "unknown".to_string())
 }
 
-/// FNV-1a 64 over the sorted type names of the run's topics.
-fn schema_hash(scenario: &Scenario) -> String {
-    let mut names: Vec<&str> = scenario
-        .topics
-        .iter()
-        .map(|t| t.type_name.as_str())
-        .collect();
-    names.sort_unstable();
-    let h = names
-        .join("\n")
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
-        });
-    format!("{h:016x}")
-}
-
 /// What the manifest of a run says beside its result.
 struct Manifest<'a> {
     app: &'a App,
@@ -225,7 +210,7 @@ impl Manifest<'_> {
             "scenario": { "name": scenario.name, "path": scenario.path.display().to_string() },
             "application": app.namespace.as_str(),
             "git_revision": git_revision(app.source_dir.as_deref(), scenario_dir),
-            "schema_hash": schema_hash(scenario),
+            "schema_hash": crate::assemble::schema_hash(scenario),
             "roles": scenario.roles.iter().map(|(name, r)| (name.clone(), serde_json::json!({"service": r.service, "exec": r.exec, "params": r.params}))).collect::<serde_json::Map<_, _>>(),
             "topics": scenario.topics.iter().map(|t| serde_json::json!({"name": t.name, "writer": t.writer, "type_name": t.type_name})).collect::<Vec<_>>(),
             "dt_s": scenario.run.dt_s,
@@ -265,6 +250,7 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
     prepare_out_dir(&out, opts.force)?;
     let record = out.join("record");
     std::fs::create_dir_all(&record).with_context(|| format!("creating {}", record.display()))?;
+    crate::logs::log_to(&out, "launcher");
     std::fs::write(out.join("scenario.toml"), &scenario.source)
         .with_context(|| format!("copying the scenario into {}", out.display()))?;
     if let (true, Some((role, _))) = (
@@ -289,7 +275,7 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
         .claim()
         .with_context(|| format!("creating {}", isolation.root.display()))?;
     let result = if opts.in_process {
-        run_in_process(app, &scenario, &isolation, &out, opts.pace)
+        run_in_process(app, &scenario, &isolation, &out, opts)
     } else {
         run_processes(app, &scenario, &isolation, &out, opts)
     };
@@ -301,13 +287,25 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
     result.map(|n_steps| RunReport { out, n_steps })
 }
 
+/// After the run, off the step path: the record's CSV export (`record/<topic>.csv`), also
+/// of a run that failed (its record holds the steps before the held one).
+fn export_record_csv(out: &Path, skip: bool) -> anyhow::Result<()> {
+    if skip {
+        return Ok(());
+    }
+    crate::record::export_run_csv(out)
+        .map(|_| ())
+        .map_err(|e| anyhow::anyhow!("exporting the record as CSV: {e}"))
+}
+
 fn run_in_process(
     app: &App,
     scenario: &Scenario,
     isolation: &BusIsolation,
     out: &Path,
-    pace: Option<f64>,
+    opts: &RunOptions,
 ) -> anyhow::Result<u64> {
+    let pace = opts.pace;
     let pids = BTreeMap::from([("in-process".to_string(), std::process::id())]);
     let manifest = Manifest {
         app,
@@ -345,8 +343,9 @@ fn run_in_process(
         |n| format!("completed {n} steps"),
     );
     view.finish();
+    let exported = export_record_csv(out, opts.no_csv);
     manifest.write(&pids, &[], &result)?;
-    outcome
+    outcome.and_then(|n| exported.map(|()| n))
 }
 
 struct Proc {
@@ -494,6 +493,7 @@ fn run_processes(
         |e| format!("failed: {e}"),
         |()| format!("completed {} steps", scenario.run.n_steps),
     );
+    let exported = export_record_csv(out, opts.no_csv);
     if let Some(text) = crate::supervisor::shadow_divergence(out) {
         eprintln!(
             "{ns} run: shadow records compared ({}):\n{text}",
@@ -506,7 +506,7 @@ fn run_processes(
         pids.insert(format!("{}@{}", p.role, p.epoch), p.pid as u32);
     }
     manifest.write(&pids, &supervisor.spawned, &result)?;
-    outcome.map(|()| scenario.run.n_steps)
+    outcome.and(exported).map(|()| scenario.run.n_steps)
 }
 
 fn kill_all(procs: &mut [Proc], signal: libc::c_int) {
@@ -647,6 +647,7 @@ fn supervise(
         }
     }
     eprint!("{ns} run: process exits:\n{report}");
+    tracing::info!("process exits:\n{report}");
     let sched_ok = procs[sched].exit.is_some_and(|s| s.success());
     let all_ok = procs
         .iter()

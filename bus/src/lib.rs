@@ -22,7 +22,8 @@
 //!   `status`, `swap`.
 //! - Inside: [`scheduler`] (step boundaries, swaps, restarts, dead peers), [`dataflow`]
 //!   (the step protocol in shared words), [`wait`] (spin, block, hybrid, futex),
-//!   [`service_loop`] (the participant process), [`record`] (the recorder), [`mailbox`]
+//!   [`service_loop`] (the participant process), [`recorder`] and [`record`] (the recorder
+//!   and its MCAP record, read back and exported as CSV), [`mailbox`]
 //!   (last samples for takeover), [`in_process`] (every role in one process).
 //!
 //! The bus knows nothing of any application: the [`Namespace`] an application gives names
@@ -40,6 +41,8 @@ pub mod foreign;
 pub mod in_process;
 pub mod isolation;
 pub mod launcher;
+pub mod live;
+pub mod logs;
 pub mod mailbox;
 pub mod names;
 pub mod participant;
@@ -49,6 +52,7 @@ pub mod process;
 pub mod progress;
 pub mod protocol;
 pub mod record;
+pub mod recorder;
 pub mod registry;
 pub mod scenario;
 pub mod scheduler;
@@ -57,6 +61,7 @@ pub mod service_loop;
 pub mod shadow;
 pub(crate) mod shm;
 pub(crate) mod spawn;
+pub mod stats;
 pub mod stepper;
 pub(crate) mod supervisor;
 #[cfg(test)]
