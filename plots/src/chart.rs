@@ -28,6 +28,9 @@ pub struct Panel<'a> {
     pub y_label: String,
     /// The lines.
     pub series: Vec<Series<'a>>,
+    /// Vertical marks (x, label): a live change of the run, drawn as a labelled dashed line
+    /// where it falls inside the panel's x range.
+    pub marks: Vec<(f64, String)>,
 }
 
 /// Colour of line `i` (a fixed palette, so figures are reproducible).
@@ -98,6 +101,21 @@ pub fn stacked(
                 PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
             });
         }
+        let mark_color = RGBColor(90, 90, 90);
+        for (i, (x, label)) in panel.marks.iter().enumerate() {
+            if !(x0..=x1).contains(x) {
+                continue;
+            }
+            let style = ShapeStyle::from(&mark_color).stroke_width(1);
+            chart.draw_series(DashedLineSeries::new([(*x, y0), (*x, y1)], 5, 4, style))?;
+            // Labels stagger down the panel so that marks close in time stay readable.
+            let y_text = y1 - (y1 - y0) * (0.04 + 0.09 * (i % 4) as f64);
+            chart.draw_series(std::iter::once(Text::new(
+                format!(" {label}"),
+                (*x, y_text),
+                ("sans-serif", 12).into_font().color(&mark_color),
+            )))?;
+        }
         if panel.series.iter().any(|s| !s.label.is_empty()) {
             chart
                 .configure_series_labels()
@@ -133,6 +151,7 @@ mod tests {
                 y: &y,
                 dashed: false,
             }],
+            marks: vec![(4.2, "swap".into()), (50.0, "outside".into())],
         }];
         stacked(&path, "test", &panels, 640, 240).unwrap();
         let bytes = std::fs::read(&path).unwrap();

@@ -43,6 +43,9 @@ pub struct RunSeries {
     pub wind_pqr_radps: [Vec<f64>; 3],
     /// Index range of the tanker turn within the series (for the phase portraits).
     pub turn: std::ops::Range<usize>,
+    /// Live changes of the run (time s, label): a labelled vertical line on every
+    /// time-series panel.
+    pub marks: Vec<(f64, String)>,
 }
 
 const W: u32 = 1000;
@@ -69,7 +72,26 @@ fn panel<'a>(title: &str, y_label: &str, series: Vec<Series<'a>>) -> Panel<'a> {
         x_label: "t (s)".into(),
         y_label: y_label.into(),
         series,
+        marks: Vec::new(),
     }
+}
+
+/// The marks of every run, for a time-series panel (one run's label prefixes its marks
+/// when several runs share the figure).
+fn all_marks(runs: &[RunSeries]) -> Vec<(f64, String)> {
+    let several = runs.len() > 1;
+    runs.iter()
+        .flat_map(|r| {
+            r.marks.iter().map(move |(t, l)| {
+                let label = if several {
+                    format!("{}: {l}", r.label)
+                } else {
+                    l.clone()
+                };
+                (*t, label)
+            })
+        })
+        .collect()
 }
 
 /// A phase portrait: component `b` against component `a` of `values` (per run), with
@@ -95,15 +117,23 @@ fn phase_panel<'a>(
                 dashed: false,
             })
             .collect(),
+        marks: Vec::new(),
     }
 }
 
-/// Write every figure into `dir`; returns the paths written.
+/// Write every figure into `dir`; returns the paths written. Panels over time carry the
+/// runs' marks (their live changes); the track and the phase portraits do not.
 pub fn write_all(runs: &[RunSeries], dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)?;
+    let marks = all_marks(runs);
     let mut out = Vec::new();
-    let mut emit = |name: &str, title: &str, panels: Vec<Panel<'_>>| -> Result<()> {
+    let mut emit = |name: &str, title: &str, mut panels: Vec<Panel<'_>>| -> Result<()> {
         let p = dir.join(name);
+        for panel in &mut panels {
+            if panel.x_label == "t (s)" {
+                panel.marks.clone_from(&marks);
+            }
+        }
         stacked(&p, title, &panels, W, H)?;
         out.push(p);
         Ok(())
@@ -136,6 +166,7 @@ pub fn write_all(runs: &[RunSeries], dir: &Path) -> Result<Vec<PathBuf>> {
                 x_label: "east (m)".into(),
                 y_label: "north (m)".into(),
                 series: track,
+                marks: Vec::new(),
             },
             panel("altitude during the turn", "h (m)", turn_t),
         ],
@@ -292,6 +323,7 @@ mod tests {
             wind_mps: [s(0.1), s(0.2), s(0.3)],
             wind_pqr_radps: [s(0.1), s(0.2), s(0.3)],
             turn: 10..40,
+            marks: vec![(20.0, "receiver-control swap: allocation 1 -> 3".into())],
         };
         let dir = std::env::temp_dir().join(format!("refuel-paper-figs-{}", std::process::id()));
         let paths = write_all(

@@ -85,6 +85,7 @@ pub fn turn_figures(cases: &[TurnSeries], out_dir: &Path) -> Result<Vec<PathBuf>
                 dashed: false,
             })
             .collect(),
+        marks: Vec::new(),
     };
     let altitude = Panel {
         title: "altitude during the turn".into(),
@@ -102,6 +103,7 @@ pub fn turn_figures(cases: &[TurnSeries], out_dir: &Path) -> Result<Vec<PathBuf>
                 }
             })
             .collect(),
+        marks: Vec::new(),
     };
     let time_panel = |title: &str, y_label: &str, pick: fn(&TurnSeries) -> &[f64]| Panel {
         title: title.into(),
@@ -116,6 +118,7 @@ pub fn turn_figures(cases: &[TurnSeries], out_dir: &Path) -> Result<Vec<PathBuf>
                 dashed: false,
             })
             .collect(),
+        marks: Vec::new(),
     };
     let fig1 = out_dir.join("fig01_tanker_track_altitude.png");
     stacked(

@@ -203,6 +203,7 @@ pub fn lateral_sweep<'a>(
                 line("Wy", w_mps[1]),
                 line("Wz", w_mps[2]),
             ],
+            marks: Vec::new(),
         },
         Panel {
             title: "rotational wind terms".into(),
@@ -213,6 +214,7 @@ pub fn lateral_sweep<'a>(
                 line("Qw", pqr_radps[1]),
                 line("Rw", pqr_radps[2]),
             ],
+            marks: Vec::new(),
         },
     ];
     chart::stacked(path, title, &panels, 960, 340)

@@ -1,6 +1,7 @@
 //! The paper's nine scenarios (tanker case 1-3 x allocation case 1-3), embedded so that
 //! `refuel run` needs no files, and the post-run report of a paper run.
 
+use crate::report::changes::{self, RoleChange};
 use crate::report::{figures, summary, RunMeasures};
 use anyhow::{Context, Result};
 use refuel_receiver::params::ReceiverParams;
@@ -96,6 +97,8 @@ pub struct RunReport {
     pub tanker_case: u8,
     /// The measures.
     pub measures: RunMeasures,
+    /// The run's live swaps, shadows, promotions and restarts.
+    pub changes: Vec<RoleChange>,
 }
 
 /// Measures a finished paper run in `dir`, writes `summary.md` and (unless `figures` is
@@ -107,23 +110,32 @@ pub fn report_run(dir: &Path, figures_too: bool) -> Result<RunReport> {
         .context("the run's scenario has no `paper-reference` role: not a paper scenario")?;
     let receiver = ReceiverParams::load_default()?;
     let record = dir.join("record");
-    let m = RunMeasures::from_record(&record, &receiver, &reference_params_of(&text)?)?;
+    let mut m = RunMeasures::from_record(&record, &receiver, &reference_params_of(&text)?)?;
     let name = dir
         .file_name()
         .map_or_else(|| "run".to_string(), |n| n.to_string_lossy().into_owned());
+    let changes = changes::role_changes(dir, m.dt_s)?;
+    m.config = m.config.with_changes(&changes);
     std::fs::write(
         dir.join("summary.md"),
-        summary::one_run(&name, tanker_case, &m),
+        summary::one_run(&name, tanker_case, &m, &changes),
     )
     .context("writing summary.md")?;
     if figures_too {
-        let label = format!("tanker {tanker_case}, allocation {}", m.allocation);
-        figures::write(&[(record, label, m.clone())], &dir.join("figures"))?;
+        let label = format!("tanker {tanker_case}, {}", m.config.describe());
+        let run = figures::FigureRun {
+            record,
+            label,
+            measures: m.clone(),
+            marks: changes::marks(&changes),
+        };
+        figures::write(&[run], &dir.join("figures"))?;
     }
     Ok(RunReport {
         dir: dir.to_path_buf(),
         tanker_case,
         measures: m,
+        changes,
     })
 }
 
@@ -151,10 +163,22 @@ pub fn one_line(r: &RunReport) -> String {
     } else {
         turns.join(", ")
     };
+    let live = if r.changes.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; live changes: {}",
+            r.changes
+                .iter()
+                .map(RoleChange::console)
+                .collect::<Vec<_>>()
+                .join("; ")
+        )
+    };
     format!(
-        "tanker case {}, allocation {}: contact {}, {turn}, longest limit dwell {:.2} s",
+        "tanker case {}, {}: contact {}, {turn}, longest limit dwell {:.2} s{live}",
         r.tanker_case,
-        m.allocation,
+        m.config.describe(),
         m.t_contact_s
             .map_or("not reached".into(), |t| format!("at {t:.1} s")),
         m.longest_dwell_s(),

@@ -88,6 +88,33 @@ fn col(header: &[String], name: &str) -> usize {
     header.iter().position(|h| h == name).unwrap()
 }
 
+/// The rows of `summary.md`'s live-changes table: (time, step, role, kind, from -> to).
+fn summary_changes(out: &Path) -> (String, Vec<[String; 5]>) {
+    let text = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    let table = text
+        .split("## Live changes")
+        .nth(1)
+        .unwrap_or_else(|| panic!("summary.md has no live-changes section:\n{text}"))
+        .split("\n## ")
+        .next()
+        .unwrap_or_default();
+    let rows = table
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| time"))
+        .map(|l| {
+            let c: Vec<String> = l.split('|').map(|c| c.trim().to_string()).collect();
+            [
+                c[1].clone(),
+                c[2].clone(),
+                c[3].clone(),
+                c[4].clone(),
+                c[5].clone(),
+            ]
+        })
+        .collect();
+    (text, rows)
+}
+
 /// Shadow in allocation case 3 mid-turn, then promote: from the promotion step the record's
 /// `allocation` is 3, and the command on case 3's inputs jumps by less than the bound of the
 /// allocation-swap test (0.02 rad): the shadow's wound-up integrators are not what goes live.
@@ -134,6 +161,35 @@ fn promoting_a_shadow_of_allocation_3_makes_allocation_3_live_bumplessly() {
         eprintln!("{name}: jump at the promotion {jump:.3e}");
         assert!(jump < 0.02, "{name} jumps by {jump} at the promotion");
     }
+    // summary.md lists the shadow and the promotion (time, kind, from -> to) and says which
+    // allocation was live when.
+    let (text, rows) = summary_changes(&out);
+    let k_shadow = events[0]["step"].as_u64().unwrap();
+    let t = |step: u64| format!("{:.2}", step as f64 * 0.01);
+    assert_eq!(
+        rows,
+        [
+            [
+                t(k_shadow),
+                k_shadow.to_string(),
+                "receiver-control".into(),
+                "shadow".into(),
+                "allocation 1 -> 3".into()
+            ],
+            [
+                t(k as u64),
+                k.to_string(),
+                "receiver-control".into(),
+                "promote".into(),
+                "allocation 1 -> 3".into()
+            ],
+        ],
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!("allocation 1 until {} s, then 3", t(k as u64))),
+        "{text}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -158,7 +214,8 @@ fn swap_with_set_binds_a_valid_value_and_refuses_an_invalid_one_naming_its_limit
         "{err}"
     );
     ok(&swap(&out, &["--set", "allocation=2"]));
-    ok(&child.wait_with_output().unwrap());
+    let o = child.wait_with_output().unwrap();
+    ok(&o);
     let m = manifest(&out);
     let events = m["events"].as_array().unwrap();
     assert_eq!(
@@ -178,5 +235,31 @@ fn swap_with_set_binds_a_valid_value_and_refuses_an_invalid_one_naming_its_limit
     let (h, u) = csv_rows(&out, "receiver-control");
     let alloc = col(&h, "allocation");
     assert!(u[..k].iter().all(|r| r[alloc] == 1.0) && u[k..].iter().all(|r| r[alloc] == 2.0));
+    // The swapped run's summary.md lists the swap: its time, kind and allocation 1 -> 2; the
+    // console line says it too.
+    let (text, rows) = summary_changes(&out);
+    let t = format!("{:.2}", k as f64 * 0.01);
+    assert_eq!(
+        rows,
+        [[
+            t.clone(),
+            k.to_string(),
+            "receiver-control".into(),
+            "swap".into(),
+            "allocation 1 -> 2".into()
+        ]],
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!("allocation 1 until {t} s, then 2")),
+        "{text}"
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains(&format!(
+            "receiver-control swap at {t} s (allocation 1 -> 2"
+        )),
+        "{stdout}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

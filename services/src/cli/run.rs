@@ -93,6 +93,16 @@ fn finish_paper_run(dir: &Path, figures_too: bool) -> anyhow::Result<Option<pape
         return Ok(None);
     }
     let r = paper::report_run(dir, figures_too)?;
+    for c in &r.changes {
+        eprintln!(
+            "refuel run: live change: {}; epoch {} (pid {}) -> epoch {} (pid {})",
+            c.console(),
+            c.old.0,
+            c.old.1,
+            c.new.0,
+            c.new.1,
+        );
+    }
     println!("{}", paper::one_line(&r));
     println!("summary: {}", dir.join("summary.md").display());
     Ok(Some(r))
@@ -123,12 +133,11 @@ fn run_all(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode> {
             let runs: Vec<_> = reports
                 .iter()
                 .filter(|r| r.tanker_case == t)
-                .map(|r| {
-                    (
-                        r.dir.join("record"),
-                        format!("allocation {}", r.measures.allocation),
-                        r.measures.clone(),
-                    )
+                .map(|r| figures::FigureRun {
+                    record: r.dir.join("record"),
+                    label: r.measures.config.describe(),
+                    measures: r.measures.clone(),
+                    marks: Vec::new(),
                 })
                 .collect();
             figures::write(&runs, &dir.join(format!("figures-tanker-case-{t}")))?;

@@ -6,6 +6,20 @@ use anyhow::Result;
 use refuel_plots::paper::{write_all, RunSeries};
 use std::path::{Path, PathBuf};
 
+/// One run to draw: its record, legend label, measures, and the vertical marks of its live
+/// changes (time s, label).
+#[derive(Debug, Clone)]
+pub struct FigureRun {
+    /// The record directory.
+    pub record: PathBuf,
+    /// Legend label.
+    pub label: String,
+    /// The run's measures.
+    pub measures: RunMeasures,
+    /// Live changes to mark on the time-series figures.
+    pub marks: Vec<(f64, String)>,
+}
+
 /// The plotted series of one run.
 pub fn series(record_dir: &Path, label: &str, m: &RunMeasures) -> Result<RunSeries> {
     let PaperRecord {
@@ -45,14 +59,19 @@ pub fn series(record_dir: &Path, label: &str, m: &RunMeasures) -> Result<RunSeri
         wind_mps: arr3(&wk, "w_br_mps", id)?,
         wind_pqr_radps: arr3(&wk, "pqr_w_radps", id)?,
         turn: m.turns_steps().unwrap_or(0..n),
+        marks: Vec::new(),
     })
 }
 
-/// Writes the figures of `runs` (record dir, label, measures) into `dir`.
-pub fn write(runs: &[(PathBuf, String, RunMeasures)], dir: &Path) -> Result<Vec<PathBuf>> {
+/// Writes the figures of `runs` into `dir`.
+pub fn write(runs: &[FigureRun], dir: &Path) -> Result<Vec<PathBuf>> {
     let series: Vec<RunSeries> = runs
         .iter()
-        .map(|(r, l, m)| series(r, l, m))
+        .map(|r| {
+            let mut s = series(&r.record, &r.label, &r.measures)?;
+            s.marks.clone_from(&r.marks);
+            Ok(s)
+        })
         .collect::<Result<_>>()?;
     write_all(&series, dir)
 }

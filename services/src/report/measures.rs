@@ -143,8 +143,10 @@ pub struct RunMeasures {
     pub dt_s: f64,
     /// Run length, s.
     pub t_end_s: f64,
-    /// Allocation case of the receiver controller.
+    /// Allocation case of the receiver controller at the start of the run.
     pub allocation: u32,
+    /// Which receiver-controller configuration was live when (changes by a live swap).
+    pub config: super::changes::ConfigTimeline,
     /// First time within [`CONTACT_RADIUS_M`] of the contact point, s.
     pub t_contact_s: Option<f64>,
     /// The fly-away start of the reference, s (None: after the run's end).
@@ -376,11 +378,12 @@ impl RunMeasures {
             .max_by(|&a, &b| pw[a].abs().total_cmp(&pw[b].abs()))
             .unwrap_or(0);
         let kc = approach_end.saturating_sub(1);
-        let alloc = rc.col("allocation")?;
+        let config = super::changes::ConfigTimeline::from_record(&rc, n, dt_s)?;
         Ok(Self {
             dt_s,
             t_end_s: t[n - 1] + dt_s,
-            allocation: alloc[0] as u32,
+            allocation: config.first_allocation(),
+            config,
             t_contact_s: k_contact.map(|k| t[k]),
             flyaway_s,
             turns,

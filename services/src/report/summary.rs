@@ -1,5 +1,6 @@
 //! `summary.md`: the run's measures beside the paper's reference values.
 
+use super::changes::RoleChange;
 use super::measures::{
     RunMeasures, Span, TurnMeasures, CONTACT_KEPT_RADIUS_M, CONTACT_RADIUS_M, EFFECTORS,
     ROLLED_OUT_BANK_DEG, STEADY_BANK_WINDOW_S,
@@ -56,16 +57,20 @@ fn turn_rows(s: &mut String, tanker_case: u8, turns: &[TurnMeasures]) {
     }
 }
 
-/// The markdown summary of one run.
+/// The markdown summary of one run; `changes`: its live swaps, shadows, promotions and
+/// restarts (a table of them, and the configuration live over each measure's window).
 #[must_use]
-pub fn one_run(title: &str, tanker_case: u8, m: &RunMeasures) -> String {
+pub fn one_run(title: &str, tanker_case: u8, m: &RunMeasures, changes: &[RoleChange]) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# {title}\n");
     let _ = writeln!(
         s,
-        "Tanker case {tanker_case}, allocation case {}, dt = {} s, {:.0} s.\n",
-        m.allocation, m.dt_s, m.t_end_s
+        "Tanker case {tanker_case}, {}, dt = {} s, {:.0} s.\n",
+        m.config.describe(),
+        m.dt_s,
+        m.t_end_s
     );
+    s.push_str(&super::changes::section(changes));
     let _ = writeln!(s, "## Approach\n");
     match m.t_contact_s {
         Some(t) => {
@@ -117,6 +122,13 @@ pub fn one_run(title: &str, tanker_case: u8, m: &RunMeasures) -> String {
     {
         let _ = writeln!(s, "| {name} | {defl:.2} | {dwell:.2} |");
     }
+    if m.config.changed() {
+        let _ = writeln!(
+            s,
+            "\nOver the run: {} (the largest deflections and dwells above span every configuration).",
+            m.config.within(0..usize::MAX).join(", ")
+        );
+    }
     let _ = writeln!(s, "\nLargest thrust-vectoring command {:.3} deg; spread of the pitch-flap and clamshell commands {:.3} / {:.3} deg.\n", m.max_tv_cmd_deg, m.held_cmd_spread_deg[0], m.held_cmd_spread_deg[1]);
     let _ = writeln!(s, "## Stationkeeping during the tanker's turns\n");
     if m.turns.is_empty() {
@@ -126,6 +138,16 @@ pub fn one_run(title: &str, tanker_case: u8, m: &RunMeasures) -> String {
     let _ = writeln!(s, "Each window runs from the turn step's switch-on until the tanker has rolled out (|bank| < {ROLLED_OUT_BANK_DEG} deg) after it switches off, or until the fly-away starts. Attitude: the relative Euler angles' change from their value at the step-on.\n");
     turn_rows(&mut s, tanker_case, &m.turns);
     let _ = writeln!(s);
+    if m.config.changed() {
+        for (i, tm) in m.turns.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "- Turn {}: the receiver controller live over the window: {}.",
+                i + 1,
+                m.config.within(tm.steps.clone()).join(", then ")
+            );
+        }
+    }
     for (i, tm) in m.turns.iter().enumerate() {
         let _ = writeln!(
             s,
