@@ -5,6 +5,7 @@
 //! - [`frames`]: rotations between I (NED), body and wind frames, named `r_<to>_<from>`.
 //! - [`integrate`]: the fixed-step RK4 used by every plant.
 //! - [`numerics`]: central-difference Jacobians and the Newton trim solver.
+//! - [`mass`]: mass, inertia and c.g. as fuel is taken on or given away.
 //! - [`motion`]: [`motion::TankerMotion`], the tanker state the receiver and the wake consume.
 //! - [`control`]: continuous algebraic Riccati equation, LQR with integral action,
 //!   bilinear gain scheduling and command filters.
@@ -14,6 +15,7 @@ pub mod atmosphere;
 pub mod control;
 pub mod frames;
 pub mod integrate;
+pub mod mass;
 pub mod motion;
 pub mod motion_builders;
 pub mod numerics;

@@ -210,6 +210,36 @@ pub struct DesignParams {
     pub tanker_cl_alpha: f64,
 }
 
+/// Fuel taken on in contact (issue 13, beyond the paper): the defaults of a run's
+/// `fuel_transfer`, and where the fuel goes.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FuelParams {
+    /// Rate the receiver takes fuel at while connected, kg/s (C).
+    pub transfer_rate_kgps: f64,
+    /// Fuel taken per contact, kg (E).
+    pub transfer_total_kg: f64,
+    /// The boom connects once the receiver is this close to the contact point, m (E).
+    pub connect_radius_m: f64,
+    /// It disconnects if the receiver gets farther than this, m (E).
+    pub disconnect_radius_m: f64,
+    /// Centroid of the receiving tanks, body axes from the c.g., m (E).
+    pub tank_centroid_m: [f64; 3],
+    /// Half the lateral distance between the two tanks, m (E).
+    pub tank_half_span_m: f64,
+}
+
+impl FuelParams {
+    /// The tanks as the mass model takes them.
+    #[must_use]
+    pub fn tanks(&self) -> refuel_models::mass::FuelTanks {
+        refuel_models::mass::FuelTanks {
+            tank_centroid_m: self.tank_centroid_m,
+            tank_half_span_m: self.tank_half_span_m,
+        }
+    }
+}
+
 /// All receiver parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -228,6 +258,8 @@ pub struct ReceiverParams {
     pub controller: ControllerParams,
     /// Design conditions.
     pub design: DesignParams,
+    /// Fuel transfer.
+    pub fuel: FuelParams,
 }
 
 /// The shipped data file's text.
@@ -267,7 +299,10 @@ impl ReceiverParams {
     }
 
     fn validate(&self, path: &str) -> Result<(), ParamsError> {
-        let positive: [(&'static str, f64); 14] = [
+        let positive: [(&'static str, f64); 17] = [
+            ("fuel.transfer_rate_kgps", self.fuel.transfer_rate_kgps),
+            ("fuel.transfer_total_kg", self.fuel.transfer_total_kg),
+            ("fuel.connect_radius_m", self.fuel.connect_radius_m),
             ("mass.mass_kg", self.mass.mass_kg),
             ("mass.ixx_kgm2", self.mass.ixx_kgm2),
             ("mass.iyy_kgm2", self.mass.iyy_kgm2),
@@ -381,6 +416,18 @@ impl ReceiverParams {
                 key: "design.yaw_rates_dps",
                 value: d.yaw_rates_dps[1],
                 limits: "needs yaw_rates_dps[0] < yaw_rates_dps[1]",
+            });
+        }
+        let f = &self.fuel;
+        if !(f.disconnect_radius_m > f.connect_radius_m
+            && (0.0..=self.geometry.span_m / 2.0).contains(&f.tank_half_span_m)
+            && f.tank_centroid_m.iter().all(|c| c.abs() <= self.geometry.chord_m))
+        {
+            return Err(ParamsError::Range {
+                path: path.to_owned(),
+                key: "fuel.disconnect_radius_m",
+                value: f.disconnect_radius_m,
+                limits: "needs disconnect_radius_m > connect_radius_m, tank_half_span_m in [0, span / 2], tank_centroid_m within one chord of the c.g.",
             });
         }
         let i = &self.mass;

@@ -11,6 +11,19 @@
 //!   + omega_BRBT x R_BRBT omega_BT - R_BRBT omega_dot_BT
 //!
 //! The state also holds the engine thrust and the five servo positions.
+//!
+//! Fuel transfer (issue 13, beyond the paper): the mass m(t), the inertia I(t) about the
+//! c.g. and the c.g. d(t) follow the fuel taken on ([`MassProperties`]); Eq. (6) divides by
+//! m(t), Eq. (8) uses I(t), and the aerodynamic and thrust moments, computed about the
+//! reference point, are taken about the c.g. (M - d x F). Kept: m(t), I(t), d(t) (at 13 kg/s
+//! and 3 000 kg the c.g. moves 5 cm forward, about 8 kN m of pitching moment in the turn,
+//! which the controller must trim out). Neglected, with their size: the momentum the fuel
+//! brings in, m_dot v_rel with v_rel the fuel's speed relative to the receiver at the
+//! receptacle (about 2 m/s in a 0.1 m line: under 30 N against 18 kN of drag); the
+//! I_dot omega term, which cancels against the angular momentum the fuel carries in when it
+//! enters moving with the receiver, up to m_dot omega r^2 between the receptacle and the
+//! tanks (under 10 N m at 0.03 rad/s); and the c.g.'s drift through the airframe, d_dot
+//! (3e-4 m/s), in the air data. The state's position xi is the c.g.'s.
 
 use crate::actuators::{Actuators, Controls, Deflections, N_DEFLECTIONS, THROTTLE};
 use crate::aero::{loads, AirData};
@@ -21,6 +34,7 @@ use refuel_models::frames::{
     body_velocity_from_wind, euler_rates_zyx, r_b_ref_from_euler_zyx, wind_axis_rates,
 };
 use refuel_models::integrate::rk4_step;
+use refuel_models::mass::MassProperties;
 use refuel_models::motion::TankerMotion;
 
 /// Length of the plant state vector.
@@ -139,8 +153,20 @@ impl ReceiverPlant {
         }
     }
 
+    /// The data file's mass properties (no fuel taken on).
+    #[must_use]
+    pub fn nominal_mass(&self) -> MassProperties {
+        MassProperties::nominal(self.params.mass.mass_kg, self.inertia, self.inertia_inv)
+    }
+
+    /// The mass properties with `fuel_kg` taken on into the data file's `[fuel]` tanks.
+    #[must_use]
+    pub fn mass_with_fuel(&self, fuel_kg: f64) -> MassProperties {
+        self.nominal_mass().with_fuel(&self.params.fuel.tanks(), fuel_kg)
+    }
+
     /// The state derivative (Eqs. 5-8, engine, servos) with commands `cmd`, tanker
-    /// motion `tanker` and wind `wind` at this instant.
+    /// motion `tanker` and wind `wind` at this instant, at the data file's mass.
     #[must_use]
     pub fn derivative(
         &self,
@@ -149,8 +175,21 @@ impl ReceiverPlant {
         tanker: &TankerMotion,
         wind: &WindInput,
     ) -> StateVector {
+        self.derivative_with_mass(x, cmd, tanker, wind, &self.nominal_mass())
+    }
+
+    /// [`Self::derivative`] at the mass properties `mass`.
+    #[must_use]
+    pub fn derivative_with_mass(
+        &self,
+        x: &StateVector,
+        cmd: &Controls,
+        tanker: &TankerMotion,
+        wind: &WindInput,
+        mass: &MassProperties,
+    ) -> StateVector {
         let defl: Deflections = x.fixed_rows::<N_DEFLECTIONS>(I_DEFL).into_owned();
-        let rigid = self.rigid_derivative(x, &defl, tanker, wind);
+        let rigid = self.rigid_derivative(x, &defl, tanker, wind, mass, None);
         let mut dx = StateVector::zeros();
         dx.fixed_rows_mut::<I_THRUST>(0)
             .copy_from(&rigid.fixed_rows::<I_THRUST>(0));
@@ -169,23 +208,57 @@ impl ReceiverPlant {
         u: &Controls,
         tanker: &TankerMotion,
     ) -> SVector<f64, N_RIGID> {
+        self.design_derivative_in(x, u, tanker, None)
+    }
+
+    /// [`Self::design_derivative`] with gravity in B_T given directly, `gravity_bt_mps2`
+    /// (instead of from the tanker's Euler angles): the linearisation of the feedforward
+    /// treats it as an input (`crate::feedforward`).
+    #[must_use]
+    pub fn design_derivative_in_gravity(
+        &self,
+        x: &SVector<f64, N_RIGID>,
+        u: &Controls,
+        tanker: &TankerMotion,
+        gravity_bt_mps2: &Vector3<f64>,
+    ) -> SVector<f64, N_RIGID> {
+        self.design_derivative_in(x, u, tanker, Some(gravity_bt_mps2))
+    }
+
+    fn design_derivative_in(
+        &self,
+        x: &SVector<f64, N_RIGID>,
+        u: &Controls,
+        tanker: &TankerMotion,
+        gravity_bt_mps2: Option<&Vector3<f64>>,
+    ) -> SVector<f64, N_RIGID> {
         let mut full = StateVector::zeros();
         full.fixed_rows_mut::<N_RIGID>(0).copy_from(x);
         let defl: Deflections = u.fixed_rows::<N_DEFLECTIONS>(0).into_owned();
-        let mut d = self.rigid_derivative(&full, &defl, tanker, &WindInput::default());
+        let mut d = self.rigid_derivative(
+            &full,
+            &defl,
+            tanker,
+            &WindInput::default(),
+            &self.nominal_mass(),
+            gravity_bt_mps2,
+        );
         d[I_THRUST] = self.actuators.thrust_rate(u[THROTTLE], x[I_THRUST]);
         d.fixed_rows::<N_RIGID>(0).into_owned()
     }
 
-    /// Eqs. (5)-(8): derivative of the first 12 states (entries 12.. are zero).
+    /// Eqs. (5)-(8): derivative of the first 12 states (entries 12.. are zero), at the mass
+    /// properties `mass`; gravity from the tanker's attitude, or `gravity_bt_mps2` in B_T.
     fn rigid_derivative(
         &self,
         x: &StateVector,
         defl: &Deflections,
         tanker: &TankerMotion,
         wind: &WindInput,
+        mass: &MassProperties,
+        gravity_bt_mps2: Option<&Vector3<f64>>,
     ) -> StateVector {
-        let m = self.params.mass.mass_kg;
+        let m = mass.mass_kg;
         let xi = x.fixed_rows::<3>(0).into_owned();
         let (v, beta, alpha) = (x[I_V], x[I_BETA], x[I_ALPHA]);
         let (phi, theta, psi) = (x[I_EULER], x[I_EULER + 1], x[I_EULER + 2]);
@@ -215,7 +288,11 @@ impl ReceiverPlant {
         let ld = loads(&self.params, &air, defl, x[I_THRUST]);
 
         // Eq. (6): gravity through R_BRBT R_BTI M_R.
-        let gravity_br = r_br_bt * (r_bt_i * Vector3::new(0.0, 0.0, m * refuel_models::G0));
+        let gravity_bt_n = match gravity_bt_mps2 {
+            None => r_bt_i * Vector3::new(0.0, 0.0, m * refuel_models::G0),
+            Some(g) => g * m,
+        };
+        let gravity_br = r_br_bt * gravity_bt_n;
         let va_dot_br =
             -omega_br.cross(&vel_br) - wind.wind_dot_br_mps2 + (gravity_br + ld.force_br_n) / m;
         let vba_dot = wind_axis_rates(&va_br, &va_dot_br);
@@ -223,9 +300,10 @@ impl ReceiverPlant {
         // Eq. (7).
         let euler_dot = euler_rates_zyx(phi, theta, &omega_rel);
 
-        // Eq. (8).
+        // Eq. (8), about the c.g. (the moments taken there when fuel has moved it).
+        let moment = mass.moment_about_cg(ld.moment_br_nm, &ld.force_br_n);
         let omega_br_dot =
-            self.inertia_inv * (ld.moment_br_nm - omega_br.cross(&(self.inertia * omega_br)));
+            mass.inertia_inv * (moment - omega_br.cross(&(mass.inertia_kgm2 * omega_br)));
         let omega_rel_dot =
             omega_br_dot + omega_rel.cross(&omega_t_br) - r_br_bt * tanker.omega_dot_bt_radps2;
 
@@ -242,6 +320,7 @@ impl ReceiverPlant {
     /// One RK4 step of `dt` seconds. `tanker_at(tau)` gives the tanker's motion at time
     /// `tau` in [0, dt] into the step (evaluated at 0, dt/2 and dt); commands and wind
     /// are held over the step. Servo positions are clamped into their limits afterwards.
+    /// At the data file's mass.
     #[must_use]
     pub fn step(
         &self,
@@ -251,12 +330,29 @@ impl ReceiverPlant {
         dt: f64,
         tanker_at: impl Fn(f64) -> TankerMotion,
     ) -> StateVector {
+        let m = self.nominal_mass();
+        self.step_with_mass(x, cmd, wind, dt, tanker_at, &[m, m, m])
+    }
+
+    /// [`Self::step`] with the mass properties at the step's start, middle and end
+    /// (`mass[0]`, `mass[1]`, `mass[2]`: the fuel taken on changes them through the step).
+    #[must_use]
+    pub fn step_with_mass(
+        &self,
+        x: &StateVector,
+        cmd: &Controls,
+        wind: &WindInput,
+        dt: f64,
+        tanker_at: impl Fn(f64) -> TankerMotion,
+        mass: &[MassProperties; 3],
+    ) -> StateVector {
         let stage_motion = [tanker_at(0.0), tanker_at(0.5 * dt), tanker_at(dt)];
         // rk4_step evaluates its slopes at t, t + dt/2, t + dt/2, t + dt, in that order.
         const STAGE: [usize; 4] = [0, 1, 1, 2];
         let mut k = 0;
         let mut next = rk4_step(x, dt, |s| {
-            let d = self.derivative(s, cmd, &stage_motion[STAGE[k]], wind);
+            let i = STAGE[k];
+            let d = self.derivative_with_mass(s, cmd, &stage_motion[i], wind, &mass[i]);
             k += 1;
             d
         });

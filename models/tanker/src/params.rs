@@ -122,6 +122,29 @@ pub struct Limits {
     pub rudder_deg: f64,
 }
 
+/// The fuel the tanker gives away through its boom (issue 13, beyond the paper).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fuel {
+    /// Largest boom offload rate, kg/s (a receiver's requested rate must not exceed it).
+    pub boom_max_rate_kgps: f64,
+    /// Centroid of the tanks the offload is drawn from, body axes from the c.g., m.
+    pub tank_centroid_m: [f64; 3],
+    /// Half the lateral distance between the two tanks, m.
+    pub tank_half_span_m: f64,
+}
+
+impl Fuel {
+    /// The tanks as the mass model takes them.
+    #[must_use]
+    pub fn tanks(&self) -> refuel_models::mass::FuelTanks {
+        refuel_models::mass::FuelTanks {
+            tank_centroid_m: self.tank_centroid_m,
+            tank_half_span_m: self.tank_half_span_m,
+        }
+    }
+}
+
 /// All tanker parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -136,6 +159,8 @@ pub struct TankerParams {
     pub aero: Aero,
     /// Surface limits.
     pub limits: Limits,
+    /// The boom and the tanks the offload comes from.
+    pub fuel: Fuel,
 }
 
 /// Why a parameter file could not be used.
@@ -213,7 +238,20 @@ impl TankerParams {
             &self.limits,
         );
         let positive = "(0, inf)";
-        let checks: [(&'static str, f64, bool, &'static str); 16] = [
+        let f = &self.fuel;
+        let checks: [(&'static str, f64, bool, &'static str); 18] = [
+            (
+                "fuel.boom_max_rate_kgps",
+                f.boom_max_rate_kgps,
+                pos(f.boom_max_rate_kgps),
+                positive,
+            ),
+            (
+                "fuel.tank_half_span_m",
+                f.tank_half_span_m,
+                f.tank_half_span_m >= 0.0 && f.tank_half_span_m <= g.span_m / 2.0,
+                "[0, span / 2]",
+            ),
             (
                 "geometry.wing_area_m2",
                 g.wing_area_m2,

@@ -16,6 +16,15 @@
 //!   closed form; that alpha_dot then enters Cm through Cm_alpha_dot. The induced drag uses
 //!   the quasi-steady CL (without the alpha-dot increment).
 //! - Surfaces saturate at the data file's limits (+-20 deg); throttle at [0, 1].
+//! - Fuel transfer (issue 13, beyond the paper): with fuel given away through the boom the
+//!   mass m(t), the inertia I(t) about the c.g. and the c.g. d(t) follow the fuel left
+//!   ([`MassProperties`]): Eq. (2) divides by m(t) (and gravity is m(t) g), Eq. (4) uses
+//!   I(t), and the aerodynamic and thrust moments, computed about the reference point, are
+//!   taken about the c.g. (M - d x F). Neglected: the reaction of the fuel leaving, m_dot
+//!   v_rel (under 30 N at 13 kg/s and about 2 m/s in the boom, against 80 kN of drag), the
+//!   I_dot omega term (the fuel leaves moving with the tanker, up to m_dot omega r^2 between
+//!   the tanks and the boom nozzle: under 100 N m), and the c.g.'s drift through the
+//!   airframe (1e-4 m/s) in the air data.
 
 use crate::params::TankerParams;
 use nalgebra::{SVector, Vector3};
@@ -23,6 +32,7 @@ use refuel_models::atmosphere::Atmosphere;
 use refuel_models::frames::{
     body_velocity_from_wind, euler_rates_zyx, r_b_ref_from_euler_zyx, r_b_w, wind_axis_rates,
 };
+use refuel_models::mass::MassProperties;
 use refuel_models::motion::TankerMotion;
 use refuel_models::G0;
 
@@ -225,10 +235,38 @@ pub fn tail_lift_n(params: &TankerParams, qbar_pa: f64, elevator_rad: f64) -> f6
     qbar_pa * params.geometry.wing_area_m2 * params.aero.c_lift_de * elevator_rad
 }
 
-/// Evaluate Eqs. (1)-(4) with the chosen forces.
+/// The data file's mass properties (no fuel given away).
+#[must_use]
+pub fn nominal_mass(params: &TankerParams) -> MassProperties {
+    MassProperties::nominal(
+        params.mass.mass_kg,
+        params.inertia(),
+        params.inertia_inverse(),
+    )
+}
+
+/// The mass properties with `offloaded_kg` given away from the data file's `[fuel]` tanks.
+#[must_use]
+pub fn mass_after_offload(params: &TankerParams, offloaded_kg: f64) -> MassProperties {
+    nominal_mass(params).with_fuel(&params.fuel.tanks(), -offloaded_kg)
+}
+
+/// Evaluate Eqs. (1)-(4) with the chosen forces, at the data file's mass.
 #[must_use]
 pub fn evaluate(
     params: &TankerParams,
+    state: &TankerState,
+    input: &TankerInput,
+    forces: Forces,
+) -> Evaluation {
+    evaluate_with_mass(params, &nominal_mass(params), state, input, forces)
+}
+
+/// Evaluate Eqs. (1)-(4) with the chosen forces at the mass properties `mass`.
+#[must_use]
+pub fn evaluate_with_mass(
+    params: &TankerParams,
+    mass: &MassProperties,
     state: &TankerState,
     input: &TankerInput,
     forces: Forces,
@@ -238,7 +276,7 @@ pub fn evaluate(
     let (v, beta, alpha) = (x[idx::V], x[idx::BETA], x[idx::ALPHA]);
     let omega = state.omega_bt_radps();
     let (phi, theta, psi) = (x[idx::PHI], x[idx::THETA], x[idx::PSI]);
-    let m = params.mass.mass_kg;
+    let m = mass.mass_kg;
     let g = &params.geometry;
     let a = &params.aero;
 
@@ -268,6 +306,7 @@ pub fn evaluate(
         force_b_n += Vector3::new(thrust_n * c_dt, 0.0, -thrust_n * s_dt);
     }
     let specific_force_bt_mps2 = force_b_n / m;
+    let airframe_force_b_n = force_b_n;
     if forces.gravity {
         force_b_n += r_bt_i * Vector3::new(0.0, 0.0, m * G0);
     }
@@ -314,8 +353,10 @@ pub fn evaluate(
     // S(omega) I omega = -(omega x I omega) and Eq. (4) is Euler's equation as printed,
     // I omega_dot = M - omega x (I omega). The free rigid-body test (angular momentum in I
     // conserved) checks the sign.
-    let inertia = params.inertia();
-    let omega_dot = params.inertia_inverse() * (moment_b_nm - omega.cross(&(inertia * omega)));
+    // About the c.g. (the moments taken there when the offload has moved it).
+    let moment_b_nm = mass.moment_about_cg(moment_b_nm, &airframe_force_b_n);
+    let omega_dot =
+        mass.inertia_inv * (moment_b_nm - omega.cross(&(mass.inertia_kgm2 * omega)));
     // Euler form of Eq. (3), and Eq. (1) in still air.
     let euler_dot = euler_rates_zyx(phi, theta, &omega);
     let pos_dot = r_bt_i.transpose() * vel_b_mps;
@@ -378,13 +419,46 @@ pub fn step(
     step_with(params, state, input, Forces::ALL, dt)
 }
 
+/// [`step`] with the mass properties at the step's start, middle and end (`mass[0]`,
+/// `mass[1]`, `mass[2]`: the offload changes them through the step).
+#[must_use]
+pub fn step_with_mass(
+    params: &TankerParams,
+    state: &TankerState,
+    input: &TankerInput,
+    dt: f64,
+    mass: &[MassProperties; 3],
+) -> TankerState {
+    // rk4_step evaluates its slopes at t, t + dt/2, t + dt/2, t + dt, in that order.
+    const STAGE: [usize; 4] = [0, 1, 1, 2];
+    let mut k = 0;
+    TankerState {
+        x: refuel_models::integrate::rk4_step(&state.x, dt, |x| {
+            let m = &mass[STAGE[k]];
+            k += 1;
+            evaluate_with_mass(params, m, &TankerState { x: *x }, input, Forces::ALL).x_dot
+        }),
+    }
+}
+
 /// What the receiver and the wake need from the tanker at this instant (omega_dot from Eq. 4).
 ///
 /// `lift_n` is the total lift L_T of Eq. (2) (wing and tail); `tail_lift_n` is the
 /// [`tail_lift_n`] estimate, so the wing's share is `lift_n - tail_lift_n`.
 #[must_use]
 pub fn motion(params: &TankerParams, state: &TankerState, input: &TankerInput) -> TankerMotion {
-    let e = evaluate(params, state, input, Forces::ALL);
+    motion_with_mass(params, &nominal_mass(params), state, input)
+}
+
+/// [`motion`] at the mass properties `mass`.
+#[must_use]
+pub fn motion_with_mass(
+    params: &TankerParams,
+    mass: &MassProperties,
+    state: &TankerState,
+    input: &TankerInput,
+) -> TankerMotion {
+    let e = evaluate_with_mass(params, mass, state, input, Forces::ALL);
     TankerMotion {
         pos_i_m: state.pos_i_m(),
         vel_bt_mps: body_velocity_from_wind(
