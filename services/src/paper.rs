@@ -52,6 +52,27 @@ pub fn scenario_text(t: u8, a: u8) -> Result<&'static str> {
     Ok(SCENARIOS[usize::from(t - 1)][usize::from(a - 1)])
 }
 
+/// A paper scenario's text with `key = value` (a TOML value) added to the receiver
+/// controller's inline parameter table `params = { allocation = N }`.
+pub fn with_receiver_control_param(text: &str, key: &str, value: &str) -> Result<String> {
+    let start = text
+        .find("[roles.receiver-control]")
+        .context("the scenario has no [roles.receiver-control]")?;
+    let at = text[start..]
+        .find("params = { allocation = ")
+        .map(|i| start + i)
+        .context("[roles.receiver-control] has no `params = { allocation = N ... }`")?;
+    let close = text[at..]
+        .find('}')
+        .map(|i| at + i)
+        .context("unclosed params table")?;
+    Ok(format!(
+        "{}, {key} = {value} {}",
+        text[..close].trim_end(),
+        &text[close..]
+    ))
+}
+
 /// Name of the embedded scenario `(t, a)`.
 #[must_use]
 pub fn scenario_name(t: u8, a: u8) -> String {

@@ -7,13 +7,17 @@
 //! or the tanker's own commanded yaw rate, the step through the turn case's filter, used
 //! directly ([`ScheduleSignal::TankerCommand`], not the paper's: the study of issue 17
 //! compares the two). Held inputs of an allocation case have zero gain rows, so they stay
-//! at u_trim(s). Allocation-free; the state is plain data for handover.
+//! at u_trim(s). With the tanker-motion feedforward ([`crate::feedforward`]) the trim is
+//! shifted by the measured tanker motion's departure from the scheduled steady turn.
+//! Allocation-free; the state is plain data for handover.
 
 use crate::actuators::Controls;
 use crate::design::{Allocation, ReceiverLaw, N_OUTPUTS};
+use crate::feedforward::{Disturbance, TankerFeedforward};
 use crate::plant::{StateVector, N_RIGID};
 use nalgebra::{SVector, Vector3};
 use refuel_models::control::filter::LagChain;
+use std::sync::Arc;
 
 /// What the tanker tells the receiver for scheduling (paper Sec. V).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -56,6 +60,8 @@ pub struct ReceiverController {
     integral: SVector<f64, N_OUTPUTS>,
     filter: LagChain<1>,
     signal: ScheduleSignal,
+    feedforward: Option<Arc<TankerFeedforward>>,
+    tanker: Option<Disturbance>,
 }
 
 impl ReceiverController {
@@ -75,7 +81,39 @@ impl ReceiverController {
             integral: SVector::zeros(),
             filter,
             signal: ScheduleSignal::StepLag,
+            feedforward: None,
+            tanker: None,
         }
+    }
+
+    /// The same controller adding the tanker-motion feedforward `ff` (`crate::feedforward`).
+    #[must_use]
+    pub fn with_feedforward(mut self, ff: Option<Arc<TankerFeedforward>>) -> Self {
+        self.feedforward = ff;
+        self
+    }
+
+    /// True if the tanker-motion feedforward is on.
+    #[must_use]
+    pub fn has_feedforward(&self) -> bool {
+        self.feedforward.is_some()
+    }
+
+    /// The tanker's measured motion for the next command (`None`: not known, no
+    /// feedforward term).
+    pub fn observe_tanker(&mut self, w: Option<Disturbance>) {
+        self.tanker = w;
+    }
+
+    /// This controller (law, case, signal, feedforward, observed tanker) from the handed
+    /// over state `s`.
+    #[must_use]
+    pub fn restored(&self, tau_s: f64, s: &ControllerState) -> Self {
+        let mut c = Self::from_state(self.law.clone(), self.allocation, tau_s, s);
+        c.signal = self.signal;
+        c.feedforward = self.feedforward.clone();
+        c.tanker = self.tanker;
+        c
     }
 
     /// The same controller scheduling on `signal`.
@@ -148,7 +186,16 @@ impl ReceiverController {
         let mut dx: SVector<f64, N_RIGID> = x.fixed_rows::<N_RIGID>(0) - p.x_trim;
         let pos_err = x.fixed_rows::<3>(0) - xi_ref_bt_m;
         dx.fixed_rows_mut::<3>(0).copy_from(&pos_err);
-        p.u_trim - p.kx * dx - p.ki * self.integral
+        let mut u_trim = p.u_trim;
+        if let (Some(ff), Some(w)) = (&self.feedforward, &self.tanker) {
+            let (du, dxs) = ff.shift(sched.tanker_speed_mps, s_yaw, w);
+            u_trim += du;
+            // C Pi = 0: the position is regulated to the reference as before.
+            let shifted =
+                dx.fixed_rows::<{ N_RIGID - 3 }>(3) - dxs.fixed_rows::<{ N_RIGID - 3 }>(3);
+            dx.fixed_rows_mut::<{ N_RIGID - 3 }>(3).copy_from(&shifted);
+        }
+        u_trim - p.kx * dx - p.ki * self.integral
     }
 
     /// Command, then advance the integrators and the scheduling filter by `dt`.

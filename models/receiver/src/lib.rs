@@ -7,6 +7,7 @@
 //! - [`plant`]: Eqs. (5)-(8) relative to the tanker body frame B_T.
 //! - [`trim`]: trim behind a straight or steadily turning tanker, and linearisation.
 //! - [`design`]: LQR + integral design in the three allocation cases, design report.
+//! - [`feedforward`]: the tanker-motion feedforward (static disturbance decoupling, issue 13).
 //! - [`controller`]: the gain-scheduled controller with plain-data state.
 //! - [`mod@reference`]: the C2 approach / stationkeeping / fly-away reference in B_T.
 //! - [`sim`]: closed-loop simulation against a given tanker motion.
@@ -21,6 +22,7 @@ pub mod actuators;
 pub mod aero;
 pub mod controller;
 pub mod design;
+pub mod feedforward;
 pub mod params;
 pub mod plant;
 pub mod reference;

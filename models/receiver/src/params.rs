@@ -421,7 +421,9 @@ impl ReceiverParams {
         let f = &self.fuel;
         if !(f.disconnect_radius_m > f.connect_radius_m
             && (0.0..=self.geometry.span_m / 2.0).contains(&f.tank_half_span_m)
-            && f.tank_centroid_m.iter().all(|c| c.abs() <= self.geometry.chord_m))
+            && f.tank_centroid_m
+                .iter()
+                .all(|c| c.abs() <= self.geometry.chord_m))
         {
             return Err(ParamsError::Range {
                 path: path.to_owned(),

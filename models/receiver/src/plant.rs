@@ -162,7 +162,8 @@ impl ReceiverPlant {
     /// The mass properties with `fuel_kg` taken on into the data file's `[fuel]` tanks.
     #[must_use]
     pub fn mass_with_fuel(&self, fuel_kg: f64) -> MassProperties {
-        self.nominal_mass().with_fuel(&self.params.fuel.tanks(), fuel_kg)
+        self.nominal_mass()
+            .with_fuel(&self.params.fuel.tanks(), fuel_kg)
     }
 
     /// The state derivative (Eqs. 5-8, engine, servos) with commands `cmd`, tanker

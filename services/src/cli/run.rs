@@ -26,6 +26,10 @@ pub struct RunArgs {
     /// The receiver's allocation case: 1 effectors + thrust vectoring, 2 effectors only, 3 elevon + thrust vectoring.
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3), conflicts_with = "scenario")]
     pub allocation: Option<u8>,
+    /// The receiver controller's feedforward in the paper's scenarios (with --tanker-case,
+    /// --allocation or --all): `none` (the paper's) or `tanker-motion` (issue 13).
+    #[arg(long, value_parser = ["none", "tanker-motion"], conflicts_with_all = ["scenario", "study"])]
+    pub feedforward: Option<String>,
     /// Run all nine paper cases into `DIR/paper-t<T>-a<A>/` and write `DIR/comparison.md`
     /// (needs --out DIR).
     #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation"])]
@@ -65,7 +69,7 @@ pub fn run(app: &App, args: &RunArgs) -> anyhow::Result<ExitCode> {
                 .out
                 .clone()
                 .unwrap_or_else(|| default_out(&paper::scenario_name(t, a)));
-            (write_embedded(&out, t, a, args.flags.force)?, Some(out))
+            (write_embedded(&out, t, a, args)?, Some(out))
         }
     };
     let report = launch(app, &args.flags.options(scenario, out))?;
@@ -77,12 +81,16 @@ fn default_out(name: &str) -> PathBuf {
     PathBuf::from("runs").join(format!("{}-{name}", lockstep::launcher::utc_timestamp()))
 }
 
-/// Writes the embedded paper scenario (t, a) as `<out>/scenario.toml` and returns its path.
-fn write_embedded(out: &Path, t: u8, a: u8, force: bool) -> anyhow::Result<PathBuf> {
-    lockstep::launcher::prepare_out_dir(out, force)?;
+/// Writes the embedded paper scenario (t, a), with the variant `args` ask for, as
+/// `<out>/scenario.toml` and returns its path.
+fn write_embedded(out: &Path, t: u8, a: u8, args: &RunArgs) -> anyhow::Result<PathBuf> {
+    lockstep::launcher::prepare_out_dir(out, args.flags.force)?;
     let path = out.join("scenario.toml");
-    std::fs::write(&path, paper::scenario_text(t, a)?)
-        .with_context(|| format!("writing {}", path.display()))?;
+    let mut text = paper::scenario_text(t, a)?.to_owned();
+    if let Some(ff) = &args.feedforward {
+        text = paper::with_receiver_control_param(&text, "feedforward", &format!("\"{ff}\""))?;
+    }
+    std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
     Ok(path)
 }
 
@@ -113,7 +121,7 @@ fn run_all(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode> {
     for t in 1..=3u8 {
         for a in 1..=3u8 {
             let out = dir.join(paper::scenario_name(t, a));
-            let scenario = write_embedded(&out, t, a, args.flags.force)?;
+            let scenario = write_embedded(&out, t, a, args)?;
             eprintln!("refuel run --all: tanker case {t}, allocation {a}");
             lockstep::launcher::run(app, &args.flags.options(scenario, Some(out.clone())))?;
             let r = paper::report_run(&out, !args.no_figures)?;

@@ -3,7 +3,8 @@
 //! Method: the new controller keeps the old one's scheduling-filter state and gets new
 //! error integrals z chosen so that its first command matches the last applied command in
 //! the least-squares sense over its active inputs. With the LQI law
-//! u = u_trim(s) - Kx(s) dx - Ki(s) z (`ScheduledLqi`), u is affine in z:
+//! u = u_trim(s) - Kx(s) dx - Ki(s) z (`ScheduledLqi`; the feedforward, when on, shifts
+//! u_trim and dx, not z), u is affine in z:
 //! u(z) = u(0) - Ki z, so z = argmin ||S (u(0) - Ki z - u_last)||^2, S selecting the active
 //! inputs; solved by SVD (Ki has rank 3 over every case's active inputs). Inputs are in
 //! their own units (rad, throttle fraction) with unit weights. The residual is the command
@@ -26,16 +27,13 @@ pub fn bumpless_integrals(
     u_last: &Controls,
 ) -> [f64; 3] {
     let keep = controller.state();
-    let zeroed = ReceiverController::from_state(
-        controller.law().clone(),
-        controller.allocation(),
+    let zeroed = controller.restored(
         tau_s,
         &ControllerState {
             error_integral_m_s: [0.0; 3],
             schedule_yaw_rate_radps: keep.schedule_yaw_rate_radps,
         },
-    )
-    .with_signal(controller.signal());
+    );
     let u0 = zeroed.command(x, xi_ref_bt_m, sched);
     let ki = controller
         .law()

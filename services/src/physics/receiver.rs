@@ -22,6 +22,7 @@ use refuel_receiver::controller::{
     ControllerState, ReceiverController, ScheduleCommand, ScheduleSignal,
 };
 use refuel_receiver::design::{Allocation, ReceiverDesign};
+use refuel_receiver::feedforward::{disturbance, Disturbance, Feedforward, TankerFeedforward};
 use refuel_receiver::params::ReceiverParams;
 use refuel_receiver::plant::{ReceiverPlant, StateVector, WindInput};
 use refuel_receiver::reference::ReferenceParams;
@@ -30,6 +31,7 @@ use refuel_receiver::trim::{trim, TrimCondition};
 use refuel_schema::physics::{ReceiverControl, ReceiverState, Reference, TankerState, Wake};
 use refuel_tanker::params::TankerParams;
 use serde::Deserialize;
+use std::sync::Arc;
 
 fn load_receiver(
     ctx: &BuildContext,
@@ -178,6 +180,22 @@ pub struct ReceiverControlParams {
     /// Yaw rate scheduled on: `"step-lag"` (default, the paper's: the turn step through
     /// 1/(10s+1)) or `"tanker-command"` (the tanker's commanded yaw rate).
     pub schedule_signal: Option<ScheduleSignal>,
+    /// `"none"` (default, the paper's) or `"tanker-motion"`: the static decoupling of the
+    /// tanker's measured motion (`refuel_receiver::feedforward`, issue 13); with it,
+    /// `schedule_signal` defaults to `"tanker-command"`.
+    pub feedforward: Option<Feedforward>,
+}
+
+/// The tanker's motion as the receiver state carries it (at t_{k-1}, the start of the step
+/// the plant just integrated), or `None` before the plant has integrated a step.
+fn measured_tanker(s: &ReceiverState) -> Option<Disturbance> {
+    if s.prev_tanker_vel_bt_mps == [0.0; 3] {
+        return None;
+    }
+    Some(disturbance(&prev_tanker(
+        s,
+        &refuel_models::motion::TankerMotion::default(),
+    )))
 }
 
 /// The receiver controller: reads x_k and the reference, publishes u_k and its state.
@@ -202,6 +220,17 @@ impl Participant for ReceiverControlService {
         let design = ReceiverDesign::new(&plant, case)
             .map_err(|e| build_error(ctx, format!("receiver design: {e}")))?;
         let tau_s = plant.params.controller.schedule_filter_tau_s;
+        // With the feedforward the schedule point defaults to the tanker's commanded yaw
+        // rate (the preview: it leads the tanker's own rate by its autopilot's lag), so
+        // that dw is the tanker's departure from the turn it is commanded into; the
+        // paper's step-lag runs tens of seconds ahead and leaves dw large.
+        let (ff, signal) = match p.feedforward.unwrap_or_default() {
+            Feedforward::None => (None, ScheduleSignal::StepLag),
+            Feedforward::TankerMotion => (
+                Some(Arc::new(TankerFeedforward::new(&plant, &design))),
+                ScheduleSignal::TankerCommand,
+            ),
+        };
         Ok(Self {
             controller: ReceiverController::new(
                 design.law_with(p.schedule.unwrap_or_default()),
@@ -209,7 +238,8 @@ impl Participant for ReceiverControlService {
                 tau_s,
                 0.0,
             )
-            .with_signal(p.schedule_signal.unwrap_or_default()),
+            .with_signal(p.schedule_signal.unwrap_or(signal))
+            .with_feedforward(ff),
             tau_s,
             dt_s: ctx.dt_s,
             bumpless_from: None,
@@ -233,6 +263,9 @@ impl Participant for ReceiverControlService {
                 ScheduleSignal::TankerCommand => r.tanker_yaw_rate_cmd_radps,
             },
         };
+        if self.controller.has_feedforward() {
+            self.controller.observe_tanker(measured_tanker(s));
+        }
         if let Some(u_last) = self.bumpless_from.take() {
             let z = super::bumpless::bumpless_integrals(
                 &self.controller,
@@ -246,14 +279,7 @@ impl Participant for ReceiverControlService {
                 error_integral_m_s: z,
                 schedule_yaw_rate_radps: self.controller.state().schedule_yaw_rate_radps,
             };
-            let law = self.controller.law().clone();
-            self.controller = ReceiverController::from_state(
-                law,
-                self.controller.allocation(),
-                self.tau_s,
-                &state,
-            )
-            .with_signal(self.controller.signal());
+            self.controller = self.controller.restored(self.tau_s, &state);
         }
         let u = self.controller.step(
             &receiver_vector(s),
@@ -277,11 +303,12 @@ impl Participant for ReceiverControlService {
             error_integral_m_s: last.error_integral_m_s,
             schedule_yaw_rate_radps: last.schedule_yaw_rate_radps,
         };
-        let law = self.controller.law().clone();
-        self.controller =
-            ReceiverController::from_state(law, self.controller.allocation(), self.tau_s, &state)
-                .with_signal(self.controller.signal());
-        if last.allocation != u32::from(self.controller.allocation().number()) {
+        self.controller = self.controller.restored(self.tau_s, &state);
+        // A controller with the feedforward cannot tell from the sample whether the
+        // process it replaces had it too: it always re-aligns (bumpless either way).
+        if last.allocation != u32::from(self.controller.allocation().number())
+            || self.controller.has_feedforward()
+        {
             let mut u = Controls::zeros();
             for (i, d) in last.deflection_cmd_rad.iter().enumerate() {
                 u[i] = *d;
