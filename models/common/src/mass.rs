@@ -69,7 +69,9 @@ impl MassProperties {
         }
         let c = Vector3::from(tanks.tank_centroid_m);
         let s = Vector3::new(0.0, tanks.tank_half_span_m, 0.0);
-        let point = |r: Vector3<f64>, m: f64| (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * m;
+        let point = |r: Vector3<f64>, m: f64| {
+            (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * m
+        };
         let inertia_ref =
             self.inertia_kgm2 + point(c + s, 0.5 * fuel_kg) + point(c - s, 0.5 * fuel_kg);
         let mass_kg = self.mass_kg + fuel_kg;
@@ -91,7 +93,11 @@ impl MassProperties {
     /// (`force_n`: the forces acting at the airframe, aerodynamic and thrust, not gravity);
     /// unchanged, bit for bit, while the c.g. is at the reference point.
     #[must_use]
-    pub fn moment_about_cg(&self, moment_ref_nm: Vector3<f64>, force_n: &Vector3<f64>) -> Vector3<f64> {
+    pub fn moment_about_cg(
+        &self,
+        moment_ref_nm: Vector3<f64>,
+        force_n: &Vector3<f64>,
+    ) -> Vector3<f64> {
         if self.cg_b_m == Vector3::zeros() {
             moment_ref_nm
         } else {
@@ -130,7 +136,11 @@ mod tests {
         assert!((di[(1, 1)] - (f * 0.09 - m * d * d)).abs() < 1e-6);
         assert!((di[(2, 2)] - (f * 2.34 - m * d * d)).abs() < 1e-6);
         assert!((p.inertia_kgm2 * p.inertia_inv - Matrix3::identity()).norm() < 1e-12);
-        assert_eq!(n.with_fuel(&tanks, 0.0), n, "no fuel: bit for bit the nominal");
+        assert_eq!(
+            n.with_fuel(&tanks, 0.0),
+            n,
+            "no fuel: bit for bit the nominal"
+        );
     }
 
     #[test]

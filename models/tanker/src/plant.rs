@@ -355,8 +355,7 @@ pub fn evaluate_with_mass(
     // conserved) checks the sign.
     // About the c.g. (the moments taken there when the offload has moved it).
     let moment_b_nm = mass.moment_about_cg(moment_b_nm, &airframe_force_b_n);
-    let omega_dot =
-        mass.inertia_inv * (moment_b_nm - omega.cross(&(mass.inertia_kgm2 * omega)));
+    let omega_dot = mass.inertia_inv * (moment_b_nm - omega.cross(&(mass.inertia_kgm2 * omega)));
     // Euler form of Eq. (3), and Eq. (1) in still air.
     let euler_dot = euler_rates_zyx(phi, theta, &omega);
     let pos_dot = r_bt_i.transpose() * vel_b_mps;
