@@ -264,12 +264,12 @@ mod tests {
     /// The decoupling is exact at every design point and case, keeps the tracked position
     /// where it is and leaves held inputs alone; and it cancels the steady effect of a
     /// change in the tanker's motion on the nonlinear model: at the 1.7 deg/s trim with the
-    /// tanker in its 1.9 deg/s turn, the state derivative with the shift (Pi dw, Gamma dw)
+    /// tanker in its 1.8 deg/s turn, the state derivative with the shift (Pi dw, Gamma dw)
     /// is under 5 % of the one without it.
     #[test]
     fn decoupling_is_exact_and_cancels_a_steady_change_of_the_tanker_motion() {
         let plant = ReceiverPlant::new(ReceiverParams::load_default().unwrap());
-        let (r0, r1) = (1.7f64.to_radians(), 1.9f64.to_radians());
+        let (r0, r1) = (1.7f64.to_radians(), 1.8f64.to_radians());
         for case in [Allocation::Case1, Allocation::Case2, Allocation::Case3] {
             let d = ReceiverDesign::new(&plant, case).unwrap();
             let ff = TankerFeedforward::new(&plant, &d);

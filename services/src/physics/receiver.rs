@@ -198,6 +198,40 @@ fn measured_tanker(s: &ReceiverState) -> Option<Disturbance> {
     )))
 }
 
+/// A restored controller's first command jumps by more than this on an active input
+/// (rad, throttle fraction) only if its configuration differs from the process it replaces
+/// (a running controller's command changes by under 1e-4 per step in the paper's cases):
+/// then it re-aligns its integrals. The sample does not say whether the old process had the
+/// feedforward (or another setting), so a swap that changes it is recognised by the jump.
+const BUMP_DETECT: f64 = 5e-3;
+
+/// The last applied command of the process a restored controller replaces.
+struct BumplessFrom {
+    u_last: Controls,
+    /// Another allocation case: always re-align.
+    always: bool,
+}
+
+impl BumplessFrom {
+    /// `Some(u_last)` if the first command must be re-aligned to it.
+    fn needed(
+        self,
+        c: &ReceiverController,
+        x: &StateVector,
+        r: &Reference,
+        sched: &ScheduleCommand,
+    ) -> Option<Controls> {
+        let u = c.command(x, &Vector3::from(r.xi_ref_bt_m), sched);
+        let jump = c
+            .allocation()
+            .active_inputs()
+            .iter()
+            .map(|&i| (u[i] - self.u_last[i]).abs())
+            .fold(0.0, f64::max);
+        (self.always || jump > BUMP_DETECT).then_some(self.u_last)
+    }
+}
+
 /// The receiver controller: reads x_k and the reference, publishes u_k and its state.
 pub struct ReceiverControlService {
     controller: ReceiverController,
@@ -205,7 +239,7 @@ pub struct ReceiverControlService {
     dt_s: f64,
     /// Restored from a controller of another allocation case: the command it last applied
     /// (the first step initialises the integrals bumplessly, see `bumpless.rs`).
-    bumpless_from: Option<Controls>,
+    bumpless_from: Option<BumplessFrom>,
 }
 
 impl Participant for ReceiverControlService {
@@ -266,7 +300,11 @@ impl Participant for ReceiverControlService {
         if self.controller.has_feedforward() {
             self.controller.observe_tanker(measured_tanker(s));
         }
-        if let Some(u_last) = self.bumpless_from.take() {
+        if let Some(u_last) = self
+            .bumpless_from
+            .take()
+            .and_then(|b| b.needed(&self.controller, &receiver_vector(s), r, &sched))
+        {
             let z = super::bumpless::bumpless_integrals(
                 &self.controller,
                 self.tau_s,
@@ -304,18 +342,15 @@ impl Participant for ReceiverControlService {
             schedule_yaw_rate_radps: last.schedule_yaw_rate_radps,
         };
         self.controller = self.controller.restored(self.tau_s, &state);
-        // A controller with the feedforward cannot tell from the sample whether the
-        // process it replaces had it too: it always re-aligns (bumpless either way).
-        if last.allocation != u32::from(self.controller.allocation().number())
-            || self.controller.has_feedforward()
-        {
-            let mut u = Controls::zeros();
-            for (i, d) in last.deflection_cmd_rad.iter().enumerate() {
-                u[i] = *d;
-            }
-            u[5] = last.throttle_cmd;
-            self.bumpless_from = Some(u);
+        let mut u = Controls::zeros();
+        for (i, d) in last.deflection_cmd_rad.iter().enumerate() {
+            u[i] = *d;
         }
+        u[5] = last.throttle_cmd;
+        self.bumpless_from = Some(BumplessFrom {
+            u_last: u,
+            always: last.allocation != u32::from(self.controller.allocation().number()),
+        });
         Ok(())
     }
 }
