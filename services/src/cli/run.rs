@@ -39,6 +39,11 @@ pub struct RunArgs {
     /// and write `DIR/readme/<block>.md` (needs --out DIR).
     #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation", "all"])]
     pub study: bool,
+    /// Run the comparison of issue 13 into `DIR/<variant>/paper-t<T>-a<A>/`: the nine paper
+    /// cases with LQR+I and with the tanker-motion feedforward; write `DIR/beyond.md` and
+    /// the overlaid figures `DIR/figures-tanker-case-<T>/` (needs --out DIR).
+    #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation", "all", "study", "feedforward"])]
+    pub beyond: bool,
     /// With `--study`: rewrite the `<!-- paper-table:begin NAME -->` blocks of FILE in place.
     #[arg(long, value_name = "FILE", requires = "study")]
     pub splice: Vec<PathBuf>,
@@ -55,6 +60,10 @@ pub fn run(app: &App, args: &RunArgs) -> anyhow::Result<ExitCode> {
     if args.all {
         let dir = args.flags.out.clone().context("--all needs --out DIR")?;
         return run_all(app, args, &dir);
+    }
+    if args.beyond {
+        let dir = args.flags.out.clone().context("--beyond needs --out DIR")?;
+        return run_beyond(app, args, &dir);
     }
     if args.study {
         let dir = args.flags.out.clone().context("--study needs --out DIR")?;
@@ -152,6 +161,65 @@ fn run_all(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode> {
         }
     }
     println!("comparison: {}", dir.join("comparison.md").display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_beyond(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode> {
+    use crate::report::beyond::{table, Row, VARIANTS};
+    let mut reports = std::collections::BTreeMap::new();
+    for (name, ff) in VARIANTS {
+        for t in 1..=3u8 {
+            for a in 1..=3u8 {
+                let out = dir.join(name).join(paper::scenario_name(t, a));
+                lockstep::launcher::prepare_out_dir(&out, args.flags.force)?;
+                let text = paper::with_receiver_control_param(
+                    paper::scenario_text(t, a)?,
+                    "feedforward",
+                    &format!("\"{ff}\""),
+                )?;
+                let scenario = out.join("scenario.toml");
+                std::fs::write(&scenario, text).context("writing scenario.toml")?;
+                eprintln!("refuel run --beyond: {name}, tanker case {t}, allocation {a}");
+                lockstep::launcher::run(app, &args.flags.options(scenario, Some(out.clone())))?;
+                let r = paper::report_run(&out, false)?;
+                println!("{name}: {}", paper::one_line(&r));
+                reports.insert((t, a, name), r);
+            }
+        }
+    }
+    let mut rows = Vec::new();
+    for t in 1..=3u8 {
+        for a in 1..=3u8 {
+            for (name, _) in VARIANTS {
+                rows.push(Row {
+                    tanker_case: t,
+                    variant: name,
+                    measures: &reports[&(t, a, name)].measures,
+                    baseline: &reports[&(t, a, VARIANTS[0].0)].measures,
+                });
+            }
+        }
+    }
+    let md = table(&rows);
+    std::fs::write(dir.join("beyond.md"), &md).context("writing beyond.md")?;
+    if !args.no_figures {
+        for t in 1..=3u8 {
+            let runs: Vec<_> = (1..=3u8)
+                .flat_map(|a| VARIANTS.iter().map(move |(name, _)| (a, *name)))
+                .map(|(a, name)| {
+                    let r = &reports[&(t, a, name)];
+                    figures::FigureRun {
+                        record: r.dir.join("record"),
+                        label: format!("allocation {a}, {name}"),
+                        measures: r.measures.clone(),
+                        marks: Vec::new(),
+                    }
+                })
+                .collect();
+            figures::write(&runs, &dir.join(format!("figures-tanker-case-{t}")))?;
+        }
+    }
+    println!("beyond: {}", dir.join("beyond.md").display());
     Ok(ExitCode::SUCCESS)
 }
 

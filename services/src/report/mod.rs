@@ -4,6 +4,7 @@
 //! (the study's runs are made by `refuel run --study`; [`study`] only lists them and
 //! writes the README's blocks from their records).
 
+pub mod beyond;
 pub mod changes;
 pub mod columns;
 pub mod figures;

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# The README's "Beyond the paper" block (issue 13), from real runs: the nine paper cases with
+# the receiver's LQR + integral controller and with the tanker-motion feedforward
+# (`refuel run --beyond`): turn envelopes (position and attitude), their ratio to LQR+I,
+# effector peaks and limit dwell, and the phase portraits (Figs. 9 and 10) of both
+# controllers overlaid per tanker case. Writes DIR (default bench/results/beyond):
+# beyond.md and figures-tanker-case-<T>/fig09, fig10; splices beyond.md between
+# `<!-- beyond:begin -->` and `<!-- beyond:end -->` in README.md. Nothing in that block is
+# typed by hand.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out="${1:-bench/results/beyond}"
+cargo build --release --locked -p refuel
+exe=target/release/refuel
+runs="runs/beyond"
+"$exe" run --beyond --in-process --force --out "$runs"
+rm -rf "$out"
+mkdir -p "$out"
+cp "$runs/beyond.md" "$out/beyond.md"
+for t in 1 2 3; do
+    mkdir -p "$out/figures-tanker-case-$t"
+    cp "$runs/figures-tanker-case-$t/fig09_position_deviation.png" \
+        "$runs/figures-tanker-case-$t/fig10_orientation_deviation.png" \
+        "$out/figures-tanker-case-$t/"
+done
+block="$out/block.md"
+{
+    echo "Turn windows from the step-on to the roll-out; ratios are max |x|, |y|, |z| against LQR+I of the same case; peaks over the whole run (\`$exe run --beyond --in-process --out $runs\`, by \`scripts/beyond.sh\`):"
+    echo
+    cat "$out/beyond.md"
+    echo
+    for t in 1 2 3; do
+        echo "Tanker case $t, phase portraits of both controllers overlaid: [position]($out/figures-tanker-case-$t/fig09_position_deviation.png), [orientation]($out/figures-tanker-case-$t/fig10_orientation_deviation.png)."
+    done
+} >"$block"
+awk -v file="$block" '
+    /<!-- beyond:begin -->/ { print; while ((getline line < file) > 0) print line; skip = 1; next }
+    /<!-- beyond:end -->/ { skip = 0 }
+    !skip { print }
+' README.md >"$out/README.md.new"
+grep -q '<!-- beyond:end -->' "$out/README.md.new"
+mv "$out/README.md.new" README.md
+rm "$block"
+echo "beyond: $out/beyond.md, spliced into README.md"
