@@ -7,11 +7,19 @@
 # beyond.md and figures-tanker-case-<T>/fig09, fig10; splices beyond.md between
 # `<!-- beyond:begin -->` and `<!-- beyond:end -->` in README.md. Nothing in that block is
 # typed by hand.
+# Usage: scripts/beyond.sh [DIR]   (PROFILE=debug: the dev build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-bench/results/beyond}"
-cargo build --release --locked -p refuel
-exe=target/release/refuel
+# PROFILE=debug uses the dev build (this workspace's dev profile is optimised) instead of
+# building a release binary.
+profile="${PROFILE:-release}"
+if [[ "$profile" == release ]]; then
+    cargo build --release --locked -p refuel
+else
+    cargo build --locked -p refuel
+fi
+exe="target/$profile/refuel"
 runs="runs/beyond"
 "$exe" run --beyond --in-process --force --out "$runs"
 rm -rf "$out"

@@ -39,7 +39,7 @@ const X_FACTOR: f64 = 0.6;
 
 /// Tanker case 2, every allocation: max |dy|, max |dz| in the turn at most half of LQR+I's,
 /// max |dx| at most 0.6 x (the issue asks for half: with the feedforward the x error that
-/// remains is the wake's, measured 0.58, 0.58, 0.50 x in allocations 1, 2, 3; without the
+/// remains is the wake's, measured 0.58, 0.58, 0.51 x in allocations 1, 2, 3; without the
 /// wake the feedforward keeps x within 0.02 m, see the README's "Beyond the paper"); no
 /// effector on a limit for more than 0.1 s; each effector's peak at most 1.5 x LQR+I's.
 #[test]
