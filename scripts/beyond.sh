@@ -49,4 +49,6 @@ awk -v file="$block" '
 grep -q '<!-- beyond:end -->' "$out/README.md.new"
 mv "$out/README.md.new" README.md
 rm "$block"
+# The 18 runs' records take about 2 GB: kept only with KEEP=1.
+[[ "${KEEP:-0}" == 1 ]] || rm -rf "$runs"
 echo "beyond: $out/beyond.md, spliced into README.md"

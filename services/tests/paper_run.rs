@@ -87,7 +87,7 @@ fn default_scenario_multi_process_record_equals_in_process() {
     assert_eq!(column(&a, "reference", "step").len(), 45_000);
     let summary = std::fs::read_to_string(b.join("summary.md")).unwrap();
     assert!(
-        summary.contains("Tanker case 1, allocation case 1"),
+        summary.contains("Tanker case 1, allocation 1, dt = 0.01 s"),
         "{summary}"
     );
     assert!(summary.contains("paper (tanker case 1)"), "{summary}");
