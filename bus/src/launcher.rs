@@ -102,6 +102,8 @@ pub struct RunReport {
     pub out: PathBuf,
     /// Steps run.
     pub n_steps: u64,
+    /// Multi-process: the wait strategy and who chose it.
+    pub wait: Option<String>,
 }
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -190,6 +192,8 @@ struct Manifest<'a> {
     isolation: &'a BusIsolation,
     /// `in-process` or `multi-process`.
     mode: &'a str,
+    /// The git revision, asked once (two `git` processes).
+    revision: std::cell::OnceCell<String>,
 }
 
 impl Manifest<'_> {
@@ -209,13 +213,14 @@ impl Manifest<'_> {
         let manifest = serde_json::json!({
             "scenario": { "name": scenario.name, "path": scenario.path.display().to_string() },
             "application": app.namespace.as_str(),
-            "git_revision": git_revision(app.source_dir.as_deref(), scenario_dir),
+            "git_revision": self.revision.get_or_init(|| git_revision(app.source_dir.as_deref(), scenario_dir)),
             "schema_hash": crate::assemble::schema_hash(scenario),
             "roles": scenario.roles.iter().map(|(name, r)| (name.clone(), serde_json::json!({"service": r.service, "exec": r.exec, "params": r.params}))).collect::<serde_json::Map<_, _>>(),
             "topics": scenario.topics.iter().map(|t| serde_json::json!({"name": t.name, "writer": t.writer, "type_name": t.type_name})).collect::<Vec<_>>(),
             "dt_s": scenario.run.dt_s,
             "n_steps": scenario.run.n_steps,
             "wait": scenario.run.wait.as_str(),
+            "wait_origin": scenario.run.wait_origin,
             "pinning": scenario.run.pinning,
             "mode": self.mode,
             "iceoryx2": { "prefix": isolation.prefix, "root_path": isolation.root.display().to_string() },
@@ -284,7 +289,9 @@ pub fn run(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
     if !leftovers.is_empty() {
         bail!("teardown left files in /dev/shm: {leftovers:?}");
     }
-    result.map(|n_steps| RunReport { out, n_steps })
+    let wait =
+        (!opts.in_process).then(|| format!("{} ({})", scenario.run.wait, scenario.run.wait_origin));
+    result.map(|n_steps| RunReport { out, n_steps, wait })
 }
 
 /// After the run, off the step path: the record's CSV export (`record/<topic>.csv`), also
@@ -313,6 +320,7 @@ fn run_in_process(
         scenario,
         isolation,
         mode: "in-process",
+        revision: std::cell::OnceCell::new(),
     };
     manifest.write(&pids, &[], "running")?;
     let view = ProgressView::new(scenario.run.n_steps);
@@ -460,6 +468,7 @@ fn run_processes(
         scenario,
         isolation,
         mode: "multi-process",
+        revision: std::cell::OnceCell::new(),
     };
     if let Err(e) = manifest.write(&pids, &[], "running") {
         kill_all(&mut procs, libc::SIGKILL);

@@ -11,15 +11,15 @@ const EXE: &str = env!("CARGO_BIN_EXE_refuel");
 
 /// (case directory, SHA-256 of `record/*.csv` concatenated in file-name order, first 16 hex).
 const PINNED: [(&str, &str); 9] = [
-    ("paper-t1-a1", "1502bdb5da84148e"),
-    ("paper-t1-a2", "4b36886162c61fda"),
-    ("paper-t1-a3", "8813cec8ae9260ba"),
-    ("paper-t2-a1", "c0fe0b39e4d408a6"),
-    ("paper-t2-a2", "682b8212ac1526b5"),
-    ("paper-t2-a3", "b9e5f59554ce37e9"),
-    ("paper-t3-a1", "060a7d422e823f39"),
-    ("paper-t3-a2", "14c97cfbdfcde60f"),
-    ("paper-t3-a3", "06a19ab0c702b4b9"),
+    ("paper-t1-a1", "50d27166c6b1387c"),
+    ("paper-t1-a2", "ed198a494e7f1952"),
+    ("paper-t1-a3", "9c1e7fdbff61e8ec"),
+    ("paper-t2-a1", "c580ae8bf9a9c21a"),
+    ("paper-t2-a2", "2985863ecdf271be"),
+    ("paper-t2-a3", "0ea2ad300f022c26"),
+    ("paper-t3-a1", "4714d0fc42a1e1a3"),
+    ("paper-t3-a2", "09f537f49f3dfdf7"),
+    ("paper-t3-a3", "5e4423b0dee93229"),
 ];
 
 /// SHA-256 of the CSV files of `<run>/record/`, concatenated in file-name order.

@@ -14,7 +14,8 @@ pub struct RunFlags {
     /// Output directory (default `runs/<UTC timestamp>-<scenario>/`).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Wait strategy: spin, block, hybrid or futex (overrides the scenario).
+    /// Wait strategy: spin, block, hybrid or futex (overrides the scenario; default: the
+    /// scenario's, else the fastest safe one here, see `wait = "auto"`).
     #[arg(long, value_name = "STRATEGY")]
     pub wait: Option<WaitStrategy>,
     /// Run length in seconds (overrides the scenario).
@@ -51,6 +52,7 @@ impl RunFlags {
             overrides: Overrides {
                 t_end_s: self.t_end,
                 wait: self.wait,
+                paced: self.pace.is_some(),
                 on_crash: self.on_crash,
             },
             in_process: self.in_process,
@@ -90,14 +92,18 @@ pub fn run(app: &App, args: &RunArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Runs `opts` and prints `<namespace> run: N steps, record in DIR`.
+/// Runs `opts` and prints `<namespace> run: N steps, record in DIR[, wait W (origin)]`.
 pub fn launch(app: &App, opts: &RunOptions) -> anyhow::Result<RunReport> {
     let report = launcher::run(app, opts)?;
     println!(
-        "{} run: {} steps, record in {}",
+        "{} run: {} steps, record in {}{}",
         app.namespace,
         report.n_steps,
-        report.out.join("record").display()
+        report.out.join("record").display(),
+        report
+            .wait
+            .as_ref()
+            .map_or(String::new(), |w| format!(", wait {w}"))
     );
     Ok(report)
 }

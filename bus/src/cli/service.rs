@@ -50,6 +50,7 @@ impl Common {
         Overrides {
             t_end_s: self.t_end,
             wait: Some(self.wait),
+            paced: false,
             on_crash: self.on_crash,
         }
     }

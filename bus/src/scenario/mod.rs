@@ -5,7 +5,7 @@
 //! [run]
 //! dt_s = 0.01          # step length, s
 //! t_end_s = 10.0       # run length, s (steps = floor(t_end / dt))
-//! wait = "block"       # spin | block | hybrid
+//! wait = "auto"        # auto (default: chosen at start, `wait::auto`) | spin | block | hybrid | futex
 //! pinning = { plant = 0, recorder = 1 }   # role -> CPU
 //!
 //! [schedule]
@@ -24,6 +24,7 @@ mod graph;
 pub use error::ScenarioError;
 
 use crate::registry::{Registry, RESERVED_ROLES};
+use crate::wait::auto::WaitChoice;
 use crate::wait::{WaitStrategy, WaitTuning};
 use error::{key_at, line_of};
 use graph::find_cycle;
@@ -55,8 +56,8 @@ pub struct RunSection {
     pub dt_s: Spanned<f64>,
     /// Run length, s; >= dt.
     pub t_end_s: Spanned<f64>,
-    /// Wait strategy (default `block`).
-    pub wait: Option<WaitStrategy>,
+    /// Wait strategy, or `auto` (the default: [`crate::wait::auto`]).
+    pub wait: Option<WaitChoice>,
     /// Hybrid: how long to spin before blocking, us (default 50).
     pub hybrid_spin_us: Option<Spanned<u64>>,
     /// Spin and hybrid: polls spun before every further poll yields the core (default 0;
@@ -158,6 +159,8 @@ pub struct RunSettings {
     pub n_steps: u64,
     /// Wait strategy.
     pub wait: WaitStrategy,
+    /// Who chose it: `--wait`, the scenario, or the default's reason.
+    pub wait_origin: String,
     /// Spin tuning.
     pub tuning: WaitTuning,
     /// Stage deadline.
@@ -226,6 +229,8 @@ pub struct Overrides {
     pub t_end_s: Option<f64>,
     /// `--wait`.
     pub wait: Option<WaitStrategy>,
+    /// `--pace` given (the default wait sleeps between steps).
+    pub paced: bool,
     /// `--on-crash`.
     pub on_crash: Option<OnCrash>,
 }
@@ -583,6 +588,19 @@ impl Scenario {
                 ));
             }
         }
+        let (wait, wait_origin) = match (overrides.wait, file.run.wait) {
+            (Some(w), _) => (w, "--wait".to_string()),
+            (None, Some(WaitChoice::Fixed(w))) => (w, format!("{} [run] wait", path.display())),
+            (None, Some(WaitChoice::Auto) | None) => {
+                let processes = roles.len() + RESERVED_ROLES.len();
+                let a = crate::wait::auto::choose(
+                    crate::wait::auto::usable_cpus(),
+                    processes,
+                    overrides.paced,
+                );
+                (a.strategy, a.reason)
+            }
+        };
         let name = file.run.name.clone().unwrap_or_else(|| {
             path.file_stem().map_or_else(
                 || "scenario".to_string(),
@@ -596,10 +614,8 @@ impl Scenario {
             run: RunSettings {
                 dt_s,
                 n_steps,
-                wait: overrides
-                    .wait
-                    .or(file.run.wait)
-                    .unwrap_or(WaitStrategy::Block),
+                wait,
+                wait_origin,
                 tuning: WaitTuning {
                     hybrid_spin: Duration::from_micros(hybrid_spin_us),
                     pure_spin_polls: file.run.spin_pure_polls.unwrap_or(0),

@@ -216,8 +216,8 @@ impl Scheduler {
     /// to count allocations in the steady state).
     pub fn run_probed(&mut self, probe: &mut dyn FnMut(u64)) -> Result<u64, Fault> {
         let result = self.run_phases(probe);
-        if result.is_err() {
-            self.abort_all();
+        if let Err(f) = &result {
+            self.abort_all(f.role == RECORDER);
         }
         result
     }
@@ -250,7 +250,11 @@ impl Scheduler {
             k = boundary;
         }
         self.stepping_time = stepping.elapsed();
-        self.tick_and_wait(&all, self.n_steps, phase::STOP, self.stage_timeout)?;
+        // The recorder stops first: a participant that ends takes its publisher, and with it
+        // the samples still queued for the recorder (a 5-step run lost step 0 so).
+        let (participants, recorder) = all.split_at(all.len() - 1);
+        self.tick_and_wait(recorder, self.n_steps, phase::STOP, self.stage_timeout)?;
+        self.tick_and_wait(participants, self.n_steps, phase::STOP, self.stage_timeout)?;
         Ok(self.n_steps)
     }
 
@@ -558,26 +562,32 @@ impl Scheduler {
         self.waiter.wait_for(&mut wait)
     }
 
-    /// Sends an abort tick to every role (the recorder flushes) and waits briefly for acks.
-    fn abort_all(&mut self) {
-        for (i, slot) in self.slots.iter_mut().enumerate() {
-            slot.done = false;
-            let _ = send_tick(&slot.ticks, 0, phase::ABORT, ALL_EPOCHS);
-            self.flow.sent_tick(i);
-            let _ = slot.bell.ring();
-        }
-        let deadline = Instant::now() + Duration::from_secs(1);
+    /// Sends an abort tick to the recorder, waits briefly for it to flush the completed steps
+    /// (not if it is the one that faulted), then aborts every other role: a participant that
+    /// ends takes the samples still queued for the recorder with it.
+    fn abort_all(&mut self, recorder_faulted: bool) {
         let recorder = self.slots.len() - 1;
-        while Instant::now() < deadline {
+        self.send_abort(recorder);
+        let deadline = Instant::now() + Duration::from_secs(1);
+        while !recorder_faulted && Instant::now() < deadline {
             while let Ok(Some(ack)) = self.slots[recorder].acks.receive() {
                 if ack.phase == phase::ABORT {
                     self.slots[recorder].done = true;
                 }
             }
-            if self.slots[recorder].done {
-                return;
+            if self.slots[recorder].done || !pid_alive(self.slots[recorder].binding.pid) {
+                break;
             }
-            std::thread::sleep(Duration::from_millis(2));
+            std::thread::sleep(Duration::from_millis(1));
         }
+        (0..recorder).for_each(|i| self.send_abort(i));
+    }
+
+    fn send_abort(&mut self, i: usize) {
+        let slot = &mut self.slots[i];
+        slot.done = false;
+        let _ = send_tick(&slot.ticks, 0, phase::ABORT, ALL_EPOCHS);
+        self.flow.sent_tick(i);
+        let _ = slot.bell.ring();
     }
 }

@@ -2,10 +2,11 @@
 //!
 //! * `spin`: poll the subscriber; after a short pure spin every poll yields the core, so
 //!   that more processes than cores still make progress (pure spinning is for one process
-//!   per core).
+//!   per core); after [`SPIN_IDLE`] without a result it naps between polls.
 //! * `block`: sleep on an iceoryx2 event (`Listener::timed_wait`), woken by the sender's
 //!   `Notifier::notify` after it published.
-//! * `hybrid`: spin for a bounded time (`hybrid_spin_us`), then block as `block` does.
+//! * `hybrid`: spin for a bounded time (`hybrid_spin_us`), then sleep as `futex` does (the
+//!   futex word wakes 2-4x faster than the iceoryx2 event, `bench/results/bus-baselines.md`).
 //! * `futex`: sleep on a futex word in the run's step segment (`segment.rs`, operations
 //!   in [`futex`]): the same hand-off as `block` without the socket.
 //!
@@ -13,6 +14,7 @@
 //! the wait starts is kept (the event queues it; the futex word has moved on), so no
 //! hand-off is lost.
 
+pub mod auto;
 pub mod futex;
 
 use crate::ports::PortError;
@@ -25,6 +27,13 @@ use iceoryx2::prelude::*;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
+/// A spinning wait that has found nothing for this long is not a hand-off in flight (the run
+/// is starting, paced, swapping or held): it naps between polls, leaving the cores to the
+/// processes with work (at 8 processes on 2 cores, spinning through the start doubled it).
+pub const SPIN_IDLE: Duration = Duration::from_millis(2);
+/// The nap between the polls of an idle spinning wait.
+pub const IDLE_NAP: Duration = Duration::from_micros(100);
+
 /// How a process waits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -33,7 +42,7 @@ pub enum WaitStrategy {
     Spin,
     /// Sleep on an iceoryx2 event.
     Block,
-    /// Spin a bounded time, then sleep on the iceoryx2 event.
+    /// Spin a bounded time, then sleep on the futex word.
     Hybrid,
     /// Sleep on a futex word in the run's shared doorbell segment.
     Futex,
@@ -160,7 +169,7 @@ impl<S: Service> Waiter<S> {
         let (mut seg, index) = open_word(node, strategy, wake)?;
         let sleep = match strategy {
             WaitStrategy::Spin => Sleep::None,
-            WaitStrategy::Block | WaitStrategy::Hybrid => {
+            WaitStrategy::Block => {
                 let ev = crate::ports::open_event(node, wake)?;
                 Sleep::Event(
                     ev.listener_builder()
@@ -174,7 +183,9 @@ impl<S: Service> Waiter<S> {
                     index,
                 )
             }
-            WaitStrategy::Futex => Sleep::Futex(seg.take().expect("opened above"), index),
+            WaitStrategy::Futex | WaitStrategy::Hybrid => {
+                Sleep::Futex(seg.take().expect("opened above"), index)
+            }
         };
         Ok(Self {
             strategy,
@@ -218,6 +229,7 @@ impl<S: Service> Waiter<S> {
         let start = Instant::now();
         let mut next_check = start + CHECK_PERIOD;
         let mut polls: u32 = 0;
+        let mut idle = false;
         loop {
             let spinning = match self.strategy {
                 WaitStrategy::Spin => true,
@@ -241,7 +253,9 @@ impl<S: Service> Waiter<S> {
                 }
                 _ => {
                     polls = polls.saturating_add(1);
-                    if polls > self.tuning.pure_spin_polls {
+                    if idle {
+                        std::thread::sleep(IDLE_NAP);
+                    } else if polls > self.tuning.pure_spin_polls {
                         std::thread::yield_now();
                     } else {
                         core::hint::spin_loop();
@@ -252,9 +266,13 @@ impl<S: Service> Waiter<S> {
                 return Ok(v);
             }
             // A spinning wait reads the clock every 64th poll (a read is ~25 ns, a poll less).
-            if (!spinning || polls.is_multiple_of(64)) && Instant::now() >= next_check {
-                condition.check()?;
-                next_check = Instant::now() + CHECK_PERIOD;
+            if !spinning || idle || polls.is_multiple_of(64) {
+                let now = Instant::now();
+                idle = now - start >= SPIN_IDLE;
+                if now >= next_check {
+                    condition.check()?;
+                    next_check = Instant::now() + CHECK_PERIOD;
+                }
             }
         }
     }
@@ -310,7 +328,7 @@ impl<S: Service> Doorbell<S> {
         let (mut seg, index) = open_word(node, strategy, wake)?;
         let ring = match strategy {
             WaitStrategy::Spin => Ring::None,
-            WaitStrategy::Block | WaitStrategy::Hybrid => {
+            WaitStrategy::Block => {
                 let ev = crate::ports::open_event(node, wake)?;
                 Ring::Event(
                     ev.notifier_builder()
@@ -324,7 +342,9 @@ impl<S: Service> Doorbell<S> {
                     index,
                 )
             }
-            WaitStrategy::Futex => Ring::Futex(seg.take().expect("opened above"), index),
+            WaitStrategy::Futex | WaitStrategy::Hybrid => {
+                Ring::Futex(seg.take().expect("opened above"), index)
+            }
         };
         Ok(Self { ring })
     }

@@ -86,10 +86,30 @@ fn write_embedded(out: &Path, t: u8, a: u8, force: bool) -> anyhow::Result<PathB
     Ok(path)
 }
 
+/// The steps the run in `dir` ran (its manifest's `n_steps`).
+fn run_steps(dir: &Path) -> anyhow::Result<u64> {
+    let path = dir.join("manifest.json");
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let m: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    m["n_steps"]
+        .as_u64()
+        .with_context(|| format!("{} has no n_steps", path.display()))
+}
+
 /// If the run in `dir` is a paper scenario: summary.md, figures, and a line on stdout.
 fn finish_paper_run(dir: &Path, figures_too: bool) -> anyhow::Result<Option<paper::RunReport>> {
     let text = std::fs::read_to_string(dir.join("scenario.toml")).unwrap_or_default();
     if paper::tanker_case_of(&text).is_none() {
+        return Ok(None);
+    }
+    let steps = run_steps(dir)?;
+    if steps < crate::report::measures::MIN_STEPS as u64 {
+        println!(
+            "no summary: {steps} steps are too few for the paper's measures (at least {})",
+            crate::report::measures::MIN_STEPS
+        );
         return Ok(None);
     }
     let r = paper::report_run(dir, figures_too)?;

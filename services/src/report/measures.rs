@@ -13,6 +13,8 @@ use refuel_receiver::params::ReceiverParams;
 use refuel_receiver::reference::ReferenceParams;
 use std::path::Path;
 
+/// The fewest steps the measures are made from (a rate needs two, a window three).
+pub const MIN_STEPS: usize = 3;
 /// Distance to the contact point under which the receiver counts as having reached it, m.
 pub const CONTACT_RADIUS_M: f64 = 0.5;
 /// Distance to the contact point within which the receiver counts as keeping contact
@@ -217,7 +219,7 @@ impl RunMeasures {
             n,
         } = PaperRecord::read(record_dir)?;
         anyhow::ensure!(
-            n > 2,
+            n >= MIN_STEPS,
             "the record in {} has {n} steps: too short to measure",
             record_dir.display()
         );
