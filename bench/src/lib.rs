@@ -10,11 +10,13 @@
 //! - [`futex`]: raw Linux futex wait/wake on a shared `AtomicU32`.
 //! - [`iox`]: a per-run iceoryx2 prefix and root path, and its removal.
 //! - [`args`]: the clap arguments every benchmark binary shares.
+//! - [`fuzz`]: the proptest-driven fuzzer of scenario and data files (`fuzz_inputs`).
 #![warn(missing_docs)]
 
 pub mod args;
 pub mod clock;
 pub mod futex;
+pub mod fuzz;
 pub mod hgrm;
 pub mod iox;
 pub mod latency;

@@ -27,9 +27,21 @@ pub enum AssembleError {
     /// The registry has no such service.
     #[error("unknown service `{0}`")]
     UnknownService(String),
-    /// The participant refused its parameters (checked before a run starts).
-    #[error("role `{role}` (service `{service}`): {source}")]
+    /// The participant refused its parameters (checked before a run starts): named by the
+    /// scenario file, the line and the key of the parameter (of the role's parameter table
+    /// when the message names none of its keys).
+    #[error(
+        "{}:{line}: key `{key}`: role `{role}` (service `{service}`): {}",
+        file.display(),
+        participant_message(source, file, role)
+    )]
     Check {
+        /// Scenario file.
+        file: PathBuf,
+        /// 1-based line of the parameter (or of the role's parameters).
+        line: usize,
+        /// Dotted key, `roles.<role>.params[.<key>]`.
+        key: String,
         /// Role.
         role: String,
         /// Service.
@@ -105,18 +117,89 @@ fn create_dir(dir: &Path) -> Result<(), AssembleError> {
 }
 
 /// Builds every role's participant once without ports: bad parameters are refused before
-/// anything starts.
+/// anything starts, naming the file, the line and the key.
 pub fn check_roles(scenario: &Scenario, registry: &Registry) -> Result<(), AssembleError> {
     for (role, r) in &scenario.roles {
         entry_of(registry, &r.service)?
             .check(&context(scenario, role, r))
-            .map_err(|source| AssembleError::Check {
-                role: role.clone(),
-                service: r.service.clone(),
-                source,
+            .map_err(|source| {
+                let param = named_param(&source.0, r);
+                let line = param
+                    .as_deref()
+                    .and_then(|k| param_line(&scenario.source, r.params_line, k))
+                    .unwrap_or(r.params_line);
+                AssembleError::Check {
+                    file: scenario.path.clone(),
+                    line,
+                    key: param.map_or_else(
+                        || format!("roles.{role}.params"),
+                        |k| format!("roles.{role}.params.{k}"),
+                    ),
+                    role: role.clone(),
+                    service: r.service.clone(),
+                    source,
+                }
             })?;
     }
     Ok(())
+}
+
+/// The participant's message without the file and table it may name itself (the error names
+/// them already).
+fn participant_message<'a>(source: &'a BuildError, file: &Path, role: &str) -> &'a str {
+    let m = source.0.as_str();
+    let m = m
+        .strip_prefix(&format!("{}: ", file.display()))
+        .unwrap_or(m);
+    m.strip_prefix(&format!("[roles.{role}.params]: ")).unwrap_or(m)
+}
+
+/// The parameter a participant's message is about: a `quoted` key of the role's parameters
+/// or an unknown or missing field the message names, else a parameter named as a word.
+fn named_param(message: &str, r: &Role) -> Option<String> {
+    let quoted: Vec<&str> = message.split('`').skip(1).step_by(2).collect();
+    if let Some(k) = quoted.iter().find(|q| r.params.contains_key(**q)) {
+        return Some((*k).to_string());
+    }
+    for p in ["unknown field `", "missing field `"] {
+        if let Some(k) = message
+            .split_once(p)
+            .and_then(|(_, rest)| rest.split('`').next())
+        {
+            return Some(k.to_string());
+        }
+    }
+    let words: Vec<&str> = message
+        .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .collect();
+    r.params
+        .keys()
+        .find(|k| words.contains(&k.as_str()))
+        .cloned()
+}
+
+/// The 1-based line of parameter `key` in a role's parameters starting at `start` (an inline
+/// `params = { ... }` line, or a `[roles.<role>.params]` header and the lines below it).
+fn param_line(source: &str, start: usize, key: &str) -> Option<usize> {
+    let lines: Vec<&str> = source.lines().collect();
+    let first = lines.get(start.checked_sub(1)?)?;
+    let sets = |l: &str| {
+        let l = l.trim_start();
+        let l = l.strip_prefix("params.").unwrap_or(l);
+        let k = l.split('=').next().unwrap_or("").trim().trim_matches('"');
+        l.contains('=') && k == key
+    };
+    if !first.trim_start().starts_with('[') {
+        // Inline (or dotted): the key is on this line, if anywhere.
+        return first.contains(key).then_some(start);
+    }
+    lines
+        .iter()
+        .enumerate()
+        .skip(start)
+        .take_while(|(_, l)| !l.trim_start().starts_with('['))
+        .find(|(_, l)| sets(l))
+        .map(|(i, _)| i + 1)
 }
 
 /// Builds the participant bound to `role` on transport `S`.

@@ -77,20 +77,29 @@ pub fn run(exe: &str, scenario: &Path, out: &Path, extra: &[&str]) -> Output {
 }
 
 /// Every file of `<out>/record/`, by name.
+///
+/// # Panics
+/// If `<out>/record/` is missing, unreadable or holds no file: a run that left no record
+/// never passes as one with an empty record (two missing records would compare equal).
 #[must_use]
 pub fn read_record(out: &Path) -> BTreeMap<String, Vec<u8>> {
-    std::fs::read_dir(out.join("record"))
-        .map(|rd| {
-            rd.flatten()
-                .map(|e| {
-                    (
-                        e.file_name().to_string_lossy().into_owned(),
-                        std::fs::read(e.path()).expect("read record"),
-                    )
-                })
-                .collect()
+    let dir = out.join("record");
+    let entries = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("the run left no record: cannot read {}: {e}", dir.display()));
+    let record: BTreeMap<String, Vec<u8>> = entries
+        .map(|e| {
+            let e = e.unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()));
+            let bytes = std::fs::read(e.path())
+                .unwrap_or_else(|err| panic!("cannot read {}: {err}", e.path().display()));
+            (e.file_name().to_string_lossy().into_owned(), bytes)
         })
-        .unwrap_or_default()
+        .collect();
+    assert!(
+        !record.is_empty(),
+        "the run left an empty record: {} holds no file",
+        dir.display()
+    );
+    record
 }
 
 /// The run's manifest.

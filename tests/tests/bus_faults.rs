@@ -241,6 +241,13 @@ fn assert_record_is_prefix_of_in_process(out: &Path, dir: &Path, k: u64) {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let full = read_record(&ip);
+    // Every file of the run is on disk (the MCAP record and each topic's CSV), not only
+    // those the loop below happens to visit.
+    assert_eq!(
+        rec.keys().collect::<Vec<_>>(),
+        full.keys().collect::<Vec<_>>(),
+        "the interrupted run's record lacks a topic (or has an extra one)"
+    );
     // The MCAP record was finished (summary and footer) on the abort and holds exactly the
     // messages of its CSV export, checked below row by row.
     let mcap = lockstep::record::RecordFile::open_run(out).expect("a readable run.mcap");

@@ -18,44 +18,50 @@ pub struct ScenarioError {
 
 impl fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.line {
-            Some(line) => write!(
-                f,
-                "{}:{line}: key `{}`: {}",
-                self.file.display(),
-                self.key,
-                self.message
-            ),
-            None => write!(
-                f,
-                "{}: key `{}`: {}",
-                self.file.display(),
-                self.key,
-                self.message
-            ),
+        write!(f, "{}", self.file.display())?;
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
         }
+        // `-`: the line holds no key and lies outside every table (a comment at the top).
+        if self.key != "-" {
+            write!(f, ": key `{}`", self.key)?;
+        }
+        write!(f, ": {}", self.message)
     }
 }
 
 impl std::error::Error for ScenarioError {}
 
-/// The dotted key at byte `offset`: the enclosing `[table]` plus the key on that line (or
-/// `field`, for an unknown field reported by name).
+/// The dotted key at byte `offset`: the enclosing `[table]` (the line's own, for a header)
+/// plus the key on that line (or `field`, for a missing or unknown field reported by name).
 pub(crate) fn key_at(source: &str, offset: usize, field: Option<&str>) -> String {
-    let offset = offset.min(source.len());
+    let offset = floor_char_boundary(source, offset);
     let line_start = source[..offset].rfind('\n').map_or(0, |i| i + 1);
     let line = source[line_start..].lines().next().unwrap_or("");
-    let table = source[..line_start]
-        .lines()
-        .rev()
-        .map(str::trim)
-        .find(|l| l.starts_with('['))
-        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    // A header names its table; a broken one (`[`, `[]`, `[a`b]`) names none.
+    let header = |l: &str| {
+        let l = l.trim();
+        let inner = l.strip_prefix('[')?.trim_start_matches('[');
+        let name = inner.split(']').next().unwrap_or(inner).trim();
+        is_key(name).then(|| name.to_string())
+    };
+    let own = header(line);
+    let table = own
+        .clone()
+        .or_else(|| source[..line_start].lines().rev().find_map(header));
     let on_line = line
         .split_once('=')
         .map(|(k, _)| k.trim().to_string())
-        .filter(|k| !k.is_empty() && !k.starts_with('['));
-    let key = field.map(str::to_string).or(on_line);
+        .filter(|k| is_key(k) && !k.starts_with('['));
+    // An empty field name is TOML's empty quoted key.
+    let field = field.map(|f| if f.is_empty() { "\"\"".to_string() } else { f.to_string() });
+    // A field reported at its own table's header (`[foo]`, unknown) is that table.
+    if let (Some(t), Some(f)) = (&own, &field) {
+        if t.rsplit('.').next().map(str::trim) == Some(f.as_str()) {
+            return t.clone();
+        }
+    }
+    let key = field.or(on_line);
     match (table, key) {
         (Some(t), Some(k)) => format!("{t}.{k}"),
         (None, Some(k)) => k,
@@ -64,8 +70,25 @@ pub(crate) fn key_at(source: &str, offset: usize, field: Option<&str>) -> String
     }
 }
 
+/// Text that can stand as a key in a message: not empty, none of TOML's punctuation or a
+/// backtick (a broken line yields none).
+fn is_key(k: &str) -> bool {
+    !k.is_empty()
+        && !k
+            .chars()
+            .any(|c| matches!(c, '`' | '[' | ']' | '{' | '}' | '=' | '#' | ',') || c.is_control())
+}
+
+fn floor_char_boundary(source: &str, offset: usize) -> usize {
+    let mut at = offset.min(source.len());
+    while !source.is_char_boundary(at) {
+        at -= 1;
+    }
+    at
+}
+
 pub(crate) fn line_of(source: &str, offset: usize) -> usize {
-    source[..offset.min(source.len())]
+    source[..floor_char_boundary(source, offset)]
         .bytes()
         .filter(|b| *b == b'\n')
         .count()

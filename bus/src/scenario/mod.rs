@@ -70,7 +70,7 @@ pub struct RunSection {
     pub on_crash: Option<OnCrash>,
     /// CPU per role (`scheduler` and `recorder` included).
     #[serde(default)]
-    pub pinning: BTreeMap<String, usize>,
+    pub pinning: BTreeMap<String, Spanned<usize>>,
 }
 
 /// The most steps a run may have (2^40: 35 years at 1 kHz): the step words count far beyond
@@ -146,7 +146,7 @@ pub struct RoleSection {
     /// started in the directory of the run's scenario file.
     pub exec: Option<Spanned<Vec<String>>>,
     /// The participant's own parameters.
-    pub params: Option<toml::Table>,
+    pub params: Option<Spanned<toml::Table>>,
 }
 
 /// Run settings after validation.
@@ -187,6 +187,10 @@ pub struct Role {
     pub exec: Option<Vec<String>>,
     /// Parameters.
     pub params: toml::Table,
+    /// 1-based line of the parameters in the scenario file (the `params = { ... }` line or
+    /// the `[roles.<role>.params]` header; the role's `service` line when it has none), for
+    /// errors about them.
+    pub params_line: usize,
 }
 
 /// One topic after validation.
@@ -237,11 +241,22 @@ impl Scenario {
         registry: &Registry,
         overrides: Overrides,
     ) -> Result<Self, ScenarioError> {
-        let source = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        let bytes = std::fs::read(path).map_err(|e| ScenarioError {
             file: path.to_path_buf(),
             line: None,
             key: "-".into(),
             message: format!("cannot read the file: {e}"),
+        })?;
+        let source = String::from_utf8(bytes).map_err(|e| {
+            // Locate the first bad byte in the valid text before it.
+            let at = e.utf8_error().valid_up_to();
+            let valid = String::from_utf8_lossy(&e.as_bytes()[..at]).into_owned();
+            ScenarioError {
+                file: path.to_path_buf(),
+                line: Some(line_of(&valid, at)),
+                key: key_at(&valid, at, None),
+                message: format!("the file is not valid UTF-8 (byte {at})"),
+            }
         })?;
         Self::parse(path, &source, registry, overrides)
     }
@@ -263,10 +278,12 @@ impl Scenario {
         let file: ScenarioFile = toml::from_str(source).map_err(|e| {
             let at = e.span().map_or(0, |s| s.start);
             let message = e.message().trim().to_string();
-            let unknown = message
-                .strip_prefix("unknown field `")
+            // A missing or unknown field is named by the message; the span is its table's.
+            let field = ["unknown field `", "missing field `", "duplicate field `"]
+                .iter()
+                .find_map(|p| message.strip_prefix(p))
                 .and_then(|m| m.split('`').next());
-            err(e.span(), &key_at(source, at, unknown), message)
+            err(e.span(), &key_at(source, at, field), message)
         })?;
 
         // [run]
@@ -411,7 +428,18 @@ impl Scenario {
                     writes: r.writes.get_ref().clone(),
                     leads: entry.leads,
                     exec,
-                    params: r.params.clone().unwrap_or_default(),
+                    params: r
+                        .params
+                        .as_ref()
+                        .map(|p| p.get_ref().clone())
+                        .unwrap_or_default(),
+                    params_line: line_of(
+                        source,
+                        r.params
+                            .as_ref()
+                            .map_or_else(|| r.service.span(), Spanned::span)
+                            .start,
+                    ),
                 },
             );
         }
@@ -565,9 +593,10 @@ impl Scenario {
 
         let cpus = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
         for (role, cpu) in &file.run.pinning {
-            if *cpu >= cpus {
+            let (span, cpu) = (Some(cpu.span()), *cpu.get_ref());
+            if cpu >= cpus {
                 return Err(err(
-                    None,
+                    span.clone(),
                     &format!("run.pinning.{role}"),
                     format!(
                         "CPU {cpu} does not exist; this machine has CPUs 0..={}",
@@ -577,7 +606,7 @@ impl Scenario {
             }
             if !roles.contains_key(role) && !RESERVED_ROLES.contains(&role.as_str()) {
                 return Err(err(
-                    None,
+                    span,
                     &format!("run.pinning.{role}"),
                     format!("pinning names `{role}`, which is not a role"),
                 ));
@@ -607,7 +636,12 @@ impl Scenario {
                 stage_timeout,
                 connect_timeout,
                 on_crash: overrides.on_crash.or(file.run.on_crash).unwrap_or_default(),
-                pinning: file.run.pinning.clone(),
+                pinning: file
+                    .run
+                    .pinning
+                    .iter()
+                    .map(|(role, cpu)| (role.clone(), *cpu.get_ref()))
+                    .collect(),
             },
             stages,
             roles,

@@ -8,10 +8,13 @@
 //! - [`motion`]: [`motion::TankerMotion`], the tanker state the receiver and the wake consume.
 //! - [`control`]: continuous algebraic Riccati equation, LQR with integral action,
 //!   bilinear gain scheduling and command filters.
+//! - [`data_file`]: keys located in a TOML data file (line and dotted key, for errors), and
+//!   the finiteness check every data file passes.
 #![warn(missing_docs)]
 
 pub mod atmosphere;
 pub mod control;
+pub mod data_file;
 pub mod frames;
 pub mod integrate;
 pub mod motion;

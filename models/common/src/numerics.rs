@@ -76,7 +76,14 @@ pub enum NewtonError {
     /// The residual became NaN or infinite.
     #[error("Newton solve diverged: residual is not finite at iteration {0}")]
     NotFinite(usize),
+    /// The Jacobian is not finite, or its SVD did not converge, so no step can be taken.
+    #[error("Newton solve failed: no step at iteration {0} (the Jacobian is not finite or its SVD does not converge)")]
+    NoStep(usize),
 }
+
+/// Sweeps of the SVD of the Jacobian before the step is given up (nalgebra's `svd` has no
+/// limit: on a Jacobian of huge or non-finite entries it never returns).
+const SVD_MAX_ITERATIONS: usize = 10_000;
 
 /// Solve `f(x) = 0` (square or over-determined) by Newton's method with a least-squares
 /// step (SVD) and backtracking on the residual norm.
@@ -100,10 +107,18 @@ pub fn newton_solve(
             });
         }
         let jac = jacobian_central(&mut f, &x, opts.fd_step);
-        let svd = jac.svd(true, true);
+        if !jac.iter().all(|v| v.is_finite()) {
+            return Err(NewtonError::NoStep(it));
+        }
+        let svd = jac
+            .try_svd(true, true, f64::EPSILON, SVD_MAX_ITERATIONS)
+            .ok_or(NewtonError::NoStep(it))?;
         let dx = svd
             .solve(&(-&r), 1e-14)
             .expect("SVD with both factors computed");
+        if !dx.iter().all(|v| v.is_finite()) {
+            return Err(NewtonError::NoStep(it));
+        }
         let mut lambda = 1.0;
         loop {
             let xn = &x + &dx * lambda;
@@ -114,6 +129,10 @@ pub fn newton_solve(
                 r = rn;
                 norm = nn;
                 break;
+            }
+            if lambda < 1e-4 {
+                // Every step along dx, down to 1e-4 of it, leaves the residual non-finite.
+                return Err(NewtonError::NotFinite(it));
             }
             lambda *= 0.5;
         }

@@ -13,13 +13,15 @@
 //! - **delta_y, delta_z**: thrust-vector angles to the x-y and x-z planes of B_R.
 //! - **throttle**: 0..1 of the constant maximum thrust, through a first-order engine.
 
+use refuel_models::data_file::{self, Location};
 use serde::Deserialize;
 use std::path::Path;
 
 /// Why parameters could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum ParamsError {
-    /// The file could not be read.
+    /// The file could not be read (or is not UTF-8: then `path` carries the line and key of
+    /// the first bad byte).
     #[error("cannot read receiver parameters {path}: {source}")]
     Io {
         /// File path.
@@ -28,17 +30,19 @@ pub enum ParamsError {
         source: std::io::Error,
     },
     /// The TOML did not parse or did not match the schema.
-    #[error("invalid receiver parameters in {path}: {source}")]
+    #[error("invalid receiver parameters in {path}{at}: {}", source.message())]
     Toml {
         /// File path.
         path: String,
-        /// The parse error (names the key).
+        /// Line and dotted key of the error.
+        at: Location,
+        /// The parse error.
         source: toml::de::Error,
     },
     /// A value is outside its physical range.
-    #[error("receiver parameter {key} = {value} in {path} is out of range: {limits}")]
+    #[error("receiver parameter file {path}: {key} = {value} is out of range: {limits}")]
     Range {
-        /// File path.
+        /// File path, `file:line` once the key is located in it.
         path: String,
         /// Dotted key.
         key: &'static str,
@@ -47,6 +51,36 @@ pub enum ParamsError {
         /// The allowed range, in words.
         limits: &'static str,
     },
+    /// A number is not finite (`nan`, `inf`): no parameter may be.
+    #[error("receiver parameter file {path}: {key} = {value} is not finite")]
+    NotFinite {
+        /// File path and line.
+        path: String,
+        /// Dotted key (`aero.cm_q`, `controller.state_scale[3]`).
+        key: String,
+        /// The value.
+        value: f64,
+    },
+}
+
+impl ParamsError {
+    /// A range error's file gains the key's line in `text`.
+    fn located(self, text: &str) -> Self {
+        match self {
+            Self::Range {
+                path,
+                key,
+                value,
+                limits,
+            } => Self::Range {
+                path: data_file::at_key(&path, text, key),
+                key,
+                value,
+                limits,
+            },
+            other => other,
+        }
+    }
 }
 
 /// Mass and inertia.
@@ -244,17 +278,29 @@ impl ReceiverParams {
     pub fn from_toml_str(text: &str, path: &str) -> Result<Self, ParamsError> {
         let p: Self = toml::from_str(text).map_err(|source| ParamsError::Toml {
             path: path.to_owned(),
+            at: data_file::locate_error(text, &source),
             source,
         })?;
-        p.validate(path)?;
+        p.validate(path).map_err(|e| e.located(text))?;
+        if let Ok(Some(f)) = data_file::first_non_finite(text) {
+            return Err(ParamsError::NotFinite {
+                path: format!("{path}:{}", f.line),
+                key: f.key,
+                value: f.value,
+            });
+        }
         Ok(p)
     }
 
     /// Load from a file.
     pub fn from_file(path: &Path) -> Result<Self, ParamsError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
+        let bytes = std::fs::read(path).map_err(|source| ParamsError::Io {
             path: shown.clone(),
+            source,
+        })?;
+        let text = data_file::utf8_text(bytes).map_err(|(at, source)| ParamsError::Io {
+            path: format!("{shown}{at}"),
             source,
         })?;
         Self::from_toml_str(&text, &shown)
@@ -392,19 +438,19 @@ impl ReceiverParams {
                 limits: "needs ixz^2 < ixx izz (positive-definite inertia)",
             });
         }
-        let scales = self
-            .controller
-            .state_scale
-            .iter()
-            .chain(&self.controller.integral_scale)
-            .chain(&self.controller.case1_input_scale)
-            .chain(&self.controller.case2_input_scale)
-            .chain(&self.controller.case3_input_scale);
-        for &s in scales {
-            if !(s.is_finite() && s > 0.0) {
+        let c = &self.controller;
+        let scales: [(&'static str, &[f64]); 5] = [
+            ("controller.state_scale", &c.state_scale),
+            ("controller.integral_scale", &c.integral_scale),
+            ("controller.case1_input_scale", &c.case1_input_scale),
+            ("controller.case2_input_scale", &c.case2_input_scale),
+            ("controller.case3_input_scale", &c.case3_input_scale),
+        ];
+        for (key, values) in scales {
+            if let Some(&s) = values.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
                 return Err(ParamsError::Range {
                     path: path.to_owned(),
-                    key: "controller.*_scale",
+                    key,
                     value: s,
                     limits: "every Bryson scale must be finite and > 0",
                 });

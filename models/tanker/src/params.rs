@@ -4,6 +4,7 @@
 //! units and radians; the file speaks degrees where the paper does (surface limits,
 //! thrust inclination), and the conversion is a method here.
 
+use refuel_models::data_file::{self, Location};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -141,7 +142,8 @@ pub struct TankerParams {
 /// Why a parameter file could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ParamsError {
-    /// The file could not be read.
+    /// The file could not be read (or is not UTF-8: then `origin` carries the line and key
+    /// of the first bad byte).
     #[error("cannot read tanker parameter file {origin}: {source}")]
     Io {
         /// The file.
@@ -150,17 +152,19 @@ pub enum ParamsError {
         source: std::io::Error,
     },
     /// The TOML did not parse into [`TankerParams`] (unknown or missing key, wrong type).
-    #[error("tanker parameter file {origin} is not valid: {source}")]
+    #[error("tanker parameter file {origin}{at}: {}", source.message())]
     Parse {
         /// The file.
         origin: String,
-        /// The TOML error (names the key and line).
+        /// Line and dotted key of the error.
+        at: Location,
+        /// The TOML error.
         source: Box<toml::de::Error>,
     },
     /// A value is outside its physical range.
     #[error("tanker parameter file {origin}: {key} = {value} is outside {limits}")]
     Range {
-        /// The file.
+        /// The file, `file:line` once the key is located in it.
         origin: String,
         /// Dotted key, e.g. `mass.mass_kg`.
         key: &'static str,
@@ -169,6 +173,36 @@ pub enum ParamsError {
         /// The allowed range, in words.
         limits: &'static str,
     },
+    /// A number is not finite (`nan`, `inf`): no parameter may be.
+    #[error("tanker parameter file {origin}: {key} = {value} is not finite")]
+    NotFinite {
+        /// The file and line.
+        origin: String,
+        /// Dotted key (`aero.c_yaw_da`, `design.speeds[1]`).
+        key: String,
+        /// The value.
+        value: f64,
+    },
+}
+
+impl ParamsError {
+    /// A range error's file gains the key's line in `text`.
+    fn located(self, text: &str) -> Self {
+        match self {
+            Self::Range {
+                origin,
+                key,
+                value,
+                limits,
+            } => Self::Range {
+                origin: data_file::at_key(&origin, text, key),
+                key,
+                value,
+                limits,
+            },
+            other => other,
+        }
+    }
 }
 
 impl TankerParams {
@@ -185,8 +219,12 @@ impl TankerParams {
     /// Read and check a parameter file.
     pub fn from_file(path: &Path) -> Result<Self, ParamsError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
+        let bytes = std::fs::read(path).map_err(|source| ParamsError::Io {
             origin: origin.clone(),
+            source,
+        })?;
+        let text = data_file::utf8_text(bytes).map_err(|(at, source)| ParamsError::Io {
+            origin: format!("{origin}{at}"),
             source,
         })?;
         Self::from_toml_str(&text, &origin)
@@ -196,9 +234,17 @@ impl TankerParams {
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ParamsError> {
         let p: Self = toml::from_str(text).map_err(|e| ParamsError::Parse {
             origin: origin.to_owned(),
+            at: data_file::locate_error(text, &e),
             source: Box::new(e),
         })?;
-        p.check(origin)?;
+        p.check(origin).map_err(|e| e.located(text))?;
+        if let Ok(Some(f)) = data_file::first_non_finite(text) {
+            return Err(ParamsError::NotFinite {
+                origin: format!("{origin}:{}", f.line),
+                key: f.key,
+                value: f.value,
+            });
+        }
         Ok(p)
     }
 

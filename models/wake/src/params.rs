@@ -3,6 +3,7 @@
 //!
 //! Every number carries its source and S/C/E tag in the data file (see `shared/MODEL-DATA.md`).
 
+use refuel_models::data_file::{self, Location};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -12,7 +13,8 @@ pub const DEFAULT_WAKE_TOML: &str = include_str!("../../../data/wake.toml");
 /// Error reading or checking wake parameters: names the file, the key and the limit.
 #[derive(Debug, thiserror::Error)]
 pub enum WakeParamsError {
-    /// The file could not be read.
+    /// The file could not be read (or is not UTF-8: then `file` carries the line and key of
+    /// the first bad byte).
     #[error("cannot read wake parameters from {file}: {source}")]
     Io {
         /// File name.
@@ -21,17 +23,19 @@ pub enum WakeParamsError {
         source: std::io::Error,
     },
     /// The TOML does not parse into [`WakeParams`] (unknown or missing key, wrong type).
-    #[error("wake parameters in {file} do not parse: {source}")]
+    #[error("wake parameters in {file}{at} do not parse: {}", source.message())]
     Parse {
         /// File name.
         file: String,
-        /// Underlying error (names the key).
+        /// Line and dotted key of the error.
+        at: Location,
+        /// Underlying error.
         source: Box<toml::de::Error>,
     },
-    /// A value is outside its physical limits.
+    /// A value is outside its physical limits (or not finite).
     #[error("wake parameters in {file}: key `{key}` = {value} is out of range: {limit}")]
     OutOfRange {
-        /// File name.
+        /// File name, `file:line` once the key is located in it.
         file: String,
         /// Dotted key, e.g. `wing.span_m`.
         key: String,
@@ -255,6 +259,9 @@ pub struct WakeParams {
     pub nominal_tanker: NominalTanker,
 }
 
+/// The most sample points one receiver line may have.
+pub const MAX_LINE_POINTS: usize = 10_000;
+
 /// True for a finite value above zero (false for NaN).
 fn positive(v: f64) -> bool {
     v > 0.0 && v.is_finite()
@@ -278,9 +285,32 @@ impl WakeParams {
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, WakeParamsError> {
         let p: Self = toml::from_str(text).map_err(|e| WakeParamsError::Parse {
             file: file.to_owned(),
+            at: data_file::locate_error(text, &e),
             source: Box::new(e),
         })?;
-        p.check(file)?;
+        let located = |e| match e {
+            WakeParamsError::OutOfRange {
+                file,
+                key,
+                value,
+                limit,
+            } => WakeParamsError::OutOfRange {
+                file: data_file::at_key(&file, text, &key),
+                key,
+                value,
+                limit,
+            },
+            other => other,
+        };
+        p.check(file).map_err(located)?;
+        if let Ok(Some(f)) = data_file::first_non_finite(text) {
+            return Err(WakeParamsError::OutOfRange {
+                file: format!("{file}:{}", f.line),
+                key: f.key,
+                value: f.value,
+                limit: "must be finite",
+            });
+        }
         Ok(p)
     }
 
@@ -290,8 +320,12 @@ impl WakeParams {
     /// As [`Self::from_toml_str`], plus [`WakeParamsError::Io`].
     pub fn from_file(path: &Path) -> Result<Self, WakeParamsError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| WakeParamsError::Io {
+        let bytes = std::fs::read(path).map_err(|source| WakeParamsError::Io {
             file: file.clone(),
+            source,
+        })?;
+        let text = data_file::utf8_text(bytes).map_err(|(at, source)| WakeParamsError::Io {
+            file: format!("{file}{at}"),
             source,
         })?;
         Self::from_toml_str(&text, &file)
@@ -359,15 +393,24 @@ impl WakeParams {
             return err("switch.ramp_duration_s", sw.ramp_duration_s, "must be >= 0");
         }
         let r = &self.receiver;
-        if r.span_points < 2 {
-            return err("receiver.span_points", r.span_points as f64, "must be >= 2");
-        }
-        if r.fuselage_points < 2 {
-            return err(
-                "receiver.fuselage_points",
-                r.fuselage_points as f64,
-                "must be >= 2",
-            );
+        // At most MAX_LINE_POINTS per line: the model allocates every point (a count near
+        // usize::MAX overflowed the sum and the allocation).
+        for (key, n, min) in [
+            ("receiver.span_points", r.span_points, 2),
+            ("receiver.fuselage_points", r.fuselage_points, 2),
+            ("receiver.fin_points", r.fin_points, 0),
+        ] {
+            if !(min..=MAX_LINE_POINTS).contains(&n) {
+                return err(
+                    key,
+                    n as f64,
+                    if min == 2 {
+                        "must lie in [2, 10000]"
+                    } else {
+                        "must lie in [0, 10000]"
+                    },
+                );
+            }
         }
         if !positive(r.span_m) {
             return err("receiver.span_m", r.span_m, "must be positive");

@@ -39,6 +39,16 @@ pub enum CareError {
     /// imaginary axis: (A, B) not stabilisable or (A, Q) with unobservable imaginary modes).
     #[error("matrix sign iteration failed: {0}")]
     Sign(&'static str),
+    /// The solution found does not stabilise A - B K: (A, B) is not stabilisable (an
+    /// unstable mode B cannot reach), so no stabilising solution exists.
+    #[error(
+        "no stabilising solution: A - B K keeps an eigenvalue with real part {max_real_part} >= 0 \
+         ((A, B) is not stabilisable)"
+    )]
+    NotStabilising {
+        /// The largest real part among the closed-loop eigenvalues.
+        max_real_part: f64,
+    },
 }
 
 /// Residual A'P + PA - P B R^-1 B' P + Q.
@@ -138,6 +148,17 @@ pub fn solve_care(
         }
     }
     let k = &r_inv * b.transpose() * &p;
+    // A solution of the equation need not be the stabilising one (an unreachable unstable
+    // mode leaves the stable subspace of H without a graph, and the solve above still
+    // returns some P): the closed loop decides.
+    let max_real_part = (a - b * &k)
+        .complex_eigenvalues()
+        .iter()
+        .map(|e| e.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if max_real_part.is_nan() || max_real_part >= 0.0 {
+        return Err(CareError::NotStabilising { max_real_part });
+    }
     let relative_residual =
         care_residual(a, b, q, &r_inv, &p).norm() / q.norm().max(f64::MIN_POSITIVE);
     Ok(CareSolution {
@@ -197,12 +218,13 @@ mod tests {
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
         let q = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 1.0]);
         let r = DMatrix::identity(1, 1);
+        // The equation has a solution (P = diag(0, sqrt(2) - 1), residual 0) but it leaves
+        // the mode at +1 unstable: the solver must refuse it, not return it.
         match solve_care(&a, &b, &q, &r) {
-            Err(_) => {}
-            Ok(s) => {
-                let eig = (a - b * s.k).complex_eigenvalues();
-                assert!(eig.iter().any(|e| e.re >= 0.0) || s.relative_residual > 1e-6);
+            Err(CareError::NotStabilising { max_real_part }) => {
+                assert!((max_real_part - 1.0).abs() < 1e-9, "{max_real_part}");
             }
+            other => panic!("expected NotStabilising, got {other:?}"),
         }
     }
 }
