@@ -151,7 +151,8 @@ fn participant_message<'a>(source: &'a BuildError, file: &Path, role: &str) -> &
     let m = m
         .strip_prefix(&format!("{}: ", file.display()))
         .unwrap_or(m);
-    m.strip_prefix(&format!("[roles.{role}.params]: ")).unwrap_or(m)
+    m.strip_prefix(&format!("[roles.{role}.params]: "))
+        .unwrap_or(m)
 }
 
 /// The parameter a participant's message is about: a `quoted` key of the role's parameters

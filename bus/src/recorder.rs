@@ -81,6 +81,21 @@ impl<S: Service> McapRecorder<S> {
             opts,
         )
         .map_err(file_error)?;
+        // The summary's chunk indexes grow with the run: beyond 64 KiB they wait in a file
+        // (unlinked at once: a killed recorder leaves nothing), not in memory.
+        let spill = dir.join(format!(".{RECORD_FILE}.chunk-indexes"));
+        let spill_file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&spill)
+            .and_then(|f| std::fs::remove_file(&spill).map(|()| f))
+            .map_err(|source| RecorderError::File {
+                path: spill.clone(),
+                source,
+            })?;
+        w.spill_chunk_indexes_to(spill_file);
         let mut facts: Vec<(&str, &str)> = meta
             .facts
             .iter()

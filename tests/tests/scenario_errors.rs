@@ -169,8 +169,16 @@ fn bad_params_name_the_role_table_and_key() {
         let o = refuel_tests::harness::run(env!("CARGO_BIN_EXE_refuel-fixture"), &s, &out, extra);
         let err = stderr(&o);
         assert!(!o.status.success());
+        // File, the line of the parameter and its dotted key, then the participant's reason.
+        let line = 1 + std::fs::read_to_string(&s)
+            .unwrap()
+            .lines()
+            .position(|l| l.contains("mass_kgs = 2.0"))
+            .unwrap();
         assert!(
-            err.contains("bad-params.toml: [roles.plant.params]: unknown field `mass_kgs`"),
+            err.contains(&format!(
+                "bad-params.toml:{line}: key `roles.plant.params.mass_kgs`: role `plant`"
+            )) && err.contains("unknown field `mass_kgs`"),
             "{err}"
         );
         assert!(!out.exists(), "refused before anything starts");

@@ -10,9 +10,11 @@
 //! ```
 
 use clap::Parser;
+use refuel_bench::fuzz::found::Found;
+use refuel_bench::fuzz::targets::Outcome;
 use refuel_bench::fuzz::{self, Report, Verdict};
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments.
@@ -50,11 +52,15 @@ fn main() -> anyhow::Result<()> {
     let started = Instant::now();
     let report = fuzz::run(&chosen, per_target, args.seed, |name, n| {
         if n % 10_000 == 0 {
-            eprintln!("{name}: {n} inputs ({:.0} s)", started.elapsed().as_secs_f64());
+            eprintln!(
+                "{name}: {n} inputs ({:.0} s)",
+                started.elapsed().as_secs_f64()
+            );
         }
     });
+    let found = fuzz::check_found(&chosen);
     let _ = std::fs::remove_dir_all(&dir);
-    let text = markdown(&report, &args);
+    let text = markdown(&report, &found, &args, &dir);
     print!("{text}");
     if let Some(path) = &args.report {
         if let Some(parent) = path.parent() {
@@ -68,15 +74,20 @@ fn main() -> anyhow::Result<()> {
             std::fs::write(d.join(format!("{}-{i}.toml", f.target)), &f.input)?;
         }
     }
-    if report.panics() + report.unclear() > 0 {
+    let unfixed = found.iter().filter(|(f, v)| !fuzz::as_fixed(f, v)).count();
+    if report.panics() + report.unclear() > 0 || unfixed > 0 {
         std::process::exit(1);
     }
     Ok(())
 }
 
-fn markdown(r: &Report, args: &Args) -> String {
+fn markdown(r: &Report, found: &[(Found, Verdict)], args: &Args, dir: &Path) -> String {
     let mut s = String::new();
-    let targets: Vec<String> = args.targets.iter().map(|t| format!(" --target {t}")).collect();
+    let targets: Vec<String> = args
+        .targets
+        .iter()
+        .map(|t| format!(" --target {t}"))
+        .collect();
     let _ = writeln!(s, "# Fuzzing the input files\n");
     let _ = writeln!(
         s,
@@ -104,6 +115,32 @@ fn markdown(r: &Report, args: &Args) -> String {
             t.wall.as_secs_f64()
         );
     }
+    let _ = writeln!(
+        s,
+        "\n## Classes found and fixed\n\nEach as one input made from the target's first seed (`bench/src/fuzz/found.rs`), run again now.\n"
+    );
+    let _ = writeln!(s, "| target | input | before the fix | now |");
+    let _ = writeln!(s, "|---|---|---|---|");
+    for (f, v) in found {
+        let now = match v {
+            Verdict::Judged(Outcome::Refused { message, .. }) => {
+                format!("refused: {}", one_line(message, dir))
+            }
+            Verdict::Judged(Outcome::Accepted) => "accepted, the model built and run".to_string(),
+            Verdict::Judged(Outcome::Unclear { message, why }) => {
+                format!("**still failing**: {why}: {}", one_line(message, dir))
+            }
+            Verdict::Panicked(m) => format!("**still failing**: panicked: {}", one_line(m, dir)),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            f.target,
+            f.class.replace('|', "\\|"),
+            f.before.replace('|', "\\|"),
+            now.replace('|', "\\|")
+        );
+    }
     for (name, t) in &r.targets {
         let mut classes: Vec<(&String, &u64)> = t.classes.iter().collect();
         classes.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
@@ -128,10 +165,27 @@ fn markdown(r: &Report, args: &Args) -> String {
                 f.class,
                 f.count,
                 said,
-                String::from_utf8_lossy(&f.input).chars().take(1500).collect::<String>(),
-                f.t_end_s.map(|t| format!("with `--t-end {t}`\n")).unwrap_or_default()
+                String::from_utf8_lossy(&f.input)
+                    .chars()
+                    .take(1500)
+                    .collect::<String>(),
+                f.t_end_s
+                    .map(|t| format!("with `--t-end {t}`\n"))
+                    .unwrap_or_default()
             );
         }
     }
     s
+}
+
+/// `message` on one line (the inputs' directory shown as `<tmp>`), at most 200 characters.
+fn one_line(message: &str, dir: &Path) -> String {
+    let m = message
+        .replace(&dir.display().to_string(), "<tmp>")
+        .replace('\n', " ");
+    let mut out: String = m.chars().take(200).collect();
+    if m.chars().count() > 200 {
+        out.push_str("...");
+    }
+    out
 }

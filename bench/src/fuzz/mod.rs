@@ -10,6 +10,7 @@
 //! `bench/src/bin/fuzz_inputs.rs` runs it (`--cases N --seed S`); a seeded sample runs in
 //! `cargo test` (`bench/tests/fuzz_sample.rs`).
 
+pub mod found;
 pub mod mutate;
 pub mod structured;
 pub mod targets;
@@ -98,7 +99,9 @@ impl Case {
     pub fn input(&self, target: &dyn Target) -> Input {
         let seeds = target.seeds();
         let bytes = match &self.recipe {
-            Recipe::Mutated { seed, mutations } => mutate::mutated(seed.get(seeds).as_str(), mutations),
+            Recipe::Mutated { seed, mutations } => {
+                mutate::mutated(seed.get(seeds).as_str(), mutations)
+            }
             Recipe::Structured {
                 seed,
                 edits,
@@ -132,7 +135,10 @@ impl Verdict {
     /// True for a panic or an unclear error.
     #[must_use]
     pub fn is_failure(&self) -> bool {
-        matches!(self, Self::Panicked(_) | Self::Judged(Outcome::Unclear { .. }))
+        matches!(
+            self,
+            Self::Panicked(_) | Self::Judged(Outcome::Unclear { .. })
+        )
     }
 
     /// What failed, for grouping (panic location, or the missing part of the error).
@@ -149,7 +155,12 @@ impl Verdict {
     }
 }
 
-static PANIC: Mutex<Option<String>> = Mutex::new(None);
+thread_local! {
+    /// This thread is inside [`judge`]: a panic is the input's, kept and not printed.
+    static JUDGING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// The last panic of an input judged on this thread: location and message.
+    static PANIC: std::cell::RefCell<Option<String>> = const { std::cell::RefCell::new(None) };
+}
 
 /// The input being judged: when it started, its target and its bytes (for the watchdog).
 static CURRENT: Mutex<Option<(Instant, String, Input)>> = Mutex::new(None);
@@ -187,37 +198,48 @@ fn start_watchdog() {
     });
 }
 
-/// Silences the default panic output and keeps the last panic's message and location.
+/// Keeps the message and location of a panic inside [`judge`] instead of printing it (once
+/// per process; any other panic, a failing test's included, goes to the hook before).
 pub fn install_panic_hook() {
-    std::panic::set_hook(Box::new(|info| {
-        let msg = info
-            .payload()
-            .downcast_ref::<&str>()
-            .map(|s| (*s).to_string())
-            .or_else(|| info.payload().downcast_ref::<String>().cloned())
-            .unwrap_or_default();
-        let at = info
-            .location()
-            .map(|l| format!("{}:{}", l.file(), l.line()))
-            .unwrap_or_default();
-        *PANIC.lock().unwrap_or_else(std::sync::PoisonError::into_inner) =
-            Some(format!("{at}: {msg}"));
-    }));
+    static INSTALLED: std::sync::Once = std::sync::Once::new();
+    INSTALLED.call_once(|| {
+        let before = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !JUDGING.with(std::cell::Cell::get) {
+                return before(info);
+            }
+            let msg = info
+                .payload()
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_string())
+                .or_else(|| info.payload().downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            let at = info
+                .location()
+                .map(|l| format!("{}:{}", l.file(), l.line()))
+                .unwrap_or_default();
+            PANIC.with(|p| *p.borrow_mut() = Some(format!("{at}: {msg}")));
+        }));
+    });
 }
 
 /// Runs one input through `target` under `catch_unwind`.
 pub fn judge(target: &dyn Target, input: &Input) -> Verdict {
-    *CURRENT.lock().unwrap_or_else(std::sync::PoisonError::into_inner) =
+    *CURRENT
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner) =
         Some((Instant::now(), target.name().to_string(), input.clone()));
+    JUDGING.with(|j| j.set(true));
     let result = std::panic::catch_unwind(AssertUnwindSafe(|| target.check(input)));
-    *CURRENT.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = None;
+    JUDGING.with(|j| j.set(false));
+    *CURRENT
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner) = None;
     match result {
         Ok(o) => Verdict::Judged(o),
         Err(_) => Verdict::Panicked(
             PANIC
-                .lock()
-                .unwrap_or_else(std::sync::PoisonError::into_inner)
-                .take()
+                .with(|p| p.borrow_mut().take())
                 .unwrap_or_else(|| "panic without a message".into()),
         ),
     }
@@ -345,14 +367,16 @@ pub fn run(
         let mut tr = TargetReport::default();
         let mut seen: BTreeMap<String, usize> = BTreeMap::new();
         for i in 0..cases_per_target {
-            let tree = strategy.new_tree(&mut runner).expect("the case strategy never rejects");
+            let tree = strategy
+                .new_tree(&mut runner)
+                .expect("the case strategy never rejects");
             let case = tree.current();
             let verdict = judge(*target, &case.input(*target));
             tr.inputs += 1;
             match &verdict {
                 Verdict::Panicked(_) => tr.panics += 1,
                 Verdict::Judged(Outcome::Accepted) => tr.accepted += 1,
-                Verdict::Judged(Outcome::Refused { class }) => {
+                Verdict::Judged(Outcome::Refused { class, .. }) => {
                     tr.refused += 1;
                     *tr.classes.entry(class.clone()).or_default() += 1;
                 }
@@ -384,6 +408,30 @@ pub fn run(
     }
     report.wall = start.elapsed();
     report
+}
+
+/// The verdict on the input of every class of [`found::FOUND`] whose target is in
+/// `targets`.
+pub fn check_found(targets: &[&dyn Target]) -> Vec<(found::Found, Verdict)> {
+    install_panic_hook();
+    start_watchdog();
+    found::FOUND
+        .iter()
+        .filter_map(|f| {
+            let t = targets.iter().find(|t| t.name() == f.target)?;
+            Some((*f, judge(*t, &f.input(&t.seeds()[0]))))
+        })
+        .collect()
+}
+
+/// True if `verdict` is what `found` asks now: a clear refusal, or an acceptance.
+#[must_use]
+pub fn as_fixed(found: &found::Found, verdict: &Verdict) -> bool {
+    match verdict {
+        Verdict::Judged(Outcome::Refused { .. }) => found.refused,
+        Verdict::Judged(Outcome::Accepted) => !found.refused,
+        _ => false,
+    }
 }
 
 /// The repository root (two levels above this crate).
@@ -433,7 +481,9 @@ pub fn all_targets(dir: &Path) -> Vec<Box<dyn Target>> {
             "tanker",
             vec![refuel_tanker::params::KC135R_TOML.to_string()],
             d.clone(),
-            |t, o| refuel_tanker::params::TankerParams::from_toml_str(t, o).map_err(|e| e.to_string()),
+            |t, o| {
+                refuel_tanker::params::TankerParams::from_toml_str(t, o).map_err(|e| e.to_string())
+            },
             |p| refuel_tanker::params::TankerParams::from_file(p).map_err(|e| e.to_string()),
             usable::tanker,
         )),
@@ -441,7 +491,10 @@ pub fn all_targets(dir: &Path) -> Vec<Box<dyn Target>> {
             "receiver",
             vec![refuel_receiver::params::ICE_TOML.to_string()],
             d.clone(),
-            |t, o| refuel_receiver::params::ReceiverParams::from_toml_str(t, o).map_err(|e| e.to_string()),
+            |t, o| {
+                refuel_receiver::params::ReceiverParams::from_toml_str(t, o)
+                    .map_err(|e| e.to_string())
+            },
             |p| refuel_receiver::params::ReceiverParams::from_file(p).map_err(|e| e.to_string()),
             usable::receiver,
         )),
@@ -466,7 +519,8 @@ pub mod usable {
 
     fn non_finite(p: &impl std::fmt::Debug) -> Option<String> {
         let all = format!("{p:?}");
-        (all.contains("NaN") || all.contains("inf")).then(|| "accepted a number that is not finite".into())
+        (all.contains("NaN") || all.contains("inf"))
+            .then(|| "accepted a number that is not finite".into())
     }
 
     /// Finite, and the tanker's trim at the paper's condition returns (either way).

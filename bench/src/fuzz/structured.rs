@@ -328,9 +328,17 @@ impl Edit {
                 let copy = matches!(self, Self::Copy { .. });
                 if let Some(mut p) = node(at) {
                     if let (Some(Seg::Key(old)), k) = (p.pop(), pick(&pools.keys, key)) {
-                        let k = if copy && k == old { format!("{k}-copy") } else { k };
+                        let k = if copy && k == old {
+                            format!("{k}-copy")
+                        } else {
+                            k
+                        };
                         if let Some(Value::Table(t)) = node_mut(doc, &p) {
-                            let v = if copy { t.get(&old).cloned() } else { t.remove(&old) };
+                            let v = if copy {
+                                t.get(&old).cloned()
+                            } else {
+                                t.remove(&old)
+                            };
                             if let Some(v) = v {
                                 t.insert(k, v);
                             }

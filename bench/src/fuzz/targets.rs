@@ -27,6 +27,8 @@ pub enum Outcome {
     Refused {
         /// Error class.
         class: String,
+        /// The error as printed.
+        message: String,
     },
     /// Refused (or accepted) without what the property asks: `why` says what is missing.
     Unclear {
@@ -66,11 +68,12 @@ pub fn class_of(key: &str, message: &str) -> String {
                 }
                 out.push('_');
             }
-            c if c.is_ascii_digit() || (c == '-' && chars.peek().is_some_and(char::is_ascii_digit)) => {
-                while chars
-                    .peek()
-                    .is_some_and(|d| d.is_ascii_alphanumeric() || matches!(d, '.' | '+' | '-' | '_'))
-                {
+            c if c.is_ascii_digit()
+                || (c == '-' && chars.peek().is_some_and(char::is_ascii_digit)) =>
+            {
+                while chars.peek().is_some_and(|d| {
+                    d.is_ascii_alphanumeric() || matches!(d, '.' | '+' | '-' | '_')
+                }) {
                     chars.next();
                 }
                 out.push('N');
@@ -150,9 +153,14 @@ fn located(message: &str, origin: &str, text: &str) -> Result<(usize, String), &
         let text = readable;
         // A valid header has a name; `[` and `[]` are broken lines, not tables.
         let is_header = |l: &str| {
-            l.trim_start()
-                .strip_prefix('[')
-                .is_some_and(|r| !r.trim_start_matches('[').split(']').next().unwrap_or("").trim().is_empty())
+            l.trim_start().strip_prefix('[').is_some_and(|r| {
+                !r.trim_start_matches('[')
+                    .split(']')
+                    .next()
+                    .unwrap_or("")
+                    .trim()
+                    .is_empty()
+            })
         };
         let lines: Vec<&str> = text.lines().collect();
         let here = lines.get(line - 1).copied().unwrap_or("");
@@ -231,12 +239,14 @@ impl ScenarioTarget {
         if e.key == "--t-end" {
             return Outcome::Refused {
                 class: class_of(&e.key, &e.message),
+                message: message.clone(),
             };
         }
         match located(&message, &path.display().to_string(), text) {
             Err(why) => unclear(why),
             Ok(_) => Outcome::Refused {
                 class: class_of(&e.key, &e.message),
+                message: message.clone(),
             },
         }
     }
@@ -286,6 +296,7 @@ impl ScenarioTarget {
                         let what = inner.rsplit(": ").next().unwrap_or(inner);
                         Outcome::Refused {
                             class: class_of(&key, what),
+                            message: message.to_string(),
                         }
                     }
                 };
@@ -389,6 +400,7 @@ fn judge_data_error(message: &str, origin: &str, text: &str) -> Outcome {
             let what = message.rsplit(": ").next().unwrap_or(message);
             Outcome::Refused {
                 class: class_of(&key, what),
+                message: message.to_string(),
             }
         }
     }

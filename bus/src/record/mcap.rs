@@ -11,9 +11,14 @@
 //! into a per-channel vector reserved for a whole chunk, and a full chunk is compressed by one
 //! reused zstd context into a buffer reserved for the worst case (libzstd reuses its workspace
 //! across chunks of the same size). The chunk-index part of the summary grows by one record
-//! per chunk; it is reserved for the run's expected size.
+//! per chunk; it is reserved for the run's expected size, or, given a spill file
+//! ([`McapWriter::spill_chunk_indexes_to`]), kept there beyond [`SPILL_AT`] bytes so a long
+//! run's memory stays flat (the file's bytes are the same either way).
 
-use std::io::{self, Write};
+use std::io::{self, Read, Seek, Write};
+
+/// Chunk-index bytes kept in memory before they go to the spill file, if there is one.
+pub const SPILL_AT: usize = 64 * 1024;
 
 /// The MCAP magic, at both ends of the file.
 pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
@@ -154,6 +159,8 @@ pub struct McapWriter<W: Write> {
     summary_schemas: Vec<u8>,
     summary_channels: Vec<u8>,
     summary_chunk_indexes: Vec<u8>,
+    /// Where chunk-index bytes beyond [`SPILL_AT`] go, and how many went.
+    chunk_index_spill: Option<(std::fs::File, u64)>,
     summary_attachment_indexes: Vec<u8>,
     summary_metadata_indexes: Vec<u8>,
     counts: Counts,
@@ -201,6 +208,7 @@ impl<W: Write> McapWriter<W> {
             summary_channels: Vec::new(),
             // A chunk index is about 80 bytes and 10 per channel; reserved generously.
             summary_chunk_indexes: Vec::with_capacity(2 * chunks as usize * 256),
+            chunk_index_spill: None,
             summary_attachment_indexes: Vec::new(),
             summary_metadata_indexes: Vec::new(),
             counts: Counts::default(),
@@ -429,6 +437,26 @@ impl<W: Write> McapWriter<W> {
         debug_assert_eq!(self.out.pos, pos);
         self.counts.chunks += 1;
         self.chunk.clear();
+        self.spill_chunk_indexes()
+    }
+
+    /// From now on, keeps the summary's chunk indexes beyond [`SPILL_AT`] bytes in `file`
+    /// (read and write, empty; best unlinked already, so a kill leaves nothing) instead of
+    /// in memory: the memory a run takes no longer grows with its length.
+    pub fn spill_chunk_indexes_to(&mut self, file: std::fs::File) {
+        self.summary_chunk_indexes.shrink_to(2 * SPILL_AT);
+        self.chunk_index_spill = Some((file, 0));
+    }
+
+    /// Moves the chunk indexes in memory to the spill file once they exceed [`SPILL_AT`].
+    fn spill_chunk_indexes(&mut self) -> io::Result<()> {
+        if let Some((file, spilled)) = &mut self.chunk_index_spill {
+            if self.summary_chunk_indexes.len() > SPILL_AT {
+                file.write_all(&self.summary_chunk_indexes)?;
+                *spilled += self.summary_chunk_indexes.len() as u64;
+                self.summary_chunk_indexes.clear();
+            }
+        }
         Ok(())
     }
 
@@ -477,8 +505,25 @@ impl<W: Write> McapWriter<W> {
             (op::METADATA_INDEX, &self.summary_metadata_indexes),
         ];
         for (opcode, bytes) in groups {
-            if !bytes.is_empty() {
-                offsets.push((opcode, self.out.pos, bytes.len() as u64));
+            // Spilled chunk indexes come before those still in memory.
+            let spilled = match (&mut self.chunk_index_spill, opcode) {
+                (Some((file, n)), op::CHUNK_INDEX) => Some((file, *n)),
+                _ => None,
+            };
+            let spilled_len = spilled.as_ref().map_or(0, |(_, n)| *n);
+            if !bytes.is_empty() || spilled_len > 0 {
+                offsets.push((opcode, self.out.pos, spilled_len + bytes.len() as u64));
+                if let Some((file, n)) = spilled {
+                    file.rewind()?;
+                    let mut block = vec![0u8; SPILL_AT];
+                    let mut left = n;
+                    while left > 0 {
+                        let take = left.min(SPILL_AT as u64) as usize;
+                        file.read_exact(&mut block[..take])?;
+                        self.out.write(&block[..take])?;
+                        left -= take as u64;
+                    }
+                }
                 self.out.write(bytes)?;
             }
         }
@@ -581,5 +626,62 @@ mod tests {
         assert_eq!(meta.metadata["n"], "3");
         let att = mcap::read::attachment(&bytes, &summary.attachment_indexes[0]).unwrap();
         assert_eq!(&att.data[..], b"[run]\n");
+    }
+
+    /// The file, and the most chunk-index bytes held in memory while writing it.
+    fn written(spill: Option<std::fs::File>) -> (Vec<u8>, usize) {
+        let opts = McapOptions {
+            chunk_size: 512,
+            zstd_level: 1,
+            max_message: 64,
+            expected_bytes: 0,
+        };
+        let mut w = McapWriter::new(Vec::new(), "ros2", "test", opts).unwrap();
+        if let Some(f) = spill {
+            w.spill_chunk_indexes_to(f);
+        }
+        let s = w
+            .add_schema("t/msg/A", "ros2msg", b"uint64 step\n")
+            .unwrap();
+        let a = w.add_channel(s, "a", "cdr", &[], 12).unwrap();
+        let mut held = 0;
+        for k in 0..40_000u64 {
+            let buf = w.begin_message(a, k as u32, k, k, 12);
+            buf[4..].copy_from_slice(&k.to_le_bytes());
+            w.commit_message().unwrap();
+            held = held.max(w.summary_chunk_indexes.len());
+        }
+        w.finish().unwrap();
+        (w.get_mut().clone(), held)
+    }
+
+    /// Chunk indexes kept in a spill file give the same bytes as those kept in memory, and
+    /// memory holds at most [`SPILL_AT`] bytes of them (plus one record) however many chunks.
+    #[test]
+    fn spilled_chunk_indexes_give_the_same_file() {
+        let path = std::env::temp_dir().join(format!("mcap-spill-{}", std::process::id()));
+        let file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .unwrap();
+        std::fs::remove_file(&path).unwrap();
+        let (in_memory, held_all) = written(None);
+        let (spilled, held) = written(Some(file));
+        let summary = mcap::Summary::read(&in_memory).unwrap().unwrap();
+        // Enough chunks that their indexes went to the file several times over.
+        assert!(held_all > 4 * SPILL_AT, "{held_all} bytes of chunk indexes");
+        assert!(
+            held <= SPILL_AT + 256,
+            "{held} bytes held with a spill file"
+        );
+        assert_eq!(
+            summary.chunk_indexes.len(),
+            summary.stats.unwrap().chunk_count as usize
+        );
+        assert!(spilled == in_memory, "the spilled file differs");
+        let msgs = mcap::MessageStream::new(&spilled).unwrap().count();
+        assert_eq!(msgs, 40_000);
     }
 }

@@ -54,7 +54,13 @@ pub(crate) fn key_at(source: &str, offset: usize, field: Option<&str>) -> String
         .map(|(k, _)| k.trim().to_string())
         .filter(|k| is_key(k) && !k.starts_with('['));
     // An empty field name is TOML's empty quoted key.
-    let field = field.map(|f| if f.is_empty() { "\"\"".to_string() } else { f.to_string() });
+    let field = field.map(|f| {
+        if f.is_empty() {
+            "\"\"".to_string()
+        } else {
+            f.to_string()
+        }
+    });
     // A field reported at its own table's header (`[foo]`, unknown) is that table.
     if let (Some(t), Some(f)) = (&own, &field) {
         if t.rsplit('.').next().map(str::trim) == Some(f.as_str()) {

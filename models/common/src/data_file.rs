@@ -132,7 +132,13 @@ fn named_field(message: &str) -> Option<String> {
         .find_map(|p| message.strip_prefix(p))
         .and_then(|m| m.split('`').next())
         // An empty field name is TOML's empty quoted key.
-        .map(|f| if f.is_empty() { "\"\"".to_string() } else { f.to_string() })
+        .map(|f| {
+            if f.is_empty() {
+                "\"\"".to_string()
+            } else {
+                f.to_string()
+            }
+        })
 }
 
 /// The `[table]` (or `[[table]]`) header above byte `offset`, if any.
@@ -267,7 +273,8 @@ fn walk(v: &Spanned<DeValue<'_>>, path: &str, text: &str, found: &mut Option<Non
 mod tests {
     use super::*;
 
-    const TEXT: &str = "# head\n[mass]\nmass_kg = 1.0\n\n[design]\nspeeds = [1.0, nan]\nsub = { a = inf }\n";
+    const TEXT: &str =
+        "# head\n[mass]\nmass_kg = 1.0\n\n[design]\nspeeds = [1.0, nan]\nsub = { a = inf }\n";
 
     #[test]
     fn key_line_finds_the_key_under_its_table() {

@@ -187,4 +187,18 @@ mod tests {
             newton_solve(f, DVector::from_vec(vec![0.5]), NewtonOptions::default()).unwrap_err();
         assert!(err.to_string().contains("did not converge"), "{err}");
     }
+
+    #[test]
+    fn a_jacobian_that_overflows_is_an_error_not_a_hang() {
+        // Finite residual (1.5e308), but its finite difference overflows to infinity: no
+        // step can be taken (nalgebra's unbounded SVD of it did not return).
+        let f = |x: &DVector<f64>| DVector::from_vec(vec![1.5e308 * x[0] * x[1], x[0] - x[1]]);
+        let err = newton_solve(
+            f,
+            DVector::from_vec(vec![1.0, 1.0]),
+            NewtonOptions::default(),
+        )
+        .unwrap_err();
+        assert!(matches!(err, NewtonError::NoStep(0)), "{err}");
+    }
 }
