@@ -10,7 +10,8 @@
 #   - RSS flat: each process's RSS at the end of the stepping within FLAT_KIB (1 MiB) of its
 #     RSS at the start. "Start" is the first sample at or after WARMUP_STEPS (the first
 #     virtual minute: connect, controller design and the first pages of every buffer are
-#     behind it), "end" the last sample before the scheduler exits.
+#     behind it), "end" the last sample while the run steps (before step N - 1; samples of
+#     a pid the machine gave to another process since are dropped).
 #   - no sample lost: every channel of record/run.mcap holds the stamps 0 .. N-1, each once
 #     (target/release/record_steps), N = 3 600 000.
 #   - /dev/shm clean: no file of the run's iceoryx2 prefix left in /dev/shm, its iceoryx2
@@ -18,7 +19,8 @@
 # Exits 1 if a check fails.
 #
 # Usage: scripts/soak.sh    (env: T_END=virtual seconds (3600), WAIT=spin, SAMPLE_S=2,
-#                            OUT=bench/results, KEEP=1 keeps the run dir, NO_SPLICE=1)
+#                            OUT=bench/results, SOAK_DIR=/tmp, KEEP=1 keeps the run dir,
+#                            NO_SPLICE=1)
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -32,7 +34,9 @@ N_STEPS=$(awk -v t="$T_END" -v d="$DT" 'BEGIN { printf "%d", t / d + 1e-6 }')
 WARMUP_STEPS=$(( N_STEPS / 60 < 60000 ? N_STEPS / 60 : 60000 ))
 BIN=$ROOT/target/release/refuel
 CHECK=$ROOT/target/release/record_steps
-WORK=$(mktemp -d /tmp/refuel-soak.XXXXXX)
+# The run's directory: the record alone is about 1.8 GB (SOAK_DIR=/dev/shm keeps it in memory
+# when the disk is short of space).
+WORK=$(mktemp -d "${SOAK_DIR:-/tmp}/refuel-soak.XXXXXX")
 if [[ -z ${KEEP:-} ]]; then trap 'rm -rf "$WORK"' EXIT; fi
 
 (cd "$ROOT" && cargo build --release -j1 -p refuel --bin refuel -p refuel-bench --bin record_steps)
@@ -52,8 +56,13 @@ t0=$(date +%s.%N)
     >"$WORK/stdout" 2>"$WORK/stderr" &
 LAUNCHER=$!
 
-# rss <pid>: "VmRSS VmHWM" in KiB, or nothing if the process is gone.
-rss() { awk '/^VmRSS:/ { r = $2 } /^VmHWM:/ { h = $2 } END { if (r != "") print r, h }' "/proc/$1/status" 2>/dev/null || true; }
+# rss <pid>: "VmRSS VmHWM starttime" (KiB, KiB, clock ticks after boot: a pid the machine
+# gave to another process since has another), or nothing if the process is gone.
+rss() {
+    local start
+    start=$(sed 's/.*) //' "/proc/$1/stat" 2>/dev/null | awk '{ print $20 }') || true
+    awk -v s="$start" '/^VmRSS:/ { r = $2 } /^VmHWM:/ { h = $2 } END { if (r != "" && s != "") print r, h, s }' "/proc/$1/status" 2>/dev/null || true
+}
 
 # pids of the manifest, "role pid" per line (scheduler and recorder included).
 pids() {
@@ -62,24 +71,24 @@ m = json.load(open(sys.argv[1]))
 for role, pid in m["pids"].items(): print(role, pid)' "$RUN/manifest.json" 2>/dev/null || true
 }
 
-# samples: wall_s step role pid rss_kib hwm_kib
+# samples: wall_s step role pid rss_kib hwm_kib starttime, until the launcher exits (after
+# the last step it writes summary.md).
 : >"$WORK/samples"
-scheduler_seen=""
+sampled=""
 while kill -0 "$LAUNCHER" 2>/dev/null; do
     now=$(date +%s.%N)
     step=$(awk '{ print $2 }' "$RUN/progress" 2>/dev/null || true)
     list=$(pids)
     if [[ -n $list && -n $step ]]; then
-        sched=$(awk '$1 == "scheduler" { print $2 }' <<<"$list")
-        if [[ -n $sched ]] && kill -0 "$sched" 2>/dev/null; then
-            scheduler_seen=1
+        sampled=1
+        {
             { echo "launcher $LAUNCHER"; echo "$list"; } | while read -r role pid; do
                 r=$(rss "$pid")
                 if [[ -n $r ]]; then
                     echo "$(awk -v a="$now" -v b="$t0" 'BEGIN { printf "%.1f", a - b }') $step $role $pid $r"
                 fi
-            done >>"$WORK/samples"
-        fi
+            done
+        } >>"$WORK/samples"
     fi
     sleep "$SAMPLE_S"
 done
@@ -88,7 +97,7 @@ wait "$LAUNCHER"
 rc=$?
 set -e
 t1=$(date +%s.%N)
-if [[ $rc -ne 0 || -z $scheduler_seen ]]; then
+if [[ $rc -ne 0 || -z $sampled ]]; then
     echo "soak: the run failed (exit $rc):" >&2
     tail -20 "$WORK/stderr" >&2
     exit 1
@@ -106,8 +115,11 @@ set -e
 record_bytes=$(stat -c %s "$RUN/record/run.mcap")
 stepping=$(sed -n 's/^.*scheduler: completed [0-9]* steps in \([0-9.]*\) s.*/\1/p' "$WORK/stderr" | tail -1)
 
-# Per process: the start sample (first at or after WARMUP_STEPS) and the end sample (last).
-awk -v w="$WARMUP_STEPS" -v flat="$FLAT_KIB" '
+# Per process (samples of the pid's first process only): the start sample (first at or after
+# WARMUP_STEPS) and the end sample (last while the run still stepped: progress below N - 1).
+awk -v w="$WARMUP_STEPS" -v flat="$FLAT_KIB" -v n_steps="$N_STEPS" '
+    !(($3, $4) in born) { born[$3, $4] = $7 }
+    $7 != born[$3, $4] || $2 >= n_steps - 1 { next }
     $2 >= w && !(($3, $4) in start) { start[$3, $4] = $5; s_step[$3, $4] = $2; order[++n] = $3 SUBSEP $4 }
     { last[$3, $4] = $5; l_step[$3, $4] = $2; hwm[$3, $4] = $6; first[$3, $4] = first[$3, $4] == "" ? $5 : first[$3, $4] }
     END {
@@ -131,7 +143,7 @@ mkdir -p "$OUT"
         "on $(nproc) vCPU ($(uname -r)), load average $LOAD_START at the start, $(cut -d' ' -f1-3 /proc/loadavg) at the end (other builds ran)."
     echo "The paper's scenario (tanker case 1, allocation 1) with dt = $DT s and t_end = $T_END s: $N_STEPS steps," \
         "multi-process, release, \`refuel run --wait $WAIT --no-csv --no-figures\`; wall $(awk -v a="$t1" -v b="$t0" 'BEGIN { printf "%.0f", a - b }') s" \
-        "(stepping ${stepping:-?} s), record/run.mcap $(awk -v b="$record_bytes" 'BEGIN { printf "%.0f", b / 1048576 }') MiB. Reproduce: \`scripts/soak.sh\`."
+        "(stepping ${stepping:-?} s), record/run.mcap $(awk -v b="$record_bytes" 'BEGIN { printf "%.0f", b / 1048576 }') MiB (run dir under ${SOAK_DIR:-/tmp}). Reproduce: \`scripts/soak.sh\`."
     echo
     echo "| check | result |"
     echo "|---|---|"
@@ -144,6 +156,8 @@ mkdir -p "$OUT"
     echo "| process | pid | first sample | start (step) | start | end (step) | end | end - start | peak |"
     echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|"
     awk -F'\t' '{ printf "| %s | %s | %d | %d | %d | %d | %d | %+d | %d |\n", $1, $2, $3, $4, $5, $6, $7, $8, $9 }' "$WORK/rss"
+    echo
+    echo "After the last step the launcher writes summary.md from the whole record: its peak (VmHWM at its last sample) was $(awk -v l="$LAUNCHER" '$3 == "launcher" && $4 == l { h = $6 } END { printf "%.0f", h / 1024 }' "$WORK/samples") MiB."
     echo
     echo "Messages per channel of the record:"
     echo

@@ -1,12 +1,12 @@
 //! A seeded sample of the input fuzzer (`fuzz_inputs`, `scripts/fuzz.sh` runs 1e5): inputs
 //! over the scenario targets (refuel's registry and the fixture's) and the tanker, receiver
 //! and wake data files; none panics, every error names its file, line and key, every accepted
-//! input is usable. And the input of every class found and fixed gets what its fix gives.
+//! input is usable. And the input of every class found and fixed is refused, naming its line.
 
 use refuel_bench::fuzz::{self, targets::Target, Verdict};
 
 /// Inputs per target (five targets).
-const PER_TARGET: u64 = 500;
+const PER_TARGET: u64 = 800;
 
 fn scratch(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("refuel-{name}-{}", std::process::id()));
@@ -53,7 +53,7 @@ fn a_seeded_sample_never_panics_and_every_error_names_file_line_and_key() {
 }
 
 #[test]
-fn every_class_found_and_fixed_gets_what_its_fix_gives() {
+fn every_class_found_and_fixed_is_refused_naming_file_line_and_key() {
     let dir = scratch("fuzz-found");
     let all = fuzz::all_targets(&dir);
     let targets: Vec<&dyn Target> = all.iter().map(AsRef::as_ref).collect();
@@ -66,7 +66,7 @@ fn every_class_found_and_fixed_gets_what_its_fix_gives() {
     );
     let wrong: Vec<String> = found
         .iter()
-        .filter(|(f, v)| !fuzz::as_fixed(f, v))
+        .filter(|(_, v)| !fuzz::as_fixed(v))
         .map(|(f, v)| format!("{}: {}: {v:?}", f.target, f.class))
         .collect();
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));

@@ -217,17 +217,25 @@ fn pinning_to_an_unknown_role_or_a_missing_cpu_is_refused() {
         "stage_timeout_s = 5.0",
         "stage_timeout_s = 5.0\npinning = { plnat = 0 }",
     );
+    // The line of the pinning table, where the role and the CPU are written.
+    let line = 1 + text.lines().position(|l| l.starts_with("pinning")).unwrap();
     assert_eq!(
         parse(&text).unwrap_err(),
-        "bad.toml: key `run.pinning.plnat`: pinning names `plnat`, which is not a role"
+        format!(
+            "bad.toml:{line}: key `run.pinning.plnat`: pinning names `plnat`, which is not a role"
+        )
     );
     let text = variant(
         "stage_timeout_s = 5.0",
         "stage_timeout_s = 5.0\npinning = { plant = 4096 }",
     );
-    assert!(parse(&text)
-        .unwrap_err()
-        .starts_with("bad.toml: key `run.pinning.plant`: CPU 4096 does not exist"));
+    let err = parse(&text).unwrap_err();
+    assert!(
+        err.starts_with(&format!(
+            "bad.toml:{line}: key `run.pinning.plant`: CPU 4096 does not exist"
+        )),
+        "{err}"
+    );
 }
 
 /// Issue 14: limits checked at load, each named with its file, line and key; a huge step

@@ -74,7 +74,7 @@ fn main() -> anyhow::Result<()> {
             std::fs::write(d.join(format!("{}-{i}.toml", f.target)), &f.input)?;
         }
     }
-    let unfixed = found.iter().filter(|(f, v)| !fuzz::as_fixed(f, v)).count();
+    let unfixed = found.iter().filter(|(_, v)| !fuzz::as_fixed(v)).count();
     if report.panics() + report.unclear() > 0 || unfixed > 0 {
         std::process::exit(1);
     }

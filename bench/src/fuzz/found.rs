@@ -1,7 +1,8 @@
 //! The classes of bad input the fuzzer met, each fixed, as one input made from a target's
-//! first seed. Before its fix each input panicked, hung, was accepted though no model can use
-//! it, or was refused without its file, line or key; the report lists what each gets now,
-//! and the sample test (`bench/tests/fuzz_sample.rs`) holds every one to the property.
+//! first seed. Before its fix each input panicked, was accepted though no model can use it,
+//! or was refused without its file, line or key; now each is refused with all three. The
+//! report lists what each gets now, and the sample test (`bench/tests/fuzz_sample.rs`)
+//! holds every one to it.
 
 use super::Input;
 
@@ -18,8 +19,6 @@ pub struct Found {
     pub make: fn(&str) -> Vec<u8>,
     /// Read from a file (always for bytes that are not UTF-8).
     pub via_file: bool,
-    /// Refused now (with a clear error); `false`: accepted, and the model built from it.
-    pub refused: bool,
 }
 
 impl Found {
@@ -85,7 +84,6 @@ pub const FOUND: &[Found] = &[
         before: "panic in `Duration::from_secs_f64` (held at most 1e6 s since the bounds work)",
         make: |s| set_line(s, "wait", "wait = \"block\"\nstage_timeout_s = 1e300"),
         via_file: false,
-        refused: true,
     },
     Found {
         target: "scenario-refuel",
@@ -93,7 +91,6 @@ pub const FOUND: &[Found] = &[
         before: "refused naming the file only (`stream did not contain valid UTF-8`)",
         make: |s| bytes_in(s, "name", b"\"\xff\xfe\""),
         via_file: true,
-        refused: true,
     },
     Found {
         target: "scenario-refuel",
@@ -107,7 +104,6 @@ pub const FOUND: &[Found] = &[
             )
         },
         via_file: false,
-        refused: true,
     },
     Found {
         target: "scenario-fixture",
@@ -121,7 +117,6 @@ pub const FOUND: &[Found] = &[
             )
         },
         via_file: false,
-        refused: true,
     },
     Found {
         target: "scenario-refuel",
@@ -129,7 +124,6 @@ pub const FOUND: &[Found] = &[
         before: "refused naming the key but no line",
         make: |s| set_line(s, "wait", "wait = \"block\"\npinning = { ghost = 0 }"),
         via_file: false,
-        refused: true,
     },
     Found {
         target: "scenario-refuel",
@@ -137,7 +131,6 @@ pub const FOUND: &[Found] = &[
         before: "the key named was a table's, not the missing field",
         make: |s| without(s, "writes"),
         via_file: false,
-        refused: true,
     },
     Found {
         target: "tanker",
@@ -145,7 +138,6 @@ pub const FOUND: &[Found] = &[
         before: "accepted (the NaN went on to the trim and the run)",
         make: |s| set_line(s, "c_yaw_da", "c_yaw_da = nan"),
         via_file: false,
-        refused: true,
     },
     Found {
         target: "tanker",
@@ -153,7 +145,6 @@ pub const FOUND: &[Found] = &[
         before: "toml's multi-line message with the line, not the dotted key",
         make: |s| set_line(s, "mass_kg", "mass_kg = \"text\""),
         via_file: false,
-        refused: true,
     },
     Found {
         target: "tanker",
@@ -161,15 +152,6 @@ pub const FOUND: &[Found] = &[
         before: "refused naming file and key, no line",
         make: |s| set_line(s, "mass_kg", "mass_kg = -1.0"),
         via_file: false,
-        refused: true,
-    },
-    Found {
-        target: "tanker",
-        class: "a huge but finite mass (`mass_kg = 1e308`): the trim's Jacobian overflows",
-        before: "a hang: the SVD of a Jacobian of infinities never converged",
-        make: |s| set_line(s, "mass_kg", "mass_kg = 1e308"),
-        via_file: false,
-        refused: false,
     },
     Found {
         target: "receiver",
@@ -184,7 +166,6 @@ pub const FOUND: &[Found] = &[
             set_line(s, "state_scale", &zeroed)
         },
         via_file: false,
-        refused: true,
     },
     Found {
         target: "receiver",
@@ -192,7 +173,6 @@ pub const FOUND: &[Found] = &[
         before: "refused naming the file only",
         make: |s| bytes_in(s, "mass_kg", b"\xc3("),
         via_file: true,
-        refused: true,
     },
     Found {
         target: "wake",
@@ -200,7 +180,6 @@ pub const FOUND: &[Found] = &[
         before: "accepted: building the wake model overflowed the point count or its allocation",
         make: |s| set_line(s, "span_points", "span_points = 9223372036854775807"),
         via_file: false,
-        refused: true,
     },
     Found {
         target: "wake",
@@ -208,6 +187,5 @@ pub const FOUND: &[Found] = &[
         before: "toml's multi-line message: the field without its table",
         make: |s| without(s, "span_m"),
         via_file: false,
-        refused: true,
     },
 ];

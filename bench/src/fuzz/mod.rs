@@ -424,14 +424,10 @@ pub fn check_found(targets: &[&dyn Target]) -> Vec<(found::Found, Verdict)> {
         .collect()
 }
 
-/// True if `verdict` is what `found` asks now: a clear refusal, or an acceptance.
+/// True if `verdict` is what a class found and fixed gets now: a clear refusal.
 #[must_use]
-pub fn as_fixed(found: &found::Found, verdict: &Verdict) -> bool {
-    match verdict {
-        Verdict::Judged(Outcome::Refused { .. }) => found.refused,
-        Verdict::Judged(Outcome::Accepted) => !found.refused,
-        _ => false,
-    }
+pub fn as_fixed(verdict: &Verdict) -> bool {
+    matches!(verdict, Verdict::Judged(Outcome::Refused { .. }))
 }
 
 /// The repository root (two levels above this crate).

@@ -68,8 +68,10 @@ pub fn class_of(key: &str, message: &str) -> String {
                 }
                 out.push('_');
             }
-            c if c.is_ascii_digit()
-                || (c == '-' && chars.peek().is_some_and(char::is_ascii_digit)) =>
+            // A number stands alone: the 8 of `UTF-8` or the 2 of `f64x2` is part of a word.
+            c if !out.ends_with(|p: char| p.is_ascii_alphanumeric() || p == '-')
+                && (c.is_ascii_digit()
+                    || (c == '-' && chars.peek().is_some_and(char::is_ascii_digit))) =>
             {
                 while chars.peek().is_some_and(|d| {
                     d.is_ascii_alphanumeric() || matches!(d, '.' | '+' | '-' | '_')

@@ -82,7 +82,7 @@ pub enum NewtonError {
 }
 
 /// Sweeps of the SVD of the Jacobian before the step is given up (nalgebra's `svd` has no
-/// limit: on a Jacobian of huge or non-finite entries it never returns).
+/// limit and unwraps: on a Jacobian of infinities it panicked; `try_svd` returns `None`).
 const SVD_MAX_ITERATIONS: usize = 10_000;
 
 /// Solve `f(x) = 0` (square or over-determined) by Newton's method with a least-squares
@@ -189,10 +189,10 @@ mod tests {
     }
 
     #[test]
-    fn a_jacobian_that_overflows_is_an_error_not_a_hang() {
+    fn a_jacobian_that_overflows_is_an_error_not_a_panic() {
         // Finite residual (1.5e308), but its finite difference overflows to infinity: no
-        // step can be taken (nalgebra's unbounded SVD of it did not return).
-        let f = |x: &DVector<f64>| DVector::from_vec(vec![1.5e308 * x[0] * x[1], x[0] - x[1]]);
+        // step can be taken (nalgebra's `svd` of it panicked).
+        let f = |x: &DVector<f64>| DVector::from_vec(vec![1.5e308 * x[0].powi(3), x[0] - x[1]]);
         let err = newton_solve(
             f,
             DVector::from_vec(vec![1.0, 1.0]),

@@ -441,9 +441,10 @@ mod tests {
     fn out_of_range_value_names_file_key_and_limits() {
         let text = KC135R_TOML.replace("mass_kg = 120000.0", "mass_kg = -5.0");
         let err = TankerParams::from_toml_str(&text, "bad.toml").unwrap_err();
+        let line = 1 + text.lines().position(|l| l.starts_with("mass_kg")).unwrap();
         assert_eq!(
             err.to_string(),
-            "tanker parameter file bad.toml: mass.mass_kg = -5 is outside (0, inf)"
+            format!("tanker parameter file bad.toml:{line}: mass.mass_kg = -5 is outside (0, inf)")
         );
     }
 }
