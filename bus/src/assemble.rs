@@ -37,11 +37,11 @@ pub enum AssembleError {
     )]
     Check {
         /// Scenario file.
-        file: PathBuf,
+        file: Box<Path>,
         /// 1-based line of the parameter (or of the role's parameters).
         line: usize,
         /// Dotted key, `roles.<role>.params[.<key>]`.
-        key: String,
+        key: Box<str>,
         /// Role.
         role: String,
         /// Service.
@@ -129,12 +129,14 @@ pub fn check_roles(scenario: &Scenario, registry: &Registry) -> Result<(), Assem
                     .and_then(|k| param_line(&scenario.source, r.params_line, k))
                     .unwrap_or(r.params_line);
                 AssembleError::Check {
-                    file: scenario.path.clone(),
+                    file: scenario.path.clone().into_boxed_path(),
                     line,
-                    key: param.map_or_else(
-                        || format!("roles.{role}.params"),
-                        |k| format!("roles.{role}.params.{k}"),
-                    ),
+                    key: param
+                        .map_or_else(
+                            || format!("roles.{role}.params"),
+                            |k| format!("roles.{role}.params.{k}"),
+                        )
+                        .into_boxed_str(),
                     role: role.clone(),
                     service: r.service.clone(),
                     source,
