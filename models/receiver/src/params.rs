@@ -37,7 +37,7 @@ pub enum ParamsError {
         /// Line and dotted key of the error.
         at: Location,
         /// The parse error.
-        source: toml::de::Error,
+        source: Box<toml::de::Error>,
     },
     /// A value is outside its physical range.
     #[error("receiver parameter file {path}: {key} = {value} is out of range: {limits}")]
@@ -279,7 +279,7 @@ impl ReceiverParams {
         let p: Self = toml::from_str(text).map_err(|source| ParamsError::Toml {
             path: path.to_owned(),
             at: data_file::locate_error(text, &source),
-            source,
+            source: Box::new(source),
         })?;
         p.validate(path).map_err(|e| e.located(text))?;
         if let Ok(Some(f)) = data_file::first_non_finite(text) {
