@@ -169,8 +169,16 @@ fn bad_params_name_the_role_table_and_key() {
         let o = refuel_tests::harness::run(env!("CARGO_BIN_EXE_refuel-fixture"), &s, &out, extra);
         let err = stderr(&o);
         assert!(!o.status.success());
+        // File, the line of the parameter and its dotted key, then the participant's reason.
+        let line = 1 + std::fs::read_to_string(&s)
+            .unwrap()
+            .lines()
+            .position(|l| l.contains("mass_kgs = 2.0"))
+            .unwrap();
         assert!(
-            err.contains("bad-params.toml: [roles.plant.params]: unknown field `mass_kgs`"),
+            err.contains(&format!(
+                "bad-params.toml:{line}: key `roles.plant.params.mass_kgs`: role `plant`"
+            )) && err.contains("unknown field `mass_kgs`"),
             "{err}"
         );
         assert!(!out.exists(), "refused before anything starts");
@@ -209,17 +217,25 @@ fn pinning_to_an_unknown_role_or_a_missing_cpu_is_refused() {
         "stage_timeout_s = 5.0",
         "stage_timeout_s = 5.0\npinning = { plnat = 0 }",
     );
+    // The line of the pinning table, where the role and the CPU are written.
+    let line = 1 + text.lines().position(|l| l.starts_with("pinning")).unwrap();
     assert_eq!(
         parse(&text).unwrap_err(),
-        "bad.toml: key `run.pinning.plnat`: pinning names `plnat`, which is not a role"
+        format!(
+            "bad.toml:{line}: key `run.pinning.plnat`: pinning names `plnat`, which is not a role"
+        )
     );
     let text = variant(
         "stage_timeout_s = 5.0",
         "stage_timeout_s = 5.0\npinning = { plant = 4096 }",
     );
-    assert!(parse(&text)
-        .unwrap_err()
-        .starts_with("bad.toml: key `run.pinning.plant`: CPU 4096 does not exist"));
+    let err = parse(&text).unwrap_err();
+    assert!(
+        err.starts_with(&format!(
+            "bad.toml:{line}: key `run.pinning.plant`: CPU 4096 does not exist"
+        )),
+        "{err}"
+    );
 }
 
 /// Issue 14: limits checked at load, each named with its file, line and key; a huge step
