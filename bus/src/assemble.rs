@@ -210,13 +210,25 @@ pub fn build_recorder<S: Transport + 'static>(
     config: &Config,
     record_dir: &Path,
 ) -> Result<Box<dyn Stepper>, AssembleError> {
+    build_recorder_as::<S>(scenario, registry, config, record_dir, false)
+}
+
+/// As [`build_recorder`]; with `resume`, the replacement of a killed recorder, continuing
+/// its file (see [`McapRecorder`]).
+pub fn build_recorder_as<S: Transport + 'static>(
+    scenario: &Scenario,
+    registry: &Registry,
+    config: &Config,
+    record_dir: &Path,
+    resume: bool,
+) -> Result<Box<dyn Stepper>, AssembleError> {
     create_dir(record_dir)?;
     let node = create_node::<S>(RECORDER, config)?;
     let mut topics = Vec::new();
     for topic in &scenario.topics {
         let service = &scenario.roles[&topic.writer].service;
         let entry = entry_of(registry, service)?;
-        let reader = (S::reader_fn(&entry.output))(&node, &topic.name, RECORDER_BUFFER)?;
+        let reader = (S::step_reader_fn(&entry.output))(&node, &topic.name, RECORDER_BUFFER)?;
         topics.push(RecordedTopic {
             topic: topic.name.clone(),
             writer: topic.writer.clone(),
@@ -231,6 +243,7 @@ pub fn build_recorder<S: Transport + 'static>(
         scenario.run.dt_s,
         scenario.run.n_steps,
         &run_facts(scenario),
+        resume,
     )?;
     Ok(Box::new(recorder))
 }

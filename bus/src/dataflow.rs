@@ -548,6 +548,14 @@ impl<S: Service, W: StepWords> Dataflow<S, W> {
         }
     }
 
+    /// Steps this process's lane has acknowledged (its predecessor's, for a replacement).
+    #[must_use]
+    pub fn lane_acked(&self) -> u64 {
+        self.plan
+            .lane
+            .map_or(0, |i| self.segment.load(Word::Acked(i)))
+    }
+
     /// Scheduler: lane `i` is served by `epoch`, and by a shadow of `shadow` if any (set
     /// before the step is released).
     pub fn bind(&self, i: usize, epoch: u32, shadow: Option<u32>) {

@@ -4,17 +4,27 @@
 //! restart) finds its predecessor's last state and the inputs of the step in flight
 //! without replay from iceoryx2, whose subscribers only see samples sent after they connect.
 //!
-//! Two slots per topic, chosen by stamp parity: a reader asking for stamp k finds it even
-//! while the writer (a leading plant of the same stage) already writes k+1. Each slot is
+//! A ring of [`MAILBOX_SLOTS`] slots per topic, chosen by stamp: a reader asking for stamp k
+//! finds it while the writer (a leading plant of the same stage) already writes k+1, and the
+//! recorder finds every step it may lag behind (at most [`crate::protocol::RECORDER_LAG`]):
+//! it records from here, so a recorder that replaces a dead one reads the steps its
+//! predecessor had not recorded (iceoryx2 would not deliver them again). Each slot is
 //! `[seq u64][stamp u64][sent u64][payload]`; `seq` is odd while the writer copies, `sent`
 //! is set after the iceoryx2 send returned (a takeover then does not publish it again).
 
+use crate::protocol::RECORDER_LAG;
 use crate::shm::{map_named_shm, ShmError};
 use crate::topic::Topic;
 use std::marker::PhantomData;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 const HEADER: usize = 24;
+
+/// Slots of a topic's mailbox: more than the recorder's lag plus the next-step state, so
+/// stamp k stays until stamp k + [`MAILBOX_SLOTS`] is written, which the release gate holds
+/// back until the recorder has recorded step k.
+pub const MAILBOX_SLOTS: u64 = 2 * RECORDER_LAG;
+const _: () = assert!(MAILBOX_SLOTS > RECORDER_LAG + 2);
 
 /// The mailbox of one topic of type `T`.
 pub struct Mailbox<T: Topic> {
@@ -42,7 +52,7 @@ impl<T: Topic> Mailbox<T> {
     /// An empty prefix gives a private mailbox of this process (no file; in-process runs,
     /// where no process takes a role over).
     pub fn open(prefix: &str, topic: &str) -> Result<Self, ShmError> {
-        let size = 2 * Self::slot_size();
+        let size = MAILBOX_SLOTS as usize * Self::slot_size();
         if prefix.is_empty() {
             // SAFETY: an anonymous shared mapping of `size` bytes; the result is checked.
             let p = unsafe {
@@ -76,8 +86,11 @@ impl<T: Topic> Mailbox<T> {
     }
 
     fn slot(&self, stamp: u64) -> *mut u8 {
-        // SAFETY: the slot index is 0 or 1, inside the mapping.
-        unsafe { self.base.add((stamp % 2) as usize * Self::slot_size()) }
+        // SAFETY: the slot index is below MAILBOX_SLOTS, inside the mapping.
+        unsafe {
+            self.base
+                .add((stamp % MAILBOX_SLOTS) as usize * Self::slot_size())
+        }
     }
 
     fn word(slot: *mut u8, i: usize) -> &'static AtomicU64 {
@@ -174,7 +187,7 @@ mod tests {
     }
 
     #[test]
-    fn two_slots_by_parity_keep_k_while_k_plus_1_is_written_and_sent_is_tracked() {
+    fn the_ring_keeps_k_while_later_stamps_are_written_and_sent_is_tracked() {
         let prefix = format!("lsmbtest{}_", std::process::id());
         let a = Mailbox::<Reference>::open(&prefix, "unit/topic").unwrap();
         let b = Mailbox::<Reference>::open(&prefix, "unit/topic").unwrap();
@@ -192,9 +205,16 @@ mod tests {
             Some((1.5f64.to_bits(), true))
         );
         assert_eq!(b.read(8).map(|(_, sent)| sent), Some(false));
-        a.write(&sample(9, 3.5));
-        assert!(b.read(7).is_none(), "stamp 9 took the slot of 7");
-        assert!(b.read(10).is_none());
+        for k in 9..7 + MAILBOX_SLOTS {
+            a.write(&sample(k, 3.5));
+        }
+        assert!(
+            b.read(7).is_some(),
+            "stamp 7 stays until its slot comes round"
+        );
+        a.write(&sample(7 + MAILBOX_SLOTS, 3.5));
+        assert!(b.read(7).is_none(), "stamp 7 + slots took the slot of 7");
+        assert!(b.read(8 + MAILBOX_SLOTS).is_none());
         let private = Mailbox::<Reference>::open("", "unit/topic").unwrap();
         assert!(
             private.read(9).is_none(),

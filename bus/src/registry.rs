@@ -5,7 +5,10 @@
 use crate::foreign::{self, Callbacks};
 use crate::participant::{BuildContext, BuildError, InputSet, Participant};
 use crate::ports::PortError;
-use crate::record::sample_io::{SampleReader, SampleWriter, TypedReader, TypedWriter};
+use crate::record::sample_io::{
+    BoxReader, Queued, SampleReader, SampleWriter, StepReader, TypedReader, TypedWriter,
+};
+use crate::record::RecorderError;
 use crate::record::{RecordError, RecordTap, Tap};
 use crate::stepper::{ParticipantStepper, RoleBindingSpec, Stepper, StepperError};
 use crate::topic::generate::TopicInfo;
@@ -30,6 +33,8 @@ pub type TapFn<S> = fn(&Node<S>, &str, &Path, f64) -> Result<Box<dyn RecordTap>,
 
 /// Subscribes to a topic of one type over transport `S`, untyped (buffer in samples).
 pub type ReaderFn<S> = fn(&Node<S>, &str, usize) -> Result<Box<dyn SampleReader>, PortError>;
+/// Creates the recorder's reader of a topic on a node (buffer: a subscriber's, in-process).
+pub type StepReaderFn<S> = fn(&Node<S>, &str, usize) -> Result<Box<dyn StepReader>, RecorderError>;
 /// Creates a publisher on a topic of one type over shared memory, untyped.
 pub type WriterFn = fn(&Node<ipc::Service>, &str) -> Result<Box<dyn SampleWriter>, PortError>;
 
@@ -49,6 +54,8 @@ pub struct TopicEntry {
     tap_local: TapFn<local::Service>,
     reader_ipc: ReaderFn<ipc::Service>,
     reader_local: ReaderFn<local::Service>,
+    step_reader_ipc: StepReaderFn<ipc::Service>,
+    step_reader_local: StepReaderFn<local::Service>,
     /// Publishes bytes as samples of this type (replay).
     pub writer: WriterFn,
 }
@@ -100,6 +107,9 @@ pub trait Transport: Service {
     fn tap_fn(entry: &TopicEntry) -> TapFn<Self>;
     /// The untyped subscriber constructor of `entry` on this transport.
     fn reader_fn(entry: &TopicEntry) -> ReaderFn<Self>;
+    /// The recorder's reader constructor of `entry` on this transport (the mailbox ring over
+    /// shared memory, a subscriber in-process).
+    fn step_reader_fn(entry: &TopicEntry) -> StepReaderFn<Self>;
 }
 
 impl Transport for ipc::Service {
@@ -112,6 +122,9 @@ impl Transport for ipc::Service {
     fn reader_fn(entry: &TopicEntry) -> ReaderFn<Self> {
         entry.reader_ipc
     }
+    fn step_reader_fn(entry: &TopicEntry) -> StepReaderFn<Self> {
+        entry.step_reader_ipc
+    }
 }
 
 impl Transport for local::Service {
@@ -123,6 +136,9 @@ impl Transport for local::Service {
     }
     fn reader_fn(entry: &TopicEntry) -> ReaderFn<Self> {
         entry.reader_local
+    }
+    fn step_reader_fn(entry: &TopicEntry) -> StepReaderFn<Self> {
+        entry.step_reader_local
     }
 }
 
@@ -198,6 +214,25 @@ fn reader<S: Service + 'static, T: Topic>(
     Ok(Box::new(TypedReader::<S, T>::create(node, topic, buffer)?))
 }
 
+fn box_reader<T: Topic>(
+    node: &Node<ipc::Service>,
+    topic: &str,
+    _buffer: usize,
+) -> Result<Box<dyn StepReader>, RecorderError> {
+    let prefix = String::from_utf8_lossy(node.config().global.prefix.as_bytes()).into_owned();
+    Ok(Box::new(BoxReader::<T>::open(&prefix, topic)?))
+}
+
+fn queued_reader<T: Topic>(
+    node: &Node<local::Service>,
+    topic: &str,
+    buffer: usize,
+) -> Result<Box<dyn StepReader>, RecorderError> {
+    Ok(Box::new(Queued(reader::<local::Service, T>(
+        node, topic, buffer,
+    )?)))
+}
+
 fn writer<T: Topic>(
     node: &Node<ipc::Service>,
     topic: &str,
@@ -218,6 +253,8 @@ impl TopicEntry {
             tap_local: tap::<local::Service, T>,
             reader_ipc: reader::<ipc::Service, T>,
             reader_local: reader::<local::Service, T>,
+            step_reader_ipc: box_reader::<T>,
+            step_reader_local: queued_reader::<T>,
             writer: writer::<T>,
         }
     }

@@ -183,8 +183,13 @@ pub fn run_loop(
         // (a sample outlives its publisher only once the subscriber has connected).
     }
 
-    // The next step this process may run (a takeover runs whichever step is released).
-    let mut next_step = 0u64;
+    // The next step this process may run (a takeover runs whichever step is released; a
+    // recorder's replacement, the first its predecessor had not acknowledged).
+    let mut next_step = if takeover && flow.is_recorder() {
+        flow.lane_acked()
+    } else {
+        0
+    };
     // The lane's tick-message count when the tick queue was last looked at.
     let mut ticks_seen = 0u64;
     let mut ticks_queued = true;

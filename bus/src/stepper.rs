@@ -93,7 +93,9 @@ pub struct ParticipantStepper<P: Participant, S: Service> {
 /// Environment variable of a fault injection for tests and the chaos harness:
 /// `crash-after-send:<role>:<stamp>` makes the process of `<role>` abort after sending its
 /// sample stamped `<stamp>` and before marking it sent in its mailbox (the launcher passes it
-/// to the processes it starts a run with, never to a replacement).
+/// to the processes it starts a run with, never to a replacement);
+/// `crash-after-record:<stamp>` makes the recorder abort after committing the first message
+/// of step `<stamp>` (mid-step, the open chunk journalled, see [`crate::recorder`]).
 pub const FAULT_ENV: &str = "LOCKSTEP_FAULT";
 
 fn crash_after_send(role: &str) -> Option<u64> {

@@ -10,8 +10,10 @@
 //!
 //! Crash restart (`[run] on_crash = "restart"`): when the bound process of a role dies, the
 //! launcher spawns a replacement of the next epoch at once; the scheduler holds the step
-//! until it says hello (see `scheduler.rs`).
+//! until it says hello (see `scheduler.rs`). The recorder is restarted the same way (its
+//! replacement continues the record, see [`crate::recorder`]); it is never swapped.
 
+use crate::registry::RECORDER;
 use crate::scheduler::{read_events, EventKind};
 use crate::spawn::{role_exec, role_params, RoleProcess, Spawner};
 use serde::{Deserialize, Serialize};
@@ -301,8 +303,9 @@ impl Supervisor {
         if !bound {
             return Death::Harmless;
         }
+        // The recorder is restarted too: its replacement continues the record.
         if !self.restart
-            || !self.restartable.iter().any(|r| r == role)
+            || !(role == RECORDER || self.restartable.iter().any(|r| r == role))
             || matches!(code, Some(2 | 3))
         {
             return Death::Fatal(None);

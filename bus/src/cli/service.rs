@@ -1,7 +1,7 @@
 //! The internal verbs `service` and `scheduler`, spawned by the launcher.
 
 use super::App;
-use crate::assemble::{build_recorder, build_role_as, build_shadow, AssembleError, Binding};
+use crate::assemble::{build_recorder_as, build_role_as, build_shadow, AssembleError, Binding};
 use crate::dataflow::FlowPlan;
 use crate::foreign::Callbacks;
 use crate::isolation::BusIsolation;
@@ -159,9 +159,13 @@ pub fn serve(
         spec,
         |config| match &setup {
             Err(e) => Err(AssembleError::Scenario(e.clone())),
-            Ok(scenario) if role == RECORDER => {
-                build_recorder::<ipc::Service>(scenario, registry, config, &record_dir)
-            }
+            Ok(scenario) if role == RECORDER => build_recorder_as::<ipc::Service>(
+                scenario,
+                registry,
+                config,
+                &record_dir,
+                args.takeover,
+            ),
             Ok(scenario) if args.shadow => {
                 build_shadow(scenario, registry, role, config, &c.out, foreign)
             }

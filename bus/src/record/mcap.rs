@@ -12,7 +12,12 @@
 //! reused zstd context into a buffer reserved for the worst case (libzstd reuses its workspace
 //! across chunks of the same size). The chunk-index part of the summary grows by one record
 //! per chunk; it is reserved for the run's expected size.
+//!
+//! With a [`Journal`] ([`McapWriter::journal_to`]) a kill loses nothing: each committed
+//! message goes to the journal too, each written chunk is flushed, and
+//! [`McapWriter::resume_on`] continues the file a killed writer left, byte for byte.
 
+use crate::record::journal::Journal;
 use std::io::{self, Write};
 
 /// The MCAP magic, at both ends of the file.
@@ -113,6 +118,61 @@ fn record(opcode: u8, content: impl FnOnce(&mut Enc<'_>)) -> Vec<u8> {
     buf
 }
 
+/// A chunk's entry in the summary's chunk index.
+struct ChunkEntry {
+    start_time: u64,
+    end_time: u64,
+    chunk_start: u64,
+    chunk_length: u64,
+    index_length: u64,
+    compressed: u64,
+    uncompressed: u64,
+}
+
+/// Appends the chunk index record of `c` to `ci`; `indexes`: (channel, offset of its message
+/// index) in channel order.
+fn push_chunk_index(
+    ci: &mut Vec<u8>,
+    c: &ChunkEntry,
+    indexes: impl Iterator<Item = (u16, u64)> + Clone,
+) {
+    let mut e = Enc(ci);
+    let ci_start = e.0.len();
+    e.u8(op::CHUNK_INDEX).u64(0);
+    e.u64(c.start_time)
+        .u64(c.end_time)
+        .u64(c.chunk_start)
+        .u64(c.chunk_length)
+        .u32((indexes.clone().count() * 10) as u32);
+    for (id, at) in indexes {
+        e.u16(id).u64(at);
+    }
+    e.u64(c.index_length)
+        .str(COMPRESSION)
+        .u64(c.compressed)
+        .u64(c.uncompressed);
+    let ci_len = (e.0.len() - ci_start - 9) as u64;
+    ci[ci_start + 1..ci_start + 9].copy_from_slice(&ci_len.to_le_bytes());
+}
+
+/// Chunk compression named in the file.
+const COMPRESSION: &str = "zstd";
+
+fn le_u64(b: &[u8], at: usize) -> Option<u64> {
+    Some(u64::from_le_bytes(b.get(at..at + 8)?.try_into().ok()?))
+}
+
+fn le_u32(b: &[u8], at: usize) -> Option<u32> {
+    Some(u32::from_le_bytes(b.get(at..at + 4)?.try_into().ok()?))
+}
+
+/// A chunk read back while resuming, with its message indexes.
+struct ReadChunk {
+    entry: ChunkEntry,
+    /// (channel, offset of its message index, messages, offset in the chunk of the last).
+    indexes: Vec<(u16, u64, u64, u64)>,
+}
+
 /// A writer that counts its position and keeps a CRC of everything written.
 struct Out<W: Write> {
     inner: W,
@@ -158,6 +218,10 @@ pub struct McapWriter<W: Write> {
     summary_metadata_indexes: Vec<u8>,
     counts: Counts,
     finished: bool,
+    /// The open chunk's durable copy, if any.
+    journal: Option<Journal>,
+    /// Channel of the message committed last.
+    last_channel: Option<u16>,
 }
 
 #[derive(Default)]
@@ -205,6 +269,8 @@ impl<W: Write> McapWriter<W> {
             summary_metadata_indexes: Vec::new(),
             counts: Counts::default(),
             finished: false,
+            journal: None,
+            last_channel: None,
         };
         w.out.write(MAGIC)?;
         let header = record(op::HEADER, |e| {
@@ -350,6 +416,10 @@ impl<W: Write> McapWriter<W> {
         self.counts.messages += 1;
         self.counts.bounds = widen(self.counts.bounds, log_time);
         self.chunk_bounds = widen(self.chunk_bounds, log_time);
+        self.last_channel = Some(channel);
+        if let Some(j) = &self.journal {
+            j.append(start, &self.chunk[start..]);
+        }
         if self.chunk.len() >= self.opts.chunk_size {
             self.write_chunk()?;
         }
@@ -365,7 +435,7 @@ impl<W: Write> McapWriter<W> {
         self.compressor
             .compress_to_buffer(&self.chunk, &mut self.compressed)?;
         let chunk_start = self.out.pos;
-        let compression = "zstd";
+        let compression = COMPRESSION;
         let content_len = 8 + 8 + 8 + 4 + 4 + compression.len() + 8 + self.compressed.len();
         let mut head = [0u8; 9 + 8 + 8 + 8 + 4 + 4 + 4 + 8];
         {
@@ -389,28 +459,27 @@ impl<W: Write> McapWriter<W> {
         let chunk_length = self.out.pos - chunk_start;
         // Message indexes, one per channel with messages in the chunk, in channel order.
         let index_start = self.out.pos;
-        let with_messages = self.channels.iter().filter(|c| !c.index.is_empty()).count();
-        let ci = &mut self.summary_chunk_indexes;
-        let mut e = Enc(ci);
-        let ci_start = e.0.len();
-        e.u8(op::CHUNK_INDEX).u64(0);
-        e.u64(start_time)
-            .u64(end_time)
-            .u64(chunk_start)
-            .u64(chunk_length)
-            .u32((with_messages * 10) as u32);
-        let mut pos = index_start;
-        for c in self.channels.iter().filter(|c| !c.index.is_empty()) {
-            e.u16(c.id).u64(pos);
-            pos += (9 + 2 + 4 + 16 * c.index.len()) as u64;
-        }
-        let index_length = pos - index_start;
-        e.u64(index_length)
-            .str(compression)
-            .u64(self.compressed.len() as u64)
-            .u64(self.chunk.len() as u64);
-        let ci_len = (e.0.len() - ci_start - 9) as u64;
-        ci[ci_start + 1..ci_start + 9].copy_from_slice(&ci_len.to_le_bytes());
+        let with_messages = self.channels.iter().filter(|c| !c.index.is_empty());
+        let index_length: u64 = with_messages
+            .clone()
+            .map(|c| (9 + 2 + 4 + 16 * c.index.len()) as u64)
+            .sum();
+        let entries = with_messages.scan(index_start, |pos, c| {
+            let at = *pos;
+            *pos += (9 + 2 + 4 + 16 * c.index.len()) as u64;
+            Some((c.id, at))
+        });
+        let entry = ChunkEntry {
+            start_time,
+            end_time,
+            chunk_start,
+            chunk_length,
+            index_length,
+            compressed: self.compressed.len() as u64,
+            uncompressed: self.chunk.len() as u64,
+        };
+        push_chunk_index(&mut self.summary_chunk_indexes, &entry, entries);
+        let pos = index_start + index_length;
         for c in self.channels.iter_mut().filter(|c| !c.index.is_empty()) {
             let n = c.index.len();
             let mut head = [0u8; 9 + 2 + 4];
@@ -429,6 +498,11 @@ impl<W: Write> McapWriter<W> {
         debug_assert_eq!(self.out.pos, pos);
         self.counts.chunks += 1;
         self.chunk.clear();
+        if let Some(j) = &self.journal {
+            // The chunk is in the file before the journal lets it go.
+            self.out.inner.flush()?;
+            j.rollover(self.out.pos);
+        }
         Ok(())
     }
 
@@ -438,6 +512,9 @@ impl<W: Write> McapWriter<W> {
         if self.finished {
             return Ok(());
         }
+        // The journal keeps the state before the summary: a writer killed while finishing is
+        // resumed from there.
+        self.journal = None;
         self.discard_message();
         self.write_chunk()?;
         self.finished = true;
@@ -501,6 +578,120 @@ impl<W: Write> McapWriter<W> {
         self.out.inner.flush()
     }
 
+    /// The same writer on another sink (the bytes written so far are not copied).
+    fn with_inner<V: Write>(self, inner: V) -> McapWriter<V> {
+        McapWriter {
+            out: Out {
+                inner,
+                pos: self.out.pos,
+                crc: self.out.crc,
+            },
+            opts: self.opts,
+            compressor: self.compressor,
+            chunk: self.chunk,
+            compressed: self.compressed,
+            chunk_bounds: self.chunk_bounds,
+            pending: self.pending,
+            channels: self.channels,
+            summary_schemas: self.summary_schemas,
+            summary_channels: self.summary_channels,
+            summary_chunk_indexes: self.summary_chunk_indexes,
+            summary_attachment_indexes: self.summary_attachment_indexes,
+            summary_metadata_indexes: self.summary_metadata_indexes,
+            counts: self.counts,
+            finished: self.finished,
+            journal: self.journal,
+            last_channel: self.last_channel,
+        }
+    }
+
+    /// Keeps the open chunk in `journal` from now on (the file is flushed first).
+    pub fn journal_to(&mut self, journal: Journal) -> io::Result<()> {
+        self.out.inner.flush()?;
+        journal.rollover(self.out.pos);
+        self.journal = Some(journal);
+        Ok(())
+    }
+
+    /// Messages committed in all, and the channel of the last one.
+    #[must_use]
+    pub fn committed(&self) -> (u64, Option<u16>) {
+        (self.counts.messages, self.last_channel)
+    }
+
+    /// Reads back the chunks and message indexes of `data` (the file from byte `base`, after
+    /// its head) into the summary's bookkeeping.
+    fn read_chunks(&mut self, data: &[u8], base: u64) -> Result<(), String> {
+        let mut chunks: Vec<ReadChunk> = Vec::new();
+        let mut p = 0usize;
+        let cut = |at: usize| format!("a record cut short at byte {}", base + at as u64);
+        while p < data.len() {
+            let opcode = data[p];
+            let len = le_u64(data, p + 1).ok_or_else(|| cut(p))? as usize;
+            let end = (p + 9).checked_add(len).ok_or_else(|| cut(p))?;
+            let c = data.get(p + 9..end).ok_or_else(|| cut(p))?;
+            let at = base + p as u64;
+            match opcode {
+                op::CHUNK => {
+                    let n = le_u32(c, 28).ok_or_else(|| cut(p))? as usize;
+                    let get = |i| le_u64(c, i).ok_or_else(|| cut(p));
+                    chunks.push(ReadChunk {
+                        entry: ChunkEntry {
+                            start_time: get(0)?,
+                            end_time: get(8)?,
+                            chunk_start: at,
+                            chunk_length: end as u64 - p as u64,
+                            index_length: 0,
+                            compressed: get(32 + n)?,
+                            uncompressed: get(16)?,
+                        },
+                        indexes: Vec::new(),
+                    });
+                }
+                op::MESSAGE_INDEX => {
+                    let chunk = chunks
+                        .last_mut()
+                        .ok_or_else(|| format!("a message index before any chunk at byte {at}"))?;
+                    let id = c
+                        .get(..2)
+                        .map(|b| u16::from_le_bytes([b[0], b[1]]))
+                        .ok_or_else(|| cut(p))?;
+                    if usize::from(id) >= self.channels.len() {
+                        return Err(format!("channel {id} at byte {at} is not this run's"));
+                    }
+                    let n = u64::from(le_u32(c, 2).ok_or_else(|| cut(p))? / 16);
+                    let last = (0..n as usize)
+                        .filter_map(|i| le_u64(c, 6 + 16 * i + 8))
+                        .max()
+                        .unwrap_or(0);
+                    chunk.indexes.push((id, at, n, last));
+                    chunk.entry.index_length += end as u64 - p as u64;
+                }
+                other => {
+                    return Err(format!(
+                        "record 0x{other:02x} at byte {at} among the chunks"
+                    ))
+                }
+            }
+            p = end;
+        }
+        for chunk in &chunks {
+            let entries = chunk.indexes.iter().map(|&(id, at, _, _)| (id, at));
+            push_chunk_index(&mut self.summary_chunk_indexes, &chunk.entry, entries);
+            for &(id, _, n, _) in &chunk.indexes {
+                self.channels[usize::from(id)].count += n;
+                self.counts.messages += n;
+            }
+            self.counts.chunks += 1;
+            self.counts.bounds = widen(self.counts.bounds, chunk.entry.start_time);
+            self.counts.bounds = widen(self.counts.bounds, chunk.entry.end_time);
+        }
+        self.last_channel = chunks
+            .last()
+            .and_then(|c| c.indexes.iter().max_by_key(|i| i.3).map(|i| i.0));
+        Ok(())
+    }
+
     /// Bytes written so far (the open chunk not included).
     #[must_use]
     pub fn position(&self) -> u64 {
@@ -510,6 +701,55 @@ impl<W: Write> McapWriter<W> {
     /// The underlying writer.
     pub fn get_mut(&mut self) -> &mut W {
         &mut self.out.inner
+    }
+}
+
+impl McapWriter<Vec<u8>> {
+    /// Moves the file begun in memory (its head: header, schemas, channels, metadata,
+    /// attachments) onto `sink`, writing it there.
+    pub fn start_on<V: Write>(self, mut sink: V) -> io::Result<McapWriter<V>> {
+        sink.write_all(&self.out.inner)?;
+        Ok(self.with_inner(sink))
+    }
+
+    /// Continues on `sink` the file a killed writer left: `prefix` is its first
+    /// `journal`-named bytes (they must begin with the head begun here; `sink` is at their
+    /// end, the rest cut off), then the journal's open chunk is committed again. The file
+    /// then grows exactly as the killed writer's would have.
+    pub fn resume_on<V: Write>(
+        self,
+        sink: V,
+        prefix: &[u8],
+        journal: Journal,
+    ) -> Result<McapWriter<V>, String> {
+        let head = self.out.inner.len();
+        if prefix.get(..head) != Some(&self.out.inner[..]) {
+            return Err(format!(
+                "its first {head} bytes (header, schemas, channels, metadata, scenario) differ from this run's"
+            ));
+        }
+        let mut w = self.with_inner(sink);
+        w.read_chunks(&prefix[head..], head as u64)?;
+        w.out.pos = prefix.len() as u64;
+        w.out.crc = crc32fast::Hasher::new();
+        w.out.crc.update(prefix);
+        let open = journal.state().1.to_vec();
+        w.journal = Some(journal);
+        let mut p = 0;
+        while p < open.len() {
+            let len = le_u64(&open, p + 1)
+                .filter(|_| open[p] == op::MESSAGE)
+                .ok_or_else(|| format!("the journal's open chunk is cut at byte {p}"))?
+                as usize;
+            let rec = open
+                .get(p..p + 9 + len)
+                .ok_or_else(|| format!("the journal's open chunk is cut at byte {p}"))?;
+            w.pending = Some(w.chunk.len());
+            w.chunk.extend_from_slice(rec);
+            w.commit_message().map_err(|e| e.to_string())?;
+            p += rec.len();
+        }
+        Ok(w)
     }
 }
 

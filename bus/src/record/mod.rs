@@ -5,6 +5,7 @@
 //!   `ros2msg` from the field table, each message the sample's bytes behind the CDR header
 //!   ([`cdr`] proves that is CDR), log time k dt; the scenario and the run's facts as an
 //!   attachment and a metadata record;
+//! - [`journal`]: the open chunk kept where a killed recorder's replacement finds it;
 //! - [`mcap`]: the allocation-free MCAP writer it writes with (zstd chunks, indexes, summary);
 //! - [`read`]: a record read back (the `mcap` crate), by channel or as columns;
 //! - [`export`]: the CSV files from a record, byte for byte what the recorder once wrote;
@@ -15,6 +16,7 @@
 pub mod cdr;
 pub mod csv;
 pub mod export;
+pub mod journal;
 pub mod mcap;
 pub mod read;
 pub mod sample_io;
@@ -22,7 +24,7 @@ pub mod sample_io;
 pub use csv::{csv_header, write_row, RecordError, RecordTap, Tap};
 pub use export::{export_csv, export_run_csv, ExportError};
 pub use read::{record_path, Columns, Layout, ReadError, RecordChannel, RecordFile};
-pub use sample_io::{SampleReader, SampleWriter};
+pub use sample_io::{SampleReader, SampleWriter, StepReader};
 
 use crate::record::cdr::CdrError;
 use crate::topic::generate::TopicInfo;
@@ -51,8 +53,8 @@ pub struct RecordedTopic {
     pub writer: String,
     /// Its sample type.
     pub info: TopicInfo,
-    /// Its subscriber.
-    pub reader: Box<dyn SampleReader>,
+    /// Its reader.
+    pub reader: Box<dyn StepReader>,
 }
 
 /// What the record says about the run beside its messages.
@@ -70,6 +72,20 @@ pub enum RecorderError {
     /// A topic type's layout is not plain CDR.
     #[error(transparent)]
     Layout(#[from] CdrError),
+    /// A topic could not be subscribed to.
+    #[error(transparent)]
+    Port(#[from] crate::ports::PortError),
+    /// A topic's mailbox could not be opened.
+    #[error(transparent)]
+    Mailbox(#[from] crate::shm::ShmError),
+    /// A replacement could not continue the record its predecessor left.
+    #[error("cannot continue {path}: {why}")]
+    Resume {
+        /// The record file.
+        path: PathBuf,
+        /// Why.
+        why: String,
+    },
     /// The file could not be created or written.
     #[error("cannot write {path}: {source}")]
     File {

@@ -3,8 +3,10 @@
 //! [`SampleWriter`] publishes bytes as a typed sample. The registry makes them per type
 //! ([`crate::registry::TopicEntry`]), so the ports carry the type's own iceoryx2 type name.
 
+use crate::mailbox::Mailbox;
 use crate::ports::{publisher, subscriber_buffered, PortError};
 use crate::record::cdr::copy_fields;
+use crate::shm::ShmError;
 use crate::topic::Topic;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
@@ -17,6 +19,46 @@ pub trait SampleReader {
     fn take_into(&mut self, out: &mut [u8]) -> Result<Option<u64>, String>;
     /// Bytes of one sample.
     fn size(&self) -> usize;
+}
+
+/// The sample of a given step of a topic, as bytes (the recorder's reader).
+pub trait StepReader {
+    /// Copies the fields of the sample for step `k` into `out` (`size` bytes, padding left
+    /// as it is) and returns its stamp (another than `k`: out of order), None if there is
+    /// none. Allocation-free.
+    fn read_step(&mut self, k: u64, out: &mut [u8]) -> Result<Option<u64>, String>;
+}
+
+/// A [`StepReader`] taking the next sample of a subscriber's queue (its stamp says which).
+pub struct Queued(pub Box<dyn SampleReader>);
+
+impl StepReader for Queued {
+    fn read_step(&mut self, _k: u64, out: &mut [u8]) -> Result<Option<u64>, String> {
+        self.0.take_into(out)
+    }
+}
+
+/// A [`StepReader`] over the mailbox ring of a topic of `T` (see [`crate::mailbox`]).
+pub struct BoxReader<T: Topic> {
+    mailbox: Mailbox<T>,
+}
+
+impl<T: Topic> BoxReader<T> {
+    /// Opens the mailbox of `topic` in the run with iceoryx2 `prefix`.
+    pub fn open(prefix: &str, topic: &str) -> Result<Self, ShmError> {
+        Ok(Self {
+            mailbox: Mailbox::open(prefix, topic)?,
+        })
+    }
+}
+
+impl<T: Topic> StepReader for BoxReader<T> {
+    fn read_step(&mut self, k: u64, out: &mut [u8]) -> Result<Option<u64>, String> {
+        Ok(self.mailbox.read(k).map(|(sample, _)| {
+            copy_fields(&sample, out);
+            k
+        }))
+    }
 }
 
 /// Publishes samples given as bytes.

@@ -174,8 +174,12 @@ impl Scheduler {
     /// the hello of a higher epoch (the launcher spawned it), binds it, and, if the role had
     /// not acknowledged step k, lets it run step k (its first step is a takeover, see
     /// [`crate::stepper::Stepper::takeover`]).
+    /// The recorder (the last slot) is restarted in a step or in the stop: its replacement
+    /// continues the record and records every completed step from its predecessor's last.
     pub(super) fn recover(&mut self, d: usize, k: u64, ph: u32, cause: Fault) -> Result<(), Fault> {
-        if self.on_crash != OnCrash::Restart || d + 1 == self.slots.len() || ph != phase::STEP {
+        let recorder = d + 1 == self.slots.len();
+        let phase_ok = ph == phase::STEP || (recorder && ph == phase::STOP);
+        if self.on_crash != OnCrash::Restart || !phase_ok {
             return Err(cause);
         }
         let seen = unix_ns();
@@ -233,7 +237,18 @@ impl Scheduler {
         slot.binding.epoch = new.epoch;
         slot.binding.pid = new.pid;
         self.watch.bind(d, new.pid);
-        if !self.flow.acked(d, k, false) {
+        if recorder {
+            // It records the completed steps it finds; the stop is its own tick.
+            if ph == phase::STOP {
+                send_tick(&slot.ticks, k, phase::STOP, new.epoch).map_err(|e| {
+                    Fault::new(&slot.binding.role, k, FaultKind::Transport(e.to_string()))
+                })?;
+                self.flow.sent_tick(d);
+            }
+            slot.bell.ring().map_err(|e| {
+                Fault::new(&slot.binding.role, k, FaultKind::Transport(e.to_string()))
+            })?;
+        } else if !self.flow.acked(d, k, false) {
             // Step k is released already: binding the lane lets the replacement run it.
             self.flow.bind(d, new.epoch, slot.owing_shadow());
             slot.bell.ring().map_err(|e| {

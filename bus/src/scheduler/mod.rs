@@ -237,6 +237,7 @@ impl Scheduler {
                 return Err(Fault::new(SCHEDULER, k, FaultKind::Interrupted));
             }
             self.rebind_at_boundary(k)?;
+            self.recover_dead_recorder(k)?;
             self.remove_stale();
             self.wait_for_recorder(k)?;
             // The participants release the steps of the window themselves (see
@@ -250,8 +251,61 @@ impl Scheduler {
             k = boundary;
         }
         self.stepping_time = stepping.elapsed();
-        self.tick_and_wait(&all, self.n_steps, phase::STOP, self.stage_timeout)?;
+        self.stop_all(&all)?;
         Ok(self.n_steps)
+    }
+
+    /// The stop of every role; a recorder that dies or hangs meanwhile is replaced (policy
+    /// `restart`) and its replacement stops the record.
+    fn stop_all(&mut self, all: &[usize]) -> Result<(), Fault> {
+        let k = self.n_steps;
+        self.send_ticks(all, k, phase::STOP)?;
+        loop {
+            match self.wait_acks(all, k, phase::STOP, self.stage_timeout, false) {
+                Err(f) if self.recorder_restartable(&f) => {
+                    let f = self.end_if_hung(f);
+                    self.recover(self.slots.len() - 1, k, phase::STOP, f)?;
+                }
+                other => return other,
+            }
+        }
+    }
+
+    /// At a boundary: a recorder whose death the watch reported while no wait looked (it is
+    /// outside the step barrier) is replaced now (policy `restart`), else the run stops.
+    fn recover_dead_recorder(&mut self, k: u64) -> Result<(), Fault> {
+        let rec = self.slots.len() - 1;
+        match self.watch.dead() {
+            Some((i, pid)) if i == rec && pid == self.slots[rec].binding.pid => {
+                let f = Fault::new(
+                    RECORDER,
+                    k,
+                    FaultKind::Dead(format!("its iceoryx2 node is dead; pid {pid}")),
+                );
+                if self.on_crash == OnCrash::Restart {
+                    self.recover(rec, k, phase::STEP, f)
+                } else {
+                    Err(f)
+                }
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// True if `f` is the recorder's death or missed deadline and the run restarts.
+    fn recorder_restartable(&self, f: &Fault) -> bool {
+        f.role == RECORDER
+            && self.on_crash == OnCrash::Restart
+            && matches!(f.kind, FaultKind::Dead(_) | FaultKind::Deadline { .. })
+    }
+
+    /// A missed deadline's process is ended (see [`Scheduler::end_hung`]); a death stays.
+    fn end_if_hung(&mut self, f: Fault) -> Fault {
+        if matches!(f.kind, FaultKind::Deadline { .. }) {
+            self.end_hung(f)
+        } else {
+            f
+        }
     }
 
     /// Waits for every role's hello, repeating the hello tick until each answers.
@@ -472,20 +526,17 @@ impl Scheduler {
                         None => return Err(f),
                     }
                 }
+                // The recorder died or hung: its replacement records from its last step.
+                Err(f) if self.recorder_restartable(&f) => {
+                    let f = self.end_if_hung(f);
+                    self.recover(rec, due, phase::STEP, f)?;
+                    let slot = &mut self.slots[rec];
+                    slot.done = false;
+                    slot.counted = false;
+                }
                 other => return other,
             }
         }
-    }
-
-    fn tick_and_wait(
-        &mut self,
-        ids: &[usize],
-        k: u64,
-        ph: u32,
-        timeout: Duration,
-    ) -> Result<(), Fault> {
-        self.send_ticks(ids, k, ph)?;
-        self.wait_acks(ids, k, ph, timeout, false)
     }
 
     fn send_ticks(&mut self, ids: &[usize], k: u64, ph: u32) -> Result<(), Fault> {
@@ -501,6 +552,7 @@ impl Scheduler {
                 .count();
             self.countdown.arm((ids.len() + shadows) as u32);
         }
+        let n_slots = self.slots.len();
         for &i in ids {
             let slot = &mut self.slots[i];
             slot.done = false;
@@ -513,7 +565,9 @@ impl Scheduler {
                 self.flow.bind(i, slot.binding.epoch, slot.owing_shadow());
                 continue;
             }
-            let epoch = if ph == phase::STOP {
+            // The recorder's stop is its bound process's alone: a replacement not bound yet
+            // (its predecessor's death not dealt with) waits for its own.
+            let epoch = if ph == phase::STOP && i + 1 != n_slots {
                 ALL_EPOCHS
             } else {
                 slot.binding.epoch
