@@ -822,4 +822,93 @@ mod tests {
         let att = mcap::read::attachment(&bytes, &summary.attachment_indexes[0]).unwrap();
         assert_eq!(&att.data[..], b"[run]\n");
     }
+
+    fn head(opts: McapOptions) -> (McapWriter<Vec<u8>>, [u16; 2]) {
+        let mut w = McapWriter::new(Vec::new(), "ros2", "test", opts).unwrap();
+        w.add_metadata("run", &[("n", "3")]).unwrap();
+        let s = w
+            .add_schema("t/msg/A", "ros2msg", b"uint64 step\n")
+            .unwrap();
+        let a = w.add_channel(s, "a", "cdr", &[], 12).unwrap();
+        let b = w.add_channel(s, "b", "cdr", &[], 12).unwrap();
+        (w, [a, b])
+    }
+
+    fn put<W: Write>(w: &mut McapWriter<W>, ch: u16, k: u64) {
+        let buf = w.begin_message(ch, k as u32, k * 10, k * 10, 12);
+        buf[4..].copy_from_slice(&k.to_le_bytes());
+        w.commit_message().unwrap();
+    }
+
+    /// A writer killed after any message (its buffered bytes lost, nothing flushed but what
+    /// a written chunk flushed) is continued from the file and its journal: the file ends
+    /// byte-identical to the undisturbed one's.
+    #[test]
+    fn a_killed_writer_is_continued_from_its_journal_byte_for_byte() {
+        let opts = McapOptions {
+            chunk_size: 1024,
+            zstd_level: 1,
+            max_message: 64,
+            expected_bytes: 0,
+        };
+        // A message is 39 bytes: a chunk closes after every 27th.
+        let n = 400u64;
+        let (w, [a, b]) = head(opts);
+        let mut w = w.start_on(Vec::new()).unwrap();
+        for k in 0..n {
+            put(&mut w, a, k);
+            put(&mut w, b, k);
+        }
+        w.finish().unwrap();
+        let want = w.get_mut().clone();
+        let dir = std::env::temp_dir().join(format!("lsmcapresume{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (file, journal) = (dir.join("r.mcap"), dir.join("r.journal"));
+        let capacity = opts.chunk_size + MESSAGE_OVERHEAD + opts.max_message;
+        for kill_after in [0, 1, 26, 27, 28, 53, 54, 55, 250, 2 * n - 1] {
+            let _ = std::fs::remove_file(&journal);
+            let (w, _) = head(opts);
+            let sink = std::io::BufWriter::new(std::fs::File::create(&file).unwrap());
+            let mut w = w.start_on(sink).unwrap();
+            w.journal_to(Journal::create(&journal, capacity).unwrap())
+                .unwrap();
+            for m in 0..kill_after {
+                put(&mut w, [a, b][(m % 2) as usize], m / 2);
+            }
+            // The kill: the buffered bytes go with the process.
+            std::mem::forget(w);
+            let j = Journal::open(&journal, capacity).unwrap();
+            let len = j.state().0 as usize;
+            let mut bytes = std::fs::read(&file).unwrap();
+            assert!(bytes.len() >= len);
+            bytes.truncate(len);
+            let mut f = std::fs::OpenOptions::new().write(true).open(&file).unwrap();
+            f.set_len(len as u64).unwrap();
+            std::io::Seek::seek(&mut f, std::io::SeekFrom::End(0)).unwrap();
+            let (w, _) = head(opts);
+            let mut w = w.resume_on(std::io::BufWriter::new(f), &bytes, j).unwrap();
+            let (done, last) = w.committed();
+            assert_eq!(done, kill_after, "every committed message is kept");
+            assert_eq!(
+                last,
+                kill_after.checked_sub(1).map(|m| [a, b][(m % 2) as usize])
+            );
+            for m in kill_after..2 * n {
+                put(&mut w, [a, b][(m % 2) as usize], m / 2);
+            }
+            w.finish().unwrap();
+            drop(w);
+            assert!(
+                std::fs::read(&file).unwrap() == want,
+                "killed after {kill_after} messages: the continued file differs"
+            );
+        }
+        // Another head (another scenario) is refused.
+        let j = Journal::open(&journal, capacity).unwrap();
+        let mut w = McapWriter::new(Vec::new(), "ros2", "other", opts).unwrap();
+        w.add_metadata("run", &[("n", "4")]).unwrap();
+        let err = w.resume_on(Vec::new(), &want, j).err().unwrap();
+        assert!(err.contains("differ from this run's"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
