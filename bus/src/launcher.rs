@@ -386,6 +386,15 @@ fn run_processes(
     opts: &RunOptions,
 ) -> anyhow::Result<u64> {
     let exe = std::env::current_exe().context("finding this binary")?;
+    // What a replacement runs: the scenario and data as loaded now, this build.
+    let pinned = crate::pinned::pin_inputs(&opts.scenario, out)?;
+    let exe_hash = crate::pinned::ExeHash::start(
+        &exe,
+        Some(
+            out.join(crate::pinned::PINNED_DIR)
+                .join(crate::pinned::EXE_HASH_FILE),
+        ),
+    );
     let mut common: Vec<OsString> = vec![
         "--prefix".into(),
         isolation.prefix.clone().into(),
@@ -468,11 +477,12 @@ fn run_processes(
     }
     let mut supervisor = Supervisor::new(
         spawner,
-        opts.scenario.clone(),
+        pinned.scenario,
         out.to_path_buf(),
         scenario.run.on_crash == OnCrash::Restart,
         scenario.stages.iter().flatten().cloned().collect(),
     );
+    supervisor.pin_exe(exe_hash);
     let mut view = ProgressView::new(scenario.run.n_steps);
     let ns = app.namespace.as_str();
     let watch = SchedulerWatch::new(

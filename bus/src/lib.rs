@@ -47,6 +47,7 @@ pub mod mailbox;
 pub mod names;
 pub mod participant;
 pub mod pin;
+pub mod pinned;
 pub mod ports;
 pub mod process;
 pub mod progress;

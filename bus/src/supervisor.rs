@@ -13,6 +13,7 @@
 //! until it says hello (see `scheduler.rs`). The recorder is restarted the same way (its
 //! replacement continues the record, see [`crate::recorder`]); it is never swapped.
 
+use crate::pinned::ExeHash;
 use crate::registry::RECORDER;
 use crate::scheduler::{read_events, EventKind};
 use crate::spawn::{role_exec, role_params, RoleProcess, Spawner};
@@ -97,6 +98,8 @@ pub struct Supervisor {
     pub spawned: Vec<Spawned>,
     /// Recent deaths per role (when, how), for the restart budget.
     deaths: BTreeMap<String, Vec<(Instant, String)>>,
+    /// The run's binary as it started: a replacement from a changed one is refused.
+    exe_hash: Option<ExeHash>,
 }
 
 /// Restarts a role may have within [`RESTART_WINDOW`].
@@ -126,6 +129,21 @@ impl Supervisor {
             last_poll: Instant::now(),
             spawned: Vec::new(),
             deaths: BTreeMap::new(),
+            exe_hash: None,
+        }
+    }
+
+    /// Refuses, from now on, a replacement or a swap without `--exe` whose binary is not
+    /// the build the run started with.
+    pub(crate) fn pin_exe(&mut self, hash: ExeHash) {
+        self.exe_hash = Some(hash);
+    }
+
+    /// Ok if a process started from `exe` (None: the run's binary) runs the run's build.
+    fn check_exe(&mut self, exe: Option<&Path>) -> Result<(), String> {
+        match (&mut self.exe_hash, exe) {
+            (Some(h), None) => h.check(),
+            _ => Ok(()),
         }
     }
 
@@ -136,6 +154,14 @@ impl Supervisor {
             .iter()
             .find(|s| s.pid == pid)
             .map_or_else(|| self.scenario.clone(), |s| s.scenario.clone())
+    }
+
+    /// The binary the process `pid` was started from, if not the run's.
+    fn exe_of(&self, pid: u64) -> Option<PathBuf> {
+        self.spawned
+            .iter()
+            .find(|s| s.pid == pid)
+            .and_then(|s| s.exe.clone())
     }
 
     fn spawn(
@@ -249,6 +275,15 @@ impl Supervisor {
                             req.exe.clone(),
                         ),
                     };
+                    if let Err(why) = self.check_exe(exe.as_deref()) {
+                        let answer = SwapSpawned {
+                            pid: 0,
+                            epoch: 0,
+                            error: Some(format!("refused: {why}")),
+                        };
+                        Self::answer(&dir, id, &path, &answer);
+                        continue;
+                    }
                     match self.spawn(&req.role, exe.as_deref(), scenario, reason) {
                         Ok((child, epoch)) => {
                             let pid = u64::from(child.id());
@@ -323,8 +358,14 @@ impl Supervisor {
                 seen.join("; ")
             )));
         }
+        // The replacement runs what its predecessor ran: its scenario (the run's pinned copy)
+        // and its binary, if that is still the build the run started with.
         let scenario = self.scenario_of(pid);
-        self.spawn(role, None, scenario, "restart")
+        let exe = self.exe_of(pid);
+        if let Err(why) = self.check_exe(exe.as_deref()) {
+            return Death::Fatal(Some(format!("`{role}` not restarted: {why}")));
+        }
+        self.spawn(role, exe.as_deref(), scenario, "restart")
             .map_or(Death::Fatal(None), |(child, _)| Death::Restarted(child))
     }
 }

@@ -52,6 +52,14 @@ impl LiveRun {
         }
     }
 
+    /// A run started otherwise (another binary), writing to `out`.
+    pub fn attach(child: Child, out: &Path) -> Self {
+        Self {
+            child,
+            out: out.to_path_buf(),
+        }
+    }
+
     /// Waits until the scheduler has begun step `k` (progress file, 100 ms resolution).
     pub fn wait_step(&self, k: u64) -> u64 {
         let end = Instant::now() + Duration::from_secs(60);
