@@ -388,6 +388,10 @@ fn run_processes(
     let exe = std::env::current_exe().context("finding this binary")?;
     // What a replacement runs: the scenario and data as loaded now, this build.
     let pinned = crate::pinned::pin_inputs(&opts.scenario, out)?;
+    // Swap requests come only from the run's user, through an owner-only directory.
+    let requests = crate::supervisor::requests_dir(out);
+    crate::trust::create_private_dir(&requests)
+        .with_context(|| format!("creating {}", requests.display()))?;
     let exe_hash = crate::pinned::ExeHash::start(
         &exe,
         Some(

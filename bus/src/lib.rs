@@ -68,6 +68,7 @@ pub(crate) mod supervisor;
 #[cfg(test)]
 mod testkit;
 pub mod topic;
+pub mod trust;
 pub mod wait;
 pub mod words;
 

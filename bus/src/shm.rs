@@ -33,6 +33,16 @@ pub enum ShmError {
         /// This build's version.
         ours: u32,
     },
+    /// The object exists and is not this user's alone (another user made or opened it up).
+    #[error("{name:?} is owned by uid {uid} with mode {mode:o}; the run's objects are its user's alone (0600)")]
+    NotOurs {
+        /// Object name.
+        name: String,
+        /// Its owner.
+        uid: u32,
+        /// Its mode.
+        mode: u32,
+    },
     /// `mmap` failed.
     #[error("mmap {name:?}: {source}")]
     Map {
@@ -45,7 +55,9 @@ pub enum ShmError {
 
 /// Opens (or creates, zero-filled) the POSIX shared-memory object `name` (`/<prefix>...`),
 /// grows it to `size` bytes (idempotent: every opener does it) and maps it shared,
-/// read-write, owner-only. The step segment and the per-topic mailboxes both use it.
+/// read-write, owner-only. The step segment and the per-topic mailboxes both use it. It is
+/// created with `O_EXCL` (0600); one that exists already is used only if it is this user's
+/// and owner-only ([`ShmError::NotOurs`]: nobody else planted or opened it up).
 pub fn map_named_shm(name: &str, size: usize) -> Result<*mut u8, ShmError> {
     let cname = std::ffi::CString::new(name).map_err(|_| ShmError::BadName(name.to_string()))?;
     let os = |f: fn(String, std::io::Error) -> ShmError| {
@@ -53,7 +65,28 @@ pub fn map_named_shm(name: &str, size: usize) -> Result<*mut u8, ShmError> {
     };
     // SAFETY: plain POSIX shared memory calls on a name of this run; results are checked.
     unsafe {
-        let fd = libc::shm_open(cname.as_ptr(), libc::O_CREAT | libc::O_RDWR, 0o600);
+        let mut fd = libc::shm_open(
+            cname.as_ptr(),
+            libc::O_CREAT | libc::O_EXCL | libc::O_RDWR,
+            0o600,
+        );
+        if fd < 0 && std::io::Error::last_os_error().raw_os_error() == Some(libc::EEXIST) {
+            fd = libc::shm_open(cname.as_ptr(), libc::O_RDWR, 0);
+            if fd >= 0 {
+                let mut st: libc::stat = core::mem::zeroed();
+                let theirs = libc::fstat(fd, &raw mut st) != 0
+                    || st.st_uid != libc::geteuid()
+                    || st.st_mode & 0o077 != 0;
+                if theirs {
+                    libc::close(fd);
+                    return Err(ShmError::NotOurs {
+                        name: name.to_string(),
+                        uid: st.st_uid,
+                        mode: st.st_mode & 0o7777,
+                    });
+                }
+            }
+        }
         if fd < 0 {
             return Err(os(|name, source| ShmError::Open { name, source }));
         }
@@ -75,5 +108,24 @@ pub fn map_named_shm(name: &str, size: usize) -> Result<*mut u8, ShmError> {
             return Err(os(|name, source| ShmError::Map { name, source }));
         }
         Ok(p.cast())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::os::unix::fs::PermissionsExt;
+
+    #[test]
+    fn an_object_opened_up_to_others_is_refused_naming_owner_and_mode() {
+        let name = format!("/lsshmtest{}_x", std::process::id());
+        assert!(!map_named_shm(&name, 4096).unwrap().is_null());
+        let again = map_named_shm(&name, 4096).expect("our own, owner-only: opened again");
+        assert!(!again.is_null());
+        let file = format!("/dev/shm{name}");
+        std::fs::set_permissions(&file, std::fs::Permissions::from_mode(0o666)).unwrap();
+        let err = map_named_shm(&name, 4096).unwrap_err().to_string();
+        assert!(err.contains("mode 666") && err.contains("0600"), "{err}");
+        std::fs::remove_file(&file).unwrap();
     }
 }

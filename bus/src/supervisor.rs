@@ -100,6 +100,8 @@ pub struct Supervisor {
     deaths: BTreeMap<String, Vec<(Instant, String)>>,
     /// The run's binary as it started: a replacement from a changed one is refused.
     exe_hash: Option<ExeHash>,
+    /// The requests directory was found not owner-only (said once).
+    refused_dir: bool,
 }
 
 /// Restarts a role may have within [`RESTART_WINDOW`].
@@ -130,6 +132,7 @@ impl Supervisor {
             spawned: Vec::new(),
             deaths: BTreeMap::new(),
             exe_hash: None,
+            refused_dir: false,
         }
     }
 
@@ -214,6 +217,13 @@ impl Supervisor {
         let Ok(entries) = std::fs::read_dir(&dir) else {
             return started;
         };
+        if let Err(why) = crate::trust::check_requests_dir(&dir) {
+            if !self.refused_dir {
+                eprintln!("swap requests are not read: {why}");
+                self.refused_dir = true;
+            }
+            return started;
+        }
         let mut names: Vec<String> = entries
             .flatten()
             .map(|e| e.file_name().to_string_lossy().into_owned())
@@ -223,8 +233,9 @@ impl Supervisor {
         for name in names {
             let path = dir.join(&name);
             let id = name.trim_end_matches(".request.json");
-            let answer = match std::fs::read_to_string(&path)
-                .map_err(|e| e.to_string())
+            let answer = match crate::trust::check_request_file(&path)
+                .map_err(|e| format!("refused: {e}"))
+                .and_then(|()| std::fs::read_to_string(&path).map_err(|e| e.to_string()))
                 .and_then(|t| serde_json::from_str::<SwapRequest>(&t).map_err(|e| e.to_string()))
             {
                 Err(e) => SwapSpawned {
@@ -275,7 +286,8 @@ impl Supervisor {
                             req.exe.clone(),
                         ),
                     };
-                    if let Err(why) = self.check_exe(exe.as_deref()) {
+                    let trusted = exe.as_deref().map_or(Ok(()), crate::trust::check_exe);
+                    if let Err(why) = trusted.and_then(|()| self.check_exe(exe.as_deref())) {
                         let answer = SwapSpawned {
                             pid: 0,
                             epoch: 0,

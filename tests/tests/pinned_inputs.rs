@@ -87,3 +87,31 @@ fn a_binary_rebuilt_mid_run_is_not_restarted_and_the_run_says_why() {
         "{err}"
     );
 }
+
+/// A swap's `--exe` that others may write is refused (someone else could change what it
+/// runs), naming the file and its mode; the run goes on undisturbed.
+#[test]
+fn a_swap_to_a_binary_others_may_write_is_refused_and_the_run_goes_on() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("trust-exe");
+    let exe = dir.join("shared-app");
+    std::fs::copy(EXE, &exe).unwrap();
+    std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o777)).unwrap();
+    let path = write_scenario(&dir, "s", &scenario("block", "stop"));
+    let live = LiveRun::start_with(&path, &dir.join("run"), 40.0, &["--pace", "20"]);
+    live.wait_step(300);
+    let requests = live.out.join("requests");
+    let mode = std::fs::metadata(&requests).unwrap().permissions().mode();
+    assert_eq!(mode & 0o777, 0o700, "the requests directory is owner-only");
+    let o = swap_support::swap(&live.out, "controller", &["--exe", exe.to_str().unwrap()]);
+    let said = format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    assert!(!o.status.success(), "{said}");
+    assert!(
+        said.contains("has mode 777") && said.contains("write it"),
+        "{said}"
+    );
+    let out = live.out.clone();
+    let o = live.finish();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(events(&out).is_empty(), "nothing was swapped");
+}

@@ -189,7 +189,8 @@ pub fn run(app: &App, args: &SwapArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let dir = requests_dir(&run);
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    crate::trust::create_private_dir(&dir)
+        .with_context(|| format!("creating {}", dir.display()))?;
     let id = format!(
         "{:020}-{}",
         std::time::SystemTime::now()

@@ -113,6 +113,7 @@ impl Scheduler {
         let config = isolation.config()?;
         let names = isolation.namespace.clone();
         let node = ports::create_node::<ipc::Service>(SCHEDULER, &config)?;
+        crate::trust::tighten_global_mgmt(&isolation.prefix);
         let wait = scenario.run.wait;
         let mut slots = Vec::new();
         let mut stages = Vec::new();
