@@ -145,3 +145,35 @@ fn without_restart_a_dead_recorder_stops_the_run() {
     assert!(err.contains("recorder"), "{err}");
     assert!(events(&out).is_empty());
 }
+
+/// A stopped recorder (SIGSTOP: the run waits for it at its lag bound) misses its deadline:
+/// it is ended and replaced like a dead one, and the record is the undisturbed run's.
+#[test]
+fn a_hung_recorder_is_ended_and_replaced_and_the_record_is_byte_identical() {
+    let dir = scratch("recorder-hang");
+    let text = scenario("block", "restart").replace(
+        "stage_timeout_s = 5.0",
+        "stage_timeout_s = 1.0\nconnect_timeout_s = 2.0",
+    );
+    let path = write_scenario(&dir, "s", &text);
+    let base = baseline(&dir, &path);
+    let live = LiveRun::start_with(&path, &dir.join("hang"), 40.0, &["--pace", "20"]);
+    live.wait_step(900);
+    let victim = live.pid("recorder");
+    // SAFETY: signalling a process of the run we started.
+    assert_eq!(
+        unsafe { libc::kill(victim as libc::pid_t, libc::SIGSTOP) },
+        0
+    );
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("missed the stage deadline"), "{err}");
+    assert_one_recorder_restart(&out);
+    assert_eq!(
+        differences(&read_record(&out), &read_record(&base)),
+        vec![],
+        "the record differs"
+    );
+}
