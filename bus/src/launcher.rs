@@ -394,6 +394,19 @@ fn run_processes(
     opts: &RunOptions,
 ) -> anyhow::Result<u64> {
     let exe = std::env::current_exe().context("finding this binary")?;
+    // What a replacement runs: the scenario and data as loaded now, this build.
+    let pinned = crate::pinned::pin_inputs(&opts.scenario, out)?;
+    // Swap requests come only from the run's user, through an owner-only directory.
+    let requests = crate::supervisor::requests_dir(out);
+    crate::trust::create_private_dir(&requests)
+        .with_context(|| format!("creating {}", requests.display()))?;
+    let exe_hash = crate::pinned::ExeHash::start(
+        &exe,
+        Some(
+            out.join(crate::pinned::PINNED_DIR)
+                .join(crate::pinned::EXE_HASH_FILE),
+        ),
+    );
     let mut common: Vec<OsString> = vec![
         "--prefix".into(),
         isolation.prefix.clone().into(),
@@ -477,11 +490,12 @@ fn run_processes(
     }
     let mut supervisor = Supervisor::new(
         spawner,
-        opts.scenario.clone(),
+        pinned.scenario,
         out.to_path_buf(),
         scenario.run.on_crash == OnCrash::Restart,
         scenario.stages.iter().flatten().cloned().collect(),
     );
+    supervisor.pin_exe(exe_hash);
     let mut view = ProgressView::new(scenario.run.n_steps);
     let ns = app.namespace.as_str();
     let watch = SchedulerWatch::new(

@@ -47,6 +47,7 @@ pub mod mailbox;
 pub mod names;
 pub mod participant;
 pub mod pin;
+pub mod pinned;
 pub mod ports;
 pub mod process;
 pub mod progress;
@@ -67,6 +68,7 @@ pub(crate) mod supervisor;
 #[cfg(test)]
 mod testkit;
 pub mod topic;
+pub mod trust;
 pub mod wait;
 pub mod words;
 

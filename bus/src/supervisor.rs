@@ -10,8 +10,11 @@
 //!
 //! Crash restart (`[run] on_crash = "restart"`): when the bound process of a role dies, the
 //! launcher spawns a replacement of the next epoch at once; the scheduler holds the step
-//! until it says hello (see `scheduler.rs`).
+//! until it says hello (see `scheduler.rs`). The recorder is restarted the same way (its
+//! replacement continues the record, see [`crate::recorder`]); it is never swapped.
 
+use crate::pinned::ExeHash;
+use crate::registry::RECORDER;
 use crate::scheduler::{read_events, EventKind};
 use crate::spawn::{role_exec, role_params, RoleProcess, Spawner};
 use serde::{Deserialize, Serialize};
@@ -95,6 +98,10 @@ pub struct Supervisor {
     pub spawned: Vec<Spawned>,
     /// Recent deaths per role (when, how), for the restart budget.
     deaths: BTreeMap<String, Vec<(Instant, String)>>,
+    /// The run's binary as it started: a replacement from a changed one is refused.
+    exe_hash: Option<ExeHash>,
+    /// The requests directory was found not owner-only (said once).
+    refused_dir: bool,
 }
 
 /// Restarts a role may have within [`RESTART_WINDOW`].
@@ -124,6 +131,22 @@ impl Supervisor {
             last_poll: Instant::now(),
             spawned: Vec::new(),
             deaths: BTreeMap::new(),
+            exe_hash: None,
+            refused_dir: false,
+        }
+    }
+
+    /// Refuses, from now on, a replacement or a swap without `--exe` whose binary is not
+    /// the build the run started with.
+    pub(crate) fn pin_exe(&mut self, hash: ExeHash) {
+        self.exe_hash = Some(hash);
+    }
+
+    /// Ok if a process started from `exe` (None: the run's binary) runs the run's build.
+    fn check_exe(&mut self, exe: Option<&Path>) -> Result<(), String> {
+        match (&mut self.exe_hash, exe) {
+            (Some(h), None) => h.check(),
+            _ => Ok(()),
         }
     }
 
@@ -134,6 +157,14 @@ impl Supervisor {
             .iter()
             .find(|s| s.pid == pid)
             .map_or_else(|| self.scenario.clone(), |s| s.scenario.clone())
+    }
+
+    /// The binary the process `pid` was started from, if not the run's.
+    fn exe_of(&self, pid: u64) -> Option<PathBuf> {
+        self.spawned
+            .iter()
+            .find(|s| s.pid == pid)
+            .and_then(|s| s.exe.clone())
     }
 
     fn spawn(
@@ -186,6 +217,13 @@ impl Supervisor {
         let Ok(entries) = std::fs::read_dir(&dir) else {
             return started;
         };
+        if let Err(why) = crate::trust::check_requests_dir(&dir) {
+            if !self.refused_dir {
+                eprintln!("swap requests are not read: {why}");
+                self.refused_dir = true;
+            }
+            return started;
+        }
         let mut names: Vec<String> = entries
             .flatten()
             .map(|e| e.file_name().to_string_lossy().into_owned())
@@ -195,8 +233,9 @@ impl Supervisor {
         for name in names {
             let path = dir.join(&name);
             let id = name.trim_end_matches(".request.json");
-            let answer = match std::fs::read_to_string(&path)
-                .map_err(|e| e.to_string())
+            let answer = match crate::trust::check_request_file(&path)
+                .map_err(|e| format!("refused: {e}"))
+                .and_then(|()| std::fs::read_to_string(&path).map_err(|e| e.to_string()))
                 .and_then(|t| serde_json::from_str::<SwapRequest>(&t).map_err(|e| e.to_string()))
             {
                 Err(e) => SwapSpawned {
@@ -247,6 +286,16 @@ impl Supervisor {
                             req.exe.clone(),
                         ),
                     };
+                    let trusted = exe.as_deref().map_or(Ok(()), crate::trust::check_exe);
+                    if let Err(why) = trusted.and_then(|()| self.check_exe(exe.as_deref())) {
+                        let answer = SwapSpawned {
+                            pid: 0,
+                            epoch: 0,
+                            error: Some(format!("refused: {why}")),
+                        };
+                        Self::answer(&dir, id, &path, &answer);
+                        continue;
+                    }
                     match self.spawn(&req.role, exe.as_deref(), scenario, reason) {
                         Ok((child, epoch)) => {
                             let pid = u64::from(child.id());
@@ -301,8 +350,9 @@ impl Supervisor {
         if !bound {
             return Death::Harmless;
         }
+        // The recorder is restarted too: its replacement continues the record.
         if !self.restart
-            || !self.restartable.iter().any(|r| r == role)
+            || !(role == RECORDER || self.restartable.iter().any(|r| r == role))
             || matches!(code, Some(2 | 3))
         {
             return Death::Fatal(None);
@@ -320,8 +370,14 @@ impl Supervisor {
                 seen.join("; ")
             )));
         }
+        // The replacement runs what its predecessor ran: its scenario (the run's pinned copy)
+        // and its binary, if that is still the build the run started with.
         let scenario = self.scenario_of(pid);
-        self.spawn(role, None, scenario, "restart")
+        let exe = self.exe_of(pid);
+        if let Err(why) = self.check_exe(exe.as_deref()) {
+            return Death::Fatal(Some(format!("`{role}` not restarted: {why}")));
+        }
+        self.spawn(role, exe.as_deref(), scenario, "restart")
             .map_or(Death::Fatal(None), |(child, _)| Death::Restarted(child))
     }
 }
