@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# End-to-end benchmark (issue 6, Show 4): wall time and steps/s of the paper's default
-# scenario (tanker case 1, allocation case 1, 400 s = 40 000 steps, 8 processes) for each
-# wait strategy, unpinned and with two pinnings, and in-process; writes bench/results/e2e.md.
+# End-to-end benchmark (issues 6 and 15): wall time and steps/s of the paper's default
+# scenario (tanker case 1, allocation case 1, 450 s = 45 000 steps, 8 processes) with the
+# default wait (`auto`), for each wait strategy unpinned and with two pinnings, and
+# in-process; and the wall time of a 5-step run (start and teardown) for each; writes
+# bench/results/e2e.md.
 #
 # Pinnings for 2 CPUs and 8 processes (scenario `[run] pinning`, role -> CPU):
 #   core0  every process on CPU 0 (a hand-off is a same-core wake-up, the cheapest one here)
@@ -15,7 +17,8 @@
 # "CPU" = user + sys of the launcher and every process it waited for (GNU time).
 # Median of $REPS runs each.
 #
-# Usage: scripts/bench-e2e.sh       (env: OUT=dir, REPS=3, T_END=seconds to shorten the run)
+# Usage: scripts/bench-e2e.sh       (env: OUT=dir, REPS=3, T_END=seconds to shorten the run;
+#                                    with the default OUT it rewrites README.md's e2e block)
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -81,6 +84,7 @@ measure() {
     : >"$WORK/runs"
     config in-process --in-process
     config in-process-core0 --in-process --scenario "$(scenario core0)"
+    config default
     local wait pin
     for wait in futex block hybrid spin; do
         for pin in unpinned core0 split; do
@@ -91,12 +95,12 @@ measure() {
 
 render() {
     local steps
-    steps=$(awk -v t="${T_END:-400}" 'BEGIN { printf "%d", t / 0.01 + 0.5 }')
+    steps=$(awk -v t="${T_END:-450}" 'BEGIN { printf "%d", t / 0.01 + 0.5 }')
     echo "# End-to-end: the paper's default scenario"
     echo
     echo "Measured $(date -u +%Y-%m-%dT%H:%MZ) at git $(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- services schema models && echo "" || echo "+uncommitted")" \
         "on $(nproc) vCPU ($(uname -r)), load average $LOAD_START at the start, $(cut -d' ' -f1-3 /proc/loadavg) at the end."
-    echo "Tanker case 1, allocation 1, ${T_END:-400} s = $steps steps, release build, median of $REPS runs," \
+    echo "Tanker case 1, allocation 1, ${T_END:-450} s = $steps steps, release build, median of $REPS runs," \
         "\`refuel run --no-figures\`. Reproduce: \`scripts/bench-e2e.sh\`."
     echo "sim = start to the \"refuel run: N steps\" line (spawn, connect, steps, teardown);"
     echo "stepping = the scheduler's stepping phase; total = to exit (with summary.md);"
@@ -104,7 +108,7 @@ render() {
     echo
     echo "| configuration | sim s | steps/s (sim) | x real time | sim / in-process | stepping s | total s | CPU s |"
     echo "|---|---:|---:|---:|---:|---:|---:|---:|"
-    sort -t$'\t' -k1,1 -s "$WORK/runs" | awk -F'\t' -v steps="$steps" -v tend="${T_END:-400}" '
+    sort -t$'\t' -k1,1 -s "$WORK/runs" | awk -F'\t' -v steps="$steps" -v tend="${T_END:-450}" '
         function median(a, n,   i, j, t) {
             for (i = 2; i <= n; i++) for (j = i; j > 1 && a[j-1] > a[j]; j--) { t = a[j]; a[j] = a[j-1]; a[j-1] = t }
             return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2
@@ -118,7 +122,7 @@ render() {
                 ms[l] = median(a, n[l]); mt[l] = median(b, n[l]); mc[l] = median(d, n[l])
                 mst[l] = (c[1] == "-") ? "-" : sprintf("%.2f", median(c, n[l]))
             }
-            split("in-process in-process-core0 futex-unpinned futex-core0 futex-split block-unpinned block-core0 block-split hybrid-unpinned hybrid-core0 hybrid-split spin-unpinned spin-core0 spin-split", want, " ")
+            split("in-process in-process-core0 default futex-unpinned futex-core0 futex-split block-unpinned block-core0 block-split hybrid-unpinned hybrid-core0 hybrid-split spin-unpinned spin-core0 spin-split", want, " ")
             for (i = 1; i in want; i++) {
                 l = want[i]
                 if (!(l in ms)) continue
@@ -128,14 +132,60 @@ render() {
         }'
 }
 
+# short: the wall time of a 5-step run (spawn, connect, 5 steps, teardown, summary) with the
+# default wait and each strategy, median of $REPS; appends "label total_s" to $WORK/short.
+short() {
+    : >"$WORK/short"
+    local label i t0 t1 dir=$WORK/short-run
+    for label in default futex block hybrid spin in-process; do
+        local args=()
+        case $label in default) ;; in-process) args=(--in-process) ;; *) args=(--wait "$label") ;; esac
+        for ((i = 0; i < REPS; i++)); do
+            rm -rf "$dir"
+            t0=$(now_ns)
+            "$BIN" run --no-figures --out "$dir" --t-end 0.05 "${args[@]}" >/dev/null 2>"$WORK/stderr" ||
+                { cat "$WORK/stderr" >&2; return 1; }
+            t1=$(now_ns)
+            [[ $label == default ]] && sed -n 's/^ *"wait_origin": "\(.*\)",*$/\1/p' "$dir/manifest.json" >"$WORK/origin"
+            awk -v l="$label" -v a="$t0" -v b="$t1" 'BEGIN { printf "%s\t%.4f\n", l, (b - a) / 1e9 }' >>"$WORK/short"
+        done
+    done
+}
+
+render_short() {
+    echo
+    echo "## Start and teardown: a 5-step run"
+    echo
+    echo "\`refuel run --no-figures --t-end 0.05\` start to exit, median of $REPS (the default wait here: $(cat "$WORK/origin"))."
+    echo
+    echo "| wait | wall s |"
+    echo "|---|---:|"
+    awk -F'\t' '
+        { n[$1]++; v[$1, n[$1]] = $2; if (!($1 in seen)) { seen[$1] = 1; order[++m] = $1 } }
+        END {
+            for (i = 1; i <= m; i++) {
+                l = order[i]
+                for (j = 1; j <= n[l]; j++) a[j] = v[l, j]
+                for (x = 2; x <= n[l]; x++) for (y = x; y > 1 && a[y-1] > a[y]; y--) { t = a[y]; a[y] = a[y-1]; a[y-1] = t }
+                k = n[l]; med = k % 2 ? a[(k + 1) / 2] : (a[k / 2] + a[k / 2 + 1]) / 2
+                printf "| %s | %.3f |\n", l, med
+            }
+        }' "$WORK/short"
+}
+
 main() {
     build
     LOAD_START=$(cut -d" " -f1-3 /proc/loadavg)
     mkdir -p "$OUT"
     measure
+    short
     cp "$WORK/runs" "$OUT/e2e-runs.tsv"
-    render >"$OUT/e2e.md"
+    { render; render_short; } >"$OUT/e2e.md"
     cat "$OUT/e2e.md"
+    # README: the tables without the title.
+    if [[ $OUT == "$ROOT/bench/results" ]]; then
+        "$ROOT/scripts/splice.sh" e2e "$OUT/e2e.md" "$ROOT/README.md"
+    fi
 }
 
 main "$@"

@@ -88,7 +88,7 @@ fn the_default_wait_is_chosen_at_start_and_named() {
     let origin = m["wait_origin"].as_str().unwrap().to_string();
     let cpus = std::thread::available_parallelism().unwrap().get();
     // 6 roles, the scheduler and the recorder.
-    let want = if cpus >= 8 { "spin" } else { "futex" };
+    let want = if cpus >= 8 { "spin" } else { "hybrid" };
     assert_eq!(m["wait"], want, "{origin}");
     assert!(
         origin.starts_with(&format!("auto: 8 processes on {cpus} CPUs")),

@@ -4,12 +4,14 @@
 //!
 //! * A core per process, unpaced: `spin`. A hand-off is a cache line moving between cores,
 //!   nobody waits for a core.
-//! * Otherwise: `futex`. A waiter sleeps on its doorbell word and never holds a core another
-//!   process needs: with more processes than cores a spinning wait takes the core from the
-//!   process that has the work, the more so when anything else runs on the machine (8
-//!   processes on 2 vCPUs under a parallel build: futex 2.3 s, hybrid 2.8 s, spin 3.4 s,
-//!   block 4.9 s for the paper's 45 000 steps; `scripts/bench-e2e.sh` measures them on an
-//!   idle machine). A paced run waits most of its wall time between steps.
+//! * More processes than cores, unpaced: `hybrid`, a spin of at most `hybrid_spin_us` (50 us)
+//!   then a sleep on the futex word. A hand-off that lands within the spin costs no wake-up;
+//!   a longer wait gives the core away, so the spin holds a core another process needs for
+//!   50 us at most. On 2 vCPUs and 8 processes (`bench/results/e2e.md`, the paper's 45 000
+//!   steps) unbounded spinning is fastest on an idle machine and slowest under a parallel
+//!   build, a futex sleep the reverse, and across cores its wake-up varies 2x from run to
+//!   run; hybrid is close to the best in both.
+//! * Paced: `futex`. The processes wait most of their wall time between steps.
 //!
 //! The choice never changes a record: records are bit-identical across strategies.
 
@@ -63,8 +65,8 @@ pub fn choose(cpus: usize, processes: usize, paced: bool) -> AutoWait {
         (WaitStrategy::Spin, "a core per process: spin")
     } else {
         (
-            WaitStrategy::Futex,
-            "more processes than cores: sleep on the doorbell",
+            WaitStrategy::Hybrid,
+            "more processes than cores: spin 50 us at most, then sleep",
         )
     };
     AutoWait {
@@ -102,10 +104,10 @@ mod tests {
             "auto: 8 processes on 8 CPUs, a core per process: spin -> spin"
         );
         let a = choose(2, 8, false);
-        assert_eq!(a.strategy, WaitStrategy::Futex);
+        assert_eq!(a.strategy, WaitStrategy::Hybrid);
         assert_eq!(
             a.reason,
-            "auto: 8 processes on 2 CPUs, more processes than cores: sleep on the doorbell -> futex"
+            "auto: 8 processes on 2 CPUs, more processes than cores: spin 50 us at most, then sleep -> hybrid"
         );
     }
 
