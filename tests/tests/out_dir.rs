@@ -14,7 +14,10 @@ fn a_run_dir_is_not_reused_unless_forced_and_then_replaced_whole() {
     let first = run(EXE, &s, &out, &[]);
     assert!(first.status.success(), "{}", stderr(&first));
     let record = read_record(&out);
-    assert_eq!(record.len(), 3);
+    // The MCAP record and its CSV export, one file per topic.
+    let names: Vec<&str> = record.keys().map(String::as_str).collect();
+    let csv = names.iter().filter(|n| n.ends_with(".csv")).count();
+    assert!(csv == 3 && names.contains(&"run.mcap"), "{names:?}");
     std::fs::write(out.join("events.jsonl"), "{\"stale\": true}\n").unwrap();
     std::fs::write(out.join("record/stale.csv"), "step\n").unwrap();
 
@@ -27,7 +30,7 @@ fn a_run_dir_is_not_reused_unless_forced_and_then_replaced_whole() {
     );
     assert_eq!(
         read_record(&out).len(),
-        4,
+        record.len() + 1,
         "the refused run touched nothing"
     );
 
