@@ -83,6 +83,7 @@ pub enum NewtonError {
 
 /// Sweeps of the SVD of the Jacobian before the step is given up (nalgebra's `svd` has no
 /// limit and unwraps: on a Jacobian of infinities it panicked; `try_svd` returns `None`).
+/// Its tolerance is `svd`'s own (5 eps), so every trim is the same to the bit.
 const SVD_MAX_ITERATIONS: usize = 10_000;
 
 /// Solve `f(x) = 0` (square or over-determined) by Newton's method with a least-squares
@@ -111,7 +112,7 @@ pub fn newton_solve(
             return Err(NewtonError::NoStep(it));
         }
         let svd = jac
-            .try_svd(true, true, f64::EPSILON, SVD_MAX_ITERATIONS)
+            .try_svd(true, true, 5.0 * f64::EPSILON, SVD_MAX_ITERATIONS)
             .ok_or(NewtonError::NoStep(it))?;
         let dx = svd
             .solve(&(-&r), 1e-14)
