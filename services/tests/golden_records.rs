@@ -11,15 +11,15 @@ const EXE: &str = env!("CARGO_BIN_EXE_refuel");
 
 /// (case directory, SHA-256 of `record/*.csv` concatenated in file-name order, first 16 hex).
 const PINNED: [(&str, &str); 9] = [
-    ("paper-t1-a1", "50d27166c6b1387c"),
-    ("paper-t1-a2", "ed198a494e7f1952"),
-    ("paper-t1-a3", "9c1e7fdbff61e8ec"),
-    ("paper-t2-a1", "c580ae8bf9a9c21a"),
-    ("paper-t2-a2", "2985863ecdf271be"),
-    ("paper-t2-a3", "0ea2ad300f022c26"),
-    ("paper-t3-a1", "4714d0fc42a1e1a3"),
-    ("paper-t3-a2", "09f537f49f3dfdf7"),
-    ("paper-t3-a3", "5e4423b0dee93229"),
+    ("paper-t1-a1", "dafae1314666932f"),
+    ("paper-t1-a2", "3860fa81fef5c71e"),
+    ("paper-t1-a3", "d7f821553a0c700e"),
+    ("paper-t2-a1", "ca9916ceed73faaa"),
+    ("paper-t2-a2", "4690f2201ad1d022"),
+    ("paper-t2-a3", "660e833f8632206b"),
+    ("paper-t3-a1", "9e2178f6591f0ad3"),
+    ("paper-t3-a2", "14855b484a54caf3"),
+    ("paper-t3-a3", "1b6616c0be8511e8"),
 ];
 
 /// SHA-256 of the CSV files of `<run>/record/`, concatenated in file-name order.

@@ -2,23 +2,30 @@
 use nalgebra::Vector3;
 use refuel_wake::{Wake, WakeParams};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
-/// Counts allocations made by this test binary.
+/// Counts the allocations of each thread (the test harness's own thread may allocate while
+/// the test runs: a binary-wide count saw 4 of them once on a loaded machine).
 struct Counting;
 
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocs() -> usize {
+    ALLOCS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        ALLOCS.with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        ALLOCS.with(|c| c.set(c.get() + 1));
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -49,10 +56,10 @@ fn run(wake: &mut Wake, m: &refuel_models::motion::TankerMotion) -> [[u64; 6]; 4
 #[test]
 fn effective_wind_allocates_nothing_and_repeats_bit_for_bit() {
     // One test (not several) so that no other test thread allocates while counting.
-    let probe = ALLOCS.load(Ordering::SeqCst);
+    let probe = allocs();
     let v = std::hint::black_box(vec![1_u8; 3]);
     assert!(
-        ALLOCS.load(Ordering::SeqCst) > probe && v.len() == 3,
+        allocs() > probe && v.len() == 3,
         "the counting allocator counts"
     );
     for profile in ["burnham-hallock", "lamb-oseen", "rankine"] {
@@ -66,15 +73,11 @@ fn effective_wind_allocates_nothing_and_repeats_bit_for_bit() {
         let m = p.nominal_tanker.motion();
         let mut a = Wake::new(p);
         let mut b = Wake::new(p);
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = allocs();
         let first = run(&mut a, &m);
         let second = run(&mut a, &m);
         let other = run(&mut b, &m);
-        assert_eq!(
-            ALLOCS.load(Ordering::SeqCst) - before,
-            0,
-            "{profile}: effective_wind allocated"
-        );
+        assert_eq!(allocs() - before, 0, "{profile}: effective_wind allocated");
         assert_eq!(
             first, second,
             "{profile}: two calls with the same inputs differ"

@@ -173,9 +173,18 @@ pub fn solve_care(
 /// then X = U Y U'. O(n^4) with the dense block solves, against O(n^6) for the Kronecker form
 /// (16 states: 0.2 ms instead of 4 ms per solve, the controller design's largest cost).
 fn solve_lyapunov(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let n = a.nrows();
     let (u, t) = nalgebra::Schur::try_new(a.clone(), f64::EPSILON, 10_000)?.unpack();
-    let f = u.transpose() * c * &u;
+    let x = solve_schur_form(&u, &t, c)?;
+    // One step of iterative refinement on the residual: the Schur form's rounding (~eps
+    // times the conditioning) would otherwise stay in X.
+    let r = c - (a.transpose() * &x + &x * a);
+    Some(x + solve_schur_form(&u, &t, &r)?)
+}
+
+/// Solves A' X + X A = C given A = U T U' (T real quasi-triangular).
+fn solve_schur_form(u: &DMatrix<f64>, t: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = t.nrows();
+    let f = u.transpose() * c * u;
     let tt = t.transpose();
     let mut y = DMatrix::<f64>::zeros(n, n);
     let mut j = 0;
@@ -207,7 +216,7 @@ fn solve_lyapunov(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
             .copy_from(&DMatrix::from_column_slice(n, s, v.as_slice()));
         j += s;
     }
-    Some(&u * y * u.transpose())
+    Some(u * y * u.transpose())
 }
 
 #[cfg(test)]
