@@ -48,6 +48,9 @@ fn a_reference_decoder_reads_every_channel_of_the_default_run_equal_to_the_csv_e
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    let n = manifest["n_steps"].as_u64().unwrap();
     let o = Command::new(python())
         .arg(repo().join("python/tests/check_reference_reader.py"))
         .arg(&out)
@@ -64,11 +67,18 @@ fn a_reference_decoder_reads_every_channel_of_the_default_run_equal_to_the_csv_e
         "wake",
     ] {
         assert!(
-            t.contains(&format!("{topic}: 400")) && t.contains("every value equal"),
+            t.contains(&format!("{topic}: {n} messages"))
+                || t.contains(&format!("{topic}: {} messages", n + 1)),
             "{topic}: {t}"
         );
+        assert!(t.contains("every value equal"), "{topic}: {t}");
     }
-    assert!(t.contains("checked 240002 messages on 6 channels"), "{t}");
+    // Four command topics of n messages, two state topics of n + 1.
+    let total = 6 * n + 2;
+    assert!(
+        t.contains(&format!("checked {total} messages on 6 channels")),
+        "{t}"
+    );
     std::fs::remove_dir_all(&out).unwrap();
 }
 
