@@ -104,11 +104,5 @@ finish "$r3"
 end_block
 
 # Splice the block into the README.
-awk -v file="$md" '
-    /<!-- swap-demo:begin -->/ { print; while ((getline line < file) > 0) print line; skip = 1; next }
-    /<!-- swap-demo:end -->/ { skip = 0 }
-    !skip { print }
-' README.md >"$out/README.md.new"
-grep -q '<!-- swap-demo:end -->' "$out/README.md.new"
-mv "$out/README.md.new" README.md
+scripts/splice.sh swap-demo "$md" README.md
 echo "swap-demo: $md, spliced into README.md"
