@@ -10,7 +10,8 @@
 # binary appends to summary.tsv through refuel_bench::report), call it from main, and name
 # its floor with `set_floor <label> <floor-label>` so the table prints p50 as a ratio.
 #
-# Usage: scripts/bench-bus.sh            (env: OUT=dir, SCALE=fraction of the iterations)
+# Usage: scripts/bench-bus.sh            (env: OUT=dir, SCALE=fraction of the iterations;
+#                                        with the default OUT it rewrites README.md's bus block)
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -133,6 +134,9 @@ main() {
     runtime_bus
     render_table >"$OUT/bus-baselines.md"
     echo "wrote $OUT/bus-baselines.md"
+    if [[ $OUT == "$ROOT/bench/results" ]]; then
+        "$ROOT/scripts/splice.sh" bus "$OUT/bus-baselines.md" "$ROOT/README.md"
+    fi
 }
 
 main "$@"
