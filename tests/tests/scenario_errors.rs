@@ -251,7 +251,11 @@ fn run_lengths_deadlines_and_role_counts_beyond_their_limits_are_refused_with_th
         "{err}"
     );
     for (key, value, limit) in [
-        ("stage_timeout_s", "1.8e19", "allowed > 0 ..= 1000000 s"),
+        (
+            "stage_timeout_s",
+            "1.8e19",
+            "1.8e19 is out of range: allowed > 0 ..= 1000000 s",
+        ),
         ("stage_timeout_s", "0.0", "allowed > 0 ..= 1000000 s"),
         ("connect_timeout_s", "inf", "allowed > 0 ..= 1000000 s"),
     ] {

@@ -337,7 +337,10 @@ impl Scenario {
                 Err(err(
                     v.map(Spanned::span),
                     key,
-                    format!("{s} is out of range: allowed > 0 ..= {MAX_TIMEOUT_S} s"),
+                    format!(
+                        "{} is out of range: allowed > 0 ..= {MAX_TIMEOUT_S} s",
+                        shown(s)
+                    ),
                 ))
             }
         };
@@ -663,6 +666,16 @@ impl Scenario {
             roles,
             topics,
         })
+    }
+}
+
+/// A value for a message: in exponent form when plain digits would be long (1e300 is 301
+/// digits written out).
+fn shown(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
     }
 }
 
