@@ -35,16 +35,29 @@ pub fn csv_header<T: Topic>() -> String {
 
 /// Writes one CSV row of `sample` (no allocation: formats on the stack into `out`).
 pub fn write_row<T: Topic>(out: &mut impl Write, sample: &T, dt_s: f64) -> std::io::Result<()> {
+    write_row_of(out, sample.stamp(), dt_s, |emit| {
+        visit_values(sample, |field, _, value| emit(field.offset == 0, value));
+    })
+}
+
+/// Writes one CSV row: step `k`, `t = k dt`, then every value `values` hands to its callback
+/// (with true for the stamp field, which the row already starts with). Shared by the live
+/// rows above and the export of a record's raw payloads.
+pub(crate) fn write_row_of(
+    out: &mut impl Write,
+    k: u64,
+    dt_s: f64,
+    values: impl FnOnce(&mut dyn FnMut(bool, Value)),
+) -> std::io::Result<()> {
     let mut ints = itoa::Buffer::new();
     let mut floats = ryu::Buffer::new();
-    let k = sample.stamp();
     out.write_all(ints.format(k).as_bytes())?;
     // t = k * dt, never accumulated (contract 1).
     out.write_all(b",")?;
     out.write_all(floats.format(k as f64 * dt_s).as_bytes())?;
     let mut result = Ok(());
-    visit_values(sample, |field, _, value| {
-        if result.is_err() || field.offset == 0 {
+    values(&mut |is_stamp, value| {
+        if result.is_err() || is_stamp {
             return;
         }
         let text = match value {

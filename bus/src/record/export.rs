@@ -4,7 +4,6 @@
 //! record tests pin them).
 
 use crate::record::read::{Layout, ReadError, RecordChannel, RecordFile};
-use crate::Value;
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -38,30 +37,9 @@ pub fn write_row_raw(
     payload: &[u8],
     dt_s: f64,
 ) -> std::io::Result<()> {
-    let mut ints = itoa::Buffer::new();
-    let mut floats = ryu::Buffer::new();
-    let k = Layout::stamp(payload);
-    out.write_all(ints.format(k).as_bytes())?;
-    // t = k * dt, never accumulated (contract 1).
-    out.write_all(b",")?;
-    out.write_all(floats.format(k as f64 * dt_s).as_bytes())?;
-    let mut result = Ok(());
-    layout.visit(payload, |field, _, value| {
-        if result.is_err() || field.offset == 0 {
-            return;
-        }
-        let text = match value {
-            Value::F64(v) => floats.format(v),
-            Value::U64(v) => ints.format(v),
-            Value::U32(v) => ints.format(v),
-            Value::U8(_) => return,
-        };
-        result = out
-            .write_all(b",")
-            .and_then(|()| out.write_all(text.as_bytes()));
-    });
-    result?;
-    out.write_all(b"\n")
+    super::csv::write_row_of(out, Layout::stamp(payload), dt_s, |emit| {
+        layout.visit(payload, |field, _, value| emit(field.offset == 0, value));
+    })
 }
 
 /// Writes `<dir>/<topic>.csv` for every channel of `record` (a header only for a channel
