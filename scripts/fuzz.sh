@@ -16,6 +16,7 @@ OUT=${OUT:-$ROOT/bench/results}
 CASES=${CASES:-100000}
 SEED=${SEED:-1}
 WORK=$(mktemp -d /tmp/refuel-fuzz.XXXXXX)
+rm -rf "$OUT/fuzz-failures" # the failing inputs of this run only
 trap 'rm -rf "$WORK"' EXIT
 
 (cd "$ROOT" && cargo build --release -j1 -p refuel-bench --bin fuzz_inputs)

@@ -47,6 +47,29 @@ fn malformed_toml_names_file_line_and_key() {
 }
 
 #[test]
+fn a_broken_line_with_no_key_to_name_is_quoted() {
+    // Found by fuzzing: a header broken before any table has no key; the line is quoted.
+    let text = variant("[run]", "[r\0un]");
+    let err = parse(&text).unwrap_err();
+    let line = line_of(&text, "[r\0un]");
+    assert!(
+        err.starts_with(&format!("bad.toml:{line}: at `[r\\0un]`: ")),
+        "{err}"
+    );
+    // An unclosed header still names its table.
+    let text = variant("[run]", "[run");
+    let err = parse(&text).unwrap_err();
+    assert!(
+        err.starts_with(&format!("bad.toml:{line}: key `run`: unclosed table")),
+        "{err}"
+    );
+    // A broken key inside a table is named as written, under its table: no quote.
+    let text = variant("dt_s = 0.01", "d@t = 0.01");
+    let err = parse(&text).unwrap_err();
+    assert!(err.contains(": key `run.d@t`: invalid unquoted key"), "{err}");
+}
+
+#[test]
 fn unknown_key_and_wrong_type_name_line_and_key() {
     let text = variant("stage_timeout_s = 5.0", "stage_timeout = 5.0");
     let err = parse(&text).unwrap_err();

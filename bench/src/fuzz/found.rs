@@ -188,4 +188,18 @@ pub const FOUND: &[Found] = &[
         make: |s| without(s, "span_m"),
         via_file: false,
     },
+    Found {
+        target: "scenario-refuel",
+        class: "a first table header broken by a control character (`[run\\0]`)",
+        before: "file and line but no key: the line has none to name",
+        make: |s| replaced(s, "[run]", "[run\0]"),
+        via_file: false,
+    },
+    Found {
+        target: "tanker",
+        class: "a broken table header (`[geometry\\0]`) as the file's first table",
+        before: "file and line but no key: the line has none to name",
+        make: |s| replaced(s, "[geometry]", "[geometry\0]"),
+        via_file: false,
+    },
 ];

@@ -117,7 +117,8 @@ fn nlines(text: &str) -> usize {
 /// somewhere in the message. `Err` says what is missing.
 ///
 /// A key may be left out only where the input has none: the line named holds no `key =`
-/// and no `[table]` comes before it (a bad comment at the top of the file).
+/// and no `[table]` comes before it (a bad comment at the top of the file), or the error
+/// quotes the line (``at `[run`: ``), broken so that it holds no key.
 fn located(message: &str, origin: &str, text: &str) -> Result<(usize, String), &'static str> {
     let Some(at) = message.find(origin) else {
         return Err("does not name the file");
@@ -173,7 +174,12 @@ fn located(message: &str, origin: &str, text: &str) -> Result<(usize, String), &
             .split_once('=')
             .is_none_or(|(k, _)| k.trim().is_empty());
         let no_table = !lines[..line.min(lines.len())].iter().any(|l| is_header(l));
-        return if keyless && no_table {
+        // A broken line (`[run`) has no key to name: the error quotes it instead.
+        let shown: String = here.trim().escape_debug().take(60).collect();
+        let quoted = rest
+            .strip_prefix("at `")
+            .is_some_and(|q| !shown.is_empty() && q.starts_with(&shown));
+        return if (keyless && no_table) || quoted {
             Ok((line, "-".into()))
         } else {
             Err("names no key")

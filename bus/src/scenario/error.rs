@@ -32,6 +32,37 @@ impl fmt::Display for ScenarioError {
 
 impl std::error::Error for ScenarioError {}
 
+/// The text of the line holding byte `offset`, escaped and cut to 60 characters: what an
+/// error quotes when its line holds no key to name (a broken header or key, `[run`).
+fn line_text(source: &str, offset: usize) -> Option<String> {
+    let offset = floor_char_boundary(source, offset);
+    let line_start = source[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = source[line_start..].lines().next().unwrap_or("").trim();
+    if line.is_empty() {
+        return None;
+    }
+    let escaped: String = line.escape_debug().collect();
+    Some(match escaped.char_indices().nth(60) {
+        Some((cut, _)) => format!("{}…", &escaped[..cut]),
+        None => escaped,
+    })
+}
+
+/// `message` prefixed with ``at `<line>`: `` when `key` is `-` (the line at `offset` holds
+/// no key and no table precedes it) and the line has text: a broken line is quoted, since
+/// it has no key to name.
+pub(crate) fn quoting_a_keyless_line(
+    key: &str,
+    source: &str,
+    offset: usize,
+    message: String,
+) -> String {
+    match line_text(source, offset) {
+        Some(text) if key == "-" => format!("at `{text}`: {message}"),
+        _ => message,
+    }
+}
+
 /// The dotted key at byte `offset`: the enclosing `[table]` (the line's own, for a header)
 /// plus the key on that line (or `field`, for a missing or unknown field reported by name).
 pub(crate) fn key_at(source: &str, offset: usize, field: Option<&str>) -> String {

@@ -26,7 +26,7 @@ pub use error::ScenarioError;
 use crate::registry::{Registry, RESERVED_ROLES};
 use crate::wait::auto::WaitChoice;
 use crate::wait::{WaitStrategy, WaitTuning};
-use error::{key_at, line_of};
+use error::{key_at, line_of, quoting_a_keyless_line};
 use graph::find_cycle;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -256,11 +256,13 @@ impl Scenario {
             // Locate the first bad byte in the valid text before it.
             let at = e.utf8_error().valid_up_to();
             let valid = String::from_utf8_lossy(&e.as_bytes()[..at]).into_owned();
+            let key = key_at(&valid, at, None);
+            let message = format!("the file is not valid UTF-8 (byte {at})");
             ScenarioError {
                 file: path.to_path_buf(),
                 line: Some(line_of(&valid, at)),
-                key: key_at(&valid, at, None),
-                message: format!("the file is not valid UTF-8 (byte {at})"),
+                message: quoting_a_keyless_line(&key, &valid, at, message),
+                key,
             }
         })?;
         Self::parse(path, &source, registry, overrides)
@@ -288,7 +290,9 @@ impl Scenario {
                 .iter()
                 .find_map(|p| message.strip_prefix(p))
                 .and_then(|m| m.split('`').next());
-            err(e.span(), &key_at(source, at, field), message)
+            let key = key_at(source, at, field);
+            let message = quoting_a_keyless_line(&key, source, at, message);
+            err(e.span(), &key, message)
         })?;
 
         // [run]

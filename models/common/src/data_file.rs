@@ -13,15 +13,48 @@ pub struct Location {
     /// Dotted key: the enclosing `[table]` and the key on the line, or `field` when the error
     /// names one (a missing or unknown field); `-` when the line holds neither.
     pub key: String,
+    /// The line's text, escaped and cut to 60 characters, when `key` is `-` and the line is
+    /// not blank: a broken line (`[mass`) is quoted, since it has no key to name.
+    pub text: Option<String>,
+}
+
+impl Location {
+    /// The location of byte `offset` of `text`, with its dotted `key` (`-` for none).
+    fn new(text: &str, offset: usize, key: String) -> Self {
+        let quoted = (key == "-").then(|| line_text(text, offset)).flatten();
+        Self {
+            line: line_of(text, offset),
+            key,
+            text: quoted,
+        }
+    }
+}
+
+/// The text of the line holding byte `offset`, escaped and cut to 60 characters (`None` for
+/// a blank line). The scenario parser of the bus quotes its broken lines the same way.
+fn line_text(text: &str, offset: usize) -> Option<String> {
+    let offset = floor_char_boundary(text, offset);
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[line_start..].lines().next().unwrap_or("").trim();
+    if line.is_empty() {
+        return None;
+    }
+    let escaped: String = line.escape_debug().collect();
+    Some(match escaped.char_indices().nth(60) {
+        Some((cut, _)) => format!("{}…", &escaped[..cut]),
+        None => escaped,
+    })
 }
 
 impl std::fmt::Display for Location {
-    /// `:<line>: key `<key>`` (the key left out when the line holds none), to follow a file
-    /// name.
+    /// `:<line>: key `<key>`` (``:<line>: at `<text>` `` when the line holds no key), to
+    /// follow a file name.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, ":{}", self.line)?;
         if self.key != "-" {
             write!(f, ": key `{}`", self.key)?;
+        } else if let Some(text) = &self.text {
+            write!(f, ": at `{text}`")?;
         }
         Ok(())
     }
@@ -60,10 +93,7 @@ pub fn utf8_text(bytes: Vec<u8>) -> Result<String, (Location, std::io::Error)> {
             (None, None) => "-".into(),
         };
         (
-            Location {
-                line: line_of(&valid, at),
-                key,
-            },
+            Location::new(&valid, at, key),
             std::io::Error::new(
                 std::io::ErrorKind::InvalidData,
                 format!("the file is not valid UTF-8 (byte {at})"),
@@ -106,10 +136,7 @@ pub fn locate_error(text: &str, error: &toml::de::Error) -> Location {
     // A field reported at its own table's header (`[foo]`, unknown) is that table.
     if let (Some(t), Some(f)) = (&own, &field) {
         if t.rsplit('.').next().map(str::trim) == Some(f.as_str()) {
-            return Location {
-                line: line_of(text, at),
-                key: t.clone(),
-            };
+            return Location::new(text, at, t.clone());
         }
     }
     let key = field.or(on_line);
@@ -119,10 +146,7 @@ pub fn locate_error(text: &str, error: &toml::de::Error) -> Location {
         (Some(t), None) => t,
         (None, None) => "-".to_string(),
     };
-    Location {
-        line: line_of(text, at),
-        key,
-    }
+    Location::new(text, at, key)
 }
 
 /// The field a serde message names: ``missing field `x` `` or ``unknown field `x`, ...``.
@@ -311,8 +335,26 @@ mod tests {
             locate_error("[mass]\nmass_kg = = 1\n", &e),
             Location {
                 line: 2,
-                key: "mass.mass_kg".into()
+                key: "mass.mass_kg".into(),
+                text: None,
             }
+        );
+    }
+
+    #[test]
+    fn a_broken_line_with_no_key_to_name_is_quoted() {
+        // Found by fuzzing: a header broken before any table has no key to name.
+        let text = "# top\n[ma\0ss\nmass_kg = 1\n";
+        let e = toml::from_str::<toml::Table>(text).unwrap_err();
+        let at = locate_error(text, &e);
+        assert_eq!((at.line, at.key.as_str()), (2, "-"));
+        assert_eq!(at.to_string(), ":2: at `[ma\\0ss`");
+        let long = format!("[\0{}", "x".repeat(100));
+        let e = toml::from_str::<toml::Table>(&long).unwrap_err();
+        let shown = locate_error(&long, &e).to_string();
+        assert!(
+            shown.ends_with("x…`") && shown.chars().count() < 80,
+            "{shown}"
         );
     }
 }
