@@ -564,6 +564,15 @@ impl<S: Service, W: StepWords> Dataflow<S, W> {
             .store(Word::Bound(i), u64::from(epoch) | high << 32);
     }
 
+    /// Scheduler: the epoch lane `i` is served by, and its shadow's if any (what
+    /// [`Dataflow::bind`] stored last).
+    #[must_use]
+    pub fn bound(&self, i: usize) -> (u32, Option<u32>) {
+        let word = self.segment.load(Word::Bound(i));
+        let shadow = (word >> 32).checked_sub(1).map(|e| e as u32);
+        (word as u32, shadow)
+    }
+
     /// Scheduler: true if lane `i`'s process (or its shadow) has acknowledged step k.
     #[must_use]
     pub fn acked(&self, i: usize, k: u64, shadow: bool) -> bool {

@@ -461,7 +461,7 @@ fn run_processes(
         }
     }
     if spawned.is_ok() {
-        match spawner.scheduler(&opts.scenario, opts.pace) {
+        match spawner.scheduler(&opts.scenario, opts.pace, &[]) {
             Ok(child) => procs.push(Proc::new(SCHEDULER, child)),
             Err(e) => spawned = Err(anyhow::anyhow!("spawning the scheduler: {e}")),
         }
@@ -496,6 +496,7 @@ fn run_processes(
         scenario.stages.iter().flatten().cloned().collect(),
     );
     supervisor.pin_exe(exe_hash);
+    supervisor.set_pace(opts.pace);
     let mut view = ProgressView::new(scenario.run.n_steps);
     let ns = app.namespace.as_str();
     let watch = SchedulerWatch::new(
@@ -559,7 +560,9 @@ fn reap(procs: &mut [Proc], within: Duration) {
 }
 
 /// Watches the children until the scheduler ends; a child that dies first gives the scheduler
-/// [`DEAD_PEER_GRACE`] to report it, then everything is stopped.
+/// [`DEAD_PEER_GRACE`] to report it, then everything is stopped. A scheduler that crashes
+/// (a signal or a panic ended it) or hangs is replaced under policy `restart` (see
+/// [`Supervisor::on_scheduler_death`]).
 fn supervise(
     ns: &str,
     out: &Path,
@@ -571,16 +574,31 @@ fn supervise(
     let sched = procs.len() - 1;
     let mut first_death: Option<(Instant, String)> = None;
     let mut terminated_at: Option<Instant> = None;
+    // A hung scheduler ended for a replacement: why, and when it was seen.
+    let mut hung_scheduler: Option<(String, u128)> = None;
     loop {
-        if let (None, Some(hung)) = (&first_death, watch.hung(procs[sched].child.id())) {
+        if let (None, None, Some(hung)) = (
+            &first_death,
+            &hung_scheduler,
+            watch.hung(procs[sched].child.id()),
+        ) {
+            let seen = crate::scheduler::events::unix_ns();
             // SAFETY: our own unreaped child; it does not answer a SIGTERM while stopped.
             unsafe { libc::kill(procs[sched].child.id() as libc::pid_t, libc::SIGKILL) };
-            let death = format!(
-                "the scheduler (pid {}) {hung}: ended it; the run stopped",
-                procs[sched].child.id()
-            );
-            eprintln!("{ns} run: {death}");
-            first_death = Some((Instant::now(), death));
+            if supervisor.restarts() {
+                eprintln!(
+                    "{ns} run: the scheduler (pid {}) {hung}: ending it for a replacement",
+                    procs[sched].child.id()
+                );
+                hung_scheduler = Some((format!("{hung}; ended by the launcher"), seen));
+            } else {
+                let death = format!(
+                    "the scheduler (pid {}) {hung}: ended it; the run stopped",
+                    procs[sched].child.id()
+                );
+                eprintln!("{ns} run: {death}");
+                first_death = Some((Instant::now(), death));
+            }
         }
         let mut started = Vec::new();
         for p in procs.iter_mut().filter(|p| p.exit.is_none()) {
@@ -634,8 +652,35 @@ fn supervise(
                 .into_iter()
                 .map(|(role, child)| Proc::new(&role, child)),
         );
-        if procs[sched].exit.is_some() {
-            break;
+        if let Some(s) = procs[sched].exit {
+            let crashed = s.code().is_none_or(|c| c == PANIC_EXIT);
+            let interrupted = INTERRUPTED.load(Ordering::SeqCst);
+            if !crashed || first_death.is_some() || terminated_at.is_some() || interrupted {
+                break;
+            }
+            let old_pid = procs[sched].child.id();
+            let (exit, seen) = hung_scheduler
+                .take()
+                .unwrap_or_else(|| (describe(s), crate::scheduler::events::unix_ns()));
+            match supervisor.on_scheduler_death(u64::from(old_pid), &exit, seen) {
+                Death::Restarted(child) => {
+                    eprintln!(
+                        "{ns} run: the scheduler (pid {old_pid}) {exit}; restarting it (pid {})",
+                        child.id()
+                    );
+                    let mut old = std::mem::replace(&mut procs[sched], Proc::new(SCHEDULER, child));
+                    old.excused = true;
+                    procs.push(old);
+                    watch.restarted();
+                }
+                Death::Fatal(Some(why)) => {
+                    let death = format!("the scheduler (pid {old_pid}) {exit}; {why}");
+                    eprintln!("{ns} run: {death}");
+                    first_death = Some((Instant::now(), death));
+                    break;
+                }
+                Death::Fatal(None) | Death::Harmless => break,
+            }
         }
         let interrupted = INTERRUPTED.load(Ordering::SeqCst);
         let grace_over = first_death
@@ -722,6 +767,13 @@ struct SchedulerWatch {
 }
 
 impl SchedulerWatch {
+    /// Watches a replacement from now on.
+    fn restarted(&mut self) {
+        self.last_text.clear();
+        self.last_change = Instant::now();
+        self.stopped_since = None;
+    }
+
     fn new(out: &Path, paced: bool, bound: Duration) -> Self {
         Self {
             progress: crate::progress::progress_path(out),
@@ -772,6 +824,9 @@ impl SchedulerWatch {
 
 /// File of the run directory where the scheduler writes why it held the run (one line).
 pub const FAULT_FILE: &str = "fault.txt";
+
+/// The exit code of a Rust panic: a scheduler ending so crashed (as one a signal ended).
+const PANIC_EXIT: i32 = 101;
 
 /// How long the scheduler has, after the launcher saw a child die, to report it itself.
 pub const DEAD_PEER_GRACE: Duration = Duration::from_secs(2);

@@ -2,10 +2,11 @@
 //! loop, and it never changes what is computed (records stay bit-identical).
 //!
 //! The stepping process (scheduler, or the in-process runner) calls [`StepProbe::at_step`]
-//! at the start of every step k. With a pace F it sleeps until `k dt / F` wall seconds have
-//! passed since step 0. Every [`PROGRESS_PERIOD`] it overwrites `<run>/progress` with one
-//! fixed-width line `step <k> of <n> t <t_s>`, read by the launcher's progress bar and by
-//! `status` (no allocation: a fixed buffer and `pwrite`).
+//! at the start of every step k. With a pace F it sleeps until `(k - k0) dt / F` wall seconds
+//! have passed since its first step k0 (0, but for a replacement scheduler). Every
+//! [`PROGRESS_PERIOD`] it overwrites `<run>/progress` with one fixed-width line
+//! `step <k> of <n> t <t_s>`, read by the launcher's progress bar and by `status` (no
+//! allocation: a fixed buffer and `pwrite`).
 
 use std::fs::File;
 use std::io::Write as _;
@@ -54,7 +55,8 @@ pub struct StepProbe {
     dt_s: f64,
     n_steps: u64,
     pace: Option<f64>,
-    start: Option<Instant>,
+    /// Wall time and step of the first call (a replacement scheduler's first step is not 0).
+    start: Option<(Instant, u64)>,
     last_write: Option<Instant>,
     file: Option<File>,
     buf: [u8; LINE],
@@ -87,9 +89,10 @@ impl StepProbe {
     /// Called at the start of step k.
     pub fn at_step(&mut self, k: u64) {
         let now = Instant::now();
-        let start = *self.start.get_or_insert(now);
+        let (start, first) = *self.start.get_or_insert((now, k));
         if let Some(pace) = self.pace {
-            let due = start + Duration::from_secs_f64(k as f64 * self.dt_s / pace);
+            let due =
+                start + Duration::from_secs_f64(k.saturating_sub(first) as f64 * self.dt_s / pace);
             if due > now {
                 std::thread::sleep(due - now);
             }

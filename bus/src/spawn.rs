@@ -82,13 +82,19 @@ impl Spawner {
         }
     }
 
-    /// Starts the scheduler.
-    pub(crate) fn scheduler(&self, scenario: &Path, pace: Option<f64>) -> std::io::Result<Child> {
+    /// Starts the scheduler (`extra`: `--takeover-epoch E ...` for a replacement).
+    pub(crate) fn scheduler(
+        &self,
+        scenario: &Path,
+        pace: Option<f64>,
+        extra: &[OsString],
+    ) -> std::io::Result<Child> {
         let mut cmd = Command::new(&self.exe);
         cmd.arg(SCHEDULER)
             .arg("--scenario")
             .arg(absolute(scenario))
-            .args(&self.common);
+            .args(&self.common)
+            .args(extra);
         if let Some(pace) = pace {
             cmd.arg("--pace").arg(pace.to_string());
         }

@@ -11,10 +11,12 @@
 //! Crash restart (`[run] on_crash = "restart"`): when the bound process of a role dies, the
 //! launcher spawns a replacement of the next epoch at once; the scheduler holds the step
 //! until it says hello (see `scheduler.rs`). The recorder is restarted the same way (its
-//! replacement continues the record, see [`crate::recorder`]); it is never swapped.
+//! replacement continues the record, see [`crate::recorder`]); it is never swapped. So is
+//! the scheduler: a scheduler that dies or hangs is replaced by one of the next epoch that
+//! takes the run over from the step words (see [`crate::scheduler::Takeover`]).
 
 use crate::pinned::ExeHash;
-use crate::registry::RECORDER;
+use crate::registry::{RECORDER, SCHEDULER};
 use crate::scheduler::{read_events, EventKind};
 use crate::spawn::{role_exec, role_params, RoleProcess, Spawner};
 use serde::{Deserialize, Serialize};
@@ -102,6 +104,8 @@ pub struct Supervisor {
     exe_hash: Option<ExeHash>,
     /// The requests directory was found not owner-only (said once).
     refused_dir: bool,
+    /// The run's pace, which a replacement scheduler keeps.
+    pace: Option<f64>,
 }
 
 /// Restarts a role may have within [`RESTART_WINDOW`].
@@ -133,7 +137,18 @@ impl Supervisor {
             deaths: BTreeMap::new(),
             exe_hash: None,
             refused_dir: false,
+            pace: None,
         }
+    }
+
+    /// True under policy `restart`.
+    pub(crate) fn restarts(&self) -> bool {
+        self.restart
+    }
+
+    /// A replacement scheduler paces the run at `pace` (virtual seconds per wall second).
+    pub(crate) fn set_pace(&mut self, pace: Option<f64>) {
+        self.pace = pace;
     }
 
     /// Refuses, from now on, a replacement or a swap without `--exe` whose binary is not
@@ -357,18 +372,8 @@ impl Supervisor {
         {
             return Death::Fatal(None);
         }
-        let now = Instant::now();
-        let history = self.deaths.entry(role.to_string()).or_default();
-        history.retain(|(t, _)| now.duration_since(*t) < RESTART_WINDOW);
-        history.push((now, format!("pid {pid} {exit}")));
-        if history.len() > RESTART_BUDGET {
-            let seen: Vec<&str> = history.iter().map(|(_, e)| e.as_str()).collect();
-            return Death::Fatal(Some(format!(
-                "restart budget of `{role}` spent: {} deaths within {} s ({}); not restarted again",
-                history.len(),
-                RESTART_WINDOW.as_secs(),
-                seen.join("; ")
-            )));
+        if let Err(why) = self.spend_budget(role, pid, exit) {
+            return Death::Fatal(Some(why));
         }
         // The replacement runs what its predecessor ran: its scenario (the run's pinned copy)
         // and its binary, if that is still the build the run started with.
@@ -379,6 +384,68 @@ impl Supervisor {
         }
         self.spawn(role, exe.as_deref(), scenario, "restart")
             .map_or(Death::Fatal(None), |(child, _)| Death::Restarted(child))
+    }
+
+    /// Counts a death of `role` (`pid`, ended as `exit` says) against its restart budget;
+    /// Err names the deaths seen once it is spent.
+    fn spend_budget(&mut self, role: &str, pid: u64, exit: &str) -> Result<(), String> {
+        let now = Instant::now();
+        let history = self.deaths.entry(role.to_string()).or_default();
+        history.retain(|(t, _)| now.duration_since(*t) < RESTART_WINDOW);
+        history.push((now, format!("pid {pid} {exit}")));
+        if history.len() > RESTART_BUDGET {
+            let seen: Vec<&str> = history.iter().map(|(_, e)| e.as_str()).collect();
+            return Err(format!(
+                "restart budget of `{role}` spent: {} deaths within {} s ({}); not restarted again",
+                history.len(),
+                RESTART_WINDOW.as_secs(),
+                seen.join("; ")
+            ));
+        }
+        Ok(())
+    }
+
+    /// The scheduler `pid` crashed (`exit` says how; the launcher saw it at `seen_unix_ns`):
+    /// under policy `restart`, within the scheduler's budget and with the run's build, a
+    /// scheduler of the next epoch is started from the pinned scenario to take the run over.
+    pub fn on_scheduler_death(&mut self, pid: u64, exit: &str, seen_unix_ns: u128) -> Death {
+        if !self.restart {
+            return Death::Fatal(None);
+        }
+        if let Err(why) = self.spend_budget(SCHEDULER, pid, exit) {
+            return Death::Fatal(Some(why));
+        }
+        if let Err(why) = self.check_exe(None) {
+            return Death::Fatal(Some(format!("the scheduler is not restarted: {why}")));
+        }
+        let epoch = self.epochs.get(SCHEDULER).copied().unwrap_or(0) + 1;
+        let extra: Vec<OsString> = vec![
+            "--takeover-epoch".into(),
+            epoch.to_string().into(),
+            "--takeover-from".into(),
+            pid.to_string().into(),
+            "--seen-unix-ns".into(),
+            seen_unix_ns.to_string().into(),
+            "--takeover-reason".into(),
+            format!("pid {pid} {exit}").into(),
+        ];
+        match self.spawner.scheduler(&self.scenario, self.pace, &extra) {
+            Ok(child) => {
+                self.epochs.insert(SCHEDULER.to_string(), epoch);
+                self.spawned.push(Spawned {
+                    role: SCHEDULER.to_string(),
+                    epoch,
+                    pid: u64::from(child.id()),
+                    reason: "restart".to_string(),
+                    scenario: self.scenario.clone(),
+                    params: serde_json::json!({}),
+                    exe: None,
+                    exec: None,
+                });
+                Death::Restarted(child)
+            }
+            Err(e) => Death::Fatal(Some(format!("cannot spawn a replacement scheduler: {e}"))),
+        }
     }
 }
 

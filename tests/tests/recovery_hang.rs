@@ -92,10 +92,12 @@ fn a_participant_that_crashes_after_every_restart_spends_its_budget_and_stops_th
     );
 }
 
+/// Under policy `stop` (under `restart` it is replaced: `recovery_scheduler.rs`).
 #[test]
 fn a_stopped_scheduler_is_ended_by_the_launcher() {
     let dir = scratch("hang-scheduler");
-    let path = write_scenario(&dir, "s", &quick_deadlines(""));
+    let text = quick_deadlines("").replace("on_crash = \"restart\"", "on_crash = \"stop\"");
+    let path = write_scenario(&dir, "s", &text);
     let live = LiveRun::start_with(
         &path,
         &dir.join("run"),

@@ -10,7 +10,7 @@ use crate::progress::StepProbe;
 use crate::protocol::paced_window;
 use crate::registry::{RECORDER, SCHEDULER};
 use crate::scenario::{OnCrash, Overrides, Scenario, ScenarioError};
-use crate::scheduler::{install_signal_handlers, Scheduler, EVENT_LOG};
+use crate::scheduler::{install_signal_handlers, Scheduler, Takeover, EVENT_LOG};
 use crate::service_loop::{run_loop, LoopEnd, LoopSpec};
 use crate::wait::{WaitStrategy, WaitTuning};
 use iceoryx2::prelude::*;
@@ -84,6 +84,19 @@ pub struct SchedulerArgs {
     /// Pace: virtual seconds per wall second (default: as fast as possible).
     #[arg(long)]
     pub pace: Option<f64>,
+    /// Replace the dead scheduler of the run as this epoch (1 for the first replacement):
+    /// take the run over mid-step instead of starting it.
+    #[arg(long, requires_all = ["takeover_from", "seen_unix_ns"])]
+    pub takeover_epoch: Option<u32>,
+    /// With --takeover-epoch: the dead scheduler's pid.
+    #[arg(long)]
+    pub takeover_from: Option<u64>,
+    /// With --takeover-epoch: when the launcher saw it end, ns since the Unix epoch.
+    #[arg(long)]
+    pub seen_unix_ns: Option<u128>,
+    /// With --takeover-epoch: how it ended.
+    #[arg(long, default_value = "")]
+    pub takeover_reason: String,
     /// Shared arguments.
     #[command(flatten)]
     pub common: Common,
@@ -202,6 +215,16 @@ pub fn run_scheduler(app: &App, args: &SchedulerArgs) -> anyhow::Result<ExitCode
     scheduler.set_event_log(args.common.out.join(EVENT_LOG));
     if let Some(pace) = args.pace {
         scheduler.set_window(paced_window(pace, scenario.run.dt_s));
+    }
+    if let (Some(epoch), Some(old_pid), Some(seen_unix_ns)) =
+        (args.takeover_epoch, args.takeover_from, args.seen_unix_ns)
+    {
+        scheduler.set_takeover(Takeover {
+            epoch,
+            old_pid,
+            seen_unix_ns,
+            reason: args.takeover_reason.clone(),
+        });
     }
     let mut probe = StepProbe::new(
         scenario.run.dt_s,

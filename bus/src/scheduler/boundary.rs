@@ -37,7 +37,7 @@ impl Scheduler {
         }
     }
 
-    fn log_event(&mut self, event: RoleEvent) {
+    pub(super) fn log_event(&mut self, event: RoleEvent) {
         eprintln!(
             "{} scheduler: {} of `{}` at step {}: pid {} (epoch {}) -> pid {} (epoch {}){}",
             self.names,

@@ -11,7 +11,8 @@
 //!
 //! The parts, one file each: the role table ([`roles`]), the changes made at boundaries
 //! (`boundary.rs`: swap, shadow, promotion, restart), collecting acks (`acks.rs`), the
-//! dead-peer watch ([`dead_watch`]), the role events ([`events`]) and SIGTERM ([`signals`]).
+//! dead-peer watch ([`dead_watch`]), the role events ([`events`]), SIGTERM ([`signals`]) and
+//! the take-over of a dead scheduler's run (`takeover.rs`).
 //!
 //! Role table changes, each logged as a [`RoleEvent`] in `<run>/events.jsonl`:
 //! - swap: a process of a higher epoch says hello unsolicited (`swap`); at the next step
@@ -24,6 +25,9 @@
 //!   restores, if its predecessor had sent step k's output).
 //! - shadow / promote: a shadow is ticked beside the role and waited for, never bound; a
 //!   candidate bound while a shadow runs is its promotion, and the shadow stops.
+//! - scheduler restart (policy `restart`): the launcher starts a scheduler of the next epoch
+//!   when this one dies or hangs; it rebuilds the table from the step words and the
+//!   processes' answers ([`Takeover`]) and goes on from the first step not completed.
 
 mod acks;
 mod boundary;
@@ -31,11 +35,13 @@ pub mod dead_watch;
 pub mod events;
 pub mod roles;
 pub mod signals;
+mod takeover;
 
 pub use dead_watch::{pid_alive, DEAD_WATCH_PERIOD, NODE_LIST_PERIOD};
 pub use events::{read_events, EventKind, RoleEvent, EVENT_LOG};
 pub use roles::RoleBinding;
 pub use signals::install_signal_handlers;
+pub use takeover::Takeover;
 
 use crate::control::{phase, read_text, send_tick, status, ALL_EPOCHS};
 use crate::dataflow::{Dataflow, FlowPlan, PlanError};
@@ -104,6 +110,8 @@ pub struct Scheduler {
     /// (its samples may still be queued there until then): (pid, step).
     stale: Vec<(u64, u64)>,
     config: iceoryx2::config::Config,
+    /// The dead scheduler this one replaces, until it has taken the run over.
+    takeover: Option<Takeover>,
     _node: Node<ipc::Service>,
 }
 
@@ -175,6 +183,7 @@ impl Scheduler {
             events: EventLog::new(None),
             stale: Vec::new(),
             config,
+            takeover: None,
             _node: node,
         })
     }
@@ -183,6 +192,12 @@ impl Scheduler {
     /// [`crate::protocol::paced_window`] for a paced run: the clock is met at the boundaries).
     pub fn set_window(&mut self, steps: u64) {
         self.window = steps.clamp(1, FREE_RUN_WINDOW);
+    }
+
+    /// Makes this scheduler replace the dead one of `takeover` mid-run (no hello or init:
+    /// see [`Takeover`]).
+    pub fn set_takeover(&mut self, takeover: Takeover) {
+        self.takeover = Some(takeover);
     }
 
     /// Appends every role event to `path` as a JSON line when it happens.
@@ -224,14 +239,19 @@ impl Scheduler {
     }
 
     fn run_phases(&mut self, probe: &mut dyn FnMut(u64)) -> Result<u64, Fault> {
-        self.hello()?;
-        let stepping = Instant::now();
         let all: Vec<usize> = (0..self.slots.len()).collect();
         let step_group = self.stages.len() - 1;
-        for stage in 0..step_group {
-            self.barrier(stage, 0, phase::INIT)?;
-        }
-        let mut k = 0;
+        let (mut k, stepping) = match self.takeover.take() {
+            Some(t) => (self.take_over(&t)?, Instant::now()),
+            None => {
+                self.hello()?;
+                let stepping = Instant::now();
+                for stage in 0..step_group {
+                    self.barrier(stage, 0, phase::INIT)?;
+                }
+                (0, stepping)
+            }
+        };
         while k < self.n_steps {
             probe(k);
             if terminated() {

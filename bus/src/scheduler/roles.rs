@@ -41,6 +41,15 @@ pub(crate) enum Candidate {
     Shadow(Proc),
 }
 
+impl Candidate {
+    /// The candidate's process.
+    pub(crate) fn proc(&self) -> Proc {
+        match self {
+            Self::Bind(p) | Self::Refused(p, _) | Self::Shadow(p) => *p,
+        }
+    }
+}
+
 /// Where a shadow is.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) enum ShadowState {

@@ -1,0 +1,203 @@
+//! A scheduler replacing a dead one mid-run (policy `restart`): its state is rebuilt from
+//! the step segment and the processes' answers, nothing of its predecessor's memory is
+//! needed.
+//!
+//! - the epoch bound to each role is its lane's word (what the participants obey);
+//! - the pid of each bound process (and the recorder's epoch, which has no lane binding) is
+//!   the answer to a hello of every epoch; an answer of a higher epoch is a candidate (a
+//!   swap or a restart the predecessor had not bound yet: bound at the next boundary), one
+//!   of a lower epoch a process the predecessor had not stopped (stopped now);
+//! - the step boundary is the release gate: the participants' own releases are ended
+//!   ([`crate::dataflow::Dataflow::take_control`]) and the steps in flight complete; the
+//!   first step not completed is where the run goes on, through the ordinary loop.
+//!
+//! The record cannot tell: every step is run once by the roles and recorded once by the
+//! recorder, whoever released it. Not resumed (the run stops, naming why): a predecessor
+//! that died before it released step 0 (hello and init in flight: which roles initialised
+//! is known nowhere), after the last step (the stop in flight), or with a shadow running.
+
+use super::events::{unix_ns, EventKind, RoleEvent};
+use super::signals::terminated;
+use super::Scheduler;
+use crate::control::{phase, read_text, send_tick, status, ALL_EPOCHS};
+use crate::fault::{Fault, FaultKind};
+use crate::registry::SCHEDULER;
+use iceoryx2::node::NodeView;
+use iceoryx2::prelude::*;
+use std::time::{Duration, Instant};
+
+/// The scheduler this one replaces (given by the launcher).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Takeover {
+    /// This scheduler's epoch (the first is 0; each replacement one more).
+    pub epoch: u32,
+    /// Pid of the dead scheduler.
+    pub old_pid: u64,
+    /// When the launcher saw it end, ns since the Unix epoch.
+    pub seen_unix_ns: u128,
+    /// How it ended.
+    pub reason: String,
+}
+
+impl Scheduler {
+    /// Replaces a dead scheduler: rebuilds the role table (see the module doc) and returns
+    /// the first step not completed, from which the run goes on.
+    pub(super) fn take_over(&mut self, t: &Takeover) -> Result<u64, Fault> {
+        remove_dead_schedulers(&self.config);
+        let refuse = |why: String| Err(Fault::new(SCHEDULER, 0, FaultKind::Reported(why)));
+        let (released, _) = self.flow.released();
+        if released == 0 {
+            return refuse(format!(
+                "the scheduler (pid {}) died before step 0 was released (hello or init in flight): its replacement cannot tell which roles initialised",
+                t.old_pid
+            ));
+        }
+        let released = self.flow.take_control();
+        let recorder = self.slots.len() - 1;
+        for i in 0..recorder {
+            let (epoch, shadow) = self.flow.bound(i);
+            if let Some(sh) = shadow {
+                return refuse(format!(
+                    "the scheduler (pid {}) died while a shadow (epoch {sh}) ran beside `{}`: a replacement does not take shadows over",
+                    t.old_pid, self.slots[i].binding.role
+                ));
+            }
+            self.slots[i].binding.epoch = epoch;
+        }
+        self.hello_again()?;
+        self.settle_in_flight(released);
+        let k = self.flow.completed_steps();
+        if k >= self.n_steps {
+            return refuse(format!(
+                "the scheduler (pid {}) died after the last step (the stop in flight)",
+                t.old_pid
+            ));
+        }
+        let event = RoleEvent {
+            kind: EventKind::Restart,
+            role: SCHEDULER.into(),
+            step: k,
+            old_epoch: t.epoch.saturating_sub(1),
+            old_pid: t.old_pid,
+            new_epoch: t.epoch,
+            new_pid: u64::from(std::process::id()),
+            reason: t.reason.clone(),
+            seen_unix_ns: t.seen_unix_ns,
+            bound_unix_ns: unix_ns(),
+        };
+        self.log_event(event);
+        Ok(k)
+    }
+
+    /// Asks every process of every role who it is (a hello of all epochs) until each role's
+    /// bound process has answered (within the connect deadline); see the module doc.
+    fn hello_again(&mut self) -> Result<(), Fault> {
+        let deadline = Instant::now() + self.connect_timeout;
+        let recorder = self.slots.len() - 1;
+        for slot in &mut self.slots {
+            slot.done = false;
+        }
+        let mut next_hello = Instant::now();
+        loop {
+            let mut all_done = true;
+            for (i, slot) in self.slots.iter_mut().enumerate() {
+                while let Ok(Some(sample)) = slot.acks.receive() {
+                    let ack = *sample.payload();
+                    if ack.phase != phase::HELLO {
+                        continue;
+                    }
+                    let bound = if i == recorder {
+                        !slot.done
+                    } else {
+                        ack.epoch == slot.binding.epoch
+                    };
+                    if bound && ack.status != status::OK {
+                        return Err(Fault::new(
+                            &slot.binding.role,
+                            0,
+                            FaultKind::Reported(read_text(&ack.message).to_string()),
+                        ));
+                    }
+                    if bound {
+                        slot.binding.epoch = ack.epoch;
+                        slot.binding.pid = ack.pid;
+                        slot.done = true;
+                    } else if ack.epoch < slot.binding.epoch {
+                        // Swapped out, but its stop was never sent.
+                        let _ = send_tick(&slot.ticks, 0, phase::STOP, ack.epoch);
+                        self.flow.sent_tick(i);
+                    } else if slot.candidates.iter().all(|c| c.proc().epoch != ack.epoch) {
+                        slot.note_candidate(&ack);
+                    }
+                }
+                all_done &= slot.done;
+            }
+            if all_done {
+                for (i, slot) in self.slots.iter().enumerate() {
+                    self.watch.bind(i, slot.binding.pid);
+                    slot.bell.connect();
+                    let _ = slot.bell.ring();
+                }
+                self.flow.connect();
+                return Ok(());
+            }
+            if Instant::now() >= next_hello {
+                // Repeated: a process busy with a step reads its ticks after it.
+                for (i, slot) in self.slots.iter_mut().enumerate() {
+                    let _ = send_tick(&slot.ticks, 0, phase::HELLO, ALL_EPOCHS);
+                    self.flow.sent_tick(i);
+                    let _ = slot.bell.ring();
+                }
+                next_hello = Instant::now() + Duration::from_millis(50);
+            }
+            if Instant::now() > deadline {
+                let missing = self
+                    .slots
+                    .iter()
+                    .find(|s| !s.done)
+                    .map_or(("?".to_string(), 0), |s| {
+                        (s.binding.role.clone(), s.binding.epoch)
+                    });
+                return Err(Fault::new(
+                    &missing.0,
+                    0,
+                    FaultKind::Reported(format!(
+                        "its process of epoch {} did not answer the replacement scheduler within {} s",
+                        missing.1,
+                        self.connect_timeout.as_secs_f64()
+                    )),
+                ));
+            }
+            if terminated() {
+                return Err(Fault::new(SCHEDULER, 0, FaultKind::Interrupted));
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+
+    /// Lets the steps released before the take-over complete (at most the stage deadline:
+    /// a step that does not is the ordinary loop's to wait for, hold or restart).
+    fn settle_in_flight(&self, released: u64) {
+        let until = Instant::now() + self.stage_timeout;
+        while self.flow.completed_steps() < released && Instant::now() < until {
+            std::thread::sleep(Duration::from_micros(200));
+        }
+    }
+}
+
+/// Removes the iceoryx2 resources of the run's dead scheduler nodes (their ports count
+/// against the services' limits; nothing of theirs is waited for).
+fn remove_dead_schedulers(config: &iceoryx2::config::Config) {
+    let _ = Node::<ipc::Service>::list(config, |state| {
+        if let NodeState::Dead(view) = state {
+            let is_scheduler = view
+                .details()
+                .as_ref()
+                .is_some_and(|d| d.name().as_str() == SCHEDULER);
+            if is_scheduler {
+                let _ = view.try_remove_stale_resources();
+            }
+        }
+        CallbackProgression::Continue
+    });
+}

@@ -1,0 +1,211 @@
+//! The scheduler restarted (issue 14, item 1): under `on_crash = "restart"` a scheduler
+//! SIGKILLed at any step, or stopped (SIGSTOP) past the launcher's hang bound, is replaced
+//! by one that takes the run over from the step words, and `record/` (the MCAP and the CSV
+//! export) ends byte-identical to an undisturbed run's; the restart is a role event of the
+//! same shape as a participant's, and it counts against the scheduler's restart budget.
+
+mod swap_support;
+
+use lockstep::scheduler::{read_events, RoleEvent};
+use refuel_tests::harness::{manifest, read_record, run, scratch, stderr, write_scenario};
+use std::path::Path;
+use std::time::{Duration, Instant};
+use swap_support::{scenario, unix_ns, LiveRun, EXE};
+
+const T_END_S: f64 = 40.0;
+const N_STEPS: u64 = 4000;
+
+/// The undisturbed run of the scenario at `path`, in-process.
+fn baseline(dir: &Path, path: &Path) -> std::path::PathBuf {
+    let base = dir.join("base");
+    let o = run(EXE, path, &base, &["--in-process", "--t-end", "40"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    base
+}
+
+/// The scheduler's restart events of the run in `out`.
+fn scheduler_restarts(out: &Path) -> Vec<RoleEvent> {
+    read_events(out)
+        .into_iter()
+        .filter(|e| e.role == "scheduler")
+        .collect()
+}
+
+/// Waits until the run in `out` logged the scheduler restart of epoch `epoch`.
+fn wait_restart(out: &Path, epoch: u32) -> RoleEvent {
+    let end = Instant::now() + Duration::from_secs(30);
+    loop {
+        if let Some(e) = scheduler_restarts(out)
+            .into_iter()
+            .find(|e| e.new_epoch == epoch)
+        {
+            return e;
+        }
+        assert!(
+            Instant::now() < end,
+            "no scheduler restart of epoch {epoch}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn signal(pid: u64, sig: libc::c_int) {
+    // SAFETY: signalling a process of the run this test started.
+    assert_eq!(unsafe { libc::kill(pid as libc::pid_t, sig) }, 0);
+}
+
+/// SIGKILLs the scheduler once the run has begun step `k` and checks the run goes on to a
+/// record byte-identical to the undisturbed one's.
+fn kill_scheduler_and_compare(wait: &str, k: u64) {
+    let dir = scratch(&format!("scheduler-kill-{k}"));
+    let path = write_scenario(&dir, "s", &scenario(wait, "restart"));
+    let base = baseline(&dir, &path);
+    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &["--pace", "20"]);
+    live.wait_step(k);
+    let victim = u64::from(live.pid("scheduler"));
+    let killed_ns = unix_ns();
+    signal(victim, libc::SIGKILL);
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(o.status.success(), "step {k}: {err}");
+    assert!(
+        err.contains(&format!(
+            "the scheduler (pid {victim}) was killed by signal 9 (SIGKILL); restarting it"
+        )),
+        "{err}"
+    );
+    let ev = scheduler_restarts(&out);
+    assert_eq!(ev.len(), 1, "one scheduler restart expected: {ev:?}");
+    let e = &ev[0];
+    assert_eq!(e.kind.as_str(), "restart");
+    assert_eq!(
+        (e.old_pid, e.old_epoch, e.new_epoch),
+        (victim, 0, 1),
+        "{e:?}"
+    );
+    assert!((k..N_STEPS).contains(&e.step), "restart step {}", e.step);
+    assert_eq!(
+        manifest(&out)["pids"]["scheduler@1"].as_u64(),
+        Some(e.new_pid),
+        "the manifest names the replacement"
+    );
+    assert!(e.reason.contains("SIGKILL"), "{e:?}");
+    assert!(killed_ns <= e.seen_unix_ns && e.seen_unix_ns <= e.bound_unix_ns);
+    eprintln!(
+        "scheduler killed at step >= {k} ({wait}): detected {:.1} ms after the kill, run going on {:.1} ms later at step {}",
+        (e.seen_unix_ns - killed_ns) as f64 / 1e6,
+        (e.bound_unix_ns - e.seen_unix_ns) as f64 / 1e6,
+        e.step
+    );
+    assert!(
+        read_record(&out) == read_record(&base),
+        "step {k}: the record differs from the undisturbed run's"
+    );
+    assert!(read_record(&out).contains_key("run.mcap"));
+}
+
+#[test]
+fn a_scheduler_killed_early_is_replaced_and_the_record_is_byte_identical() {
+    kill_scheduler_and_compare("futex", 150);
+}
+
+#[test]
+fn a_scheduler_killed_mid_run_is_replaced_and_the_record_is_byte_identical() {
+    kill_scheduler_and_compare("block", 2000);
+}
+
+#[test]
+fn a_scheduler_killed_late_is_replaced_and_the_record_is_byte_identical() {
+    kill_scheduler_and_compare("hybrid", 3700);
+}
+
+/// A scheduler stopped (SIGSTOP) for longer than the launcher's hang bound (stage + connect
+/// deadlines + 5 s: 8 s here) is ended and replaced, and the record is the undisturbed one's.
+#[test]
+fn a_stopped_scheduler_is_ended_and_replaced_and_the_record_is_byte_identical() {
+    let dir = scratch("scheduler-stop");
+    let text = scenario("block", "restart").replace(
+        "stage_timeout_s = 5.0",
+        "stage_timeout_s = 1.0\nconnect_timeout_s = 2.0",
+    );
+    let path = write_scenario(&dir, "s", &text);
+    let base = baseline(&dir, &path);
+    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &["--pace", "20"]);
+    live.wait_step(800);
+    let victim = u64::from(live.pid("scheduler"));
+    signal(victim, libc::SIGSTOP);
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains(&format!(
+            "the scheduler (pid {victim}) was stopped for 8 s: ending it for a replacement"
+        )),
+        "{err}"
+    );
+    let ev = scheduler_restarts(&out);
+    assert_eq!(ev.len(), 1, "{ev:?}");
+    assert!(
+        ev[0].reason.contains("was stopped for") && ev[0].reason.contains("ended by the launcher"),
+        "{:?}",
+        ev[0]
+    );
+    assert_eq!(ev[0].old_pid, victim);
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record after a hung scheduler differs"
+    );
+}
+
+/// Every replacement killed too: the fourth death within 60 s spends the scheduler's budget
+/// and the run stops naming the role and every exit, its record whole up to the held step.
+#[test]
+fn a_scheduler_killed_after_every_restart_spends_its_budget_and_stops_the_run() {
+    let dir = scratch("scheduler-budget");
+    let path = write_scenario(&dir, "s", &scenario("block", "restart"));
+    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &["--pace", "5"]);
+    live.wait_step(100);
+    let mut victim = u64::from(live.pid("scheduler"));
+    let mut victims = vec![victim];
+    for epoch in 1..=3 {
+        signal(victim, libc::SIGKILL);
+        victim = wait_restart(&live.out, epoch).new_pid;
+        victims.push(victim);
+    }
+    signal(victim, libc::SIGKILL);
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("restart budget of `scheduler` spent: 4 deaths within 60 s"),
+        "{err}"
+    );
+    for pid in &victims {
+        assert!(
+            err.contains(&format!("pid {pid} was killed by signal 9 (SIGKILL)")),
+            "{pid}: {err}"
+        );
+    }
+    assert_eq!(scheduler_restarts(&out).len(), 3);
+    let m = manifest(&out);
+    assert!(
+        m["result"].as_str().unwrap().contains("restart budget"),
+        "{m}"
+    );
+    // Each CSV of the record is the start of the undisturbed run's, a whole number of rows.
+    let base = baseline(&dir, &path);
+    let (got, want) = (read_record(&out), read_record(&base));
+    for (name, bytes) in got.iter().filter(|(n, _)| n.ends_with(".csv")) {
+        assert!(
+            want[name].starts_with(bytes) && bytes.ends_with(b"\n"),
+            "{name}: not a prefix of whole rows of the undisturbed record"
+        );
+        assert!(
+            bytes.len() < want[name].len(),
+            "{name}: the run did stop early"
+        );
+    }
+}
