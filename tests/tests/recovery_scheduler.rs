@@ -120,6 +120,41 @@ fn a_scheduler_killed_late_is_replaced_and_the_record_is_byte_identical() {
     kill_scheduler_and_compare("hybrid", 3700);
 }
 
+/// The scheduler and the controller killed at once: the replacement scheduler finds the
+/// controller's lane epoch silent and its replacement answering, binds the replacement, which
+/// runs the step in flight; the record is the undisturbed one's.
+#[test]
+fn a_scheduler_killed_with_a_participant_is_replaced_with_it_and_the_record_is_byte_identical() {
+    let dir = scratch("scheduler-and-controller");
+    let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
+    let base = baseline(&dir, &path);
+    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &["--pace", "20"]);
+    live.wait_step(1200);
+    let (scheduler, controller) = (
+        u64::from(live.pid("scheduler")),
+        u64::from(live.pid("controller")),
+    );
+    signal(controller, libc::SIGKILL);
+    signal(scheduler, libc::SIGKILL);
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let ev = read_events(&out);
+    let restarted = |role: &str| ev.iter().filter(|e| e.role == role).count();
+    assert_eq!(
+        (restarted("scheduler"), restarted("controller")),
+        (1, 1),
+        "{ev:?}"
+    );
+    let c = ev.iter().find(|e| e.role == "controller").unwrap();
+    assert_eq!((c.old_pid, c.new_epoch), (controller, 1), "{c:?}");
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record differs from the undisturbed run's"
+    );
+}
+
 /// A scheduler stopped (SIGSTOP) for longer than the launcher's hang bound (stage + connect
 /// deadlines + 5 s: 8 s here) is ended and replaced, and the record is the undisturbed one's.
 #[test]

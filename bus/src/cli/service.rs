@@ -224,6 +224,7 @@ pub fn run_scheduler(app: &App, args: &SchedulerArgs) -> anyhow::Result<ExitCode
             old_pid,
             seen_unix_ns,
             reason: args.takeover_reason.clone(),
+            run_dir: args.common.out.clone(),
         });
     }
     let mut probe = StepProbe::new(

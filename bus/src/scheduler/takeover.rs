@@ -6,7 +6,10 @@
 //! - the pid of each bound process (and the recorder's epoch, which has no lane binding) is
 //!   the answer to a hello of every epoch; an answer of a higher epoch is a candidate (a
 //!   swap or a restart the predecessor had not bound yet: bound at the next boundary), one
-//!   of a lower epoch a process the predecessor had not stopped (stopped now);
+//!   of a lower epoch a process the predecessor had not stopped (stopped now). A bound
+//!   process that does not answer while a candidate of its role does (it died with the
+//!   scheduler, and the launcher started its replacement) is replaced by the candidate, which
+//!   runs the step in flight as a takeover;
 //! - the step boundary is the release gate: the participants' own releases are ended
 //!   ([`crate::dataflow::Dataflow::take_control`]) and the steps in flight complete; the
 //!   first step not completed is where the run goes on, through the ordinary loop.
@@ -16,7 +19,9 @@
 //! that died before it released step 0 (hello and init in flight: which roles initialised
 //! is known nowhere), after the last step (the stop in flight), or with a shadow running.
 
+use super::dead_watch::pid_alive;
 use super::events::{unix_ns, EventKind, RoleEvent};
+use super::roles::Proc;
 use super::signals::terminated;
 use super::Scheduler;
 use crate::control::{phase, read_text, send_tick, status, ALL_EPOCHS};
@@ -24,6 +29,7 @@ use crate::fault::{Fault, FaultKind};
 use crate::registry::SCHEDULER;
 use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// The scheduler this one replaces (given by the launcher).
@@ -37,7 +43,13 @@ pub struct Takeover {
     pub seen_unix_ns: u128,
     /// How it ended.
     pub reason: String,
+    /// The run directory (its manifest and events name the pids of earlier epochs).
+    pub run_dir: PathBuf,
 }
+
+/// How long a bound process that does not answer is waited for once a candidate of its role
+/// did (a live process answers between two steps).
+const SILENT_BOUND_GRACE: Duration = Duration::from_millis(500);
 
 impl Scheduler {
     /// Replaces a dead scheduler: rebuilds the role table (see the module doc) and returns
@@ -64,8 +76,8 @@ impl Scheduler {
             }
             self.slots[i].binding.epoch = epoch;
         }
-        self.hello_again()?;
-        self.settle_in_flight(released);
+        let replaced = self.hello_again(&t.run_dir)?;
+        self.settle_in_flight(released, &replaced);
         let k = self.flow.completed_steps();
         if k >= self.n_steps {
             return refuse(format!(
@@ -86,13 +98,33 @@ impl Scheduler {
             bound_unix_ns: unix_ns(),
         };
         self.log_event(event);
+        for (i, old, new) in replaced {
+            self.stale.push((old.pid, k));
+            let event = RoleEvent {
+                kind: EventKind::Restart,
+                role: self.slots[i].binding.role.clone(),
+                step: k,
+                old_epoch: old.epoch,
+                old_pid: old.pid,
+                new_epoch: new.epoch,
+                new_pid: new.pid,
+                reason: "its process did not answer the replacement scheduler".into(),
+                seen_unix_ns: t.seen_unix_ns,
+                bound_unix_ns: unix_ns(),
+            };
+            self.log_event(event);
+        }
         Ok(k)
     }
 
     /// Asks every process of every role who it is (a hello of all epochs) until each role's
-    /// bound process has answered (within the connect deadline); see the module doc.
-    fn hello_again(&mut self) -> Result<(), Fault> {
+    /// bound process has answered (within the connect deadline) or, silent, is replaced by a
+    /// candidate; see the module doc. Returns the roles so replaced: (slot, old, new).
+    fn hello_again(&mut self, run_dir: &Path) -> Result<Vec<(usize, Proc, Proc)>, Fault> {
         let deadline = Instant::now() + self.connect_timeout;
+        let mut replaced = Vec::new();
+        // Since when every role not done has a candidate to bind.
+        let mut only_silent_since: Option<Instant> = None;
         let recorder = self.slots.len() - 1;
         for slot in &mut self.slots {
             slot.done = false;
@@ -132,6 +164,34 @@ impl Scheduler {
                 }
                 all_done &= slot.done;
             }
+            let silent_with_candidate = self.slots.iter().all(|s| s.done || s.has_bind_candidate());
+            if !all_done && silent_with_candidate {
+                let since = *only_silent_since.get_or_insert_with(Instant::now);
+                if since.elapsed() > SILENT_BOUND_GRACE {
+                    for (i, slot) in self.slots.iter_mut().enumerate() {
+                        if slot.done {
+                            continue;
+                        }
+                        let old = Proc {
+                            epoch: slot.binding.epoch,
+                            pid: pid_of(run_dir, &slot.binding.role, slot.binding.epoch),
+                        };
+                        // A bound process known alive is only slow: it is waited for.
+                        if old.pid != 0 && pid_alive(old.pid) {
+                            continue;
+                        }
+                        let Some(new) = slot.take_bind_candidate() else {
+                            continue;
+                        };
+                        slot.binding.epoch = new.epoch;
+                        slot.binding.pid = new.pid;
+                        slot.done = true;
+                        replaced.push((i, old, new));
+                    }
+                }
+            } else {
+                only_silent_since = None;
+            }
             if all_done {
                 for (i, slot) in self.slots.iter().enumerate() {
                     self.watch.bind(i, slot.binding.pid);
@@ -139,7 +199,7 @@ impl Scheduler {
                     let _ = slot.bell.ring();
                 }
                 self.flow.connect();
-                return Ok(());
+                return Ok(replaced);
             }
             if Instant::now() >= next_hello {
                 // Repeated: a process busy with a step reads its ticks after it.
@@ -176,13 +236,39 @@ impl Scheduler {
     }
 
     /// Lets the steps released before the take-over complete (at most the stage deadline:
-    /// a step that does not is the ordinary loop's to wait for, hold or restart).
-    fn settle_in_flight(&self, released: u64) {
+    /// a step that does not is the ordinary loop's to wait for, hold or restart), or, with
+    /// roles `replaced`, until every other role has acknowledged the step in flight (the
+    /// replacements run it in the loop).
+    fn settle_in_flight(&self, released: u64, replaced: &[(usize, Proc, Proc)]) {
         let until = Instant::now() + self.stage_timeout;
-        while self.flow.completed_steps() < released && Instant::now() < until {
+        let recorder = self.slots.len() - 1;
+        let others_acked = || {
+            !replaced.is_empty()
+                && (0..recorder)
+                    .filter(|i| replaced.iter().all(|r| r.0 != *i))
+                    .all(|i| self.flow.acked(i, released - 1, false))
+        };
+        while self.flow.completed_steps() < released && !others_acked() && Instant::now() < until {
             std::thread::sleep(Duration::from_micros(200));
         }
     }
+}
+
+/// The pid of `role`'s process of `epoch` as the run's files name it: the manifest's for
+/// epoch 0, else the event that bound it (0 if none does).
+fn pid_of(run_dir: &Path, role: &str, epoch: u32) -> u64 {
+    if epoch == 0 {
+        return std::fs::read_to_string(run_dir.join("manifest.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|m| m["pids"][role].as_u64())
+            .unwrap_or(0);
+    }
+    super::read_events(run_dir)
+        .iter()
+        .rev()
+        .find(|e| e.kind.binds() && e.role == role && e.new_epoch == epoch)
+        .map_or(0, |e| e.new_pid)
 }
 
 /// Removes the iceoryx2 resources of the run's dead scheduler nodes (their ports count
