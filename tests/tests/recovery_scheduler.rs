@@ -103,6 +103,12 @@ fn kill_scheduler_and_compare(wait: &str, k: u64) {
         "step {k}: the record differs from the undisturbed run's"
     );
     assert!(read_record(&out).contains_key("run.mcap"));
+    let m = manifest(&out);
+    let prefix = m["iceoryx2"]["prefix"].as_str().unwrap();
+    assert!(
+        lockstep::isolation::shm_files_with_prefix(prefix).is_empty(),
+        "the replaced scheduler's files are gone"
+    );
 }
 
 #[test]
@@ -153,6 +159,46 @@ fn a_scheduler_killed_with_a_participant_is_replaced_with_it_and_the_record_is_b
         read_record(&out) == read_record(&base),
         "the record differs from the undisturbed run's"
     );
+}
+
+/// A scheduler killed before it released step 0 (here while it waits for the hello of a
+/// role whose command never connects) is not taken over: its replacement says why and the
+/// run stops.
+#[test]
+fn a_scheduler_killed_before_step_0_is_not_taken_over_and_the_run_says_why() {
+    let dir = scratch("scheduler-before-step-0");
+    let text = scenario("block", "restart").replace(
+        "service = \"pd-controller\"",
+        "service = \"pd-controller\"\nexec = [\"sleep\", \"30\"]",
+    );
+    let path = write_scenario(&dir, "s", &text);
+    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &[]);
+    let end = Instant::now() + Duration::from_secs(20);
+    while !live.out.join("manifest.json").exists() {
+        assert!(Instant::now() < end, "the run did not start");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    let victim = u64::from(live.pid("scheduler"));
+    signal(victim, libc::SIGKILL);
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains(&format!(
+            "the scheduler (pid {victim}) died before step 0 was released (hello or init in flight)"
+        )),
+        "{err}"
+    );
+    assert!(scheduler_restarts(&out).is_empty());
+    let m = manifest(&out);
+    assert!(
+        m["result"].as_str().unwrap().contains("died before step 0"),
+        "{m}"
+    );
+    let prefix = m["iceoryx2"]["prefix"].as_str().unwrap();
+    assert!(lockstep::isolation::shm_files_with_prefix(prefix).is_empty());
 }
 
 /// A scheduler stopped (SIGSTOP) for longer than the launcher's hang bound (stage + connect
