@@ -76,9 +76,12 @@ impl Scheduler {
             }
             self.slots[i].binding.epoch = epoch;
         }
+        tracing::info!(released, "take-over: the gate taken back");
         let replaced = self.hello_again(&t.run_dir)?;
+        tracing::info!("take-over: every role answered");
         self.settle_in_flight(released, &replaced);
         let k = self.flow.completed_steps();
+        tracing::info!(k, "take-over: the steps in flight settled");
         if k >= self.n_steps {
             return refuse(format!(
                 "the scheduler (pid {}) died after the last step (the stop in flight)",
