@@ -161,6 +161,56 @@ fn a_scheduler_killed_with_a_participant_is_replaced_with_it_and_the_record_is_b
     );
 }
 
+/// A scheduler killed while a shadow of the controller runs: the replacement finds the shadow
+/// in the controller's lane and keeps it running; it records every step from its start to the
+/// end, equal to the live commands, and the live record is the undisturbed run's.
+#[test]
+fn a_scheduler_killed_while_a_shadow_runs_is_replaced_and_the_shadow_runs_on() {
+    let dir = scratch("scheduler-shadow");
+    let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
+    let base = baseline(&dir, &path);
+    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &["--pace", "10"]);
+    live.wait_step(500);
+    let o = swap_support::swap(&live.out, "controller", &["--shadow"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    live.wait_step(1500);
+    let victim = u64::from(live.pid("scheduler"));
+    signal(victim, libc::SIGKILL);
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let ev = read_events(&out);
+    let kinds: Vec<(&str, &str)> = ev
+        .iter()
+        .map(|e| (e.kind.as_str(), e.role.as_str()))
+        .collect();
+    assert_eq!(
+        kinds,
+        [("shadow", "controller"), ("restart", "scheduler")],
+        "{ev:?}"
+    );
+    let from = ev[0].step;
+    let shadow = std::fs::read(out.join("shadow/fix_control_shadow.csv")).unwrap();
+    let (_, rows) = refuel_tests::harness::csv(&shadow);
+    let steps: Vec<u64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
+    assert_eq!(
+        steps,
+        (from..N_STEPS).collect::<Vec<_>>(),
+        "the shadow ran every step from its start to the end"
+    );
+    let record = read_record(&out);
+    let (_, live_rows) = refuel_tests::harness::csv(&record["fix_control.csv"]);
+    for r in &rows {
+        let k: usize = r[0].parse().unwrap();
+        assert_eq!(r, &live_rows[k], "shadow and live differ at step {k}");
+    }
+    assert!(
+        record == read_record(&base),
+        "the record differs from the undisturbed run's"
+    );
+}
+
 /// A scheduler killed before it released step 0 (here while it waits for the hello of a
 /// role whose command never connects) is not taken over: its replacement says why and the
 /// run stops.

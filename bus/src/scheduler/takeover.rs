@@ -17,11 +17,12 @@
 //! The record cannot tell: every step is run once by the roles and recorded once by the
 //! recorder, whoever released it. Not resumed (the run stops, naming why): a predecessor
 //! that died before it released step 0 (hello and init in flight: which roles initialised
-//! is known nowhere), after the last step (the stop in flight), or with a shadow running.
+//! is known nowhere) or after the last step (the stop in flight). A shadow the lane names
+//! runs on once it answers (one that does not is gone: the lane is bound without it).
 
 use super::dead_watch::pid_alive;
 use super::events::{unix_ns, EventKind, RoleEvent};
-use super::roles::Proc;
+use super::roles::{Proc, ShadowSlot, ShadowState};
 use super::signals::terminated;
 use super::Scheduler;
 use crate::control::{phase, read_text, send_tick, status, ALL_EPOCHS};
@@ -66,18 +67,14 @@ impl Scheduler {
         }
         let released = self.flow.take_control();
         let recorder = self.slots.len() - 1;
-        for i in 0..recorder {
-            let (epoch, shadow) = self.flow.bound(i);
-            if let Some(sh) = shadow {
-                return refuse(format!(
-                    "the scheduler (pid {}) died while a shadow (epoch {sh}) ran beside `{}`: a replacement does not take shadows over",
-                    t.old_pid, self.slots[i].binding.role
-                ));
-            }
+        let mut shadows = vec![None; self.slots.len()];
+        for (i, shadow) in shadows.iter_mut().enumerate().take(recorder) {
+            let (epoch, sh) = self.flow.bound(i);
             self.slots[i].binding.epoch = epoch;
+            *shadow = sh;
         }
         tracing::info!(released, "take-over: the gate taken back");
-        let replaced = self.hello_again(&t.run_dir)?;
+        let replaced = self.hello_again(&t.run_dir, &shadows)?;
         tracing::info!("take-over: every role answered");
         self.settle_in_flight(released, &replaced);
         let k = self.flow.completed_steps();
@@ -122,8 +119,13 @@ impl Scheduler {
 
     /// Asks every process of every role who it is (a hello of all epochs) until each role's
     /// bound process has answered (within the connect deadline) or, silent, is replaced by a
-    /// candidate; see the module doc. Returns the roles so replaced: (slot, old, new).
-    fn hello_again(&mut self, run_dir: &Path) -> Result<Vec<(usize, Proc, Proc)>, Fault> {
+    /// candidate; see the module doc. The shadow of epoch `shadows[i]` that answers runs
+    /// on beside role i. Returns the roles so replaced: (slot, old, new).
+    fn hello_again(
+        &mut self,
+        run_dir: &Path,
+        shadows: &[Option<u32>],
+    ) -> Result<Vec<(usize, Proc, Proc)>, Fault> {
         let deadline = Instant::now() + self.connect_timeout;
         let mut replaced = Vec::new();
         // Since when every role not done has a candidate to bind.
@@ -153,7 +155,16 @@ impl Scheduler {
                             FaultKind::Reported(read_text(&ack.message).to_string()),
                         ));
                     }
-                    if bound {
+                    if shadows[i] == Some(ack.epoch) && ack.status == status::OK {
+                        slot.shadow = Some(ShadowSlot {
+                            proc: Proc {
+                                epoch: ack.epoch,
+                                pid: ack.pid,
+                            },
+                            done: true,
+                            state: ShadowState::Running,
+                        });
+                    } else if bound {
                         slot.binding.epoch = ack.epoch;
                         slot.binding.pid = ack.pid;
                         slot.done = true;
