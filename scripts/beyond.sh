@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The README's "Beyond the paper" block (issue 13), from real runs: the nine paper cases with
-# the receiver's LQR + integral controller and with the tanker-motion feedforward
-# (`refuel run --beyond`): turn envelopes (position and attitude), their ratio to LQR+I,
-# effector peaks and limit dwell, and the phase portraits (Figs. 9 and 10) of both
-# controllers overlaid per tanker case. Writes DIR (default bench/results/beyond):
+# the receiver's LQR + integral controller, with the tanker-motion feedforward, with fuel
+# transfer in contact and with both (`refuel run --beyond`): turn envelopes (position and
+# attitude), their ratio to LQR+I, effector peaks and limit dwell, the fuel taken and the
+# record's mass-conservation error, and the phase portraits (Figs. 9 and 10) of the four
+# variants overlaid per tanker case. Writes DIR (default bench/results/beyond):
 # beyond.md and figures-tanker-case-<T>/fig09, fig10; splices beyond.md between
 # `<!-- beyond:begin -->` and `<!-- beyond:end -->` in README.md. Nothing in that block is
 # typed by hand.
@@ -33,12 +34,12 @@ for t in 1 2 3; do
 done
 block="$out/block.md"
 {
-    echo "Turn windows from the step-on to the roll-out; ratios are max |x|, |y|, |z| against LQR+I of the same case; peaks over the whole run (\`$exe run --beyond --in-process --out $runs\`, by \`scripts/beyond.sh\`):"
+    echo "Turn windows from the step-on to the roll-out; ratios are max |x|, |y|, |z| against LQR+I of the same case; peaks over the whole run; fuel taken is the receiver's mass gain by the run's end, the conservation error the largest |tanker loss - receiver gain| / gain over the steps (\`$exe run --beyond --in-process --out $runs\`, by \`scripts/beyond.sh\`):"
     echo
     cat "$out/beyond.md"
     echo
     for t in 1 2 3; do
-        echo "Tanker case $t, phase portraits of both controllers overlaid: [position]($out/figures-tanker-case-$t/fig09_position_deviation.png), [orientation]($out/figures-tanker-case-$t/fig10_orientation_deviation.png)."
+        echo "Tanker case $t, phase portraits of the four variants overlaid: [position]($out/figures-tanker-case-$t/fig09_position_deviation.png), [orientation]($out/figures-tanker-case-$t/fig10_orientation_deviation.png)."
     done
 } >"$block"
 awk -v file="$block" '
@@ -49,6 +50,6 @@ awk -v file="$block" '
 grep -q '<!-- beyond:end -->' "$out/README.md.new"
 mv "$out/README.md.new" README.md
 rm "$block"
-# The 18 runs' records take about 2 GB: kept only with KEEP=1.
+# The 36 runs' records take about 4 GB: kept only with KEEP=1.
 [[ "${KEEP:-0}" == 1 ]] || rm -rf "$runs"
 echo "beyond: $out/beyond.md, spliced into README.md"

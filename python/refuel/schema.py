@@ -122,14 +122,16 @@ class TankerState(ctypes.Structure):
         ("lift_n", ctypes.c_double),  # [N] Total lift L_T.
         ("tail_lift_n", ctypes.c_double),  # [N] Horizontal-tail lift (negative: download).
         ("density_kgpm3", ctypes.c_double),  # [kg/m^3] Air density at the tanker.
+        ("mass_kg", ctypes.c_double),  # [kg] Tanker mass m_T (issue 13: less the fuel given away).
+        ("fuel_offloaded_kg", ctypes.c_double),  # [kg] Fuel given away through the boom so far.
     ]
 
     @staticmethod
     def type_name() -> str:
-        return "refuel::TankerState/v1/2cf4bc82aa29d6b9"
+        return "refuel::TankerState/v2/927a6668a75b7a41"
 
 
-assert ctypes.sizeof(TankerState) == 184
+assert ctypes.sizeof(TankerState) == 200
 assert TankerState.step.offset == 0
 assert TankerState.airspeed_mps.offset == 8
 assert TankerState.beta_rad.offset == 16
@@ -143,6 +145,8 @@ assert TankerState.omega_dot_bt_radps2.offset == 136
 assert TankerState.lift_n.offset == 160
 assert TankerState.tail_lift_n.offset == 168
 assert TankerState.density_kgpm3.offset == 176
+assert TankerState.mass_kg.offset == 184
+assert TankerState.fuel_offloaded_kg.offset == 192
 
 
 class ReceiverControl(ctypes.Structure):
@@ -189,14 +193,18 @@ class ReceiverState(ctypes.Structure):
         ("prev_tanker_euler_rad", ctypes.c_double * 3),  # [rad] Tanker Euler angles at the start of the step just integrated.
         ("prev_tanker_omega_radps", ctypes.c_double * 3),  # [rad/s] Tanker body rates at the start of the step just integrated.
         ("prev_tanker_omega_dot_radps2", ctypes.c_double * 3),  # [rad/s^2] Tanker angular acceleration at the start of the step just integrated.
+        ("mass_kg", ctypes.c_double),  # [kg] Receiver mass m_R (issue 13: plus the fuel taken on).
+        ("fuel_received_kg", ctypes.c_double),  # [kg] Fuel taken on so far.
+        ("fuel_flow_kgps", ctypes.c_double),  # [kg/s] Fuel flow over the next step (decided from this state; the tanker plant gives away the same), 0 when off, disconnected or the total is taken.
+        ("boom_connected", ctypes.c_double),  # [1] 1 while the boom is connected (within the connect radius, kept until beyond the disconnect radius), else 0.
     ]
 
     @staticmethod
     def type_name() -> str:
-        return "refuel::ReceiverState/v1/0c77a736d412824e"
+        return "refuel::ReceiverState/v2/72b808769dc22437"
 
 
-assert ctypes.sizeof(ReceiverState) == 272
+assert ctypes.sizeof(ReceiverState) == 304
 assert ReceiverState.step.offset == 0
 assert ReceiverState.xi_bt_m.offset == 8
 assert ReceiverState.airspeed_mps.offset == 32
@@ -211,6 +219,10 @@ assert ReceiverState.prev_tanker_vel_bt_mps.offset == 176
 assert ReceiverState.prev_tanker_euler_rad.offset == 200
 assert ReceiverState.prev_tanker_omega_radps.offset == 224
 assert ReceiverState.prev_tanker_omega_dot_radps2.offset == 248
+assert ReceiverState.mass_kg.offset == 272
+assert ReceiverState.fuel_received_kg.offset == 280
+assert ReceiverState.fuel_flow_kgps.offset == 288
+assert ReceiverState.boom_connected.offset == 296
 
 
 class Wake(ctypes.Structure):

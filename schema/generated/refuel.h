@@ -85,7 +85,7 @@ _Static_assert(offsetof(TankerControl, throttle) == 32, "layout of TankerControl
 _Static_assert(offsetof(TankerControl, error_integrals) == 40, "layout of TankerControl.error_integrals");
 
 /* Tanker plant state x_T (Eqs. 1-4) and the motion the receiver and the wake need. */
-#define REFUEL_TANKERSTATE_TYPE_NAME "refuel::TankerState/v1/2cf4bc82aa29d6b9"
+#define REFUEL_TANKERSTATE_TYPE_NAME "refuel::TankerState/v2/927a6668a75b7a41"
 typedef struct TankerState {
     uint64_t step; /* [step] Step stamp: the virtual step k this sample belongs to (t = k * dt). */
     double airspeed_mps; /* [m/s] Airspeed V_T. */
@@ -100,8 +100,10 @@ typedef struct TankerState {
     double lift_n; /* [N] Total lift L_T. */
     double tail_lift_n; /* [N] Horizontal-tail lift (negative: download). */
     double density_kgpm3; /* [kg/m^3] Air density at the tanker. */
+    double mass_kg; /* [kg] Tanker mass m_T (issue 13: less the fuel given away). */
+    double fuel_offloaded_kg; /* [kg] Fuel given away through the boom so far. */
 } TankerState;
-_Static_assert(sizeof(TankerState) == 184, "layout of TankerState");
+_Static_assert(sizeof(TankerState) == 200, "layout of TankerState");
 _Static_assert(offsetof(TankerState, step) == 0, "layout of TankerState.step");
 _Static_assert(offsetof(TankerState, airspeed_mps) == 8, "layout of TankerState.airspeed_mps");
 _Static_assert(offsetof(TankerState, beta_rad) == 16, "layout of TankerState.beta_rad");
@@ -115,6 +117,8 @@ _Static_assert(offsetof(TankerState, omega_dot_bt_radps2) == 136, "layout of Tan
 _Static_assert(offsetof(TankerState, lift_n) == 160, "layout of TankerState.lift_n");
 _Static_assert(offsetof(TankerState, tail_lift_n) == 168, "layout of TankerState.tail_lift_n");
 _Static_assert(offsetof(TankerState, density_kgpm3) == 176, "layout of TankerState.density_kgpm3");
+_Static_assert(offsetof(TankerState, mass_kg) == 184, "layout of TankerState.mass_kg");
+_Static_assert(offsetof(TankerState, fuel_offloaded_kg) == 192, "layout of TankerState.fuel_offloaded_kg");
 
 /* Receiver controller output at step k (LQR + integral, Sec. V) and its state. */
 #define REFUEL_RECEIVERCONTROL_TYPE_NAME "refuel::ReceiverControl/v1/fd9ed798f805f776"
@@ -135,7 +139,7 @@ _Static_assert(offsetof(ReceiverControl, schedule_yaw_rate_radps) == 80, "layout
 _Static_assert(offsetof(ReceiverControl, allocation) == 88, "layout of ReceiverControl.allocation");
 
 /* Receiver plant state (Eqs. 5-8, relative to the tanker) and the tanker motion it integrated over (kept to extrapolate the tanker across the next step). */
-#define REFUEL_RECEIVERSTATE_TYPE_NAME "refuel::ReceiverState/v1/0c77a736d412824e"
+#define REFUEL_RECEIVERSTATE_TYPE_NAME "refuel::ReceiverState/v2/72b808769dc22437"
 typedef struct ReceiverState {
     uint64_t step; /* [step] Step stamp: the virtual step k this sample belongs to (t = k * dt). */
     double xi_bt_m[3]; /* [m] Relative position xi = (x, y, z) in B_T. */
@@ -151,8 +155,12 @@ typedef struct ReceiverState {
     double prev_tanker_euler_rad[3]; /* [rad] Tanker Euler angles at the start of the step just integrated. */
     double prev_tanker_omega_radps[3]; /* [rad/s] Tanker body rates at the start of the step just integrated. */
     double prev_tanker_omega_dot_radps2[3]; /* [rad/s^2] Tanker angular acceleration at the start of the step just integrated. */
+    double mass_kg; /* [kg] Receiver mass m_R (issue 13: plus the fuel taken on). */
+    double fuel_received_kg; /* [kg] Fuel taken on so far. */
+    double fuel_flow_kgps; /* [kg/s] Fuel flow over the next step (decided from this state; the tanker plant gives away the same), 0 when off, disconnected or the total is taken. */
+    double boom_connected; /* [1] 1 while the boom is connected (within the connect radius, kept until beyond the disconnect radius), else 0. */
 } ReceiverState;
-_Static_assert(sizeof(ReceiverState) == 272, "layout of ReceiverState");
+_Static_assert(sizeof(ReceiverState) == 304, "layout of ReceiverState");
 _Static_assert(offsetof(ReceiverState, step) == 0, "layout of ReceiverState.step");
 _Static_assert(offsetof(ReceiverState, xi_bt_m) == 8, "layout of ReceiverState.xi_bt_m");
 _Static_assert(offsetof(ReceiverState, airspeed_mps) == 32, "layout of ReceiverState.airspeed_mps");
@@ -167,6 +175,10 @@ _Static_assert(offsetof(ReceiverState, prev_tanker_vel_bt_mps) == 176, "layout o
 _Static_assert(offsetof(ReceiverState, prev_tanker_euler_rad) == 200, "layout of ReceiverState.prev_tanker_euler_rad");
 _Static_assert(offsetof(ReceiverState, prev_tanker_omega_radps) == 224, "layout of ReceiverState.prev_tanker_omega_radps");
 _Static_assert(offsetof(ReceiverState, prev_tanker_omega_dot_radps2) == 248, "layout of ReceiverState.prev_tanker_omega_dot_radps2");
+_Static_assert(offsetof(ReceiverState, mass_kg) == 272, "layout of ReceiverState.mass_kg");
+_Static_assert(offsetof(ReceiverState, fuel_received_kg) == 280, "layout of ReceiverState.fuel_received_kg");
+_Static_assert(offsetof(ReceiverState, fuel_flow_kgps) == 288, "layout of ReceiverState.fuel_flow_kgps");
+_Static_assert(offsetof(ReceiverState, boom_connected) == 296, "layout of ReceiverState.boom_connected");
 
 /* Effective wind of the tanker's wake on the receiver at step k (Sec. IV), in B_R. */
 #define REFUEL_WAKE_TYPE_NAME "refuel::Wake/v1/d18fb82e462e0d24"

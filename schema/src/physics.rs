@@ -46,7 +46,7 @@ lockstep::topic! {
 
 lockstep::topic! {
     /// Tanker plant state x_T (Eqs. 1-4) and the motion the receiver and the wake need.
-    pub struct TankerState = "refuel::TankerState/v1/2cf4bc82aa29d6b9" {
+    pub struct TankerState = "refuel::TankerState/v2/927a6668a75b7a41" {
         /// Airspeed V_T.
         airspeed_mps: f64 = "m/s",
         /// Sideslip beta_T.
@@ -71,6 +71,10 @@ lockstep::topic! {
         tail_lift_n: f64 = "N",
         /// Air density at the tanker.
         density_kgpm3: f64 = "kg/m^3",
+        /// Tanker mass m_T (issue 13: less the fuel given away).
+        mass_kg: f64 = "kg",
+        /// Fuel given away through the boom so far.
+        fuel_offloaded_kg: f64 = "kg",
     }
 }
 
@@ -93,7 +97,7 @@ lockstep::topic! {
 lockstep::topic! {
     /// Receiver plant state (Eqs. 5-8, relative to the tanker) and the tanker motion it
     /// integrated over (kept to extrapolate the tanker across the next step).
-    pub struct ReceiverState = "refuel::ReceiverState/v1/0c77a736d412824e" {
+    pub struct ReceiverState = "refuel::ReceiverState/v2/72b808769dc22437" {
         /// Relative position xi = (x, y, z) in B_T.
         xi_bt_m: [f64; 3] = "m",
         /// Airspeed V.
@@ -120,6 +124,16 @@ lockstep::topic! {
         prev_tanker_omega_radps: [f64; 3] = "rad/s",
         /// Tanker angular acceleration at the start of the step just integrated.
         prev_tanker_omega_dot_radps2: [f64; 3] = "rad/s^2",
+        /// Receiver mass m_R (issue 13: plus the fuel taken on).
+        mass_kg: f64 = "kg",
+        /// Fuel taken on so far.
+        fuel_received_kg: f64 = "kg",
+        /// Fuel flow over the next step (decided from this state; the tanker plant gives
+        /// away the same), 0 when off, disconnected or the total is taken.
+        fuel_flow_kgps: f64 = "kg/s",
+        /// 1 while the boom is connected (within the connect radius, kept until beyond the
+        /// disconnect radius), else 0.
+        boom_connected: f64 = "1",
     }
 }
 

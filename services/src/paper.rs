@@ -73,6 +73,63 @@ pub fn with_receiver_control_param(text: &str, key: &str, value: &str) -> Result
     ))
 }
 
+/// A paper scenario's text with fuel transfer in contact (issue 13): the receiver plant
+/// gets `fuel_transfer = { rate_kgps, total_kg }` (the receiver data file's `[fuel]`
+/// defaults) and the tanker plant becomes `tanker-plant-offload`, reading `receiver-state`.
+pub fn with_fuel_transfer(text: &str) -> Result<String> {
+    let fuel = ReceiverParams::load_default()?.fuel;
+    let role = |name: &str| -> Result<(usize, usize)> {
+        let start = text
+            .find(&format!("[roles.{name}]"))
+            .with_context(|| format!("the scenario has no [roles.{name}]"))?;
+        let end = text[start + 1..]
+            .find("\n[")
+            .map_or(text.len(), |i| start + 1 + i);
+        Ok((start, end))
+    };
+    let (ts, te) = role("tanker-plant")?;
+    let tanker = text[ts..te]
+        .replacen(
+            "service = \"tanker-plant\"",
+            "service = \"tanker-plant-offload\"",
+            1,
+        )
+        .replacen(
+            "reads = [\"tanker-control\"]",
+            "reads = [\"tanker-control\", \"receiver-state\"]",
+            1,
+        );
+    anyhow::ensure!(
+        tanker.contains("tanker-plant-offload") && tanker.contains("\"receiver-state\"]"),
+        "[roles.tanker-plant] is not `service = \"tanker-plant\"`, `reads = [\"tanker-control\"]`"
+    );
+    let (rs, re) = role("receiver-plant")?;
+    let at = text[rs..re]
+        .rfind('}')
+        .map(|i| rs + i)
+        .context("[roles.receiver-plant] has no inline `params = { ... }`")?;
+    let receiver = format!(
+        "{}, fuel_transfer = {{ rate_kgps = {:?}, total_kg = {:?} }} {}",
+        text[rs..at].trim_end(),
+        fuel.transfer_rate_kgps,
+        fuel.transfer_total_kg,
+        &text[at..re]
+    );
+    let (first, second) = if ts < rs {
+        ((ts, te, tanker), (rs, re, receiver))
+    } else {
+        ((rs, re, receiver), (ts, te, tanker))
+    };
+    Ok(format!(
+        "{}{}{}{}{}",
+        &text[..first.0],
+        first.2,
+        &text[first.1..second.0],
+        second.2,
+        &text[second.1..]
+    ))
+}
+
 /// Name of the embedded scenario `(t, a)`.
 #[must_use]
 pub fn scenario_name(t: u8, a: u8) -> String {

@@ -41,6 +41,45 @@ pub struct MassProperties {
     pub inertia_inv: Matrix3<f64>,
     /// c.g. from the reference point in body axes, m.
     pub cg_b_m: Vector3<f64>,
+    /// The fuel flowing in or out at this instant (`None`: none, the rigid body).
+    pub flow: Option<FuelFlow>,
+}
+
+/// Fuel crossing the airframe at a port (issue 13): the variable-mass terms of the equations
+/// of motion. With q the signed rate (> 0 taken on), v_f the fuel's inertial velocity at the
+/// port, r_p the port from the c.g. and v the c.g.'s velocity (a control volume fixed to the
+/// airframe, the fuel inside moving with it):
+/// - m dv/dt = F + q (v_f - v);
+/// - I omega_dot = M - omega x I omega - I_dot omega + q r_p x (v_f - v).
+///
+/// The plant supplies v_f - v (it knows the port's motion); this holds q, I_dot and r_p.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FuelFlow {
+    /// Rate, kg/s (> 0: taken on, < 0: given away).
+    pub rate_kgps: f64,
+    /// Rate of change of the inertia about the c.g., kg m^2/s.
+    pub inertia_rate_kgm2ps: Matrix3<f64>,
+    /// Where the fuel crosses the airframe, body axes from the c.g., m.
+    pub port_b_m: Vector3<f64>,
+}
+
+impl FuelFlow {
+    /// The force of the fuel's momentum crossing the port, q (v_f - v), N; `rel_vel_b_mps` is
+    /// v_f - v in body axes.
+    #[must_use]
+    pub fn force_n(&self, rel_vel_b_mps: &Vector3<f64>) -> Vector3<f64> {
+        rel_vel_b_mps * self.rate_kgps
+    }
+
+    /// The moment terms -I_dot omega + q r_p x (v_f - v), N m.
+    #[must_use]
+    pub fn moment_nm(
+        &self,
+        omega_b_radps: &Vector3<f64>,
+        rel_vel_b_mps: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        self.port_b_m.cross(&self.force_n(rel_vel_b_mps)) - self.inertia_rate_kgm2ps * omega_b_radps
+    }
 }
 
 impl MassProperties {
@@ -53,6 +92,7 @@ impl MassProperties {
             inertia_kgm2,
             inertia_inv,
             cg_b_m: Vector3::zeros(),
+            flow: None,
         }
     }
 
@@ -86,7 +126,45 @@ impl MassProperties {
             inertia_kgm2,
             inertia_inv,
             cg_b_m,
+            flow: None,
         }
+    }
+
+    /// These (nominal: c.g. at the reference point) properties with `fuel_kg` on board and
+    /// `rate_kgps` flowing (> 0 in), crossing the airframe at `port_ref_m` (body axes from the
+    /// reference point). `rate_kgps == 0` gives [`Self::with_fuel`], bit for bit.
+    ///
+    /// I_dot is the exact derivative of [`Self::with_fuel`]'s inertia in the fuel on board:
+    /// with P(r) = |r|^2 E - r r^T, m0 the nominal mass, c the tanks' centroid, m = m0 + f,
+    /// I(f) = I0 + sum_tanks P(r)/2 f - f^2 P(c) / m, so dI/df = sum P(r)/2 - P(c) f (2 m0 + f)
+    /// / m^2 and I_dot = q dI/df.
+    ///
+    /// # Panics
+    /// As [`Self::with_fuel`].
+    #[must_use]
+    pub fn with_fuel_flow(
+        &self,
+        tanks: &FuelTanks,
+        fuel_kg: f64,
+        rate_kgps: f64,
+        port_ref_m: &Vector3<f64>,
+    ) -> Self {
+        let mut p = self.with_fuel(tanks, fuel_kg);
+        if rate_kgps == 0.0 {
+            return p;
+        }
+        let c = Vector3::from(tanks.tank_centroid_m);
+        let s = Vector3::new(0.0, tanks.tank_half_span_m, 0.0);
+        let point = |r: Vector3<f64>| Matrix3::identity() * r.norm_squared() - r * r.transpose();
+        let m = p.mass_kg;
+        let d_inertia_d_fuel = (point(c + s) + point(c - s)) * 0.5
+            - point(c) * (fuel_kg * (2.0 * self.mass_kg + fuel_kg) / (m * m));
+        p.flow = Some(FuelFlow {
+            rate_kgps,
+            inertia_rate_kgm2ps: d_inertia_d_fuel * rate_kgps,
+            port_b_m: port_ref_m - p.cg_b_m,
+        });
+        p
     }
 
     /// `M_cg = M_ref - d x F`: a moment about the reference point taken about the c.g.
@@ -159,5 +237,37 @@ mod tests {
         // Lift (-z) acting at the old c.g., behind the new one: nose down (-y moment).
         let mc = p.moment_about_cg(m, &f);
         assert!((mc.y - (2.0 - p.cg_b_m.x * 1.0e5)).abs() < 1e-9, "{mc}");
+    }
+
+    /// I_dot is the derivative of the inertia in the fuel on board (central difference), the
+    /// port is taken from the moved c.g., and no flow is bit for bit `with_fuel`.
+    #[test]
+    fn the_inertia_rate_is_the_derivative_of_the_inertia_in_the_fuel() {
+        let n = nominal();
+        let tanks = FuelTanks {
+            tank_centroid_m: [-1.0, 0.2, 0.5],
+            tank_half_span_m: 1.5,
+        };
+        let (f, q, h) = (1200.0, 13.0, 1e-3);
+        let port = Vector3::new(2.0, 0.0, -1.0);
+        let p = n.with_fuel_flow(&tanks, f, q, &port);
+        let flow = p.flow.expect("a flow");
+        let fd = (n.with_fuel(&tanks, f + h).inertia_kgm2
+            - n.with_fuel(&tanks, f - h).inertia_kgm2)
+            * (q / (2.0 * h));
+        assert!(
+            (flow.inertia_rate_kgm2ps - fd).norm() < 1e-6 * fd.norm(),
+            "{} vs {fd}",
+            flow.inertia_rate_kgm2ps
+        );
+        assert_eq!(flow.port_b_m, port - p.cg_b_m);
+        assert_eq!(
+            n.with_fuel_flow(&tanks, f, 0.0, &port),
+            n.with_fuel(&tanks, f)
+        );
+        // -I_dot omega: fuel taken on (q > 0) slows the spin it must be brought up to.
+        let w = Vector3::new(0.0, 0.0, 0.04);
+        let mz = flow.moment_nm(&w, &Vector3::zeros());
+        assert!(mz.z < 0.0, "{mz}");
     }
 }

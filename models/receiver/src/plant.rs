@@ -12,18 +12,24 @@
 //!
 //! The state also holds the engine thrust and the five servo positions.
 //!
-//! Fuel transfer (issue 13, beyond the paper): the mass m(t), the inertia I(t) about the
-//! c.g. and the c.g. d(t) follow the fuel taken on ([`MassProperties`]); Eq. (6) divides by
-//! m(t), Eq. (8) uses I(t), and the aerodynamic and thrust moments, computed about the
-//! reference point, are taken about the c.g. (M - d x F). Kept: m(t), I(t), d(t) (at 13 kg/s
-//! and 3 000 kg the c.g. moves 5 cm forward, about 8 kN m of pitching moment in the turn,
-//! which the controller must trim out). Neglected, with their size: the momentum the fuel
-//! brings in, m_dot v_rel with v_rel the fuel's speed relative to the receiver at the
-//! receptacle (about 2 m/s in a 0.1 m line: under 30 N against 18 kN of drag); the
-//! I_dot omega term, which cancels against the angular momentum the fuel carries in when it
-//! enters moving with the receiver, up to m_dot omega r^2 between the receptacle and the
-//! tanks (under 10 N m at 0.03 rad/s); and the c.g.'s drift through the airframe, d_dot
-//! (3e-4 m/s), in the air data. The state's position xi is the c.g.'s.
+//! Fuel transfer (issue 13, beyond the paper, which names fuel transfer and the time
+//! variation of the receiver's inertia as disturbances only): a control volume fixed to the
+//! airframe takes on fuel at q kg/s ([`MassProperties`], [`refuel_models::mass::FuelFlow`]).
+//! Modified:
+//! - Eq. (6): divided by m(t) = m0 + f(t) (gravity m(t) g), plus the momentum the fuel
+//!   brings in, q (v_f - v) / m: it enters at the receptacle with the velocity of the
+//!   tanker-fixed point there (the boom's nozzle), so v_f - v = -xi_dot (Eq. 5): a damping
+//!   of the relative motion (about 1 N at 13 kg/s and 0.1 m/s);
+//! - Eq. (8): I(t) about the moved c.g. d(t) (the tanks 0.3 m ahead: d reaches 5 cm at
+//!   3 000 kg, about 10 kN m of pitching moment M - d x F in the turn, which the integrators
+//!   must trim out), and -I_dot omega (the fuel spun up to the receiver's rotation in the
+//!   tanks) plus q r_p x (v_f - v) (the receptacle taken at the reference point, r_p = -d).
+//!
+//! Neglected, with their size: the fuel's own speed along the boom relative to the nozzle
+//! (MODEL-DATA.md: about 1 m/s, a 13 N constant push that the integrators take as a trim
+//! change; its direction and the line's area are not in the data), the fuel in the lines
+//! (a constant mass, part of neither aircraft), and the c.g.'s drift through the airframe,
+//! d_dot (2e-4 m/s), in the kinematics: the state's position xi is the reference point's.
 
 use crate::actuators::{Actuators, Controls, Deflections, N_DEFLECTIONS, THROTTLE};
 use crate::aero::{loads, AirData};
@@ -166,6 +172,18 @@ impl ReceiverPlant {
             .with_fuel(&self.params.fuel.tanks(), fuel_kg)
     }
 
+    /// The mass properties with `fuel_kg` taken on and `rate_kgps` flowing in at the
+    /// receptacle (taken at the reference point).
+    #[must_use]
+    pub fn mass_in_transfer(&self, fuel_kg: f64, rate_kgps: f64) -> MassProperties {
+        self.nominal_mass().with_fuel_flow(
+            &self.params.fuel.tanks(),
+            fuel_kg,
+            rate_kgps,
+            &Vector3::zeros(),
+        )
+    }
+
     /// The state derivative (Eqs. 5-8, engine, servos) with commands `cmd`, tanker
     /// motion `tanker` and wind `wind` at this instant, at the data file's mass.
     #[must_use]
@@ -294,15 +312,24 @@ impl ReceiverPlant {
             Some(g) => g * m,
         };
         let gravity_br = r_br_bt * gravity_bt_n;
-        let va_dot_br =
+        let mut va_dot_br =
             -omega_br.cross(&vel_br) - wind.wind_dot_br_mps2 + (gravity_br + ld.force_br_n) / m;
+        // Fuel entering at the receptacle with the velocity of the tanker-fixed point there
+        // (the boom's nozzle): relative to the receiver, v_f - v = -xi_dot (Eq. 5).
+        let fuel_rel_vel_br = r_br_bt * -xi_dot;
+        if let Some(flow) = &mass.flow {
+            va_dot_br += flow.force_n(&fuel_rel_vel_br) / m;
+        }
         let vba_dot = wind_axis_rates(&va_br, &va_dot_br);
 
         // Eq. (7).
         let euler_dot = euler_rates_zyx(phi, theta, &omega_rel);
 
         // Eq. (8), about the c.g. (the moments taken there when fuel has moved it).
-        let moment = mass.moment_about_cg(ld.moment_br_nm, &ld.force_br_n);
+        let mut moment = mass.moment_about_cg(ld.moment_br_nm, &ld.force_br_n);
+        if let Some(flow) = &mass.flow {
+            moment += flow.moment_nm(&omega_br, &fuel_rel_vel_br);
+        }
         let omega_br_dot =
             mass.inertia_inv * (moment - omega_br.cross(&(mass.inertia_kgm2 * omega_br)));
         let omega_rel_dot =

@@ -16,15 +16,17 @@
 //!   closed form; that alpha_dot then enters Cm through Cm_alpha_dot. The induced drag uses
 //!   the quasi-steady CL (without the alpha-dot increment).
 //! - Surfaces saturate at the data file's limits (+-20 deg); throttle at [0, 1].
-//! - Fuel transfer (issue 13, beyond the paper): with fuel given away through the boom the
-//!   mass m(t), the inertia I(t) about the c.g. and the c.g. d(t) follow the fuel left
-//!   ([`MassProperties`]): Eq. (2) divides by m(t) (and gravity is m(t) g), Eq. (4) uses
-//!   I(t), and the aerodynamic and thrust moments, computed about the reference point, are
-//!   taken about the c.g. (M - d x F). Neglected: the reaction of the fuel leaving, m_dot
-//!   v_rel (under 30 N at 13 kg/s and about 2 m/s in the boom, against 80 kN of drag), the
-//!   I_dot omega term (the fuel leaves moving with the tanker, up to m_dot omega r^2 between
-//!   the tanks and the boom nozzle: under 100 N m), and the c.g.'s drift through the
-//!   airframe (1e-4 m/s) in the air data.
+//! - Fuel transfer (issue 13, beyond the paper): a control volume fixed to the airframe
+//!   gives fuel away at q kg/s ([`MassProperties`], [`refuel_models::mass::FuelFlow`]).
+//!   Modified: Eq. (2) divided by m(t) (gravity m(t) g), plus the momentum the fuel takes
+//!   away, q (v_f - v) with q < 0 and v_f - v = omega x r_p, the nozzle (at the receiver's
+//!   receptacle, xi) moving with the tanker (about 13 N at 13 kg/s in the turn); Eq. (4)
+//!   with I(t) about the moved c.g. d(t), the moments taken there (M - d x F), and
+//!   -I_dot omega + q r_p x (v_f - v): the fuel leaves the tanks with their rotation and is
+//!   carried to the nozzle 26 m aft (about 350 N m in the turn). Neglected: the fuel's speed
+//!   along the boom relative to the nozzle (about 1 m/s, MODEL-DATA.md: a 13 N constant
+//!   push), and the c.g.'s drift (1e-4 m/s at 13 kg/s) in the kinematics (the position is
+//!   the reference point's).
 
 use crate::params::TankerParams;
 use nalgebra::{SVector, Vector3};
@@ -251,6 +253,23 @@ pub fn mass_after_offload(params: &TankerParams, offloaded_kg: f64) -> MassPrope
     nominal_mass(params).with_fuel(&params.fuel.tanks(), -offloaded_kg)
 }
 
+/// The mass properties with `offloaded_kg` given away and `rate_kgps` (>= 0) flowing out
+/// through the boom's nozzle at `nozzle_bt_m` (body axes from the reference point).
+#[must_use]
+pub fn mass_in_offload(
+    params: &TankerParams,
+    offloaded_kg: f64,
+    rate_kgps: f64,
+    nozzle_bt_m: &Vector3<f64>,
+) -> MassProperties {
+    nominal_mass(params).with_fuel_flow(
+        &params.fuel.tanks(),
+        -offloaded_kg,
+        -rate_kgps,
+        nozzle_bt_m,
+    )
+}
+
 /// Evaluate Eqs. (1)-(4) with the chosen forces, at the data file's mass.
 #[must_use]
 pub fn evaluate(
@@ -310,6 +329,11 @@ pub fn evaluate_with_mass(
     if forces.gravity {
         force_b_n += r_bt_i * Vector3::new(0.0, 0.0, m * G0);
     }
+    // The offload leaves at the boom's nozzle moving with the tanker: v_f - v = omega x r_p.
+    let fuel_rel_vel_b = mass.flow.map(|f| omega.cross(&f.port_b_m));
+    if let (Some(flow), Some(rel)) = (&mass.flow, &fuel_rel_vel_b) {
+        force_b_n += flow.force_n(rel);
+    }
     // Eq. (2): body acceleration of the air-relative velocity, then E^-1.
     let vdot_b = -omega.cross(&vel_b_mps) + force_b_n / m;
     let mut wind_dot = wind_axis_rates(&vel_b_mps, &vdot_b);
@@ -354,7 +378,10 @@ pub fn evaluate_with_mass(
     // I omega_dot = M - omega x (I omega). The free rigid-body test (angular momentum in I
     // conserved) checks the sign.
     // About the c.g. (the moments taken there when the offload has moved it).
-    let moment_b_nm = mass.moment_about_cg(moment_b_nm, &airframe_force_b_n);
+    let mut moment_b_nm = mass.moment_about_cg(moment_b_nm, &airframe_force_b_n);
+    if let (Some(flow), Some(rel)) = (&mass.flow, &fuel_rel_vel_b) {
+        moment_b_nm += flow.moment_nm(&omega, rel);
+    }
     let omega_dot = mass.inertia_inv * (moment_b_nm - omega.cross(&(mass.inertia_kgm2 * omega)));
     // Euler form of Eq. (3), and Eq. (1) in still air.
     let euler_dot = euler_rates_zyx(phi, theta, &omega);

@@ -30,6 +30,11 @@ pub struct RunArgs {
     /// --allocation or --all): `none` (the paper's) or `tanker-motion` (issue 13).
     #[arg(long, value_parser = ["none", "tanker-motion"], conflicts_with_all = ["scenario", "study"])]
     pub feedforward: Option<String>,
+    /// Fuel transfer in contact in the paper's scenarios (with --tanker-case, --allocation or
+    /// --all; issue 13): the receiver takes the data file's `[fuel]` rate and total while
+    /// connected, the tanker gives the same away (`paper::with_fuel_transfer`).
+    #[arg(long, conflicts_with_all = ["scenario", "study"])]
+    pub fuel_transfer: bool,
     /// Run all nine paper cases into `DIR/paper-t<T>-a<A>/` and write `DIR/comparison.md`
     /// (needs --out DIR).
     #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation"])]
@@ -40,9 +45,10 @@ pub struct RunArgs {
     #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation", "all"])]
     pub study: bool,
     /// Run the comparison of issue 13 into `DIR/<variant>/paper-t<T>-a<A>/`: the nine paper
-    /// cases with LQR+I and with the tanker-motion feedforward; write `DIR/beyond.md` and
-    /// the overlaid figures `DIR/figures-tanker-case-<T>/` (needs --out DIR).
-    #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation", "all", "study", "feedforward"])]
+    /// cases with LQR+I, with the tanker-motion feedforward, with fuel transfer and with
+    /// both; write `DIR/beyond.md` and the overlaid figures `DIR/figures-tanker-case-<T>/`
+    /// (needs --out DIR).
+    #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation", "all", "study", "feedforward", "fuel_transfer"])]
     pub beyond: bool,
     /// With `--study`: rewrite the `<!-- paper-table:begin NAME -->` blocks of FILE in place.
     #[arg(long, value_name = "FILE", requires = "study")]
@@ -98,6 +104,9 @@ fn write_embedded(out: &Path, t: u8, a: u8, args: &RunArgs) -> anyhow::Result<Pa
     let mut text = paper::scenario_text(t, a)?.to_owned();
     if let Some(ff) = &args.feedforward {
         text = paper::with_receiver_control_param(&text, "feedforward", &format!("\"{ff}\""))?;
+    }
+    if args.fuel_transfer {
+        text = paper::with_fuel_transfer(&text)?;
     }
     std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
     Ok(path)
@@ -185,37 +194,48 @@ fn run_all(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode> {
 }
 
 fn run_beyond(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode> {
-    use crate::report::beyond::{table, Row, VARIANTS};
+    use crate::report::beyond::{table, FuelMoved, Row, VARIANTS};
     let mut reports = std::collections::BTreeMap::new();
-    for (name, ff) in VARIANTS {
+    for v in VARIANTS {
         for t in 1..=3u8 {
             for a in 1..=3u8 {
-                let out = dir.join(name).join(paper::scenario_name(t, a));
+                let out = dir
+                    .join(v.name.replace(' ', "-"))
+                    .join(paper::scenario_name(t, a));
                 lockstep::launcher::prepare_out_dir(&out, args.flags.force)?;
-                let text = paper::with_receiver_control_param(
+                let mut text = paper::with_receiver_control_param(
                     paper::scenario_text(t, a)?,
                     "feedforward",
-                    &format!("\"{ff}\""),
+                    &format!("\"{}\"", v.feedforward),
                 )?;
+                if v.fuel_transfer {
+                    text = paper::with_fuel_transfer(&text)?;
+                }
                 let scenario = out.join("scenario.toml");
                 std::fs::write(&scenario, text).context("writing scenario.toml")?;
-                eprintln!("refuel run --beyond: {name}, tanker case {t}, allocation {a}");
+                eprintln!(
+                    "refuel run --beyond: {}, tanker case {t}, allocation {a}",
+                    v.name
+                );
                 lockstep::launcher::run(app, &args.flags.options(scenario, Some(out.clone())))?;
                 let r = paper::report_run(&out, false)?;
-                println!("{name}: {}", paper::one_line(&r));
-                reports.insert((t, a, name), r);
+                let fuel = FuelMoved::read(&out.join("record"))?;
+                println!("{}: {}", v.name, paper::one_line(&r));
+                reports.insert((t, a, v.name), (r, fuel));
             }
         }
     }
     let mut rows = Vec::new();
     for t in 1..=3u8 {
         for a in 1..=3u8 {
-            for (name, _) in VARIANTS {
+            for v in VARIANTS {
+                let (r, fuel) = &reports[&(t, a, v.name)];
                 rows.push(Row {
                     tanker_case: t,
-                    variant: name,
-                    measures: &reports[&(t, a, name)].measures,
-                    baseline: &reports[&(t, a, VARIANTS[0].0)].measures,
+                    variant: v.name,
+                    measures: &r.measures,
+                    fuel: *fuel,
+                    baseline: &reports[&(t, a, VARIANTS[0].name)].0.measures,
                 });
             }
         }
@@ -225,9 +245,9 @@ fn run_beyond(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode>
     if !args.no_figures {
         for t in 1..=3u8 {
             let runs: Vec<_> = (1..=3u8)
-                .flat_map(|a| VARIANTS.iter().map(move |(name, _)| (a, *name)))
+                .flat_map(|a| VARIANTS.iter().map(move |v| (a, v.name)))
                 .map(|(a, name)| {
-                    let r = &reports[&(t, a, name)];
+                    let r = &reports[&(t, a, name)].0;
                     figures::FigureRun {
                         record: r.dir.join("record"),
                         label: format!("allocation {a}, {name}"),

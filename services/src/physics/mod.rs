@@ -6,6 +6,7 @@
 //! | `paper-reference` | `reference` | - | `reference` |
 //! | `tanker-autopilot` | `tanker-control` | `tanker-state`, `reference` | `tanker-control` |
 //! | `tanker-plant` | `tanker-plant` | `tanker-control` | `tanker-state` (x_{k+1}) |
+//! | `tanker-plant-offload` | `tanker-plant` (fuel transfer) | `tanker-control`, `receiver-state` | `tanker-state` (x_{k+1}) |
 //! | `receiver-lqi` | `receiver-control` | `receiver-state`, `reference` | `receiver-control` |
 //! | `receiver-plant` | `receiver-plant` | `receiver-control`, `tanker-state`, `wake` | `receiver-state` (x_{k+1}) |
 //! | `wake-vortex` | `vortex` | `tanker-state`, `receiver-state` | `wake` |
@@ -31,6 +32,7 @@ pub fn register(r: &mut Registry) {
     r.register::<reference::PaperReference>("paper-reference")
         .register::<tanker::TankerAutopilotService>("tanker-autopilot")
         .register::<tanker::TankerPlantService>("tanker-plant")
+        .register::<tanker::TankerOffloadPlantService>("tanker-plant-offload")
         .register::<receiver::ReceiverControlService>("receiver-lqi")
         .register::<receiver::ReceiverPlantService>("receiver-plant")
         .register::<vortex::WakeVortexService>("wake-vortex");

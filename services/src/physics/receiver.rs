@@ -10,7 +10,7 @@
 use super::convert::{
     prev_tanker, receiver_vector, tanker_motion, write_prev_tanker, write_receiver_state,
 };
-use super::{build_error, check_envelope};
+use super::{build_error, check_envelope, check_range, key_error};
 use lockstep::{BuildContext, BuildError, Participant, StepError};
 use nalgebra::Vector3;
 use refuel_models::atmosphere::Atmosphere;
@@ -60,6 +60,24 @@ pub struct ReceiverPlantParams {
     pub altitude_m: Option<f64>,
     /// Initial position in B_T, m (default: the paper's observation point).
     pub xi0_bt_m: Option<[f64; 3]>,
+    /// Fuel transfer in contact (issue 13; default: none, the paper's rigid bodies). The
+    /// tanker plant must then be `tanker-plant-offload`, reading this role's state.
+    pub fuel_transfer: Option<FuelTransferParams>,
+}
+
+/// `fuel_transfer = { ... }` of the receiver plant (defaults: the receiver data file's
+/// `[fuel]`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FuelTransferParams {
+    /// Rate while connected, kg/s, in 0 ..= the tanker's boom_max_rate_kgps.
+    pub rate_kgps: Option<f64>,
+    /// Fuel to take, kg, in 0 ..= half the receiver's data-file mass (the mass model's
+    /// range; the controllers are designed at the data-file mass).
+    pub total_kg: Option<f64>,
+    /// The contact point the connect and disconnect radii are about, B_T, m (default: the
+    /// paper's).
+    pub contact_bt_m: Option<[f64; 3]>,
 }
 
 /// The receiver plant: reads u_k, the tanker at t_k and the wake at t_k; publishes x_{k+1}.
@@ -68,6 +86,7 @@ pub struct ReceiverPlantService {
     x: StateVector,
     last: ReceiverState,
     dt_s: f64,
+    transfer: Option<FuelTransfer>,
 }
 
 impl Participant for ReceiverPlantService {
@@ -113,16 +132,25 @@ impl Participant for ReceiverPlantService {
         };
         let r_trim = trim(&plant, &cond)
             .map_err(|e| build_error(ctx, format!("initial receiver trim: {e}")))?;
+        let transfer = match &p.fuel_transfer {
+            None => None,
+            Some(f) => Some(FuelTransfer::new(ctx, f, &plant, &tanker)?),
+        };
         Ok(Self {
             plant,
             x: state_at_trim(&r_trim),
             last: ReceiverState::default(),
             dt_s: ctx.dt_s,
+            transfer,
         })
     }
 
     fn init(&mut self, out: &mut ReceiverState) -> Result<(), StepError> {
         write_receiver_state(out, &self.x);
+        out.mass_kg = self.plant.params.mass.mass_kg;
+        if let Some(t) = &self.transfer {
+            t.decide(out, &self.x, self.dt_s, false, 0.0);
+        }
         self.last = *out;
         Ok(())
     }
@@ -150,11 +178,26 @@ impl Participant for ReceiverPlantService {
             omega_wind_br_radps: Vector3::from(w.pqr_w_radps),
         };
         let dt = self.dt_s;
-        self.x = self.plant.step(&self.x, &cmd, &wind, dt, |tau| {
-            prev.lerp(&now, 1.0 + tau / dt)
-        });
+        let tanker_at = |tau: f64| prev.lerp(&now, 1.0 + tau / dt);
+        let (fuel, flow) = (self.last.fuel_received_kg, self.last.fuel_flow_kgps);
+        self.x = match &self.transfer {
+            None => self.plant.step(&self.x, &cmd, &wind, dt, tanker_at),
+            Some(_) => {
+                // The flow decided from x_k (in the sample stamped k, which the tanker
+                // plant reads too), over the whole step.
+                let mass = [0.0, 0.5 * dt, dt]
+                    .map(|tau| self.plant.mass_in_transfer(fuel + flow * tau, flow));
+                self.plant
+                    .step_with_mass(&self.x, &cmd, &wind, dt, tanker_at, &mass)
+            }
+        };
         write_receiver_state(out, &self.x);
         write_prev_tanker(out, &now);
+        out.mass_kg = self.plant.params.mass.mass_kg;
+        if let Some(t) = &self.transfer {
+            let was_connected = self.last.boom_connected != 0.0;
+            t.decide(out, &self.x, dt, was_connected, fuel + flow * dt);
+        }
         self.last = *out;
         Ok(())
     }
@@ -163,6 +206,82 @@ impl Participant for ReceiverPlantService {
         self.x = receiver_vector(last);
         self.last = *last;
         Ok(())
+    }
+}
+
+/// The boom's contact logic and the flow (issue 13): the receiver plant owns the fuel
+/// state; the flow it publishes with x_k is what both plants integrate over step k.
+struct FuelTransfer {
+    rate_kgps: f64,
+    total_kg: f64,
+    contact_bt_m: Vector3<f64>,
+    connect_radius_m: f64,
+    disconnect_radius_m: f64,
+}
+
+impl FuelTransfer {
+    fn new(
+        ctx: &BuildContext,
+        p: &FuelTransferParams,
+        plant: &ReceiverPlant,
+        tanker: &TankerParams,
+    ) -> Result<Self, BuildError> {
+        let fuel = &plant.params.fuel;
+        let rate_kgps = p.rate_kgps.unwrap_or(fuel.transfer_rate_kgps);
+        let total_kg = p.total_kg.unwrap_or(fuel.transfer_total_kg);
+        check_range(
+            ctx,
+            "fuel_transfer.rate_kgps",
+            rate_kgps,
+            0.0,
+            tanker.fuel.boom_max_rate_kgps,
+        )?;
+        check_range(
+            ctx,
+            "fuel_transfer.total_kg",
+            total_kg,
+            0.0,
+            0.5 * plant.params.mass.mass_kg,
+        )?;
+        let contact = p
+            .contact_bt_m
+            .unwrap_or(ReferenceParams::default().contact_bt_m);
+        if let Some(c) = contact.iter().find(|c| !c.is_finite() || c.abs() > 1.0e3) {
+            return Err(key_error(
+                ctx,
+                "fuel_transfer.contact_bt_m",
+                format!("has {c}: allowed finite, |value| <= 1000 m"),
+            ));
+        }
+        Ok(Self {
+            rate_kgps,
+            total_kg,
+            contact_bt_m: Vector3::from(contact),
+            connect_radius_m: fuel.connect_radius_m,
+            disconnect_radius_m: fuel.disconnect_radius_m,
+        })
+    }
+
+    /// Writes the fuel taken on, the connection at `x` (connects within the connect radius
+    /// of the contact point, stays connected up to the disconnect radius) and the flow over
+    /// the next step of `dt`: the rate, less at the end so that the total is taken exactly.
+    fn decide(&self, out: &mut ReceiverState, x: &StateVector, dt: f64, was: bool, fuel_kg: f64) {
+        let dist = (x.fixed_rows::<3>(0) - self.contact_bt_m).norm();
+        let connected = if was {
+            dist <= self.disconnect_radius_m
+        } else {
+            dist <= self.connect_radius_m
+        };
+        let left = self.total_kg - fuel_kg;
+        out.fuel_received_kg = fuel_kg;
+        out.mass_kg += fuel_kg;
+        out.boom_connected = if connected { 1.0 } else { 0.0 };
+        // Under 1e-12 of the total left: taken (the last step's flow rounds).
+        out.fuel_flow_kgps = if connected && left > 1e-12 * self.total_kg {
+            self.rate_kgps.min(left / dt)
+        } else {
+            0.0
+        };
     }
 }
 

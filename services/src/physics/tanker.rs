@@ -3,9 +3,10 @@
 use super::convert::{tanker_model_state, write_tanker_state};
 use super::{build_error, check_envelope};
 use lockstep::{BuildContext, BuildError, Participant, StepError};
+use nalgebra::Vector3;
 use refuel_models::control::envelope::ENVELOPE;
 use refuel_models::control::schedule::ScheduleMode;
-use refuel_schema::physics::{Reference, TankerControl, TankerState};
+use refuel_schema::physics::{ReceiverState, Reference, TankerControl, TankerState};
 use refuel_tanker::autopilot::{Autopilot, AutopilotDesign, AutopilotState, TankerCommand};
 use refuel_tanker::params::TankerParams;
 use refuel_tanker::plant::{self, TankerInput, TankerState as TankerModelState};
@@ -87,11 +88,7 @@ impl Participant for TankerPlantService {
     }
 
     fn init(&mut self, out: &mut TankerState) -> Result<(), StepError> {
-        write_tanker_state(
-            out,
-            &self.x,
-            &plant::motion(&self.params, &self.x, &self.u0),
-        );
+        self.publish_init(out);
         Ok(())
     }
 
@@ -101,19 +98,102 @@ impl Participant for TankerPlantService {
         (u,): &(TankerControl,),
         out: &mut TankerState,
     ) -> Result<(), StepError> {
-        let input = TankerInput {
-            aileron_rad: u.aileron_rad,
-            elevator_rad: u.elevator_rad,
-            rudder_rad: u.rudder_rad,
-            throttle: u.throttle,
-        };
+        let input = input_of(u);
         self.x = plant::step(&self.params, &self.x, &input, self.dt_s);
         write_tanker_state(out, &self.x, &plant::motion(&self.params, &self.x, &input));
+        out.mass_kg = self.params.mass.mass_kg;
         Ok(())
     }
 
     fn restore(&mut self, last: &TankerState) -> Result<(), StepError> {
         self.x = tanker_model_state(last);
+        Ok(())
+    }
+}
+
+fn input_of(u: &TankerControl) -> TankerInput {
+    TankerInput {
+        aileron_rad: u.aileron_rad,
+        elevator_rad: u.elevator_rad,
+        rudder_rad: u.rudder_rad,
+        throttle: u.throttle,
+    }
+}
+
+impl TankerPlantService {
+    fn publish_init(&self, out: &mut TankerState) {
+        write_tanker_state(
+            out,
+            &self.x,
+            &plant::motion(&self.params, &self.x, &self.u0),
+        );
+        out.mass_kg = self.params.mass.mass_kg;
+    }
+}
+
+/// The tanker plant giving fuel away through its boom (issue 13; `tanker-plant-offload`,
+/// reads `tanker-control` and `receiver-state`): over step k it gives away the flow the
+/// receiver plant published with x_k, at the nozzle in the receiver's receptacle (xi_k),
+/// so that what it loses is what the receiver takes on, bit for bit. Parameters as
+/// `tanker-plant`.
+pub struct TankerOffloadPlantService {
+    plant: TankerPlantService,
+    offloaded_kg: f64,
+}
+
+impl Participant for TankerOffloadPlantService {
+    type Input = (TankerControl, ReceiverState);
+    type Output = TankerState;
+    const LEADS: bool = true;
+
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        Ok(Self {
+            plant: TankerPlantService::build(ctx)?,
+            offloaded_kg: 0.0,
+        })
+    }
+
+    fn init(&mut self, out: &mut TankerState) -> Result<(), StepError> {
+        self.plant.publish_init(out);
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        _k: u64,
+        (u, r): &(TankerControl, ReceiverState),
+        out: &mut TankerState,
+    ) -> Result<(), StepError> {
+        let (params, dt) = (&self.plant.params, self.plant.dt_s);
+        let flow = r.fuel_flow_kgps;
+        let max = params.fuel.boom_max_rate_kgps;
+        if !(0.0..=max).contains(&flow) {
+            return Err(StepError(format!(
+                "receiver-state fuel_flow_kgps = {flow} is outside the boom's 0 ..= {max} kg/s"
+            )));
+        }
+        let input = input_of(u);
+        let given = self.offloaded_kg;
+        let nozzle = Vector3::from(r.xi_bt_m);
+        let mass = [0.0, 0.5 * dt, dt]
+            .map(|tau| plant::mass_in_offload(params, given + flow * tau, flow, &nozzle));
+        self.plant.x = plant::step_with_mass(params, &self.plant.x, &input, dt, &mass);
+        self.offloaded_kg = given + flow * dt;
+        // The motion at t_{k+1} at the mass then (the flow of step k + 1 is not known here).
+        let after = plant::mass_after_offload(params, self.offloaded_kg);
+        write_tanker_state(
+            out,
+            &self.plant.x,
+            &plant::motion_with_mass(params, &after, &self.plant.x, &input),
+        );
+        out.mass_kg = after.mass_kg;
+        out.fuel_offloaded_kg = self.offloaded_kg;
+        Ok(())
+    }
+
+    fn restore(&mut self, last: &TankerState) -> Result<(), StepError> {
+        self.plant.restore(last)?;
+        self.offloaded_kg = last.fuel_offloaded_kg;
         Ok(())
     }
 }

@@ -1,0 +1,195 @@
+//! Fuel transfer in contact (issue 13, Show 2): on tanker case 2 (the tighter turn),
+//! allocation 1, `refuel run --fuel-transfer` moves the data file's total from the tanker to
+//! the receiver with mass conserved at every step of the record, and the receiver, not
+//! redesigned for the new mass, stays within 1.5 x its LQR+I envelope while taking it. An
+//! out-of-range rate is refused naming the file, line, key and limits.
+
+use refuel::paper::report_run;
+use refuel::report::beyond::FuelMoved;
+use refuel::report::columns::Columns;
+use refuel::report::RunMeasures;
+use refuel_receiver::params::ReceiverParams;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const EXE: &str = env!("CARGO_BIN_EXE_refuel");
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("refuel-fuel-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run_case(out: &Path, fuel_transfer: bool) -> RunMeasures {
+    let mut c = Command::new(EXE);
+    c.args(["run", "--in-process", "--no-figures", "--no-csv"])
+        .args(["--tanker-case", "2", "--allocation", "1", "--out"])
+        .arg(out);
+    if fuel_transfer {
+        c.arg("--fuel-transfer");
+    }
+    let o = c.output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    report_run(out, false).unwrap().measures
+}
+
+/// Largest |xi_i - xi_ref_i| over `steps`, i = x, y, z.
+fn envelope(rs: &Columns, rf: &Columns, steps: &std::ops::Range<usize>) -> [f64; 3] {
+    [0, 1, 2].map(|i| {
+        let (xi, r) = (
+            rs.col(&format!("xi_bt_m_{i}")).unwrap(),
+            rf.col(&format!("xi_ref_bt_m_{i}")).unwrap(),
+        );
+        steps
+            .clone()
+            .map(|k| (xi[k] - r[k]).abs())
+            .fold(0.0, f64::max)
+    })
+}
+
+/// Mass conservation at every step (tanker loss = receiver gain to 1e-9 relative; the
+/// fuel counters equal bit for bit), the data file's total taken by the end of contact
+/// (before the fly-away), the physics bit-identical to the paper's until the first flow,
+/// and the envelope in the turn and over the whole transfer within 1.5 x LQR+I's.
+#[test]
+fn fuel_transfer_conserves_mass_takes_the_total_and_keeps_the_envelope() {
+    let dir = scratch("case2");
+    let (base_dir, fuel_dir) = (dir.join("lqr-i"), dir.join("fuel"));
+    let base = run_case(&base_dir, false);
+    let fuel = run_case(&fuel_dir, true);
+    let data = ReceiverParams::load_default().unwrap();
+    let total = data.fuel.transfer_total_kg;
+
+    let rec = fuel_dir.join("record");
+    let (rs, ts, rf) = (
+        Columns::read(&rec, "receiver-state").unwrap(),
+        Columns::read(&rec, "tanker-state").unwrap(),
+        Columns::read(&rec, "reference").unwrap(),
+    );
+    let moved = FuelMoved::of(&rs, &ts).unwrap();
+    assert!(
+        moved.conservation_rel_err <= 1e-9,
+        "tanker loss against receiver gain: {:e} relative",
+        moved.conservation_rel_err
+    );
+    let (received, offloaded) = (
+        rs.col("fuel_received_kg").unwrap(),
+        ts.col("fuel_offloaded_kg").unwrap(),
+    );
+    assert_eq!(received, offloaded, "both plants integrate the same flow");
+    assert!(
+        (moved.taken_kg - total).abs() <= 1e-9 * total,
+        "taken {} kg of {total}",
+        moved.taken_kg
+    );
+
+    // The flow starts once connected and the total is taken before the fly-away.
+    let (flow, connected, t) = (
+        rs.col("fuel_flow_kgps").unwrap(),
+        rs.col("boom_connected").unwrap(),
+        rs.col("t").unwrap(),
+    );
+    let first = flow.iter().position(|&q| q > 0.0).expect("fuel flowed");
+    let last = flow.iter().rposition(|&q| q > 0.0).unwrap();
+    assert!(
+        flow[first..=last].iter().all(|&q| q > 0.0),
+        "contact was lost"
+    );
+    assert!(connected[first..=last].iter().all(|&c| c == 1.0));
+    assert!(
+        (received[last + 1] - total).abs() <= 1e-9 * total,
+        "{} kg at the end of the flow",
+        received[last + 1]
+    );
+    let flyaway = 400.0;
+    assert!(
+        t[last] < flyaway,
+        "the total was still flowing at {} s",
+        t[last]
+    );
+    let mass = rs.col("mass_kg").unwrap();
+    assert_eq!(mass[0], data.mass.mass_kg);
+    eprintln!(
+        "fuel: connected {:.2} s .. flow {:.2} s .. {:.2} s, {:.6} kg taken, receiver {:.1} -> {:.1} kg, conservation {:e}",
+        t[connected.iter().position(|&c| c == 1.0).unwrap()],
+        t[first],
+        t[last + 1],
+        moved.taken_kg,
+        mass[0],
+        mass[mass.len() - 1],
+        moved.conservation_rel_err
+    );
+
+    // Until the first step with a flow the receiver integrates the paper's equations.
+    let base_rs = Columns::read(&base_dir.join("record"), "receiver-state").unwrap();
+    for i in 0..3 {
+        let name = format!("xi_bt_m_{i}");
+        assert_eq!(
+            rs.col(&name).unwrap()[..=first],
+            base_rs.col(&name).unwrap()[..=first],
+            "{name} differs before the transfer"
+        );
+    }
+
+    // The envelopes: in the turn (the report's window), and over the whole transfer.
+    let (tb, tf) = (&base.turns[0], &fuel.turns[0]);
+    let base_rf = Columns::read(&base_dir.join("record"), "reference").unwrap();
+    let window = first..last + 1;
+    let (eb, ef) = (
+        envelope(&base_rs, &base_rf, &window),
+        envelope(&rs, &rf, &window),
+    );
+    for i in 0..3 {
+        let (b, f) = (tb.dev_m[i].abs_max(), tf.dev_m[i].abs_max());
+        eprintln!(
+            "axis {i}: turn max |dev| LQR+I {b:.3} m, with fuel {f:.3} m ({:.2} x); transfer window {:.3} m vs {:.3} m ({:.2} x)",
+            f / b,
+            ef[i],
+            eb[i],
+            ef[i] / eb[i]
+        );
+        assert!(f <= 1.5 * b, "axis {i}: turn {f} m against LQR+I's {b} m");
+        assert!(
+            ef[i] <= 1.5 * eb[i],
+            "axis {i}: transfer window {} m against LQR+I's {} m",
+            ef[i],
+            eb[i]
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A rate beyond the tanker's boom (49 kg/s) is refused before the run, naming the
+/// scenario file, the key's line, the key and the limits.
+#[test]
+fn an_out_of_range_transfer_rate_is_refused_naming_file_line_key_and_limits() {
+    let dir = scratch("range");
+    let text = include_str!("../../scenarios/paper-t1-a1.toml");
+    let text = refuel::paper::with_fuel_transfer(text).unwrap().replacen(
+        "rate_kgps = 13.0",
+        "rate_kgps = 60.0",
+        1,
+    );
+    let path = dir.join("too-fast.toml");
+    std::fs::write(&path, &text).unwrap();
+    let line = 1 + text
+        .lines()
+        .position(|l| l.contains("rate_kgps = 60.0"))
+        .unwrap();
+    let o = Command::new(EXE)
+        .args(["run", "--in-process", "--no-figures", "--scenario"])
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.join("run"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    let expected = format!(
+        "{}:{line}: [roles.receiver-plant.params]: `fuel_transfer.rate_kgps` = 60 is out of range: allowed 0 ..= 49",
+        path.display()
+    );
+    assert!(err.contains(&expected), "expected {expected}\nin {err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
