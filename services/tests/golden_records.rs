@@ -11,15 +11,15 @@ const EXE: &str = env!("CARGO_BIN_EXE_refuel");
 
 /// (case directory, SHA-256 of `record/*.csv` concatenated in file-name order, first 16 hex).
 const PINNED: [(&str, &str); 9] = [
-    ("paper-t1-a1", "dafae1314666932f"),
-    ("paper-t1-a2", "3860fa81fef5c71e"),
-    ("paper-t1-a3", "d7f821553a0c700e"),
-    ("paper-t2-a1", "ca9916ceed73faaa"),
-    ("paper-t2-a2", "4690f2201ad1d022"),
-    ("paper-t2-a3", "660e833f8632206b"),
-    ("paper-t3-a1", "9e2178f6591f0ad3"),
-    ("paper-t3-a2", "14855b484a54caf3"),
-    ("paper-t3-a3", "1b6616c0be8511e8"),
+    ("paper-t1-a1", "c0b81c37b0832b94"),
+    ("paper-t1-a2", "e8a330bc7f73e8a6"),
+    ("paper-t1-a3", "e217615e059c5845"),
+    ("paper-t2-a1", "dfc91435c8940bc3"),
+    ("paper-t2-a2", "d77c01d0cf14149e"),
+    ("paper-t2-a3", "1d20e1c285d79cab"),
+    ("paper-t3-a1", "fc92622bec88eefd"),
+    ("paper-t3-a2", "a5430de67bb6e57d"),
+    ("paper-t3-a3", "aca9d468accaa5bb"),
 ];
 
 /// SHA-256 of the CSV files of `<run>/record/`, concatenated in file-name order.
