@@ -193,3 +193,44 @@ fn an_out_of_range_transfer_rate_is_refused_naming_file_line_key_and_limits() {
     assert!(err.contains(&expected), "expected {expected}\nin {err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Fuel transfer on the receiver with a tanker plant that does not give it away (mass
+/// would not be conserved) is refused, naming the file, line and key.
+#[test]
+fn fuel_transfer_without_an_offloading_tanker_is_refused() {
+    let dir = scratch("no-offload");
+    let text = include_str!("../../scenarios/paper-t1-a1.toml");
+    let text = refuel::paper::with_fuel_transfer(text)
+        .unwrap()
+        .replacen(
+            "service = \"tanker-plant-offload\"",
+            "service = \"tanker-plant\"",
+            1,
+        )
+        .replacen(
+            "reads = [\"tanker-control\", \"receiver-state\"]",
+            "reads = [\"tanker-control\"]",
+            1,
+        );
+    let path = dir.join("no-offload.toml");
+    std::fs::write(&path, &text).unwrap();
+    let line = 1 + text
+        .lines()
+        .position(|l| l.contains("fuel_transfer = {"))
+        .unwrap();
+    let o = Command::new(EXE)
+        .args(["run", "--in-process", "--no-figures", "--scenario"])
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.join("run"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    let expected = format!(
+        "{}:{line}: [roles.receiver-plant.params]: `fuel_transfer` needs a tanker plant that gives the fuel away",
+        path.display()
+    );
+    assert!(err.contains(&expected), "expected {expected}\nin {err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

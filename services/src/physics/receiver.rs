@@ -243,6 +243,13 @@ impl FuelTransfer {
             0.0,
             0.5 * plant.params.mass.mass_kg,
         )?;
+        if !scenario_has_service(ctx, "tanker-plant-offload") {
+            return Err(key_error(
+                ctx,
+                "fuel_transfer",
+                "needs a tanker plant that gives the fuel away: no role has `service = \"tanker-plant-offload\"` (reading `receiver-state`)",
+            ));
+        }
         let contact = p
             .contact_bt_m
             .unwrap_or(ReferenceParams::default().contact_bt_m);
@@ -283,6 +290,23 @@ impl FuelTransfer {
             0.0
         };
     }
+}
+
+/// True if a role of the scenario file runs `service` (false if the file cannot be read).
+fn scenario_has_service(ctx: &BuildContext, service: &str) -> bool {
+    let Ok(text) = std::fs::read_to_string(&ctx.scenario_path) else {
+        return false;
+    };
+    let Ok(v) = text.parse::<toml::Table>() else {
+        return false;
+    };
+    v.get("roles")
+        .and_then(|r| r.as_table())
+        .is_some_and(|roles| {
+            roles
+                .values()
+                .any(|r| r.get("service").and_then(|s| s.as_str()) == Some(service))
+        })
 }
 
 /// `[roles.receiver-control.params]`.
