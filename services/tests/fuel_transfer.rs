@@ -21,13 +21,16 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-fn run_case(out: &Path, fuel_transfer: bool) -> RunMeasures {
+fn run_case(out: &Path, fuel_transfer: bool, in_process: bool) -> RunMeasures {
     let mut c = Command::new(EXE);
-    c.args(["run", "--in-process", "--no-figures", "--no-csv"])
+    c.args(["run", "--no-figures"])
         .args(["--tanker-case", "2", "--allocation", "1", "--out"])
         .arg(out);
     if fuel_transfer {
         c.arg("--fuel-transfer");
+    }
+    if in_process {
+        c.arg("--in-process");
     }
     let o = c.output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -56,8 +59,8 @@ fn envelope(rs: &Columns, rf: &Columns, steps: &std::ops::Range<usize>) -> [f64;
 fn fuel_transfer_conserves_mass_takes_the_total_and_keeps_the_envelope() {
     let dir = scratch("case2");
     let (base_dir, fuel_dir) = (dir.join("lqr-i"), dir.join("fuel"));
-    let base = run_case(&base_dir, false);
-    let fuel = run_case(&fuel_dir, true);
+    let base = run_case(&base_dir, false, true);
+    let fuel = run_case(&fuel_dir, true, true);
     let data = ReceiverParams::load_default().unwrap();
     let total = data.fuel.transfer_total_kg;
 
@@ -157,6 +160,40 @@ fn fuel_transfer_conserves_mass_takes_the_total_and_keeps_the_envelope() {
             eb[i]
         );
     }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The tanker plant reads the receiver's state of the same stamp while the receiver plant
+/// publishes the next one in the same stage: the record is the same bytes in one process
+/// and in one per role.
+#[test]
+fn fuel_transfer_records_the_same_bytes_in_process_and_multi_process() {
+    let dir = scratch("processes");
+    let (one, six) = (dir.join("in-process"), dir.join("multi-process"));
+    run_case(&one, true, true);
+    run_case(&six, true, false);
+    let csv = |d: &Path| {
+        let mut files: Vec<_> = std::fs::read_dir(d.join("record"))
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+            .collect();
+        files.sort();
+        files
+            .iter()
+            .map(|f| (f.file_name().unwrap().to_owned(), std::fs::read(f).unwrap()))
+            .collect::<Vec<_>>()
+    };
+    let (a, b) = (csv(&one), csv(&six));
+    assert_eq!(a.len(), 6, "one CSV per topic");
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(
+            x == y,
+            "{name:?} differs between one process and one per role"
+        );
+    }
+    assert_eq!(a.len(), b.len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
