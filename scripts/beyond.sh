@@ -5,7 +5,7 @@
 # attitude), their ratio to LQR+I, effector peaks and limit dwell, the fuel taken and the
 # record's mass-conservation error, and the phase portraits (Figs. 9 and 10) of the four
 # variants overlaid per tanker case. Writes DIR (default bench/results/beyond):
-# beyond.md and figures-tanker-case-<T>/fig09, fig10; splices beyond.md between
+# beyond.md and figures-tanker-case-<T>-allocation-<A>/fig09, fig10; splices beyond.md between
 # `<!-- beyond:begin -->` and `<!-- beyond:end -->` in README.md. Nothing in that block is
 # typed by hand.
 # Usage: scripts/beyond.sh [DIR]   (PROFILE=debug: the dev build)
@@ -27,10 +27,12 @@ rm -rf "$out"
 mkdir -p "$out"
 cp "$runs/beyond.md" "$out/beyond.md"
 for t in 1 2 3; do
-    mkdir -p "$out/figures-tanker-case-$t"
-    cp "$runs/figures-tanker-case-$t/fig09_position_deviation.png" \
-        "$runs/figures-tanker-case-$t/fig10_orientation_deviation.png" \
-        "$out/figures-tanker-case-$t/"
+    for a in 1 2 3; do
+        fig="figures-tanker-case-$t-allocation-$a"
+        mkdir -p "$out/$fig"
+        cp "$runs/$fig/fig09_position_deviation.png" \
+            "$runs/$fig/fig10_orientation_deviation.png" "$out/$fig/"
+    done
 done
 block="$out/block.md"
 {
@@ -39,7 +41,12 @@ block="$out/block.md"
     cat "$out/beyond.md"
     echo
     for t in 1 2 3; do
-        echo "Tanker case $t, phase portraits of the four variants overlaid: [position]($out/figures-tanker-case-$t/fig09_position_deviation.png), [orientation]($out/figures-tanker-case-$t/fig10_orientation_deviation.png)."
+        line="Tanker case $t, phase portraits of the four variants overlaid:"
+        for a in 1 2 3; do
+            fig="$out/figures-tanker-case-$t-allocation-$a"
+            line="$line allocation $a [position]($fig/fig09_position_deviation.png), [orientation]($fig/fig10_orientation_deviation.png);"
+        done
+        echo "${line%;}."
     done
 } >"$block"
 awk -v file="$block" '

@@ -46,8 +46,8 @@ pub struct RunArgs {
     pub study: bool,
     /// Run the comparison of issue 13 into `DIR/<variant>/paper-t<T>-a<A>/`: the nine paper
     /// cases with LQR+I, with the tanker-motion feedforward, with fuel transfer and with
-    /// both; write `DIR/beyond.md` and the overlaid figures `DIR/figures-tanker-case-<T>/`
-    /// (needs --out DIR).
+    /// both; write `DIR/beyond.md` and the four overlaid in
+    /// `DIR/figures-tanker-case-<T>-allocation-<A>/` (needs --out DIR).
     #[arg(long, conflicts_with_all = ["scenario", "tanker_case", "allocation", "all", "study", "feedforward", "fuel_transfer"])]
     pub beyond: bool,
     /// With `--study`: rewrite the `<!-- paper-table:begin NAME -->` blocks of FILE in place.
@@ -243,20 +243,24 @@ fn run_beyond(app: &App, args: &RunArgs, dir: &Path) -> anyhow::Result<ExitCode>
     let md = table(&rows);
     std::fs::write(dir.join("beyond.md"), &md).context("writing beyond.md")?;
     if !args.no_figures {
+        // One set per case pair: the four variants overlaid (more traces repeat colours).
         for t in 1..=3u8 {
-            let runs: Vec<_> = (1..=3u8)
-                .flat_map(|a| VARIANTS.iter().map(move |v| (a, v.name)))
-                .map(|(a, name)| {
-                    let r = &reports[&(t, a, name)].0;
-                    figures::FigureRun {
-                        record: r.dir.join("record"),
-                        label: format!("allocation {a}, {name}"),
-                        measures: r.measures.clone(),
-                        marks: Vec::new(),
-                    }
-                })
-                .collect();
-            figures::write(&runs, &dir.join(format!("figures-tanker-case-{t}")))?;
+            for a in 1..=3u8 {
+                let runs: Vec<_> = VARIANTS
+                    .iter()
+                    .map(|v| {
+                        let r = &reports[&(t, a, v.name)].0;
+                        figures::FigureRun {
+                            record: r.dir.join("record"),
+                            label: v.name.to_owned(),
+                            measures: r.measures.clone(),
+                            marks: Vec::new(),
+                        }
+                    })
+                    .collect();
+                let out = dir.join(format!("figures-tanker-case-{t}-allocation-{a}"));
+                figures::write(&runs, &out)?;
+            }
         }
     }
     println!("beyond: {}", dir.join("beyond.md").display());
