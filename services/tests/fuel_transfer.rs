@@ -1,8 +1,10 @@
 //! Fuel transfer in contact (issue 13, Show 2): on tanker case 2 (the tighter turn),
 //! allocation 1, `refuel run --fuel-transfer` moves the data file's total from the tanker to
 //! the receiver with mass conserved at every step of the record, and the receiver, not
-//! redesigned for the new mass, stays within 1.5 x its LQR+I envelope while taking it. An
-//! out-of-range rate is refused naming the file, line, key and limits.
+//! redesigned for the new mass, stays within 1.5 x its LQR+I envelope while taking it. The
+//! record is the same bytes in one process and in one per role, and with both plants
+//! swapped mid-transfer. An out-of-range rate, and fuel transfer without a tanker plant
+//! that gives the fuel away, are refused naming the file, line and key.
 
 use refuel::paper::report_run;
 use refuel::report::beyond::FuelMoved;
@@ -194,6 +196,72 @@ fn fuel_transfer_records_the_same_bytes_in_process_and_multi_process() {
         );
     }
     assert_eq!(a.len(), b.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn wait_step(out: &Path, k: u64) {
+    let end = std::time::Instant::now() + std::time::Duration::from_secs(90);
+    while lockstep::progress::Progress::read(out).is_none_or(|p| p.step < k) {
+        assert!(
+            std::time::Instant::now() < end,
+            "the run did not reach step {k}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+fn swap(out: &Path, role: &str) {
+    let o = Command::new(EXE)
+        .args(["swap", role, "--run"])
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Both plants swapped for fresh processes mid-transfer (in the turn) take over the fuel
+/// state from the bus (contract 3): the record is the same bytes as a run without swaps.
+#[test]
+fn plants_swapped_mid_transfer_take_over_the_fuel_state_bit_for_bit() {
+    let dir = scratch("swap");
+    let (plain, swapped) = (dir.join("plain"), dir.join("swapped"));
+    let args = |out: &Path| {
+        let mut c = Command::new(EXE);
+        c.args(["run", "--no-figures", "--fuel-transfer", "--t-end", "300"])
+            .args(["--tanker-case", "1", "--allocation", "1", "--out"])
+            .arg(out);
+        c
+    };
+    let o = args(&plain).arg("--in-process").output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let child = args(&swapped)
+        .args(["--pace", "30"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_step(&swapped, 20_500);
+    swap(&swapped, "tanker-plant");
+    wait_step(&swapped, 23_000);
+    swap(&swapped, "receiver-plant");
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(swapped.join("manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        m["events"].as_array().map(Vec::len),
+        Some(2),
+        "{}",
+        m["events"]
+    );
+    for topic in ["receiver-state", "tanker-state", "receiver-control", "wake"] {
+        let f = format!("record/{topic}.csv");
+        assert!(
+            std::fs::read(plain.join(&f)).unwrap() == std::fs::read(swapped.join(&f)).unwrap(),
+            "{topic} differs after the swaps"
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
