@@ -24,9 +24,15 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn run_case(out: &Path, fuel_transfer: bool, in_process: bool) -> RunMeasures {
+    run_allocation(out, 1, fuel_transfer, in_process)
+}
+
+/// Tanker case 2, allocation `a`.
+fn run_allocation(out: &Path, a: u8, fuel_transfer: bool, in_process: bool) -> RunMeasures {
     let mut c = Command::new(EXE);
-    c.args(["run", "--no-figures"])
-        .args(["--tanker-case", "2", "--allocation", "1", "--out"])
+    c.args(["run", "--no-figures", "--tanker-case", "2", "--allocation"])
+        .arg(a.to_string())
+        .arg("--out")
         .arg(out);
     if fuel_transfer {
         c.arg("--fuel-transfer");
@@ -161,6 +167,63 @@ fn fuel_transfer_conserves_mass_takes_the_total_and_keeps_the_envelope() {
             ef[i],
             eb[i]
         );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Tanker case 2, every allocation: mass conserved, the turn envelope within 1.5 x
+/// LQR+I's, and the total taken unless the boom disconnected (the receiver beyond the
+/// disconnect radius, which the unchanged LQR+I of allocation 3 reaches in this turn:
+/// README, "Beyond the paper").
+#[test]
+fn in_every_allocation_the_total_is_taken_unless_the_boom_disconnects() {
+    let dir = scratch("allocations");
+    let total = ReceiverParams::load_default()
+        .unwrap()
+        .fuel
+        .transfer_total_kg;
+    for a in 1..=3u8 {
+        let (bd, fd) = (
+            dir.join(format!("a{a}-lqr-i")),
+            dir.join(format!("a{a}-fuel")),
+        );
+        let base = run_allocation(&bd, a, false, true);
+        let fuel = run_allocation(&fd, a, true, true);
+        let moved = FuelMoved::read(&fd.join("record")).unwrap();
+        assert!(
+            moved.conservation_rel_err <= 1e-9,
+            "allocation {a}: {moved:?}"
+        );
+        let connected = Columns::read(&fd.join("record"), "receiver-state")
+            .unwrap()
+            .col("boom_connected")
+            .unwrap()
+            .to_vec();
+        let disconnects = connected.windows(2).filter(|w| w[0] == 1.0 && w[1] == 0.0);
+        // The fly-away's disconnect is the last; any before it is contact lost.
+        let lost = disconnects.count() > 1;
+        eprintln!(
+            "allocation {a}: {:.1} kg taken, connected {:.2} s, contact lost: {lost}",
+            moved.taken_kg, moved.connected_s
+        );
+        let taken = (moved.taken_kg - total).abs() <= 1e-9 * total;
+        assert!(
+            taken || lost,
+            "allocation {a}: {} kg of {total} taken with the contact kept",
+            moved.taken_kg
+        );
+        for i in 0..3 {
+            let (b, f) = (
+                base.turns[0].dev_m[i].abs_max(),
+                fuel.turns[0].dev_m[i].abs_max(),
+            );
+            assert!(
+                f <= 1.5 * b,
+                "allocation {a}, axis {i}: {f} m against {b} m"
+            );
+        }
+        std::fs::remove_dir_all(&bd).unwrap();
+        std::fs::remove_dir_all(&fd).unwrap();
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
