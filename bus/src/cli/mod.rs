@@ -1,5 +1,6 @@
 //! The command line an application completes: the bus's verbs (`run`, `status`, `swap`, the
-//! record and live tools `export`, `topic`, `top`, `logs`, `replay`, and
+//! record and live tools `export`, `topic`, `top`, `logs`, `replay`, the fault trials
+//! `chaos`, and
 //! the internal `service` and `scheduler` the launcher spawns), the application's registry
 //! and namespace, and the application's own verbs beside them (or instead of a bus verb of
 //! the same name).
@@ -15,6 +16,7 @@
 //! }
 //! ```
 
+pub mod chaos;
 pub mod export;
 pub mod logs;
 pub mod replay;
@@ -148,6 +150,9 @@ pub enum BusVerb {
     Logs(logs::LogsArgs),
     /// Publish a recorded run on a fresh bus, paced, for the live tools and outside clients.
     Replay(replay::ReplayArgs),
+    /// Kill or stop random processes of real runs (any role, any phase) and compare each
+    /// record byte for byte with the undisturbed run's; prints a table per role and phase.
+    Chaos(chaos::ChaosArgs),
     /// (internal) Serve one role; spawned by `run`.
     #[command(hide = true)]
     Service(service::ServiceArgs),
@@ -176,6 +181,7 @@ impl BusVerb {
             Self::Top(args) => top::run(&args),
             Self::Logs(args) => logs::run(&args),
             Self::Replay(args) => replay::run(app, &args),
+            Self::Chaos(args) => chaos::run(app, &args),
         }
     }
 }

@@ -1,0 +1,105 @@
+//! The chaos harness (issue 14, item 7): `chaos` faults participants and the recorder of
+//! real fixture runs in every phase and finds every record byte-identical to the undisturbed
+//! run's, listing each trial; its flags are checked before anything runs.
+
+use refuel_tests::harness::{fixture_scenario, scratch, write_scenario};
+use std::process::Command;
+
+const EXE: &str = env!("CARGO_BIN_EXE_refuel-fixture");
+
+/// The fixture scenario with 1 s stage deadlines (a stopped process is ended sooner).
+fn quick_deadlines() -> String {
+    fixture_scenario().replace(
+        "stage_timeout_s = 5.0",
+        "stage_timeout_s = 1.0\nconnect_timeout_s = 2.0",
+    )
+}
+
+#[test]
+fn faults_of_participants_and_the_recorder_leave_every_record_identical() {
+    let dir = scratch("chaos");
+    let path = write_scenario(&dir, "s", &quick_deadlines());
+    let out = dir.join("chaos");
+    let report = dir.join("chaos.md");
+    let o = Command::new(EXE)
+        .args(["chaos", "--trials", "6", "--seed", "5", "--t-end", "8"])
+        .args(["--roles", "participants,recorder"])
+        .arg("--scenario")
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .expect("spawn refuel-fixture chaos");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(o.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("| **all** | | 6 | | 100 % (6 of 6) |"),
+        "{stdout}"
+    );
+    let md = std::fs::read_to_string(&report).expect("the report");
+    let rows: Vec<&str> = md
+        .split("### Trials")
+        .nth(1)
+        .expect("the trial table")
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| trial"))
+        .collect();
+    assert_eq!(rows.len(), 6, "{md}");
+    for (i, row) in rows.iter().enumerate() {
+        assert!(row.starts_with(&format!("| {i} | ")), "{row}");
+        assert!(row.contains("| identical |"), "{row}");
+        assert!(!row.contains("scheduler"), "{row}");
+    }
+    // Seed 5 over 4 roles x 5 phases: the six trials take six different (role, phase)
+    // cells, so more than one phase is exercised.
+    let phases: std::collections::BTreeSet<&str> =
+        rows.iter().filter_map(|r| r.split(" | ").nth(1)).collect();
+    assert!(phases.len() >= 3, "{phases:?}");
+    assert!(
+        !out.exists(),
+        "the passing trials' and the reference's directories are removed"
+    );
+}
+
+#[test]
+fn bad_flags_are_refused_naming_the_flag_and_its_limits() {
+    let dir = scratch("chaos-flags");
+    let path = write_scenario(&dir, "s", &quick_deadlines());
+    let chaos = |extra: &[&str]| {
+        let o = Command::new(EXE)
+            .args(["chaos", "--seed", "1"])
+            .arg("--scenario")
+            .arg(&path)
+            .arg("--out")
+            .arg(dir.join("out"))
+            .args(extra)
+            .output()
+            .expect("spawn refuel-fixture chaos");
+        assert!(!o.status.success());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let err = chaos(&["--trials", "2", "--roles", "controller,pilot"]);
+    assert!(
+        err.contains("--roles: `pilot` is no role of")
+            && err.contains("reference, controller, plant, recorder, scheduler"),
+        "{err}"
+    );
+    let err = chaos(&["--trials", "0"]);
+    assert!(err.contains("--trials") && err.contains("0"), "{err}");
+    let err = chaos(&["--trials", "2", "--faults", "kill,freeze"]);
+    assert!(
+        err.contains("freeze") && err.contains("kill, stop"),
+        "{err}"
+    );
+    let err = chaos(&["--trials", "2", "--trial-timeout-s", "0"]);
+    assert!(
+        err.contains("--trial-timeout-s") && err.contains("86400"),
+        "{err}"
+    );
+    assert!(!dir.join("out").exists(), "nothing ran");
+}
