@@ -113,6 +113,9 @@ pub enum ChaosFlagError {
     /// `--trial-timeout-s` out of range.
     #[error("--trial-timeout-s: {0} is out of range: allowed > 0 ..= 86400 s")]
     Timeout(f64),
+    /// The shadow phase asked for, and no role can be shadowed.
+    #[error("--phases: no role of {0} can be shadowed (plants cannot): leave `shadow` out")]
+    NoShadowable(String),
     /// `--out` holds files already.
     #[error("--out: {0} is not empty: choose a new directory")]
     OutNotEmpty(String),
@@ -177,6 +180,19 @@ pub fn run(app: &App, args: &ChaosArgs) -> anyhow::Result<ExitCode> {
     let scenario = Scenario::load(&args.scenario, &app.registry, overrides)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let (roles, participants) = resolve_roles(&args.roles, &scenario)?;
+    let shadowable: Vec<String> = participants
+        .iter()
+        .filter(|r| {
+            let service = scenario.roles.get(*r).map(|x| x.service.as_str());
+            service
+                .and_then(|s| app.registry.get(s))
+                .is_some_and(|e| !e.leads)
+        })
+        .cloned()
+        .collect();
+    if shadowable.is_empty() && args.phases.contains(&Phase::Shadow) {
+        return Err(ChaosFlagError::NoShadowable(scenario.path.display().to_string()).into());
+    }
     if !(args.trial_timeout_s > 0.0 && args.trial_timeout_s <= 86_400.0) {
         return Err(ChaosFlagError::Timeout(args.trial_timeout_s).into());
     }
@@ -226,6 +242,7 @@ pub fn run(app: &App, args: &ChaosArgs) -> anyhow::Result<ExitCode> {
     let space = PlanSpace {
         roles,
         participants,
+        shadowable,
         faults: args.faults.clone(),
         phases: args.phases.clone(),
         n_steps,

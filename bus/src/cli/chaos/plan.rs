@@ -167,8 +167,10 @@ pub struct TrialPlan {
 pub struct PlanSpace {
     /// Roles a fault may target.
     pub roles: Vec<String>,
-    /// Participants (the roles a swap or a shadow may take).
+    /// Participants (the roles a swap may take).
     pub participants: Vec<String>,
+    /// Participants that can be shadowed (not plants).
+    pub shadowable: Vec<String>,
     /// Faults to draw from.
     pub faults: Vec<Fault>,
     /// Phases to draw from.
@@ -180,7 +182,8 @@ pub struct PlanSpace {
 /// The plan of `trials` trials from `seed`. Every (first target's role, phase) pair is
 /// covered in turn, in an order shuffled by the seed, so N trials spread evenly over the
 /// table; the rest (fault, step, a second target in one trial of four, the swapped role) is
-/// drawn per trial. `space`'s lists must not be empty.
+/// drawn per trial. `space`'s lists must not be empty (`shadowable` only without the shadow
+/// phase).
 #[must_use]
 pub fn plan(seed: u64, trials: u32, space: &PlanSpace) -> Vec<TrialPlan> {
     let mut cells: Vec<(&String, Phase)> = space
@@ -221,8 +224,11 @@ pub fn plan(seed: u64, trials: u32, space: &PlanSpace) -> Vec<TrialPlan> {
                 } else {
                     0
                 },
-                swap_role: matches!(phase, Phase::Swap | Phase::Shadow)
-                    .then(|| rng.pick(&space.participants).clone()),
+                swap_role: match phase {
+                    Phase::Swap => Some(rng.pick(&space.participants).clone()),
+                    Phase::Shadow => Some(rng.pick(&space.shadowable).clone()),
+                    _ => None,
+                },
             }
         })
         .collect()
@@ -240,6 +246,7 @@ mod tests {
         roles.extend(["recorder".to_string(), "scheduler".to_string()]);
         PlanSpace {
             roles,
+            shadowable: vec!["controller".into()],
             participants,
             faults: vec![Fault::Kill, Fault::Stop],
             phases: Phase::ALL.to_vec(),

@@ -163,21 +163,24 @@ pub fn run_trial(setup: &TrialSetup<'_>, plan: &TrialPlan, dir: &Path) -> TrialR
         deadline,
     };
     let mut swap_child = None;
-    if live.until_phase(plan, setup.run, dir, &mut swap_child) {
-        for target in &plan.targets {
-            result.deliveries.push(live.deliver(target));
+    match live.until_phase(plan, setup.run, dir, &mut swap_child) {
+        Ok(()) => {
+            for target in &plan.targets {
+                result.deliveries.push(live.deliver(target));
+            }
         }
-    } else {
-        for target in &plan.targets {
-            result.deliveries.push(Delivery {
-                target: target.clone(),
-                pid: None,
-                step: None,
-                detection_ms: None,
-                recovery_ms: None,
-                missed: Some("the run ended before the phase".into()),
-                fault_unix_ns: None,
-            });
+        Err(why) => {
+            for target in &plan.targets {
+                result.deliveries.push(Delivery {
+                    target: target.clone(),
+                    pid: None,
+                    step: None,
+                    detection_ms: None,
+                    recovery_ms: None,
+                    missed: Some(why.clone()),
+                    fault_unix_ns: None,
+                });
+            }
         }
     }
     let status = live.wait_end();
@@ -230,66 +233,73 @@ impl LiveRun<'_> {
         }
     }
 
-    /// Waits for the plan's moment (issuing the swap or shadow request on the way); false
-    /// if the run ended first.
+    /// Waits for the plan's moment (issuing the swap or shadow request on the way); why not,
+    /// if it never came (the run ended first, the request was refused).
     fn until_phase(
         &mut self,
         plan: &TrialPlan,
         run: &RunCommand,
         dir: &Path,
         swap_child: &mut Option<Child>,
-    ) -> bool {
+    ) -> Result<(), String> {
+        const ENDED: &str = "the run ended before the phase";
         let roles: Vec<&str> = plan.targets.iter().map(|t| t.role.as_str()).collect();
-        if self
-            .until(|out| {
-                roles
-                    .iter()
-                    .all(|r| current_pid(out, r).is_some())
-                    .then_some(())
-            })
-            .is_none()
-        {
-            return false;
-        }
+        self.until(|out| {
+            roles
+                .iter()
+                .all(|r| current_pid(out, r).is_some())
+                .then_some(())
+        })
+        .ok_or(ENDED)?;
         let at_step = |out: &Path| Progress::read(out).filter(|p| p.step >= plan.at_step);
-        match (plan.phase, &plan.swap_role) {
-            (Phase::Start, _) => {
+        let (Phase::Swap | Phase::Shadow, Some(role)) = (plan.phase, &plan.swap_role) else {
+            if plan.phase == Phase::Start {
                 std::thread::sleep(Duration::from_millis(plan.delay_ms));
-                true
+                return Ok(());
             }
-            (Phase::Swap | Phase::Shadow, Some(role)) => {
-                if self.until(at_step).is_none() {
-                    return false;
-                }
-                let shadow = plan.phase == Phase::Shadow;
-                let mut cmd = Command::new(&run.exe);
-                cmd.arg("swap").arg(role).arg("--run").arg(self.out);
-                if shadow {
-                    cmd.arg("--shadow");
-                }
-                let spawned = File::create(dir.join("swap.err")).and_then(|err| {
-                    cmd.stdin(Stdio::null())
-                        .stdout(Stdio::piped())
-                        .stderr(err)
-                        .spawn()
-                });
-                match spawned {
-                    Ok(c) => *swap_child = Some(c),
-                    Err(_) => return false,
-                }
-                if shadow {
-                    self.until(|out| {
-                        read_events(out)
-                            .iter()
-                            .any(|e| e.kind == EventKind::Shadow && &e.role == role)
-                            .then_some(())
-                    })
-                    .is_some()
+            return self.until(at_step).map(|_| ()).ok_or_else(|| ENDED.into());
+        };
+        self.until(at_step).ok_or(ENDED)?;
+        let shadow = plan.phase == Phase::Shadow;
+        let mut cmd = Command::new(&run.exe);
+        cmd.arg("swap").arg(role).arg("--run").arg(self.out);
+        if shadow {
+            cmd.arg("--shadow");
+        }
+        let child = File::create(dir.join("swap.err"))
+            .and_then(|err| {
+                cmd.stdin(Stdio::null())
+                    .stdout(Stdio::piped())
+                    .stderr(err)
+                    .spawn()
+            })
+            .map_err(|e| format!("spawning `swap {role}`: {e}"))?;
+        let child = swap_child.insert(child);
+        // Some(true): the swap's candidate is spawned, or the shadow runs; Some(false): the
+        // request ended without either.
+        let under_way = self
+            .until(|out| {
+                let ready = if shadow {
+                    read_events(out)
+                        .iter()
+                        .any(|e| e.kind == EventKind::Shadow && &e.role == role)
                 } else {
-                    self.until(candidate_spawned).is_some()
+                    candidate_spawned(out)
+                };
+                match (ready, child.try_wait()) {
+                    (true, _) => Some(true),
+                    (false, Ok(Some(_))) => Some(false),
+                    _ => None,
                 }
-            }
-            _ => self.until(at_step).is_some(),
+            })
+            .ok_or(ENDED)?;
+        if under_way {
+            Ok(())
+        } else {
+            Err(format!(
+                "the {} request ended without one",
+                if shadow { "shadow" } else { "swap" }
+            ))
         }
     }
 
@@ -370,17 +380,16 @@ fn parent_of(pid: u32) -> Option<u32> {
     rest.split_whitespace().nth(1)?.parse().ok()
 }
 
-/// The swap request's candidate pid, once the launcher has spawned it.
-fn candidate_spawned(out: &Path) -> Option<()> {
-    std::fs::read_dir(crate::supervisor::requests_dir(out))
-        .ok()?
-        .flatten()
-        .any(|e| e.file_name().to_string_lossy().ends_with(".spawned.json"))
-        .then_some(())
+/// Whether the launcher has answered the swap request (spawned its candidate).
+fn candidate_spawned(out: &Path) -> bool {
+    std::fs::read_dir(crate::supervisor::requests_dir(out)).is_ok_and(|d| {
+        d.flatten()
+            .any(|e| e.file_name().to_string_lossy().ends_with(".spawned.json"))
+    })
 }
 
 /// The swap command's verdict (its last stdout line, else its last stderr line, without the
-/// `<namespace> swap: ` prefix), after it ends (it is killed if it has not 10 s after the
+/// `<namespace> swap: ` or `<namespace>: error: ` prefix), after it ends (it is killed if it has not 10 s after the
 /// run).
 fn finish_swap(child: &mut Child, stderr: &Path) -> String {
     let end = Instant::now() + Duration::from_secs(10);
@@ -396,8 +405,10 @@ fn finish_swap(child: &mut Child, stderr: &Path) -> String {
     let err = std::fs::read_to_string(stderr).unwrap_or_default();
     let last = |t: &str| {
         t.lines().rfind(|l| !l.trim().is_empty()).map(|l| {
-            l.split_once(" swap: ")
-                .map_or(l, |(_, v)| v)
+            [" swap: ", ": error: "]
+                .iter()
+                .find_map(|sep| l.split_once(sep).map(|(_, v)| v))
+                .unwrap_or(l)
                 .trim()
                 .to_string()
         })
