@@ -116,3 +116,50 @@ fn bad_flags_are_refused_naming_the_flag_and_its_limits() {
     );
     assert!(!dir.join("out").exists(), "nothing ran");
 }
+
+#[test]
+fn a_failed_trial_is_reported_kept_and_fails_the_command() {
+    // 0.5 s per trial cannot hold a run paced to last about 3 s: each trial's run is stopped
+    // at its deadline and counts as failed, whatever the fault did.
+    let dir = scratch("chaos-failing");
+    let path = write_scenario(&dir, "s", &quick_deadlines());
+    let (out, keep, report) = (dir.join("chaos"), dir.join("kept"), dir.join("chaos.md"));
+    let o = Command::new(EXE)
+        .args(["chaos", "--trials", "2", "--seed", "3", "--t-end", "8"])
+        .args(["--roles", "controller", "--phases", "stepping"])
+        .args(["--trial-timeout-s", "0.5"])
+        .arg("--scenario")
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .arg("--keep")
+        .arg(&keep)
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .expect("spawn refuel-fixture chaos");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert_eq!(o.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("| controller | stepping | 2 |")
+            && stdout.contains("| 0 % |")
+            && stdout.contains("| **all** | | 2 | | 0 % (0 of 2) |"),
+        "{stdout}"
+    );
+    let md = std::fs::read_to_string(&report).expect("the report");
+    assert_eq!(
+        md.matches("run failed: the run did not end within the trial's time")
+            .count(),
+        2,
+        "{md}"
+    );
+    for kept in ["trial-00000", "trial-00001", "reference"] {
+        assert!(
+            keep.join(kept).join("run/manifest.json").exists(),
+            "{kept} kept"
+        );
+    }
+}

@@ -190,7 +190,8 @@ pub fn run_trial(setup: &TrialSetup<'_>, plan: &TrialPlan, dir: &Path) -> TrialR
     kill_stopped_leftovers(&result.deliveries, &out);
     times_from_events(&out, &mut result.deliveries);
     result.outcome = match status {
-        Some(s) if s.success() => match compare_records(&out.join("record"), setup.reference) {
+        Err(timed_out) => Outcome::Failed(timed_out),
+        Ok(Some(s)) if s.success() => match compare_records(&out.join("record"), setup.reference) {
             Ok(d) if d.is_empty() => Outcome::Identical,
             Ok(d) => Outcome::Differs(
                 d.iter()
@@ -200,12 +201,13 @@ pub fn run_trial(setup: &TrialSetup<'_>, plan: &TrialPlan, dir: &Path) -> TrialR
             ),
             Err(e) => Outcome::Failed(format!("cannot compare the record: {e}")),
         },
-        other => Outcome::Failed(failure_reason(other, &log.with_extension("err"))),
+        Ok(other) => Outcome::Failed(failure_reason(other, &log.with_extension("err"))),
     };
     if let Some(left) = shm_leftovers(&out) {
         result.outcome = Outcome::Failed(match &result.outcome {
             Outcome::Identical => left,
-            o => format!("{o}; {left}"),
+            Outcome::Differs(d) => format!("the record differs ({d}); {left}"),
+            Outcome::Failed(r) => format!("{r}; {left}"),
         });
     }
     result
@@ -335,12 +337,12 @@ impl LiveRun<'_> {
     }
 
     /// Waits for the launcher to end; at the trial's deadline it is asked to stop (SIGTERM),
-    /// then killed. None if it had to be.
-    fn wait_end(&mut self) -> Option<ExitStatus> {
+    /// then killed: `Err` says so.
+    fn wait_end(&mut self) -> Result<Option<ExitStatus>, String> {
         loop {
             match self.launcher.try_wait() {
-                Ok(Some(s)) => return Some(s),
-                Err(_) => return None,
+                Ok(Some(s)) => return Ok(Some(s)),
+                Err(_) => return Ok(None),
                 Ok(None) if Instant::now() > self.deadline => break,
                 Ok(None) => std::thread::sleep(Duration::from_millis(5)),
             }
@@ -351,9 +353,15 @@ impl LiveRun<'_> {
         while matches!(self.launcher.try_wait(), Ok(None)) && Instant::now() < end {
             std::thread::sleep(Duration::from_millis(10));
         }
+        let stopped = match self.launcher.try_wait() {
+            Ok(Some(_)) => "stopped by SIGTERM",
+            _ => "killed",
+        };
         let _ = self.launcher.kill();
         let _ = self.launcher.wait();
-        None
+        Err(format!(
+            "the run did not end within the trial's time ({stopped})"
+        ))
     }
 }
 
