@@ -7,13 +7,16 @@
 # The scenario: the paper's default (tanker case 1, allocation 1) cut to T_END virtual
 # seconds, with 1 s stage deadlines and a 3 s connect deadline (a stopped process is ended
 # and replaced sooner; deadlines change no number of the record), trials paced at PACE
-# virtual s per wall s (a run lasts T_END / PACE s). 200 trials take about 12 min on 2 cores.
+# virtual s per wall s (a run steps for T_END / PACE s). A trial takes about 3 s (spawn,
+# the controllers' design, 1.3 s of steps, teardown, CSV export), one with a stopped process
+# 1 s more (its stage deadline), a stopped scheduler up to 9 s more (the launcher's watch):
+# 200 trials in about 12 min on 2 cores.
 #
 # Writes bench/results/chaos.md (the tables, one row per trial at the end) and splices the
 # role x phase table into README.md (<!-- chaos:begin --> ... <!-- chaos:end -->).
 # Exits 1 if a trial's record differs or its run failed (the tables are written anyway).
 #
-# Usage: scripts/chaos.sh   (env: TRIALS=200, SEED=1, T_END=40, PACE=20, ROLES=all,
+# Usage: scripts/chaos.sh   (env: TRIALS=200, SEED=1, T_END=40, PACE=30, ROLES=all,
 #                            OUT=bench/results, KEEP=dir for failed trials, NO_SPLICE=1)
 set -euo pipefail
 
@@ -22,7 +25,7 @@ OUT=${OUT:-$ROOT/bench/results}
 TRIALS=${TRIALS:-200}
 SEED=${SEED:-1}
 T_END=${T_END:-40}
-PACE=${PACE:-20}
+PACE=${PACE:-30}
 BIN=$ROOT/target/release/refuel
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/refuel-chaos.XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
@@ -31,7 +34,7 @@ trap 'rm -rf "$WORK"' EXIT
 
 SCENARIO=$WORK/chaos.toml
 sed -e 's/^name = .*/name = "chaos-t1-a1"/' \
-    -e 's/^\(wait = [^#]*\)/\1\nstage_timeout_s = 1.0\nconnect_timeout_s = 3.0\n/' \
+    -e '/^wait = /a stage_timeout_s = 1.0' -e '/^wait = /a connect_timeout_s = 3.0' \
     "$ROOT/scenarios/paper-t1-a1.toml" >"$SCENARIO"
 grep -q '^stage_timeout_s = 1.0' "$SCENARIO"
 

@@ -244,7 +244,7 @@ impl LiveRun<'_> {
         dir: &Path,
         swap_child: &mut Option<Child>,
     ) -> Result<(), String> {
-        const ENDED: &str = "the run ended before the phase";
+        const ENDED: &str = "the run ended (or the trial's time ran out) before the phase";
         let roles: Vec<&str> = plan.targets.iter().map(|t| t.role.as_str()).collect();
         self.until(|out| {
             roles
