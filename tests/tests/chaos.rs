@@ -114,6 +114,11 @@ fn bad_flags_are_refused_naming_the_flag_and_its_limits() {
         err.contains("--trial-timeout-s") && err.contains("86400"),
         "{err}"
     );
+    let err = chaos(&["--trials", "2", "--run-arg=--in-process"]);
+    assert!(
+        err.contains("--run-arg --in-process: chaos faults processes"),
+        "{err}"
+    );
     assert!(!dir.join("out").exists(), "nothing ran");
 }
 

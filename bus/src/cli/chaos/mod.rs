@@ -116,6 +116,9 @@ pub enum ChaosFlagError {
     /// The shadow phase asked for, and no role can be shadowed.
     #[error("--phases: no role of {0} can be shadowed (plants cannot): leave `shadow` out")]
     NoShadowable(String),
+    /// A `--run-arg` that `chaos` sets itself, or that takes the processes away.
+    #[error("--run-arg {0}: {1}")]
+    RunArg(String, &'static str),
     /// `--out` holds files already.
     #[error("--out: {0} is not empty: choose a new directory")]
     OutNotEmpty(String),
@@ -192,6 +195,18 @@ pub fn run(app: &App, args: &ChaosArgs) -> anyhow::Result<ExitCode> {
         .collect();
     if shadowable.is_empty() && args.phases.contains(&Phase::Shadow) {
         return Err(ChaosFlagError::NoShadowable(scenario.path.display().to_string()).into());
+    }
+    for arg in &args.run_args {
+        let flag = arg.split('=').next().unwrap_or_default();
+        let why = match flag {
+            "--in-process" => "chaos faults processes; this runs every role in one",
+            "--out" | "--on-crash" | "--pace" | "--scenario" | "--force" => {
+                "chaos sets it for each run (see its own flags)"
+            }
+            "--t-end" => "give it as chaos's --t-end",
+            _ => continue,
+        };
+        return Err(ChaosFlagError::RunArg(arg.clone(), why).into());
     }
     if !(args.trial_timeout_s > 0.0 && args.trial_timeout_s <= 86_400.0) {
         return Err(ChaosFlagError::Timeout(args.trial_timeout_s).into());
