@@ -173,6 +173,83 @@ fn keep_dir(dir: &Path, keep: Option<&Path>) -> PathBuf {
     }
 }
 
+/// The participants of `scenario` that can be shadowed (not plants).
+fn shadowable(app: &App, scenario: &Scenario, participants: &[String]) -> Vec<String> {
+    participants
+        .iter()
+        .filter(|r| {
+            scenario
+                .roles
+                .get(*r)
+                .and_then(|x| app.registry.get(&x.service))
+                .is_some_and(|e| !e.leads)
+        })
+        .cloned()
+        .collect()
+}
+
+/// Refuses a `--run-arg` that `chaos` sets itself or that takes the processes away.
+fn check_run_args(run_args: &[String]) -> Result<(), ChaosFlagError> {
+    for arg in run_args {
+        let why = match arg.split('=').next().unwrap_or_default() {
+            "--in-process" => "chaos faults processes; this runs every role in one",
+            "--out" | "--on-crash" | "--pace" | "--scenario" | "--force" => {
+                "chaos sets it for each run (see its own flags)"
+            }
+            "--t-end" => "give it as chaos's --t-end",
+            _ => continue,
+        };
+        return Err(ChaosFlagError::RunArg(arg.clone(), why));
+    }
+    Ok(())
+}
+
+/// Runs the undisturbed reference into `<dir>/run`; returns its `record/`.
+fn run_reference(command: &RunCommand, dir: &Path) -> anyhow::Result<PathBuf> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let (log, out) = (dir.join("launcher"), dir.join("run"));
+    let status = command
+        .spawn(&out, None, &log)
+        .and_then(|mut c| c.wait())
+        .context("running the reference")?;
+    if !status.success() {
+        anyhow::bail!(
+            "the undisturbed reference run failed ({}): {}; nothing to compare with",
+            out.display(),
+            trial::failure_reason(Some(status), &log.with_extension("err"))
+        );
+    }
+    Ok(out.join("record"))
+}
+
+/// The progress line of a finished trial.
+fn trial_line(ns: &str, trials: u32, r: &trial::TrialResult) -> String {
+    let targets: Vec<String> = r
+        .deliveries
+        .iter()
+        .map(|d| {
+            let at = d.step.map_or(String::new(), |s| format!(" at step {s}"));
+            format!("{} {}{at}", d.target.fault, d.target.role)
+        })
+        .collect();
+    format!(
+        "{ns} chaos: trial {}/{trials} {}: {}: {}",
+        r.plan.index + 1,
+        r.plan.phase,
+        targets.join(", "),
+        r.outcome
+    )
+}
+
+/// Names of `items`, comma-separated.
+fn listed<T: std::fmt::Display>(items: &[T]) -> String {
+    items
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Runs the chaos trials and prints the tables.
 pub fn run(app: &App, args: &ChaosArgs) -> anyhow::Result<ExitCode> {
     let ns = app.namespace.as_str();
@@ -183,31 +260,11 @@ pub fn run(app: &App, args: &ChaosArgs) -> anyhow::Result<ExitCode> {
     let scenario = Scenario::load(&args.scenario, &app.registry, overrides)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let (roles, participants) = resolve_roles(&args.roles, &scenario)?;
-    let shadowable: Vec<String> = participants
-        .iter()
-        .filter(|r| {
-            let service = scenario.roles.get(*r).map(|x| x.service.as_str());
-            service
-                .and_then(|s| app.registry.get(s))
-                .is_some_and(|e| !e.leads)
-        })
-        .cloned()
-        .collect();
+    let shadowable = shadowable(app, &scenario, &participants);
     if shadowable.is_empty() && args.phases.contains(&Phase::Shadow) {
         return Err(ChaosFlagError::NoShadowable(scenario.path.display().to_string()).into());
     }
-    for arg in &args.run_args {
-        let flag = arg.split('=').next().unwrap_or_default();
-        let why = match flag {
-            "--in-process" => "chaos faults processes; this runs every role in one",
-            "--out" | "--on-crash" | "--pace" | "--scenario" | "--force" => {
-                "chaos sets it for each run (see its own flags)"
-            }
-            "--t-end" => "give it as chaos's --t-end",
-            _ => continue,
-        };
-        return Err(ChaosFlagError::RunArg(arg.clone(), why).into());
-    }
+    check_run_args(&args.run_args)?;
     if !(args.trial_timeout_s > 0.0 && args.trial_timeout_s <= 86_400.0) {
         return Err(ChaosFlagError::Timeout(args.trial_timeout_s).into());
     }
@@ -233,27 +290,23 @@ pub fn run(app: &App, args: &ChaosArgs) -> anyhow::Result<ExitCode> {
         extra,
     };
 
+    let reference = out.join("reference");
     eprintln!(
         "{ns} chaos: reference run of {} ({n_steps} steps) in {}",
         scenario.name,
-        out.join("reference").display()
+        reference.display()
     );
-    let reference = out.join("reference");
-    std::fs::create_dir_all(&reference)?;
-    let ref_log = reference.join("launcher");
-    let ref_out = reference.join("run");
-    let status = command
-        .spawn(&ref_out, None, &ref_log)
-        .and_then(|mut c| c.wait())
-        .context("running the reference")?;
-    if !status.success() {
-        anyhow::bail!(
-            "the undisturbed reference run failed ({}): {}; nothing to compare with",
-            ref_out.display(),
-            trial::failure_reason(Some(status), &ref_log.with_extension("err"))
-        );
-    }
-
+    let reference_record = run_reference(&command, &reference)?;
+    let heading = format!(
+        "`{ns} chaos --trials {} --seed {}`: scenario {} ({n_steps} steps of {} s), trials paced at {pace:.3} virtual s per wall s, every run `--on-crash restart`; roles {}; faults {}; phases {}.",
+        args.trials,
+        args.seed,
+        scenario.name,
+        scenario.run.dt_s,
+        listed(&roles),
+        listed(&args.faults),
+        listed(&args.phases),
+    );
     let space = PlanSpace {
         roles,
         participants,
@@ -266,38 +319,16 @@ pub fn run(app: &App, args: &ChaosArgs) -> anyhow::Result<ExitCode> {
         run: &command,
         pace,
         timeout: Duration::from_secs_f64(args.trial_timeout_s),
-        reference: &ref_out.join("record"),
+        reference: &reference_record,
     };
-    let plans = plan::plan(args.seed, args.trials, &space);
     let mut results = Vec::new();
-    let mut kept = Vec::new();
-    for p in &plans {
+    for p in &plan::plan(args.seed, args.trials, &space) {
         let dir = out.join(format!("trial-{:05}", p.index));
         let r = trial::run_trial(&setup, p, &dir);
-        let targets: Vec<String> = r
-            .deliveries
-            .iter()
-            .map(|d| {
-                format!(
-                    "{} {}{}",
-                    d.target.fault,
-                    d.target.role,
-                    d.step.map_or(String::new(), |s| format!(" at step {s}"))
-                )
-            })
-            .collect();
-        let mut line = format!(
-            "{ns} chaos: trial {}/{} {}: {}: {}",
-            p.index + 1,
-            args.trials,
-            p.phase,
-            targets.join(", "),
-            r.outcome
-        );
+        let mut line = trial_line(ns, args.trials, &r);
         if r.outcome.is_failure() {
             let at = keep_dir(&dir, args.keep.as_deref());
             line.push_str(&format!(" (kept in {})", at.display()));
-            kept.push(at);
         } else if let Err(e) = std::fs::remove_dir_all(&dir) {
             eprintln!("{ns} chaos: cannot remove {}: {e}", dir.display());
         }
@@ -318,15 +349,6 @@ pub fn run(app: &App, args: &ChaosArgs) -> anyhow::Result<ExitCode> {
         );
     }
 
-    let heading = format!(
-        "`{ns} chaos --trials {} --seed {}`: scenario {} ({n_steps} steps of {} s), trials paced at {pace:.3} virtual s per wall s, every run `--on-crash restart`; faults {}; phases {}.",
-        args.trials,
-        args.seed,
-        scenario.name,
-        scenario.run.dt_s,
-        args.faults.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", "),
-        args.phases.iter().map(|p| p.as_str()).collect::<Vec<_>>().join(", "),
-    );
     let summary = table::summary_table(&results);
     println!("{heading}\n\n{summary}");
     if let Some(path) = &args.report {
