@@ -47,17 +47,26 @@ impl RunCommand {
     }
 }
 
-/// What a run's launcher said when it failed: its last `error:` line, else how it ended.
+/// What a run's launcher said when it failed: its last `error:` line (with the scheduler's
+/// own error when that line points at "the scheduler's report above"), else how it ended.
 #[must_use]
 pub fn failure_reason(status: Option<ExitStatus>, stderr: &Path) -> String {
     let text = std::fs::read_to_string(stderr).unwrap_or_default();
-    text.lines()
-        .rev()
-        .find_map(|l| l.split_once(": error: ").map(|(_, e)| e.trim().to_string()))
-        .unwrap_or_else(|| match status {
+    let errors: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.split_once(": error: ").map(|(_, e)| e.trim()))
+        .collect();
+    let Some(last) = errors.last() else {
+        return match status {
             Some(s) => format!("the launcher {s}"),
             None => "the launcher did not end".to_string(),
-        })
+        };
+    };
+    let scheduler = errors.iter().find(|e| e.starts_with("scheduler: "));
+    match scheduler {
+        Some(first) if last.contains("report above") => format!("{last}: {first}"),
+        _ => (*last).to_string(),
+    }
 }
 
 /// One fault as delivered.
@@ -475,4 +484,34 @@ fn shm_leftovers(out: &Path) -> Option<String> {
         "the run left {} files in /dev/shm ({prefix}*; removed)",
         left.len()
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failure_is_named_by_the_launchers_last_error_and_the_schedulers_own() {
+        let dir =
+            std::env::temp_dir().join(format!("lockstep-chaos-reason-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let err = dir.join("launcher.err");
+        std::fs::write(
+            &err,
+            "app run: service `a` (pid 1) was killed; restarting it\napp: error: scheduler: cannot open topic `t`\napp: error: b: stopped by SIGTERM\napp: error: the run failed (see the scheduler's report above)\n",
+        )
+        .unwrap();
+        assert_eq!(
+            failure_reason(None, &err),
+            "the run failed (see the scheduler's report above): scheduler: cannot open topic `t`"
+        );
+        std::fs::write(&err, "app: error: run held at step 3: `a` is dead\n").unwrap();
+        assert_eq!(
+            failure_reason(None, &err),
+            "run held at step 3: `a` is dead"
+        );
+        std::fs::write(&err, "").unwrap();
+        assert_eq!(failure_reason(None, &err), "the launcher did not end");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
