@@ -16,8 +16,11 @@
 # role x phase table into README.md (<!-- chaos:begin --> ... <!-- chaos:end -->).
 # Exits 1 if a trial's record differs or its run failed (the tables are written anyway).
 #
+# Failed trials' run directories (and then the reference) are kept in KEEP (default a new
+# /tmp/refuel-chaos-kept.XXXXXX, removed if nothing failed); every other run is removed.
+#
 # Usage: scripts/chaos.sh   (env: TRIALS=200, SEED=1, T_END=40, PACE=30, ROLES=all,
-#                            OUT=bench/results, KEEP=dir for failed trials, NO_SPLICE=1)
+#                            OUT=bench/results, KEEP=dir, NO_SPLICE=1)
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -40,8 +43,7 @@ grep -q '^stage_timeout_s = 1.0' "$SCENARIO"
 
 ROLE_ARGS=()
 [[ -n ${ROLES:-} && ${ROLES:-} != all ]] && ROLE_ARGS=(--roles "$ROLES")
-KEEP_ARGS=()
-[[ -n ${KEEP:-} ]] && KEEP_ARGS=(--keep "$KEEP")
+KEEP=${KEEP:-$(mktemp -d "${TMPDIR:-/tmp}/refuel-chaos-kept.XXXXXX")}
 
 LOAD_START=$(cut -d' ' -f1-3 /proc/loadavg)
 START=$(date -u +%Y-%m-%dT%H:%MZ)
@@ -49,7 +51,8 @@ t0=$(date +%s)
 status=0
 "$BIN" chaos --trials "$TRIALS" --seed "$SEED" --scenario "$SCENARIO" --t-end "$T_END" \
     --pace "$PACE" --run-arg=--no-figures --out "$WORK/runs" --report "$WORK/report.md" \
-    "${ROLE_ARGS[@]}" "${KEEP_ARGS[@]}" || status=$?
+    --keep "$KEEP" "${ROLE_ARGS[@]}" || status=$?
+rmdir "$KEEP" 2>/dev/null || echo "chaos.sh: failed trials kept in $KEEP" >&2
 [[ -f $WORK/report.md ]] || { echo "chaos.sh: refuel chaos wrote no report (exit $status)" >&2; exit 1; }
 t1=$(date +%s)
 REV=$(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- . 2>/dev/null || echo +uncommitted)
