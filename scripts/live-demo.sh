@@ -4,6 +4,9 @@
 # `topic list`, `topic echo`, `topic hz`, `top` and `logs` on it, the Python package's
 # three-line example, and a replay of the record watched with `topic hz`.
 #
+# Writes the output between ``` fences into README.md (<!-- live-demo:begin/end -->, unless
+# NO_SPLICE=1) and prints it.
+#
 # Usage: scripts/live-demo.sh      (env: BIN=path of refuel, default target/release/refuel)
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -12,6 +15,7 @@ BIN=${BIN:-$ROOT/target/release/refuel}
 WORK=$(mktemp -d /tmp/refuel-live-demo.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
 RUN=$WORK/live
+exec 3>&1 >"$WORK/demo.out" # the demo's output, spliced and printed at the end
 
 "$BIN" run --pace 10 --t-end 60 --no-figures --out "$RUN" >"$WORK/run.log" 2>&1 &
 RUN_PID=$!
@@ -39,3 +43,11 @@ until grep -q running "$RUN/replay/manifest.json" 2>/dev/null; do sleep 0.05; do
 show "$BIN" topic hz tanker-state --run "$RUN/replay" -n 1
 wait "$REPLAY_PID"
 sed "s|$WORK|runs|g" "$WORK/replay.log"
+exec >&3
+{
+    echo '```'
+    sed -e "s|$ROOT/target/release/refuel|refuel|g" -e '${/^$/d}' "$WORK/demo.out"
+    echo '```'
+} >"$WORK/block.md"
+[[ -n ${NO_SPLICE:-} ]] || "$ROOT/scripts/splice.sh" live-demo "$WORK/block.md" "$ROOT/README.md"
+cat "$WORK/block.md"
