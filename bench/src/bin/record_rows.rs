@@ -84,6 +84,10 @@ fn sample(seed: u64) -> ReceiverState {
         prev_tanker_euler_rad: [next(), next(), next()],
         prev_tanker_omega_radps: [next(), next(), next()],
         prev_tanker_omega_dot_radps2: [next(), next(), next()],
+        mass_kg: next(),
+        fuel_received_kg: next(),
+        fuel_flow_kgps: next(),
+        boom_connected: next(),
         ..ReceiverState::default()
     };
     s.set_stamp(seed);
