@@ -124,10 +124,11 @@ pub fn create_node<S: Service>(role: &str, config: &Config) -> Result<Node<S>, N
 
 /// Live viewers (`topic echo`, `top`, a Python iterator) a topic takes besides the run's own.
 const MAX_VIEWERS: usize = 8;
-/// Ports of one service: every role and a shadow or replacement of each, the recorder and
-/// the scheduler with a replacement each, and the viewers. (It was 16: a control topic that
-/// every role reads refused its 16th reader; found by the growth benchmark's 32 processes.)
-const MAX_PORTS: usize = 2 * (crate::scenario::MAX_ROLES + 2) + MAX_VIEWERS;
+/// Ports of one service: every role (a step lane each, the recorder another) and a shadow
+/// or replacement of each, the scheduler and its replacement, and the viewers. (It was 16:
+/// a control topic every role reads refused its 16th reader; found by the growth
+/// benchmark's 32 processes.)
+const MAX_PORTS: usize = 2 * (crate::segment::LANES + 1) + MAX_VIEWERS;
 /// Nodes of one service: at most one per port.
 const MAX_NODES: usize = MAX_PORTS;
 
