@@ -66,7 +66,10 @@ fn a_broken_line_with_no_key_to_name_is_quoted() {
     // A broken key inside a table is named as written, under its table: no quote.
     let text = variant("dt_s = 0.01", "d@t = 0.01");
     let err = parse(&text).unwrap_err();
-    assert!(err.contains(": key `run.d@t`: invalid unquoted key"), "{err}");
+    assert!(
+        err.contains(": key `run.d@t`: invalid unquoted key"),
+        "{err}"
+    );
 }
 
 #[test]
