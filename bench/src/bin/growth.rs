@@ -85,6 +85,8 @@ impl Participant for RelayOfRelay {
     }
 }
 
+/// A plotted series: its label, x and y values.
+type LabelledXy = (String, Vec<f64>, Vec<f64>);
 fn registry() -> Registry {
     let mut r = refuel::product_registry();
     r.register::<RelayState>("bench-relay-state")
@@ -215,7 +217,7 @@ fn root() -> PathBuf {
 }
 
 fn bench(args: &BenchArgs) -> Result<()> {
-    if args.reps == 0 || !(args.t_end > 1.0) {
+    if args.reps == 0 || args.t_end.is_nan() || args.t_end <= 1.0 {
         bail!("--reps must be >= 1 and --t-end > 1 s");
     }
     if let Some(p) = args.processes.iter().find(|p| **p < PAPER_PROCESSES) {
@@ -585,7 +587,7 @@ fn plot(figures: &[Figure], path: &Path) -> Result<()> {
         })
         .collect();
     let by_points = series(figures, true, Layout::Width);
-    let xy: Vec<Vec<(String, Vec<f64>, Vec<f64>)>> = [by_processes, by_points]
+    let xy: Vec<Vec<LabelledXy>> = [by_processes, by_points]
         .into_iter()
         .map(|panel| {
             panel
