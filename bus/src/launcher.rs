@@ -697,12 +697,40 @@ fn supervise(
         tick();
         std::thread::sleep(Duration::from_millis(2));
     }
-    if !procs[sched].exit.is_some_and(|s| s.success()) {
+    let stopped_cleanly = procs[sched].exit.is_some_and(|s| s.success());
+    if !stopped_cleanly {
         // The scheduler is gone without stopping the run: ask the rest to abort (the
         // recorder flushes) before reaping.
         kill_all(procs, libc::SIGTERM);
+    } else if supervisor.restarts() {
+        // A replacement started for a death after its predecessor's stop was never bound:
+        // nobody stops it.
+        for p in procs
+            .iter()
+            .filter(|p| p.exit.is_none() && supervisor.unbound_replacement(p.child.id().into()))
+        {
+            // SAFETY: our own unreaped child.
+            unsafe { libc::kill(p.child.id() as libc::pid_t, libc::SIGTERM) };
+        }
     }
     reap(procs, Duration::from_secs(3));
+    if stopped_cleanly && supervisor.restarts() {
+        // The scheduler stopped the run: every bound process acknowledged its stop, and the
+        // recorder finished the record before its ack. A process that died or hung after
+        // that (or a replacement never bound) changes nothing of the run (policy `restart`).
+        for p in procs
+            .iter_mut()
+            .filter(|p| !p.excused && !p.exit.is_some_and(|s| s.success()))
+        {
+            eprintln!(
+                "{ns} run: service `{}` (pid {}) ended after the run's stop ({}): ignored",
+                p.role,
+                p.child.id(),
+                p.exit.map_or_else(|| "ended".to_string(), describe)
+            );
+            p.excused = true;
+        }
+    }
     let mut report = String::new();
     for p in procs.iter() {
         if let Some(s) = p.exit {

@@ -46,6 +46,7 @@ pub mod logs;
 pub mod mailbox;
 pub mod names;
 pub mod participant;
+mod phase_fault;
 pub mod pin;
 pub mod pinned;
 pub mod ports;

@@ -171,6 +171,7 @@ pub fn run_loop(
     let mut stepper = stepper(&config).map_err(|e| e.to_string());
     let parent = unsafe { libc::getppid() };
     let mut first_step = takeover;
+    let injected = crate::phase_fault::PhaseFault::of(role);
     if takeover {
         let (code, text) = match &stepper {
             Ok(s) => (status::OK, s.hello()),
@@ -252,6 +253,9 @@ pub fn run_loop(
                 return Err(e);
             }
         };
+        if let Some(f) = injected {
+            f.before(tick.phase);
+        }
         let began = std::time::Instant::now();
         let (result, end) = match (&mut stepper, tick.phase) {
             (Err(e), _) => (Err(e.clone()), Some(LoopEnd::Faulted(e.clone()))),
@@ -329,6 +333,9 @@ pub fn run_loop(
             send_ack(&acks, tick.step, tick.phase, code, epoch, &text)?;
             flow.sent_ack();
             bell.ring()?;
+        }
+        if let Some(f) = injected {
+            f.after(tick.phase);
         }
         probe(&tick);
         if let Some(end) = end {

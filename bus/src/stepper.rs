@@ -95,7 +95,8 @@ pub struct ParticipantStepper<P: Participant, S: Service> {
 /// sample stamped `<stamp>` and before marking it sent in its mailbox (the launcher passes it
 /// to the processes it starts a run with, never to a replacement);
 /// `crash-after-record:<stamp>` makes the recorder abort after committing the first message
-/// of step `<stamp>` (mid-step, the open chunk journalled, see [`crate::recorder`]).
+/// of step `<stamp>` (mid-step, the open chunk journalled, see [`crate::recorder`]); faults at
+/// the hello and the stop are described in `phase_fault.rs`.
 pub const FAULT_ENV: &str = "LOCKSTEP_FAULT";
 
 fn crash_after_send(role: &str) -> Option<u64> {

@@ -449,6 +449,17 @@ impl Supervisor {
     }
 }
 
+impl Supervisor {
+    /// True if `pid` is a crash replacement started here that no role was bound to (its
+    /// predecessor died after the scheduler had what it needed of it, e.g. after its stop).
+    pub(crate) fn unbound_replacement(&self, pid: u64) -> bool {
+        self.spawned
+            .iter()
+            .any(|s| s.pid == pid && s.reason == "restart" && s.role != SCHEDULER)
+            && !read_events(&self.out).iter().any(|e| e.new_pid == pid)
+    }
+}
+
 /// What a service process's unsuccessful end means for the run.
 #[derive(Debug)]
 pub enum Death {

@@ -1,12 +1,13 @@
 //! Crash recovery (issue 7, Show 2): SIGKILL of a controller, of a source service (the
 //! fixture's reference, standing in for the vortex: a stage-0 role read by others) and of the
 //! plant mid-run, under `[run] on_crash = "restart"`: the run completes and its record is
-//! byte-identical to an uninterrupted run; the detection time is printed.
+//! byte-identical to an uninterrupted run; the detection time is printed. So is a participant
+//! that dies in the stop, after the last step (issue 14, item 1).
 
 mod swap_support;
 
 use refuel_tests::harness::{read_record, run, scratch, stderr, write_scenario};
-use swap_support::{events, scenario, unix_ns, LiveRun, EXE};
+use swap_support::{events, run_with_fault, scenario, unix_ns, LiveRun, EXE};
 
 const T_END_S: &str = "40";
 
@@ -94,4 +95,47 @@ fn without_the_restart_policy_a_crash_still_stops_the_run() {
     assert!(!o.status.success());
     let err = stderr(&o);
     assert!(err.contains("controller") && err.contains("dead"), "{err}");
+}
+
+/// The plant aborts when its stop tick comes (every step done): its replacement is bound and
+/// stopped, and the run completes with the record unchanged.
+#[test]
+fn a_participant_dying_in_the_stop_is_replaced_and_the_run_completes() {
+    let dir = scratch("recovery-in-stop");
+    let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
+    let base = dir.join("base");
+    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("run");
+    let o = run_with_fault(&path, &out, T_END_S, "crash-at-stop:plant");
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("was killed by signal 6"), "{err}");
+    let ev = events(&out);
+    assert_eq!(ev.len(), 1, "{ev:?}");
+    assert_eq!(
+        (
+            ev[0]["kind"].as_str(),
+            ev[0]["role"].as_str(),
+            ev[0]["step"].as_u64()
+        ),
+        (Some("restart"), Some("plant"), Some(4000))
+    );
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record differs"
+    );
+}
+
+#[test]
+fn without_the_restart_policy_a_death_in_the_stop_still_stops_the_run() {
+    let dir = scratch("recovery-in-stop-stop");
+    let path = write_scenario(&dir, "s", &scenario("futex", "stop"));
+    let o = run_with_fault(&path, &dir.join("run"), T_END_S, "crash-at-stop:plant");
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("error: ") && err.contains("service `plant`") && err.contains("signal 6"),
+        "{err}"
+    );
 }

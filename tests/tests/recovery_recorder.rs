@@ -7,7 +7,7 @@
 mod swap_support;
 
 use refuel_tests::harness::{read_record, run, scratch, stderr, write_scenario};
-use swap_support::{events, scenario, unix_ns, LiveRun, EXE};
+use swap_support::{events, run_with_fault, scenario, unix_ns, LiveRun, EXE};
 
 const T_END_S: &str = "40";
 const N_STEPS: u64 = 4000;
@@ -171,6 +171,34 @@ fn a_hung_recorder_is_ended_and_replaced_and_the_record_is_byte_identical() {
     assert!(o.status.success(), "{err}");
     assert!(err.contains("missed the stage deadline"), "{err}");
     assert_one_recorder_restart(&out);
+    assert_eq!(
+        differences(&read_record(&out), &read_record(&base)),
+        vec![],
+        "the record differs"
+    );
+}
+
+/// The recorder aborts right after acknowledging its stop (the record finished): the
+/// replacement the launcher starts is never needed, is ended when the run is over, and the
+/// run completes with the record unchanged.
+#[test]
+fn a_recorder_dying_after_its_stop_leaves_the_run_complete() {
+    let dir = scratch("recorder-after-stop");
+    let path = write_scenario(&dir, "s", &scenario("block", "restart"));
+    let base = baseline(&dir, &path);
+    let out = dir.join("run");
+    let o = run_with_fault(&path, &out, T_END_S, "crash-after-stop:recorder");
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("was killed by signal 6; restarting it"),
+        "{err}"
+    );
+    assert_eq!(
+        events(&out),
+        Vec::<serde_json::Value>::new(),
+        "nothing rebound"
+    );
     assert_eq!(
         differences(&read_record(&out), &read_record(&base)),
         vec![],

@@ -175,10 +175,12 @@ impl Scheduler {
     /// not acknowledged step k, lets it run step k (its first step is a takeover, see
     /// [`crate::stepper::Stepper::takeover`]).
     /// The recorder (the last slot) is restarted in a step or in the stop: its replacement
-    /// continues the record and records every completed step from its predecessor's last.
+    /// continues the record and records every completed step from its predecessor's last. A
+    /// participant restarted in the stop (every step completed) is only bound: the stop
+    /// reaches it with the others' (see `Scheduler::stop_all`).
     pub(super) fn recover(&mut self, d: usize, k: u64, ph: u32, cause: Fault) -> Result<(), Fault> {
         let recorder = d + 1 == self.slots.len();
-        let phase_ok = ph == phase::STEP || (recorder && ph == phase::STOP);
+        let phase_ok = ph == phase::STEP || ph == phase::STOP;
         if self.on_crash != OnCrash::Restart || !phase_ok {
             return Err(cause);
         }
@@ -248,7 +250,7 @@ impl Scheduler {
             slot.bell.ring().map_err(|e| {
                 Fault::new(&slot.binding.role, k, FaultKind::Transport(e.to_string()))
             })?;
-        } else if !self.flow.acked(d, k, false) {
+        } else if ph == phase::STEP && !self.flow.acked(d, k, false) {
             // Step k is released already: binding the lane lets the replacement run it.
             self.flow.bind(d, new.epoch, slot.owing_shadow());
             slot.bell.ring().map_err(|e| {

@@ -22,7 +22,8 @@
 //!   watch within [`DEAD_WATCH_PERIOD`] plus one listing, or by its replacement's hello while
 //!   its pid is gone) holds step k until the launcher's replacement says hello (bounded by
 //!   `connect_timeout_s`); it is then ticked for step k again, which it re-runs (or only
-//!   restores, if its predecessor had sent step k's output).
+//!   restores, if its predecessor had sent step k's output). A process that dies or misses
+//!   its deadline in the stop is replaced the same way, and its replacement only stops.
 //! - shadow / promote: a shadow is ticked beside the role and waited for, never bound; a
 //!   candidate bound while a shadow runs is its promotion, and the shadow stops.
 //! - scheduler restart (policy `restart`): the launcher starts a scheduler of the next epoch
@@ -280,20 +281,38 @@ impl Scheduler {
         Ok(self.n_steps)
     }
 
-    /// The stop of every role; a recorder that dies or hangs meanwhile is replaced (policy
-    /// `restart`) and its replacement stops the record.
+    /// The stop of the roles `all`; a process that dies or hangs meanwhile (any role's, also
+    /// one whose stop comes later) is replaced (policy `restart`): the recorder's replacement
+    /// stops the record, a participant's gets its stop tick with the others' or, if they had
+    /// theirs already, its own.
     fn stop_all(&mut self, all: &[usize]) -> Result<(), Fault> {
         let k = self.n_steps;
         self.send_ticks(all, k, phase::STOP)?;
         loop {
             match self.wait_acks(all, k, phase::STOP, self.stage_timeout, false) {
-                Err(f) if self.recorder_restartable(&f) => {
+                Err(f) if self.restartable_in_stop(&f) => {
                     let f = self.end_if_hung(f);
-                    self.recover(self.slots.len() - 1, k, phase::STOP, f)?;
+                    let d = self
+                        .slots
+                        .iter()
+                        .position(|s| s.binding.role == f.role)
+                        .ok_or_else(|| f.clone())?;
+                    self.recover(d, k, phase::STOP, f)?;
+                    if d + 1 < self.slots.len() && all.contains(&d) {
+                        self.send_ticks(&[d], k, phase::STOP)?;
+                    }
                 }
                 other => return other,
             }
         }
+    }
+
+    /// True if `f` is a death or a missed deadline of a role in the stop and the run
+    /// restarts (every step is completed: the replacement only stops).
+    fn restartable_in_stop(&self, f: &Fault) -> bool {
+        self.on_crash == OnCrash::Restart
+            && matches!(f.kind, FaultKind::Dead(_) | FaultKind::Deadline { .. })
+            && self.slots.iter().any(|s| s.binding.role == f.role)
     }
 
     /// At a boundary: a recorder whose death the watch reported while no wait looked (it is

@@ -113,3 +113,17 @@ pub fn unix_ns() -> u128 {
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos())
 }
+
+/// `refuel-fixture run` of `scenario` into `out` for `t_end_s` with the fault `fault`
+/// injected ([`lockstep::stepper::FAULT_ENV`]), to its end.
+pub fn run_with_fault(scenario: &Path, out: &Path, t_end_s: &str, fault: &str) -> Output {
+    Command::new(EXE)
+        .args(["run", "--scenario"])
+        .arg(scenario)
+        .arg("--out")
+        .arg(out)
+        .args(["--t-end", t_end_s])
+        .env(lockstep::stepper::FAULT_ENV, fault)
+        .output()
+        .expect("spawn the fixture run")
+}

@@ -1,0 +1,58 @@
+//! Fault injection at the hello and the stop of a process (tests and the chaos harness), read
+//! from [`crate::stepper::FAULT_ENV`]: `<kind>:<role>` makes the first process of `<role>`
+//! (never a replacement: the launcher does not pass the variable on to it)
+//! - `crash-at-hello` / `hang-at-hello`: abort (SIGABRT) / stop itself (SIGSTOP) when it gets
+//!   the hello tick, before it answers;
+//! - `crash-at-stop` / `hang-at-stop`: the same when it gets its stop tick, after every step;
+//! - `crash-after-stop`: abort right after it acknowledged its stop.
+
+use crate::control::phase;
+
+/// Where and how the process fails.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum PhaseFault {
+    /// Aborts at the tick of the phase.
+    Crash(u32),
+    /// Stops itself at the tick of the phase.
+    Hang(u32),
+    /// Aborts after acknowledging its stop.
+    CrashAfterStop,
+}
+
+impl PhaseFault {
+    /// The fault injected into the process of `role`, if any.
+    pub(crate) fn of(role: &str) -> Option<Self> {
+        let spec = std::env::var(crate::stepper::FAULT_ENV).ok()?;
+        let (kind, r) = spec.split_once(':')?;
+        if r != role {
+            return None;
+        }
+        Some(match kind {
+            "crash-at-hello" => Self::Crash(phase::HELLO),
+            "hang-at-hello" => Self::Hang(phase::HELLO),
+            "crash-at-stop" => Self::Crash(phase::STOP),
+            "hang-at-stop" => Self::Hang(phase::STOP),
+            "crash-after-stop" => Self::CrashAfterStop,
+            _ => return None,
+        })
+    }
+
+    /// Before the process answers a tick of phase `ph`.
+    pub(crate) fn before(self, ph: u32) {
+        match self {
+            Self::Crash(p) if p == ph => std::process::abort(),
+            // SAFETY: raise has no preconditions; the process stays stopped until killed.
+            Self::Hang(p) if p == ph => unsafe {
+                libc::raise(libc::SIGSTOP);
+            },
+            _ => {}
+        }
+    }
+
+    /// After the process answered a tick of phase `ph`.
+    pub(crate) fn after(self, ph: u32) {
+        if self == Self::CrashAfterStop && ph == phase::STOP {
+            std::process::abort();
+        }
+    }
+}
