@@ -511,6 +511,7 @@ fn run_processes(
         &mut || view.update_from(out),
         &mut supervisor,
         watch,
+        crate::start_watch::StartWatch::new(out, scenario.run.connect_timeout),
     );
     view.finish();
     let result = outcome.as_ref().map_or_else(
@@ -570,6 +571,7 @@ fn supervise(
     tick: &mut dyn FnMut(),
     supervisor: &mut Supervisor,
     mut watch: SchedulerWatch,
+    mut start: crate::start_watch::StartWatch,
 ) -> anyhow::Result<()> {
     let sched = procs.len() - 1;
     let mut first_death: Option<(Instant, String)> = None;
@@ -598,6 +600,19 @@ fn supervise(
                 );
                 eprintln!("{ns} run: {death}");
                 first_death = Some((Instant::now(), death));
+            }
+        }
+        if supervisor.restarts() {
+            let live = procs
+                .iter()
+                .filter(|p| p.exit.is_none() && p.role != SCHEDULER)
+                .map(|p| p.child.id());
+            for pid in start.overdue(live) {
+                eprintln!(
+                    "{ns} run: pid {pid} was stopped for longer than the connect deadline before the first step: ending it for a replacement"
+                );
+                // SAFETY: our own unreaped child (it is stopped: only SIGKILL ends it).
+                unsafe { libc::kill(pid as libc::pid_t, libc::SIGKILL) };
             }
         }
         let mut started = Vec::new();
@@ -821,11 +836,7 @@ impl SchedulerWatch {
             return None;
         }
         self.next_check = now + Duration::from_millis(100);
-        let state = std::fs::read_to_string(format!("/proc/{pid}/stat"))
-            .ok()
-            .and_then(|s| s.rsplit_once(") ").map(|(_, rest)| rest.chars().next()))
-            .flatten();
-        if matches!(state, Some('T' | 't')) {
+        if crate::process::pid_stopped(pid) {
             let since = *self.stopped_since.get_or_insert(now);
             if now.duration_since(since) > self.bound {
                 return Some(format!(

@@ -9,3 +9,13 @@ pub fn pid_alive(pid: u64) -> bool {
     // SAFETY: signal 0 only checks that the pid exists.
     pid > 0 && unsafe { libc::kill(pid, 0) } == 0
 }
+
+/// True if process `pid` is stopped (SIGSTOP, a debugger), from `/proc/<pid>/stat`.
+#[must_use]
+pub fn pid_stopped(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .ok()
+        .and_then(|s| s.rsplit_once(") ").map(|(_, rest)| rest.chars().next()))
+        .flatten()
+        .is_some_and(|c| matches!(c, 'T' | 't'))
+}

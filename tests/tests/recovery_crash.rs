@@ -2,7 +2,8 @@
 //! fixture's reference, standing in for the vortex: a stage-0 role read by others) and of the
 //! plant mid-run, under `[run] on_crash = "restart"`: the run completes and its record is
 //! byte-identical to an uninterrupted run; the detection time is printed. So is a participant
-//! that dies in the stop, after the last step (issue 14, item 1).
+//! that dies in the stop, after the last step, and a participant or the recorder that dies
+//! before its hello (issue 14, item 1).
 
 mod swap_support;
 
@@ -136,6 +137,62 @@ fn without_the_restart_policy_a_death_in_the_stop_still_stops_the_run() {
     let err = stderr(&o);
     assert!(
         err.contains("error: ") && err.contains("service `plant`") && err.contains("signal 6"),
+        "{err}"
+    );
+}
+
+/// `role` aborts when the hello tick comes, before it answers: its replacement's hello binds
+/// the role and the run completes with the record unchanged.
+fn crash_at_hello_and_compare(role: &str) {
+    let dir = scratch(&format!("recovery-at-hello-{role}"));
+    let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
+    let base = dir.join("base");
+    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("run");
+    let o = run_with_fault(&path, &out, T_END_S, &format!("crash-at-hello:{role}"));
+    let err = stderr(&o);
+    assert!(o.status.success(), "{role}: {err}");
+    assert!(
+        err.contains("was killed by signal 6; restarting it"),
+        "{err}"
+    );
+    let ev = events(&out);
+    assert_eq!(ev.len(), 1, "{ev:?}");
+    assert_eq!(
+        (
+            ev[0]["kind"].as_str(),
+            ev[0]["role"].as_str(),
+            ev[0]["step"].as_u64()
+        ),
+        (Some("restart"), Some(role), Some(0))
+    );
+    assert_eq!(ev[0]["new_epoch"], 1);
+    assert!(
+        read_record(&out) == read_record(&base),
+        "{role}: the record differs"
+    );
+}
+
+#[test]
+fn a_participant_dying_before_its_hello_is_replaced_and_the_run_completes() {
+    crash_at_hello_and_compare("plant");
+}
+
+#[test]
+fn a_recorder_dying_before_its_hello_is_replaced_and_the_run_completes() {
+    crash_at_hello_and_compare("recorder");
+}
+
+#[test]
+fn without_the_restart_policy_a_death_before_the_hello_still_stops_the_run() {
+    let dir = scratch("recovery-at-hello-stop");
+    let path = write_scenario(&dir, "s", &scenario("futex", "stop"));
+    let o = run_with_fault(&path, &dir.join("run"), T_END_S, "crash-at-hello:plant");
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("error: ") && err.contains("`plant`") && err.contains("signal 6"),
         "{err}"
     );
 }

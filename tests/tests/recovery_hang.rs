@@ -242,3 +242,38 @@ fn a_participant_hung_in_the_stop_is_ended_and_replaced() {
         "the record differs"
     );
 }
+
+/// The controller stops itself (SIGSTOP) when the hello tick comes: the launcher ends it after
+/// the connect deadline, its replacement connects, and the run completes unchanged.
+#[test]
+fn a_participant_stopped_before_its_hello_is_ended_and_replaced() {
+    let dir = scratch("hang-at-hello");
+    let path = write_scenario(&dir, "s", &quick_deadlines(""));
+    let base = dir.join("base");
+    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("run");
+    let o = run_with_fault(&path, &out, T_END_S, "hang-at-hello:controller");
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains(
+            "was stopped for longer than the connect deadline before the first step: ending it"
+        ),
+        "{err}"
+    );
+    let ev = events(&out);
+    assert_eq!(ev.len(), 1, "{ev:?}");
+    assert_eq!(
+        (
+            ev[0]["kind"].as_str(),
+            ev[0]["role"].as_str(),
+            ev[0]["step"].as_u64()
+        ),
+        (Some("restart"), Some("controller"), Some(0))
+    );
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record differs"
+    );
+}

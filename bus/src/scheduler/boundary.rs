@@ -170,6 +170,30 @@ impl Scheduler {
         Ok(())
     }
 
+    /// Binds role `i` to the replacement (`epoch`, `pid`) whose hello came while the run
+    /// starts (its predecessor died before its hello or the init; policy `restart`).
+    pub(super) fn bind_at_hello(&mut self, i: usize, epoch: u32, pid: u64) {
+        let old = self.bound_proc(i);
+        let slot = &mut self.slots[i];
+        slot.binding.epoch = epoch;
+        slot.binding.pid = pid;
+        slot.done = true;
+        if old.pid != 0 {
+            self.stale.push((old.pid, 0));
+        }
+        let new = self.bound_proc(i);
+        let event = self.event(
+            EventKind::Restart,
+            i,
+            old,
+            new,
+            "died before the first step".into(),
+        );
+        let mut event = event;
+        event.bound_unix_ns = event.seen_unix_ns;
+        self.log_event(event);
+    }
+
     /// Restarts role `d` after its process died at step k (policy `restart`): waits for
     /// the hello of a higher epoch (the launcher spawned it), binds it, and, if the role had
     /// not acknowledged step k, lets it run step k (its first step is a takeover, see
@@ -180,7 +204,7 @@ impl Scheduler {
     /// reaches it with the others' (see `Scheduler::stop_all`).
     pub(super) fn recover(&mut self, d: usize, k: u64, ph: u32, cause: Fault) -> Result<(), Fault> {
         let recorder = d + 1 == self.slots.len();
-        let phase_ok = ph == phase::STEP || ph == phase::STOP;
+        let phase_ok = ph != phase::HELLO && ph != phase::ABORT;
         if self.on_crash != OnCrash::Restart || !phase_ok {
             return Err(cause);
         }

@@ -352,32 +352,51 @@ impl Scheduler {
         }
     }
 
-    /// Waits for every role's hello, repeating the hello tick until each answers.
+    /// Waits for every role's hello, repeating the hello tick until each answers. Under
+    /// policy `restart` a process that dies before its hello (or after it, before the init) is
+    /// replaced: the replacement's hello (a higher epoch) binds the role, and each death seen
+    /// gives the role another connect deadline; a process stopped before its hello is ended by
+    /// the launcher after one connect deadline, so the roles have two to connect.
     fn hello(&mut self) -> Result<(), Fault> {
-        let deadline = Instant::now() + self.connect_timeout;
+        let restart = self.on_crash == OnCrash::Restart;
+        let mut deadline = Instant::now() + self.connect_timeout * if restart { 2 } else { 1 };
         loop {
             let mut all_done = true;
-            for (i, slot) in self.slots.iter_mut().enumerate() {
-                if slot.done {
-                    continue;
-                }
-                while let Ok(Some(ack)) = slot.acks.receive() {
-                    if ack.epoch != slot.binding.epoch {
+            for i in 0..self.slots.len() {
+                loop {
+                    let ack = match self.slots[i].acks.receive() {
+                        Ok(Some(sample)) => *sample.payload(),
+                        _ => break,
+                    };
+                    let slot = &self.slots[i];
+                    if ack.phase != phase::HELLO {
                         continue;
                     }
-                    if ack.phase == phase::HELLO {
-                        if ack.status != status::OK {
-                            return Err(Fault::new(
-                                &slot.binding.role,
-                                0,
-                                FaultKind::Reported(read_text(&ack.message).to_string()),
-                            ));
-                        }
-                        slot.binding.pid = ack.pid;
-                        slot.done = true;
+                    let replaces = restart
+                        && ack.epoch > slot.binding.epoch
+                        && ack.epoch != ALL_EPOCHS
+                        && ack.status == status::OK
+                        && (!slot.done || !pid_alive(slot.binding.pid));
+                    if replaces {
+                        self.bind_at_hello(i, ack.epoch, ack.pid);
+                        deadline = deadline.max(Instant::now() + self.connect_timeout);
                         break;
                     }
+                    let slot = &mut self.slots[i];
+                    if ack.epoch != slot.binding.epoch || slot.done {
+                        continue;
+                    }
+                    if ack.status != status::OK {
+                        return Err(Fault::new(
+                            &slot.binding.role,
+                            0,
+                            FaultKind::Reported(read_text(&ack.message).to_string()),
+                        ));
+                    }
+                    slot.binding.pid = ack.pid;
+                    slot.done = true;
                 }
+                let slot = &mut self.slots[i];
                 if !slot.done {
                     all_done = false;
                     let _ = send_tick(&slot.ticks, 0, phase::HELLO, slot.binding.epoch);
@@ -411,12 +430,21 @@ impl Scheduler {
             if terminated() {
                 return Err(Fault::new(SCHEDULER, 0, FaultKind::Interrupted));
             }
-            if let Some((d, _)) = self.watch.dead() {
-                return Err(Fault::new(
-                    &self.slots[d].binding.role,
-                    0,
-                    FaultKind::Dead("its iceoryx2 node is dead before it said hello".into()),
-                ));
+            if let Some((d, pid)) = self.watch.dead() {
+                if !restart {
+                    return Err(Fault::new(
+                        &self.slots[d].binding.role,
+                        0,
+                        FaultKind::Dead("its iceoryx2 node is dead before it said hello".into()),
+                    ));
+                }
+                // The launcher starts a replacement, whose hello binds the role.
+                let slot = &mut self.slots[d];
+                if slot.binding.pid == pid {
+                    slot.done = false;
+                }
+                self.watch.clear();
+                deadline = deadline.max(Instant::now() + self.connect_timeout);
             }
             std::thread::sleep(Duration::from_millis(5));
         }
@@ -429,32 +457,30 @@ impl Scheduler {
         if result.is_ok() {
             result = loop {
                 match self.wait_acks(&ids, k, ph, self.stage_timeout, window) {
-                    Err(f) if self.hung_and_restartable(&f, ph) => {
-                        // A participant that missed its deadline is ended and replaced
-                        // like a dead one (policy `restart`).
-                        let f = self.end_hung(f);
-                        let d = self.slots.iter().position(|s| s.binding.role == f.role);
-                        self.stages[stage] = ids.clone();
-                        let r = match d {
-                            Some(d) => self.recover(d, f.step, ph, f),
-                            None => Err(f),
-                        };
-                        self.stages[stage] = Vec::new();
-                        if let Err(f) = r {
-                            break Err(f);
-                        }
-                    }
-                    Err(f) if matches!(f.kind, FaultKind::Dead(_)) => {
+                    // A participant that missed its deadline is ended and replaced like a
+                    // dead one (policy `restart`).
+                    Err(f)
+                        if self.hung_and_restartable(&f, ph)
+                            || matches!(f.kind, FaultKind::Dead(_)) =>
+                    {
+                        let f = self.end_if_hung(f);
                         let d = self.slots.iter().position(|s| s.binding.role == f.role);
                         // The stage's ids are back in place while the role is restarted.
                         self.stages[stage] = ids.clone();
                         let r = match d {
-                            Some(d) => self.recover(d, f.step, ph, f),
+                            Some(d) => self.recover(d, f.step, ph, f).map(|()| d),
                             None => Err(f),
                         };
                         self.stages[stage] = Vec::new();
-                        if let Err(f) = r {
-                            break Err(f);
+                        match r {
+                            // A replacement in the init of its stage runs the init.
+                            Ok(d) if ph == phase::INIT && ids.contains(&d) => {
+                                if let Err(f) = self.send_ticks(&[d], k, ph) {
+                                    break Err(f);
+                                }
+                            }
+                            Ok(_) => {}
+                            Err(f) => break Err(f),
                         }
                     }
                     other => break other,
@@ -497,13 +523,14 @@ impl Scheduler {
         });
     }
 
-    /// True if `f` is a participant's missed deadline in a step and the run restarts hung
-    /// participants (policy `restart`; not the recorder, whose restart is its own).
+    /// True if `f` is a participant's missed deadline in a step or the init (there also the
+    /// recorder's: in a step its restart is its own) and the run restarts hung processes
+    /// (policy `restart`).
     fn hung_and_restartable(&self, f: &Fault, ph: u32) -> bool {
         matches!(f.kind, FaultKind::Deadline { .. })
             && self.on_crash == OnCrash::Restart
-            && ph == phase::STEP
-            && self.slots[..self.slots.len() - 1]
+            && (ph == phase::STEP || ph == phase::INIT)
+            && self.slots[..self.slots.len() - usize::from(ph == phase::STEP)]
                 .iter()
                 .any(|s| s.binding.role == f.role)
     }
