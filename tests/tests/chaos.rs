@@ -1,9 +1,8 @@
 //! The chaos harness (issue 14, item 7): `chaos` faults participants and the recorder of
 //! real fixture runs while they step, swap and shadow, and finds every record byte-identical
 //! to the undisturbed run's, listing each trial; its flags are checked before anything runs.
-//! (The start and stop phases, and the scheduler, are left out here: a process killed before
-//! its hello or in the last step's stop, and any scheduler fault, still stop the run, which
-//! `chaos` reports as failed trials; see issue 14, item 1.)
+//! So are faults of participants and the recorder at the start (before the hello, in the
+//! init) and in the stop. (The scheduler is left out here: `recovery_scheduler.rs` covers it.)
 
 use refuel_tests::harness::{fixture_scenario, scratch, write_scenario};
 use std::process::Command;
@@ -77,6 +76,48 @@ fn faults_of_participants_and_the_recorder_leave_every_record_identical() {
         !out.exists(),
         "the passing trials' and the reference's directories are removed"
     );
+}
+
+#[test]
+fn faults_at_the_start_and_in_the_stop_leave_every_record_identical() {
+    let dir = scratch("chaos-start-stop");
+    let path = write_scenario(&dir, "s", &quick_deadlines());
+    let report = dir.join("chaos.md");
+    let o = Command::new(EXE)
+        .args(["chaos", "--trials", "8", "--seed", "7", "--t-end", "8"])
+        .args(["--roles", "participants,recorder"])
+        .args(["--phases", "start,stop"])
+        .arg("--scenario")
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.join("chaos"))
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .expect("spawn refuel-fixture chaos");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(o.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("| **all** | | 8 | | 100 % (8 of 8) |"),
+        "{stdout}"
+    );
+    let md = std::fs::read_to_string(&report).expect("the report");
+    let rows: Vec<&str> = md
+        .split("### Trials")
+        .nth(1)
+        .expect("the trial table")
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| trial"))
+        .collect();
+    assert_eq!(rows.len(), 8, "{md}");
+    assert!(rows.iter().all(|r| r.contains("| identical |")), "{md}");
+    // Both phases and both faults were drawn.
+    for cell in [" | start | ", " | stop | "] {
+        assert!(rows.iter().any(|r| r.contains(cell)), "{cell}: {md}");
+    }
 }
 
 #[test]
