@@ -4,7 +4,11 @@
 //! - `crash-at-hello` / `hang-at-hello`: abort (SIGABRT) / stop itself (SIGSTOP) when it gets
 //!   the hello tick, before it answers;
 //! - `crash-at-stop` / `hang-at-stop`: the same when it gets its stop tick, after every step;
-//! - `crash-after-stop`: abort right after it acknowledged its stop.
+//! - `crash-after-stop`: abort right after it acknowledged its stop;
+//! - `crash-at-start`: abort as it starts, before its iceoryx2 node exists;
+//! - `late-start` (role `scheduler`): the scheduler sets up its ports 1 s late.
+//!
+//! Several faults are separated by commas.
 
 use crate::control::phase;
 
@@ -17,24 +21,39 @@ pub(crate) enum PhaseFault {
     Hang(u32),
     /// Aborts after acknowledging its stop.
     CrashAfterStop,
+    /// Aborts as it starts.
+    CrashAtStart,
+    /// Sets up its ports late (the scheduler).
+    LateStart,
 }
 
 impl PhaseFault {
     /// The fault injected into the process of `role`, if any.
     pub(crate) fn of(role: &str) -> Option<Self> {
         let spec = std::env::var(crate::stepper::FAULT_ENV).ok()?;
-        let (kind, r) = spec.split_once(':')?;
-        if r != role {
-            return None;
-        }
-        Some(match kind {
-            "crash-at-hello" => Self::Crash(phase::HELLO),
-            "hang-at-hello" => Self::Hang(phase::HELLO),
-            "crash-at-stop" => Self::Crash(phase::STOP),
-            "hang-at-stop" => Self::Hang(phase::STOP),
-            "crash-after-stop" => Self::CrashAfterStop,
-            _ => return None,
+        spec.split(',').find_map(|one| {
+            let (kind, r) = one.split_once(':')?;
+            (r == role).then_some(())?;
+            Some(match kind {
+                "crash-at-hello" => Self::Crash(phase::HELLO),
+                "hang-at-hello" => Self::Hang(phase::HELLO),
+                "crash-at-stop" => Self::Crash(phase::STOP),
+                "hang-at-stop" => Self::Hang(phase::STOP),
+                "crash-after-stop" => Self::CrashAfterStop,
+                "crash-at-start" => Self::CrashAtStart,
+                "late-start" => Self::LateStart,
+                _ => return None,
+            })
         })
+    }
+
+    /// As the process starts, before it sets up its ports.
+    pub(crate) fn at_start(self) {
+        match self {
+            Self::CrashAtStart => std::process::abort(),
+            Self::LateStart => std::thread::sleep(std::time::Duration::from_secs(1)),
+            _ => {}
+        }
     }
 
     /// Before the process answers a tick of phase `ph`.

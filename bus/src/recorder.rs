@@ -162,7 +162,10 @@ impl<S: Service> McapRecorder<S> {
             });
         }
         let capacity = CHUNK_SIZE + MESSAGE_OVERHEAD + max_message;
-        let writer = if resume {
+        // A predecessor that died before it began the record (no journal, no bytes) left
+        // nothing to continue: the replacement begins it.
+        let begun = journal.exists() || std::fs::metadata(&path).is_ok_and(|m| m.len() > 0);
+        let writer = if resume && begun {
             continue_file(w, &path, &journal, capacity)?
         } else {
             let file = File::create(&path).map_err(file_error)?;

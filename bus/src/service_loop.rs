@@ -156,6 +156,10 @@ pub fn run_loop(
         tuning,
         plan,
     } = spec;
+    let injected = crate::phase_fault::PhaseFault::of(role);
+    if let Some(f) = injected {
+        f.at_start();
+    }
     let names = &isolation.namespace;
     let config = isolation.config()?;
     let node = ports::create_node::<ipc::Service>(role, &config)?;
@@ -171,7 +175,6 @@ pub fn run_loop(
     let mut stepper = stepper(&config).map_err(|e| e.to_string());
     let parent = unsafe { libc::getppid() };
     let mut first_step = takeover;
-    let injected = crate::phase_fault::PhaseFault::of(role);
     if takeover {
         let (code, text) = match &stepper {
             Ok(s) => (status::OK, s.hello()),

@@ -196,3 +196,38 @@ fn without_the_restart_policy_a_death_before_the_hello_still_stops_the_run() {
         "{err}"
     );
 }
+
+/// The recorder aborts as it starts and the scheduler sets up its ports 1 s late: the
+/// replacement's own hello comes before the scheduler listens, so it answers the scheduler's
+/// hello tick instead, and the run completes with the record unchanged.
+#[test]
+fn a_replacement_started_before_the_scheduler_listens_still_connects() {
+    let dir = scratch("recovery-before-scheduler");
+    let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
+    let base = dir.join("base");
+    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("run");
+    let fault = "crash-at-start:recorder,late-start:scheduler";
+    let o = run_with_fault(&path, &out, T_END_S, fault);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("was killed by signal 6; restarting it"),
+        "{err}"
+    );
+    let ev = events(&out);
+    assert_eq!(ev.len(), 1, "{ev:?}");
+    assert_eq!(
+        (
+            ev[0]["kind"].as_str(),
+            ev[0]["role"].as_str(),
+            ev[0]["step"].as_u64()
+        ),
+        (Some("restart"), Some("recorder"), Some(0))
+    );
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record differs"
+    );
+}

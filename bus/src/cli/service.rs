@@ -210,6 +210,9 @@ pub fn run_scheduler(app: &App, args: &SchedulerArgs) -> anyhow::Result<ExitCode
     let scenario = load(app, &args.common).map_err(|e| anyhow::anyhow!("{e}"))?;
     pin(&scenario, SCHEDULER)?;
     let isolation = isolation(app, &args.common);
+    if let Some(f) = crate::phase_fault::PhaseFault::of(SCHEDULER) {
+        f.at_start();
+    }
     let mut scheduler =
         Scheduler::new(&scenario, &isolation).map_err(|e| anyhow::anyhow!("scheduler: {e}"))?;
     scheduler.set_event_log(args.common.out.join(EVENT_LOG));

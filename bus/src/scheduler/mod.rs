@@ -399,7 +399,14 @@ impl Scheduler {
                 let slot = &mut self.slots[i];
                 if !slot.done {
                     all_done = false;
-                    let _ = send_tick(&slot.ticks, 0, phase::HELLO, slot.binding.epoch);
+                    // Under `restart` the tick is every epoch's: a replacement whose own hello
+                    // came before this scheduler's ports existed answers it.
+                    let epoch = if restart {
+                        ALL_EPOCHS
+                    } else {
+                        slot.binding.epoch
+                    };
+                    let _ = send_tick(&slot.ticks, 0, phase::HELLO, epoch);
                     self.flow.sent_tick(i);
                     let _ = slot.bell.ring();
                 }
