@@ -182,14 +182,8 @@ impl Scheduler {
             self.stale.push((old.pid, 0));
         }
         let new = self.bound_proc(i);
-        let event = self.event(
-            EventKind::Restart,
-            i,
-            old,
-            new,
-            "died before the first step".into(),
-        );
-        let mut event = event;
+        let reason = "died before the first step".to_string();
+        let mut event = self.event(EventKind::Restart, i, old, new, reason);
         event.bound_unix_ns = event.seen_unix_ns;
         self.log_event(event);
     }
@@ -201,7 +195,8 @@ impl Scheduler {
     /// The recorder (the last slot) is restarted in a step or in the stop: its replacement
     /// continues the record and records every completed step from its predecessor's last. A
     /// participant restarted in the stop (every step completed) is only bound: the stop
-    /// reaches it with the others' (see `Scheduler::stop_all`).
+    /// reaches it with the others' (see `Scheduler::stop_all`); one restarted in the init
+    /// gets the init tick from the barrier.
     pub(super) fn recover(&mut self, d: usize, k: u64, ph: u32, cause: Fault) -> Result<(), Fault> {
         let recorder = d + 1 == self.slots.len();
         let phase_ok = ph != phase::HELLO && ph != phase::ABORT;

@@ -23,7 +23,10 @@
 //!   its pid is gone) holds step k until the launcher's replacement says hello (bounded by
 //!   `connect_timeout_s`); it is then ticked for step k again, which it re-runs (or only
 //!   restores, if its predecessor had sent step k's output). A process that dies or misses
-//!   its deadline in the stop is replaced the same way, and its replacement only stops.
+//!   its deadline in the init or the stop is replaced the same way (its replacement runs the
+//!   init, or only stops); one that dies before its hello is replaced by the launcher, and
+//!   its replacement's hello binds the role (one stopped before its hello is ended by the
+//!   launcher after the connect deadline).
 //! - shadow / promote: a shadow is ticked beside the role and waited for, never bound; a
 //!   candidate bound while a shadow runs is its promotion, and the shadow stops.
 //! - scheduler restart (policy `restart`): the launcher starts a scheduler of the next epoch
