@@ -156,6 +156,10 @@ pub fn run_loop(
         tuning,
         plan,
     } = spec;
+    let injected = crate::phase_fault::PhaseFault::of(role);
+    if let Some(f) = injected {
+        f.at_start();
+    }
     let names = &isolation.namespace;
     let config = isolation.config()?;
     let node = ports::create_node::<ipc::Service>(role, &config)?;
@@ -252,6 +256,9 @@ pub fn run_loop(
                 return Err(e);
             }
         };
+        if let Some(f) = injected {
+            f.before(tick.phase);
+        }
         let began = std::time::Instant::now();
         let (result, end) = match (&mut stepper, tick.phase) {
             (Err(e), _) => (Err(e.clone()), Some(LoopEnd::Faulted(e.clone()))),
@@ -329,6 +336,9 @@ pub fn run_loop(
             send_ack(&acks, tick.step, tick.phase, code, epoch, &text)?;
             flow.sent_ack();
             bell.ring()?;
+        }
+        if let Some(f) = injected {
+            f.after(tick.phase);
         }
         probe(&tick);
         if let Some(end) = end {

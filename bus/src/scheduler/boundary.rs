@@ -170,15 +170,36 @@ impl Scheduler {
         Ok(())
     }
 
+    /// Binds role `i` to the replacement (`epoch`, `pid`) whose hello came while the run
+    /// starts (its predecessor died before its hello or the init; policy `restart`).
+    pub(super) fn bind_at_hello(&mut self, i: usize, epoch: u32, pid: u64) {
+        let old = self.bound_proc(i);
+        let slot = &mut self.slots[i];
+        slot.binding.epoch = epoch;
+        slot.binding.pid = pid;
+        slot.done = true;
+        if old.pid != 0 {
+            self.stale.push((old.pid, 0));
+        }
+        let new = self.bound_proc(i);
+        let reason = "died before the first step".to_string();
+        let mut event = self.event(EventKind::Restart, i, old, new, reason);
+        event.bound_unix_ns = event.seen_unix_ns;
+        self.log_event(event);
+    }
+
     /// Restarts role `d` after its process died at step k (policy `restart`): waits for
     /// the hello of a higher epoch (the launcher spawned it), binds it, and, if the role had
     /// not acknowledged step k, lets it run step k (its first step is a takeover, see
     /// [`crate::stepper::Stepper::takeover`]).
     /// The recorder (the last slot) is restarted in a step or in the stop: its replacement
-    /// continues the record and records every completed step from its predecessor's last.
+    /// continues the record and records every completed step from its predecessor's last. A
+    /// participant restarted in the stop (every step completed) is only bound: the stop
+    /// reaches it with the others' (see `Scheduler::stop_all`); one restarted in the init
+    /// gets the init tick from the barrier.
     pub(super) fn recover(&mut self, d: usize, k: u64, ph: u32, cause: Fault) -> Result<(), Fault> {
         let recorder = d + 1 == self.slots.len();
-        let phase_ok = ph == phase::STEP || (recorder && ph == phase::STOP);
+        let phase_ok = ph != phase::HELLO && ph != phase::ABORT;
         if self.on_crash != OnCrash::Restart || !phase_ok {
             return Err(cause);
         }
@@ -248,7 +269,7 @@ impl Scheduler {
             slot.bell.ring().map_err(|e| {
                 Fault::new(&slot.binding.role, k, FaultKind::Transport(e.to_string()))
             })?;
-        } else if !self.flow.acked(d, k, false) {
+        } else if ph == phase::STEP && !self.flow.acked(d, k, false) {
             // Step k is released already: binding the lane lets the replacement run it.
             self.flow.bind(d, new.epoch, slot.owing_shadow());
             slot.bell.ring().map_err(|e| {
