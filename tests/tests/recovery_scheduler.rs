@@ -161,6 +161,38 @@ fn a_scheduler_killed_with_a_participant_is_replaced_with_it_and_the_record_is_b
     );
 }
 
+/// A scheduler killed while a participant is stopped (SIGSTOP; found by `refuel chaos`): the
+/// replacement, whose hello the stopped controller cannot answer, ends it after a bound and
+/// binds the launcher's replacement; the record is the undisturbed one's.
+#[test]
+fn a_scheduler_killed_with_a_participant_stopped_ends_it_and_the_record_is_byte_identical() {
+    let dir = scratch("scheduler-and-stopped");
+    let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
+    let base = baseline(&dir, &path);
+    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &["--pace", "20"]);
+    live.wait_step(1200);
+    let (scheduler, controller) = (
+        u64::from(live.pid("scheduler")),
+        u64::from(live.pid("controller")),
+    );
+    signal(controller, libc::SIGSTOP);
+    signal(scheduler, libc::SIGKILL);
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let ev = read_events(&out);
+    let c = ev
+        .iter()
+        .find(|e| e.role == "controller")
+        .unwrap_or_else(|| panic!("no controller restart: {ev:?}"));
+    assert_eq!(c.old_pid, controller, "{c:?}");
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record differs from the undisturbed run's"
+    );
+}
+
 /// A scheduler killed while a shadow of the controller runs: the replacement finds the shadow
 /// in the controller's lane and keeps it running; it records every step from its start to the
 /// end, equal to the live commands, and the live record is the undisturbed run's.

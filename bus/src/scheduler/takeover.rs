@@ -135,7 +135,17 @@ impl Scheduler {
             slot.done = false;
         }
         let mut next_hello = Instant::now();
+        let mut stopped = StoppedWatch::default();
         loop {
+            // A bound process stopped (SIGSTOP) cannot answer: it is ended, and the launcher
+            // replaces it like one that died (a take-over runs under restart only).
+            if stopped.due() {
+                for (i, slot) in self.slots.iter().enumerate() {
+                    if !slot.done {
+                        stopped.check(i, pid_of(run_dir, &slot.binding.role, slot.binding.epoch));
+                    }
+                }
+            }
             let mut all_done = true;
             for (i, slot) in self.slots.iter_mut().enumerate() {
                 while let Ok(Some(sample)) = slot.acks.receive() {
@@ -270,6 +280,50 @@ impl Scheduler {
 
 /// The pid of `role`'s process of `epoch` as the run's files name it: the manifest's for
 /// epoch 0, else the event that bound it (0 if none does).
+/// How long a bound process may be stopped while the take-over asks for its hello.
+const STOPPED_BOUND: Duration = Duration::from_millis(500);
+
+/// The bound processes found stopped during a take-over, and since when; each ended once.
+#[derive(Default)]
+struct StoppedWatch {
+    since: std::collections::BTreeMap<usize, Instant>,
+    ended: std::collections::BTreeSet<usize>,
+    next_check: Option<Instant>,
+}
+
+impl StoppedWatch {
+    /// True every 100 ms (the processes' states are read from `/proc` then).
+    fn due(&mut self) -> bool {
+        let now = Instant::now();
+        let due = self.next_check.is_none_or(|t| now >= t);
+        if due {
+            self.next_check = Some(now + Duration::from_millis(100));
+        }
+        due
+    }
+
+    /// Slot `i`'s process `pid` (0: unknown) SIGKILLed once stopped for longer than
+    /// [`STOPPED_BOUND`].
+    fn check(&mut self, i: usize, pid: u64) {
+        let Ok(p) = u32::try_from(pid) else { return };
+        if p == 0 || self.ended.contains(&i) || !crate::process::pid_stopped(p) {
+            self.since.remove(&i);
+            return;
+        }
+        let now = Instant::now();
+        let since = *self.since.entry(i).or_insert(now);
+        if now.duration_since(since) > STOPPED_BOUND {
+            tracing::warn!(
+                pid,
+                "take-over: a bound process is stopped; ended for its replacement"
+            );
+            // SAFETY: a process of this run (its pid from the run's manifest or events).
+            unsafe { libc::kill(p as libc::pid_t, libc::SIGKILL) };
+            self.ended.insert(i);
+        }
+    }
+}
+
 fn pid_of(run_dir: &Path, role: &str, epoch: u32) -> u64 {
     if epoch == 0 {
         return std::fs::read_to_string(run_dir.join("manifest.json"))
