@@ -126,12 +126,11 @@ fn a_scheduler_killed_late_is_replaced_and_the_record_is_byte_identical() {
     kill_scheduler_and_compare("hybrid", 3700);
 }
 
-/// The scheduler and the controller killed at once: the replacement scheduler finds the
-/// controller's lane epoch silent and its replacement answering, binds the replacement, which
-/// runs the step in flight; the record is the undisturbed one's.
-#[test]
-fn a_scheduler_killed_with_a_participant_is_replaced_with_it_and_the_record_is_byte_identical() {
-    let dir = scratch("scheduler-and-controller");
+/// Signals the controller with `sig` and SIGKILLs the scheduler once the run is at step
+/// 1200; checks the run completes with the undisturbed record, and returns the controller's
+/// old pid and the run's role events.
+fn scheduler_killed_with_the_controller(name: &str, sig: libc::c_int) -> (u64, Vec<RoleEvent>) {
+    let dir = scratch(name);
     let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
     let base = baseline(&dir, &path);
     let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &["--pace", "20"]);
@@ -140,13 +139,25 @@ fn a_scheduler_killed_with_a_participant_is_replaced_with_it_and_the_record_is_b
         u64::from(live.pid("scheduler")),
         u64::from(live.pid("controller")),
     );
-    signal(controller, libc::SIGKILL);
+    signal(controller, sig);
     signal(scheduler, libc::SIGKILL);
     let out = live.out.clone();
     let o = live.finish();
-    let err = stderr(&o);
-    assert!(o.status.success(), "{err}");
-    let ev = read_events(&out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record differs from the undisturbed run's"
+    );
+    (controller, read_events(&out))
+}
+
+/// The scheduler and the controller killed at once: the replacement scheduler finds the
+/// controller's lane epoch silent and its replacement answering, binds the replacement, which
+/// runs the step in flight; the record is the undisturbed one's.
+#[test]
+fn a_scheduler_killed_with_a_participant_is_replaced_with_it_and_the_record_is_byte_identical() {
+    let (controller, ev) =
+        scheduler_killed_with_the_controller("scheduler-and-controller", libc::SIGKILL);
     let restarted = |role: &str| ev.iter().filter(|e| e.role == role).count();
     assert_eq!(
         (restarted("scheduler"), restarted("controller")),
@@ -155,10 +166,6 @@ fn a_scheduler_killed_with_a_participant_is_replaced_with_it_and_the_record_is_b
     );
     let c = ev.iter().find(|e| e.role == "controller").unwrap();
     assert_eq!((c.old_pid, c.new_epoch), (controller, 1), "{c:?}");
-    assert!(
-        read_record(&out) == read_record(&base),
-        "the record differs from the undisturbed run's"
-    );
 }
 
 /// A scheduler killed while a participant is stopped (SIGSTOP; found by `refuel chaos`): the
@@ -166,31 +173,13 @@ fn a_scheduler_killed_with_a_participant_is_replaced_with_it_and_the_record_is_b
 /// binds the launcher's replacement; the record is the undisturbed one's.
 #[test]
 fn a_scheduler_killed_with_a_participant_stopped_ends_it_and_the_record_is_byte_identical() {
-    let dir = scratch("scheduler-and-stopped");
-    let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
-    let base = baseline(&dir, &path);
-    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &["--pace", "20"]);
-    live.wait_step(1200);
-    let (scheduler, controller) = (
-        u64::from(live.pid("scheduler")),
-        u64::from(live.pid("controller")),
-    );
-    signal(controller, libc::SIGSTOP);
-    signal(scheduler, libc::SIGKILL);
-    let out = live.out.clone();
-    let o = live.finish();
-    let err = stderr(&o);
-    assert!(o.status.success(), "{err}");
-    let ev = read_events(&out);
+    let (controller, ev) =
+        scheduler_killed_with_the_controller("scheduler-and-stopped", libc::SIGSTOP);
     let c = ev
         .iter()
         .find(|e| e.role == "controller")
         .unwrap_or_else(|| panic!("no controller restart: {ev:?}"));
     assert_eq!(c.old_pid, controller, "{c:?}");
-    assert!(
-        read_record(&out) == read_record(&base),
-        "the record differs from the undisturbed run's"
-    );
 }
 
 /// A scheduler killed while a shadow of the controller runs: the replacement finds the shadow
