@@ -64,6 +64,13 @@ pub enum FaultKind {
     /// A fault reported by a participant process, as text.
     #[error("{0}")]
     Reported(String),
+    /// A replacement scheduler found that its predecessor died before step 0 was released:
+    /// nothing is recorded yet, so the launcher begins the whole start again.
+    #[error("the scheduler (pid {old_pid}) died before step 0 was released (hello or init in flight): nothing is recorded yet, so the start begins again")]
+    DiedBeforeStart {
+        /// Pid of the dead scheduler.
+        old_pid: u64,
+    },
 }
 
 /// A fault at a role and step.
@@ -98,5 +105,11 @@ impl Fault {
             step,
             kind,
         }
+    }
+
+    /// True if the run's start is to begin again (see [`FaultKind::DiedBeforeStart`]).
+    #[must_use]
+    pub fn starts_over(&self) -> bool {
+        matches!(self.kind, FaultKind::DiedBeforeStart { .. })
     }
 }

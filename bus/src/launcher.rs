@@ -9,6 +9,7 @@ use crate::progress::{ProgressView, StepProbe};
 use crate::registry::{RECORDER, SCHEDULER};
 use crate::scenario::{OnCrash, Overrides, Scenario};
 use crate::spawn::{RoleProcess, Spawner};
+use crate::start_over::{StartOver, START_OVER_EXIT};
 use crate::supervisor::{Death, Supervisor};
 use anyhow::{bail, Context};
 use std::collections::BTreeMap;
@@ -429,22 +430,117 @@ fn run_processes(
         .ok()
         .and_then(|p| p.parent().map(Path::to_path_buf))
         .unwrap_or_else(|| PathBuf::from("."));
-    let spawner = Spawner {
+    let mut spawner = Spawner {
         cdylib: app.cdylib_path(&exe),
         exe,
         common,
         workdir,
+        first_start: true,
     };
     install_interrupt_handlers();
+    let manifest = Manifest {
+        app,
+        out,
+        scenario,
+        isolation,
+        mode: "multi-process",
+        revision: std::cell::OnceCell::new(),
+    };
+    let ns = app.namespace.as_str();
+    let mut supervisor = Supervisor::new(
+        spawner.clone(),
+        pinned.scenario.clone(),
+        out.to_path_buf(),
+        scenario.run.on_crash == OnCrash::Restart,
+        scenario.stages.iter().flatten().cloned().collect(),
+    );
+    supervisor.pin_exe(exe_hash);
+    supervisor.set_pace(opts.pace);
+    let mut scenario_path = opts.scenario.clone();
+    // Why the start is begun again (logged once the new scheduler has a pid).
+    let mut begun_again = None;
+    loop {
+        let (mut procs, pids) = spawn_all(&spawner, scenario, &scenario_path, opts.pace)?;
+        if let Some(why) = begun_again.take() {
+            crate::start_over::log_start_over(out, &why, pids[SCHEDULER]);
+        }
+        if let Err(e) = manifest.write(&pids, &[], "running") {
+            kill_all(&mut procs, libc::SIGKILL);
+            reap(&mut procs, Duration::from_secs(2));
+            return Err(e);
+        }
+        let mut view = ProgressView::new(scenario.run.n_steps);
+        let watch = SchedulerWatch::new(
+            out,
+            opts.pace.is_some(),
+            scenario.run.stage_timeout + scenario.run.connect_timeout + Duration::from_secs(5),
+        );
+        let outcome = supervise(
+            ns,
+            out,
+            &mut procs,
+            &mut || view.update_from(out),
+            &mut supervisor,
+            watch,
+            crate::start_watch::StartWatch::new(out, scenario.run.connect_timeout),
+        );
+        view.finish();
+        let outcome = match outcome {
+            Ok(Supervised::StartOver(why)) => {
+                crate::start_over::clear_start(out, isolation).with_context(|| {
+                    format!("clearing {} to begin the start again", out.display())
+                })?;
+                eprintln!(
+                    "{ns} run: the scheduler (pid {}) {} before step 0 was released: every process ended; the start begins again",
+                    why.old_pid, why.reason
+                );
+                spawner.first_start = false;
+                scenario_path.clone_from(&pinned.scenario);
+                supervisor.begin_again(spawner.clone());
+                begun_again = Some(why);
+                continue;
+            }
+            Ok(Supervised::Ended) => Ok(()),
+            Err(e) => Err(e),
+        };
+        let result = outcome.as_ref().map_or_else(
+            |e| format!("failed: {e}"),
+            |()| format!("completed {} steps", scenario.run.n_steps),
+        );
+        let exported = export_record_csv(out, opts.no_csv);
+        if let Some(text) = crate::supervisor::shadow_divergence(out) {
+            eprintln!(
+                "{ns} run: shadow records compared ({}):\n{text}",
+                out.join("shadow/divergence.md").display()
+            );
+        }
+        // Every process that took a role over, as `<role>@<epoch>`.
+        let mut pids = pids;
+        for p in &supervisor.spawned {
+            pids.insert(format!("{}@{}", p.role, p.epoch), p.pid as u32);
+        }
+        manifest.write(&pids, &supervisor.spawned, &result)?;
+        return outcome.and(exported).map(|()| scenario.run.n_steps);
+    }
+}
+
+/// Spawns the process of every role, then the scheduler (last); on an error ends those
+/// spawned. Returns them and their pids by role.
+fn spawn_all(
+    spawner: &Spawner,
+    loaded: &Scenario,
+    scenario: &Path,
+    pace: Option<f64>,
+) -> anyhow::Result<(Vec<Proc>, BTreeMap<String, u32>)> {
     let mut procs: Vec<Proc> = Vec::new();
-    let mut roles: Vec<String> = scenario.stages.iter().flatten().cloned().collect();
-    roles.push(RECORDER.into());
     let mut spawned: anyhow::Result<()> = Ok(());
-    for role in &roles {
-        let exec = scenario.roles.get(role).and_then(|r| r.exec.as_deref());
+    let mut roles: Vec<&str> = loaded.stages.iter().flatten().map(String::as_str).collect();
+    roles.push(RECORDER);
+    for role in roles {
+        let exec = loaded.roles.get(role).and_then(|r| r.exec.as_deref());
         let process = RoleProcess {
             role,
-            scenario: &opts.scenario,
+            scenario,
             exec,
             exe: None,
             extra: Vec::new(),
@@ -461,77 +557,21 @@ fn run_processes(
         }
     }
     if spawned.is_ok() {
-        match spawner.scheduler(&opts.scenario, opts.pace, &[]) {
+        match spawner.scheduler(scenario, pace, &[]) {
             Ok(child) => procs.push(Proc::new(SCHEDULER, child)),
             Err(e) => spawned = Err(anyhow::anyhow!("spawning the scheduler: {e}")),
         }
     }
-    let pids: BTreeMap<String, u32> = procs
-        .iter()
-        .map(|p| (p.role.clone(), p.child.id()))
-        .collect();
     if let Err(e) = spawned {
         kill_all(&mut procs, libc::SIGKILL);
         reap(&mut procs, Duration::from_secs(2));
         return Err(e);
     }
-    let manifest = Manifest {
-        app,
-        out,
-        scenario,
-        isolation,
-        mode: "multi-process",
-        revision: std::cell::OnceCell::new(),
-    };
-    if let Err(e) = manifest.write(&pids, &[], "running") {
-        kill_all(&mut procs, libc::SIGKILL);
-        reap(&mut procs, Duration::from_secs(2));
-        return Err(e);
-    }
-    let mut supervisor = Supervisor::new(
-        spawner,
-        pinned.scenario,
-        out.to_path_buf(),
-        scenario.run.on_crash == OnCrash::Restart,
-        scenario.stages.iter().flatten().cloned().collect(),
-    );
-    supervisor.pin_exe(exe_hash);
-    supervisor.set_pace(opts.pace);
-    let mut view = ProgressView::new(scenario.run.n_steps);
-    let ns = app.namespace.as_str();
-    let watch = SchedulerWatch::new(
-        out,
-        opts.pace.is_some(),
-        scenario.run.stage_timeout + scenario.run.connect_timeout + Duration::from_secs(5),
-    );
-    let outcome = supervise(
-        ns,
-        out,
-        &mut procs,
-        &mut || view.update_from(out),
-        &mut supervisor,
-        watch,
-        crate::start_watch::StartWatch::new(out, scenario.run.connect_timeout),
-    );
-    view.finish();
-    let result = outcome.as_ref().map_or_else(
-        |e| format!("failed: {e}"),
-        |()| format!("completed {} steps", scenario.run.n_steps),
-    );
-    let exported = export_record_csv(out, opts.no_csv);
-    if let Some(text) = crate::supervisor::shadow_divergence(out) {
-        eprintln!(
-            "{ns} run: shadow records compared ({}):\n{text}",
-            out.join("shadow/divergence.md").display()
-        );
-    }
-    // Every process that took a role over, as `<role>@<epoch>`.
-    let mut pids = pids;
-    for p in &supervisor.spawned {
-        pids.insert(format!("{}@{}", p.role, p.epoch), p.pid as u32);
-    }
-    manifest.write(&pids, &supervisor.spawned, &result)?;
-    outcome.and(exported).map(|()| scenario.run.n_steps)
+    let pids = procs
+        .iter()
+        .map(|p| (p.role.clone(), p.child.id()))
+        .collect();
+    Ok((procs, pids))
 }
 
 fn kill_all(procs: &mut [Proc], signal: libc::c_int) {
@@ -572,8 +612,10 @@ fn supervise(
     supervisor: &mut Supervisor,
     mut watch: SchedulerWatch,
     mut start: crate::start_watch::StartWatch,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<Supervised> {
     let sched = procs.len() - 1;
+    // The first scheduler death of this start (the one a start begun again is for).
+    let mut scheduler_death: Option<StartOver> = None;
     let mut first_death: Option<(Instant, String)> = None;
     let mut terminated_at: Option<Instant> = None;
     // A hung scheduler ended for a replacement: why, and when it was seen.
@@ -670,13 +712,27 @@ fn supervise(
         if let Some(s) = procs[sched].exit {
             let crashed = s.code().is_none_or(|c| c == PANIC_EXIT);
             let interrupted = INTERRUPTED.load(Ordering::SeqCst);
-            if !crashed || first_death.is_some() || terminated_at.is_some() || interrupted {
+            let undisturbed = first_death.is_none() && terminated_at.is_none() && !interrupted;
+            if let (true, Some(why)) = (
+                s.code() == Some(i32::from(START_OVER_EXIT)) && undisturbed,
+                scheduler_death.take(),
+            ) {
+                kill_all(procs, libc::SIGKILL);
+                reap(procs, Duration::from_secs(2));
+                return Ok(Supervised::StartOver(why));
+            }
+            if !crashed || !undisturbed {
                 break;
             }
             let old_pid = procs[sched].child.id();
             let (exit, seen) = hung_scheduler
                 .take()
                 .unwrap_or_else(|| (describe(s), crate::scheduler::events::unix_ns()));
+            scheduler_death.get_or_insert_with(|| StartOver {
+                old_pid: u64::from(old_pid),
+                reason: exit.clone(),
+                seen_unix_ns: seen,
+            });
             match supervisor.on_scheduler_death(u64::from(old_pid), &exit, seen) {
                 Death::Restarted(child) => {
                     eprintln!(
@@ -777,7 +833,7 @@ fn supervise(
     // When the launcher stopped the run (a death it would not restart), its account wins.
     let launcher_stopped = terminated_at.is_some() && first_death.is_some();
     match (sched_ok && all_ok, first_death) {
-        (true, _) => Ok(()),
+        (true, _) => Ok(Supervised::Ended),
         (false, _) if held.is_some() && !launcher_stopped => {
             bail!("{}", held.unwrap_or_default().trim())
         }
@@ -793,6 +849,14 @@ fn supervise(
             _ => bail!("the run failed (see the scheduler's report above)"),
         },
     }
+}
+
+/// How [`supervise`] ended.
+enum Supervised {
+    /// The run ended (successfully: a failure is the error).
+    Ended,
+    /// The scheduler died before step 0: every process is ended, the start is to begin again.
+    StartOver(StartOver),
 }
 
 /// The launcher's watch over the scheduler: stopped (SIGSTOP, a debugger) for longer than

@@ -63,6 +63,7 @@ pub mod service_loop;
 pub mod shadow;
 pub(crate) mod shm;
 pub(crate) mod spawn;
+pub mod start_over;
 mod start_watch;
 pub mod stats;
 pub mod stepper;

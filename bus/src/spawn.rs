@@ -21,6 +21,9 @@ pub(crate) struct Spawner {
     pub(crate) common: Vec<OsString>,
     /// Where foreign commands start: the directory of the run's scenario file.
     pub(crate) workdir: PathBuf,
+    /// The processes of the run's first start inherit an injected fault
+    /// ([`FAULT_ENV`]); those of a start begun again, like every replacement, do not.
+    pub(crate) first_start: bool,
 }
 
 /// A role's process to start.
@@ -52,7 +55,7 @@ impl Spawner {
         args.extend(self.common.iter().cloned());
         // A process joining a running run never inherits an injected fault: it is the
         // replacement the fault is there to test.
-        let joining = !p.extra.is_empty();
+        let joining = !p.extra.is_empty() || !self.first_start;
         match p.exec {
             None => {
                 let mut cmd = Command::new(p.exe.unwrap_or(&self.exe));
@@ -95,6 +98,9 @@ impl Spawner {
             .arg(absolute(scenario))
             .args(&self.common)
             .args(extra);
+        if !extra.is_empty() || !self.first_start {
+            cmd.env_remove(FAULT_ENV);
+        }
         if let Some(pace) = pace {
             cmd.arg("--pace").arg(pace.to_string());
         }

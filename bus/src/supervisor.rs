@@ -153,6 +153,16 @@ impl Supervisor {
 
     /// Refuses, from now on, a replacement or a swap without `--exe` whose binary is not
     /// the build the run started with.
+    /// The start begins again (see [`crate::start_over`]): the processes of the abandoned
+    /// start are forgotten, the restart budget spent so far and the pinned build are kept;
+    /// processes are started with `spawner` from now on.
+    pub(crate) fn begin_again(&mut self, spawner: Spawner) {
+        self.spawner = spawner;
+        self.epochs.clear();
+        self.candidates.clear();
+        self.spawned.clear();
+    }
+
     pub(crate) fn pin_exe(&mut self, hash: ExeHash) {
         self.exe_hash = Some(hash);
     }

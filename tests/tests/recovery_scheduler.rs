@@ -6,11 +6,11 @@
 
 mod swap_support;
 
-use lockstep::scheduler::{read_events, RoleEvent};
+use lockstep::scheduler::{read_events, EventKind, RoleEvent};
 use refuel_tests::harness::{manifest, read_record, run, scratch, stderr, write_scenario};
 use std::path::Path;
 use std::time::{Duration, Instant};
-use swap_support::{scenario, unix_ns, LiveRun, EXE};
+use swap_support::{run_with_fault, scenario, unix_ns, LiveRun, EXE};
 
 const T_END_S: f64 = 40.0;
 const N_STEPS: u64 = 4000;
@@ -232,44 +232,93 @@ fn a_scheduler_killed_while_a_shadow_runs_is_replaced_and_the_shadow_runs_on() {
     );
 }
 
-/// A scheduler killed before it released step 0 (here while it waits for the hello of a
-/// role whose command never connects) is not taken over: its replacement says why and the
-/// run stops.
-#[test]
-fn a_scheduler_killed_before_step_0_is_not_taken_over_and_the_run_says_why() {
-    let dir = scratch("scheduler-before-step-0");
-    let text = scenario("block", "restart").replace(
-        "service = \"pd-controller\"",
-        "service = \"pd-controller\"\nexec = [\"sleep\", \"30\"]",
+/// Checks that the run in `out` began its start again once, from the scheduler `victim` to
+/// the final start's scheduler, and that its record is the undisturbed one's.
+fn assert_started_over(o: &std::process::Output, out: &Path, base: &Path, victim: u64) {
+    let err = stderr(o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains(&format!(
+            "the scheduler (pid {victim}) was killed by signal"
+        )) && err.contains("the start begins again"),
+        "{err}"
     );
-    let path = write_scenario(&dir, "s", &text);
-    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &[]);
+    let ev = scheduler_restarts(out);
+    assert_eq!(ev.len(), 1, "one start-over expected: {ev:?}");
+    let e = &ev[0];
+    let now_sched = manifest(out)["pids"]["scheduler"].as_u64().unwrap();
+    assert_eq!(
+        (e.kind, e.step, e.old_pid, e.new_pid),
+        (EventKind::StartOver, 0, victim, now_sched),
+        "{e:?}"
+    );
+    assert!(e.seen_unix_ns <= e.bound_unix_ns, "{e:?}");
+    assert!(
+        read_record(out) == read_record(base),
+        "the record differs from the undisturbed run's"
+    );
+    let prefix = manifest(out)["iceoryx2"]["prefix"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(lockstep::isolation::shm_files_with_prefix(&prefix).is_empty());
+}
+
+/// A scheduler that dies as it starts (an injected abort, before its ports exist) cannot be
+/// taken over (no step was released); nothing is recorded yet, so every process is ended
+/// and the start begins again, without the fault: the record is the undisturbed one's.
+#[test]
+fn a_scheduler_dead_before_step_0_begins_the_start_again_and_the_record_is_byte_identical() {
+    let dir = scratch("scheduler-start-over");
+    let path = write_scenario(&dir, "s", &scenario("block", "restart"));
+    let base = baseline(&dir, &path);
+    let out = dir.join("run");
+    let o = run_with_fault(&path, &out, "40", "crash-at-start:scheduler");
+    // The aborted scheduler's pid is only in the event and the launcher's account.
+    let victim = scheduler_restarts(&out).first().map_or(0, |e| e.old_pid);
+    assert!(
+        stderr(&o).contains(&format!(
+            "the scheduler (pid {victim}) was killed by signal 6; restarting it"
+        )),
+        "{}",
+        stderr(&o)
+    );
+    assert_started_over(&o, &out, &base, victim);
+}
+
+/// The scheduler SIGKILLed while it waits for the hello of a participant held (stopped) in
+/// its start: every process of that start is ended, the start begins again (the fault is not
+/// injected twice) and the record is the undisturbed one's.
+#[test]
+fn a_scheduler_killed_while_the_start_is_held_begins_it_again_and_the_record_is_byte_identical() {
+    let dir = scratch("scheduler-before-step-0");
+    let path = write_scenario(&dir, "s", &scenario("block", "restart"));
+    let base = baseline(&dir, &path);
+    let live = LiveRun::start_faulted(
+        &path,
+        &dir.join("run"),
+        T_END_S,
+        &[],
+        Some("hang-at-hello:controller"),
+    );
     let end = Instant::now() + Duration::from_secs(20);
     while !live.out.join("manifest.json").exists() {
         assert!(Instant::now() < end, "the run did not start");
         std::thread::sleep(Duration::from_millis(5));
     }
-    std::thread::sleep(Duration::from_millis(300));
+    let held = live.pid("controller");
+    while !lockstep::process::pid_stopped(held) {
+        assert!(
+            Instant::now() < end,
+            "the controller did not stop at its hello"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
     let victim = u64::from(live.pid("scheduler"));
     signal(victim, libc::SIGKILL);
     let out = live.out.clone();
     let o = live.finish();
-    let err = stderr(&o);
-    assert!(!o.status.success(), "{err}");
-    assert!(
-        err.contains(&format!(
-            "the scheduler (pid {victim}) died before step 0 was released (hello or init in flight)"
-        )),
-        "{err}"
-    );
-    assert!(scheduler_restarts(&out).is_empty());
-    let m = manifest(&out);
-    assert!(
-        m["result"].as_str().unwrap().contains("died before step 0"),
-        "{m}"
-    );
-    let prefix = m["iceoryx2"]["prefix"].as_str().unwrap();
-    assert!(lockstep::isolation::shm_files_with_prefix(prefix).is_empty());
+    assert_started_over(&o, &out, &base, victim);
 }
 
 /// A scheduler stopped (SIGSTOP) for longer than the launcher's hang bound (stage + connect

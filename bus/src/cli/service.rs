@@ -253,6 +253,10 @@ pub fn run_scheduler(app: &App, args: &SchedulerArgs) -> anyhow::Result<ExitCode
             );
             Ok(ExitCode::SUCCESS)
         }
+        Err(fault) if fault.starts_over() => {
+            eprintln!("{} scheduler: {fault}", app.namespace);
+            Ok(ExitCode::from(crate::start_over::START_OVER_EXIT))
+        }
         Err(fault) => {
             let held = format!("run held at step {}: {fault}", fault.step);
             eprintln!("{} scheduler: {held}", app.namespace);

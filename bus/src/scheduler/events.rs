@@ -25,6 +25,9 @@ pub enum EventKind {
     ShadowEnded,
     /// A candidate took the role over from its shadow.
     Promote,
+    /// The scheduler died before step 0: every process was ended and the run started again
+    /// (`new_pid`: the new scheduler, bound when the new start was launched).
+    StartOver,
 }
 
 impl EventKind {
@@ -38,13 +41,17 @@ impl EventKind {
             Self::Shadow => "shadow",
             Self::ShadowEnded => "shadow-ended",
             Self::Promote => "promote",
+            Self::StartOver => "start-over",
         }
     }
 
     /// True if the role is bound to the event's new process from the event's step on.
     #[must_use]
     pub fn binds(self) -> bool {
-        matches!(self, Self::Swap | Self::Restart | Self::Promote)
+        matches!(
+            self,
+            Self::Swap | Self::Restart | Self::Promote | Self::StartOver
+        )
     }
 }
 

@@ -236,8 +236,11 @@ impl Scheduler {
     /// to count allocations in the steady state).
     pub fn run_probed(&mut self, probe: &mut dyn FnMut(u64)) -> Result<u64, Fault> {
         let result = self.run_phases(probe);
-        if let Err(f) = &result {
-            self.abort_all(f.role == RECORDER);
+        // A start begun again: the launcher ends every process itself.
+        if let Err(f) = result.as_ref() {
+            if !f.starts_over() {
+                self.abort_all(f.role == RECORDER);
+            }
         }
         result
     }

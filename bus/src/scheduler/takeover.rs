@@ -15,9 +15,11 @@
 //!   first step not completed is where the run goes on, through the ordinary loop.
 //!
 //! The record cannot tell: every step is run once by the roles and recorded once by the
-//! recorder, whoever released it. Not resumed (the run stops, naming why): a predecessor
-//! that died before it released step 0 (hello and init in flight: which roles initialised
-//! is known nowhere) or after the last step (the stop in flight). A shadow the lane names
+//! recorder, whoever released it. A predecessor that died before it released step 0
+//! (hello and init in flight: which roles initialised is known nowhere, nothing is recorded)
+//! is not taken over: the replacement exits with [`crate::start_over::START_OVER_EXIT`] and the
+//! launcher begins the whole start again (see `crate::start_over`). Not resumed (the run
+//! stops, naming why): a predecessor that died after the last step (the stop in flight). A shadow the lane names
 //! runs on once it answers (one that does not is gone: the lane is bound without it).
 
 use super::dead_watch::pid_alive;
@@ -60,9 +62,12 @@ impl Scheduler {
         let refuse = |why: String| Err(Fault::new(SCHEDULER, 0, FaultKind::Reported(why)));
         let (released, _) = self.flow.released();
         if released == 0 {
-            return refuse(format!(
-                "the scheduler (pid {}) died before step 0 was released (hello or init in flight): its replacement cannot tell which roles initialised",
-                t.old_pid
+            // Which roles initialised is known nowhere, and nothing is recorded yet: the
+            // launcher ends every process and begins the start again.
+            return Err(Fault::new(
+                SCHEDULER,
+                0,
+                FaultKind::DiedBeforeStart { old_pid: t.old_pid },
             ));
         }
         let released = self.flow.take_control();

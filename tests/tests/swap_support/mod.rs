@@ -33,7 +33,23 @@ impl LiveRun {
     /// Starts `refuel-fixture run` of `scenario` for `t_end_s`, with more arguments of
     /// `refuel run` (e.g. `--pace`: an unpaced fixture run ends in a fraction of a second).
     pub fn start_with(scenario: &Path, out: &Path, t_end_s: f64, extra: &[&str]) -> Self {
-        let child = Command::new(EXE)
+        Self::start_faulted(scenario, out, t_end_s, extra, None)
+    }
+
+    /// As [`LiveRun::start_with`], with a fault injected into the first processes
+    /// (`lockstep::stepper::FAULT_ENV`, e.g. `hang-at-hello:plant`).
+    pub fn start_faulted(
+        scenario: &Path,
+        out: &Path,
+        t_end_s: f64,
+        extra: &[&str],
+        fault: Option<&str>,
+    ) -> Self {
+        let mut cmd = Command::new(EXE);
+        if let Some(f) = fault {
+            cmd.env(lockstep::stepper::FAULT_ENV, f);
+        }
+        let child = cmd
             .arg("run")
             .arg("--scenario")
             .arg(scenario)
