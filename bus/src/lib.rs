@@ -30,6 +30,7 @@
 //! its files, services and messages.
 #![warn(missing_docs)]
 
+pub mod abandoned;
 pub mod app;
 pub mod assemble;
 pub mod cli;

@@ -9,9 +9,12 @@ use iceoryx2::config::Config;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
+use iceoryx2::service::builder::event::{EventOpenError, EventOpenOrCreateError};
 use iceoryx2::service::builder::publish_subscribe::{
-    PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
+    PublishSubscribeCreateError, PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
 };
+use std::os::unix::ffi::OsStrExt;
+use std::time::{Duration, Instant};
 
 /// A node could not be created.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -141,16 +144,28 @@ pub fn open_topic<S: Service, T: Topic>(
     control: bool,
 ) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<S, T, ()>, PortError> {
     let service_name = service_name(name)?;
-    let result = node
-        .service_builder(&service_name)
-        .publish_subscribe::<T>()
-        .max_publishers(MAX_PORTS)
-        .max_subscribers(MAX_PORTS)
-        .max_nodes(MAX_NODES)
-        .history_size(0)
-        .subscriber_max_buffer_size(RECORDER_BUFFER)
-        .enable_safe_overflow(control)
-        .open_or_create();
+    let open = || {
+        node.service_builder(&service_name)
+            .publish_subscribe::<T>()
+            .max_publishers(MAX_PORTS)
+            .max_subscribers(MAX_PORTS)
+            .max_nodes(MAX_NODES)
+            .history_size(0)
+            .subscriber_max_buffer_size(RECORDER_BUFFER)
+            .enable_safe_overflow(control)
+            .open_or_create()
+    };
+    let hangs = |e: &PublishSubscribeOpenOrCreateError| {
+        matches!(
+            e,
+            PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
+                PublishSubscribeOpenError::HangsInCreation
+            ) | PublishSubscribeOpenOrCreateError::PublishSubscribeCreateError(
+                PublishSubscribeCreateError::HangsInCreation
+            )
+        )
+    };
+    let result = retry_abandoned(node.config(), name, open, hangs);
     result.map_err(|e| match e {
         PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
             PublishSubscribeOpenError::IncompatibleTypes,
@@ -161,6 +176,47 @@ pub fn open_topic<S: Service, T: Topic>(
             detail: format!("{other:?}"),
         },
     })
+}
+
+/// How long a service found half-created is opened again: its creator stopped before the
+/// first step is ended by the launcher's start watch after the connect deadline, and its file
+/// is then removed here (see [`crate::abandoned`]).
+const ABANDONED_RETRY: Duration = Duration::from_secs(10);
+
+/// Calls `open` (an iceoryx2 open-or-create, which waits `creation_timeout` on a service
+/// being created) until it does not fail as `hangs` says or [`ABANDONED_RETRY`] is over,
+/// removing the service files of creators that died (named on stderr) between attempts.
+fn retry_abandoned<R, E>(
+    config: &Config,
+    name: &str,
+    mut open: impl FnMut() -> Result<R, E>,
+    hangs: impl Fn(&E) -> bool,
+) -> Result<R, E> {
+    let end = Instant::now() + ABANDONED_RETRY;
+    loop {
+        match open() {
+            Err(e) if hangs(&e) && Instant::now() < end => {
+                let dir = std::path::PathBuf::from(std::ffi::OsStr::from_bytes(
+                    config.global.service_dir().as_bytes(),
+                ));
+                match crate::abandoned::remove_abandoned(&dir) {
+                    Ok(removed) => {
+                        for f in removed {
+                            eprintln!(
+                                "service `{name}` was left half-created by a process that died: removed {}",
+                                f.display()
+                            );
+                        }
+                    }
+                    Err(err) => eprintln!(
+                        "service `{name}` hangs in creation; cannot clear {}: {err}",
+                        dir.display()
+                    ),
+                }
+            }
+            other => return other,
+        }
+    }
 }
 
 /// The refusal of a type whose layout differs from the one the service was created with.
@@ -247,20 +303,28 @@ pub fn open_event<S: Service>(
     name: &str,
 ) -> Result<iceoryx2::service::port_factory::event::PortFactory<S>, PortError> {
     let service_name = service_name(name)?;
-    node.service_builder(&service_name)
-        .event()
-        .max_notifiers(MAX_PORTS)
-        .max_listeners(MAX_PORTS)
-        .max_nodes(MAX_NODES)
-        .disable_notifier_created_event()
-        .disable_notifier_dropped_event()
-        .disable_notifier_dead_event()
-        .open_or_create()
-        .map_err(|e| PortError::Open {
-            name: name.to_string(),
-            type_name: "event".to_string(),
-            detail: format!("{e:?}"),
-        })
+    let open = || {
+        node.service_builder(&service_name)
+            .event()
+            .max_notifiers(MAX_PORTS)
+            .max_listeners(MAX_PORTS)
+            .max_nodes(MAX_NODES)
+            .disable_notifier_created_event()
+            .disable_notifier_dropped_event()
+            .disable_notifier_dead_event()
+            .open_or_create()
+    };
+    let hangs = |e: &EventOpenOrCreateError| {
+        matches!(
+            e,
+            EventOpenOrCreateError::EventOpenError(EventOpenError::HangsInCreation)
+        )
+    };
+    retry_abandoned(node.config(), name, open, hangs).map_err(|e| PortError::Open {
+        name: name.to_string(),
+        type_name: "event".to_string(),
+        detail: format!("{e:?}"),
+    })
 }
 
 /// The sample stamped `k` of a topic's mailbox.
@@ -345,5 +409,58 @@ mod tests {
         }
         assert_eq!(receive_one(&s, "test/count", 4).map(|c| c.stamp()), Ok(4));
         assert_eq!(receive_one(&s, "test/count", 5).map(|c| c.stamp()), Ok(5));
+    }
+
+    /// A topic left half-created (its static config file still 0600, as iceoryx2 leaves it
+    /// when the creator dies mid-creation) is opened: the file of the dead creator is
+    /// removed and the topic created again, carrying samples (was: `HangsInCreation` for
+    /// every process of the run; found by the chaos harness).
+    #[test]
+    fn a_topic_left_half_created_by_a_dead_creator_is_created_again() {
+        use std::os::unix::fs::{OpenOptionsExt, PermissionsExt};
+        let iso = testkit::isolation();
+        let config = iso.config().unwrap();
+        let dir = std::path::PathBuf::from(std::ffi::OsStr::from_bytes(
+            config.global.service_dir().as_bytes(),
+        ));
+        let files = || -> std::collections::BTreeSet<std::path::PathBuf> {
+            std::fs::read_dir(&dir)
+                .map(|d| d.flatten().map(|e| e.path()).collect())
+                .unwrap_or_default()
+        };
+        let node = create_node::<ipc::Service>("half-created", &config).unwrap();
+        let before = files();
+        let factory = open_topic::<ipc::Service, Count>(&node, "test/half", false).unwrap();
+        let static_file = files()
+            .difference(&before)
+            .next()
+            .cloned()
+            .expect("the topic's static config file");
+        drop(factory);
+        assert!(
+            !static_file.exists(),
+            "the service is removed with its last port"
+        );
+        // The dead creator's file: created 0600, never finalized, no descriptor left open.
+        std::fs::OpenOptions::new()
+            .create_new(true)
+            .write(true)
+            .mode(0o600)
+            .open(&static_file)
+            .unwrap();
+        let p = publisher::<ipc::Service, Count>(&node, "test/half", false).unwrap();
+        let s = subscriber::<ipc::Service, Count>(&node, "test/half", false).unwrap();
+        let mode = std::fs::metadata(&static_file)
+            .unwrap()
+            .permissions()
+            .mode()
+            & 0o777;
+        assert_eq!(mode, 0o400, "created again and finalized");
+        let mut c = Count::default();
+        c.set_stamp(7);
+        p.send_copy(c).unwrap();
+        assert_eq!(receive_one(&s, "test/half", 7).map(|c| c.stamp()), Ok(7));
+        drop((p, s, node));
+        iso.remove_files();
     }
 }
