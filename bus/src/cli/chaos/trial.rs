@@ -7,7 +7,7 @@ use super::compare::compare_records;
 use super::plan::{Fault, Phase, Target, TrialPlan};
 use crate::progress::Progress;
 use crate::scheduler::events::unix_ns;
-use crate::scheduler::{pid_alive, read_events, EventKind};
+use crate::scheduler::{pid_alive, read_events, EventKind, RoleEvent};
 use std::ffi::OsString;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -451,16 +451,26 @@ fn kill_stopped_leftovers(deliveries: &[Delivery], out: &Path) {
 }
 
 /// Detection and recovery times of each delivered fault from the run's role events: the
-/// event that replaced the faulted pid (its `seen_unix_ns` and `bound_unix_ns`).
+/// event that replaced the faulted pid (its `seen_unix_ns` and `bound_unix_ns`), or, for a
+/// process that never answered its hello (the scheduler knows no pid of it), the restart of
+/// its role at the hello.
 fn times_from_events(out: &Path, deliveries: &mut [Delivery]) {
     let events = read_events(out);
     for d in deliveries.iter_mut() {
         let (Some(pid), Some(at)) = (d.pid, d.fault_unix_ns) else {
             continue;
         };
-        if let Some(e) = events.iter().find(|e| {
+        let replaced = |e: &&RoleEvent| {
             e.old_pid == u64::from(pid) && (e.kind.binds() || e.kind == EventKind::ShadowEnded)
-        }) {
+        };
+        let at_hello = |e: &&RoleEvent| {
+            e.old_pid == 0 && e.step == 0 && e.kind == EventKind::Restart && e.role == d.target.role
+        };
+        if let Some(e) = events
+            .iter()
+            .find(replaced)
+            .or_else(|| events.iter().find(at_hello))
+        {
             let ms = |t: u128| t.saturating_sub(at) as f64 / 1e6;
             d.detection_ms = Some(ms(e.seen_unix_ns));
             d.recovery_ms = Some(ms(e.bound_unix_ns));
