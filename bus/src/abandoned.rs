@@ -13,6 +13,12 @@
 //! merely slow or stopped still holds it. Removers take an exclusive `flock` on the services
 //! directory, so two of them cannot remove a file another one has created meanwhile (a
 //! creator needs the path free, which only a remover makes it).
+//!
+//! A creator killed later, after it finalized the static config (0400) but before it made
+//! the service's dynamic config, leaves a service that exists statically and never
+//! dynamically: openers wait for the dynamic config and fail the same way. Such a file is
+//! named by the opener that found the service stuck (iceoryx2's details of it have no dynamic
+//! part) and removed under the same rule: nobody holds it open for writing any more.
 
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
@@ -21,8 +27,10 @@ use std::path::{Path, PathBuf};
 const CREATING_MODE: u32 = 0o600;
 
 /// Removes the abandoned service files in `services` (the run's iceoryx2 service
-/// directory); returns those removed.
-pub fn remove_abandoned(services: &Path) -> std::io::Result<Vec<PathBuf>> {
+/// directory): those still being created (0600), and `stuck` (a finalized file whose
+/// service has no dynamic config), when no process holds them open for writing; returns
+/// those removed.
+pub fn remove_abandoned(services: &Path, stuck: Option<&Path>) -> std::io::Result<Vec<PathBuf>> {
     let dir = std::fs::File::open(services)?;
     let _lock = DirLock::exclusive(&dir)?;
     let mut removed = Vec::new();
@@ -31,8 +39,9 @@ pub fn remove_abandoned(services: &Path) -> std::io::Result<Vec<PathBuf>> {
         let Ok(meta) = std::fs::symlink_metadata(&path) else {
             continue;
         };
-        let creating = meta.is_file() && meta.permissions().mode() & 0o777 == CREATING_MODE;
-        if creating && !held_for_writing(meta.dev(), meta.ino()) {
+        let creating = meta.permissions().mode() & 0o777 == CREATING_MODE;
+        let candidate = meta.is_file() && (creating || stuck == Some(path.as_path()));
+        if candidate && !held_for_writing(meta.dev(), meta.ino()) {
             std::fs::remove_file(&path)?;
             removed.push(path);
         }
@@ -130,9 +139,12 @@ mod tests {
         let (final_file, f) = creating_file(&dir, "final.service");
         drop(f);
         std::fs::set_permissions(&final_file, std::fs::Permissions::from_mode(0o400)).unwrap();
-        let mut removed = remove_abandoned(&dir).unwrap();
+        let (stuck, f) = creating_file(&dir, "stuck.service");
+        drop(f);
+        std::fs::set_permissions(&stuck, std::fs::Permissions::from_mode(0o400)).unwrap();
+        let mut removed = remove_abandoned(&dir, Some(&stuck)).unwrap();
         removed.sort();
-        let mut expected = vec![gone, read_only];
+        let mut expected = vec![gone, read_only, stuck];
         expected.sort();
         assert_eq!(removed, expected);
         assert!(held.exists() && final_file.exists());

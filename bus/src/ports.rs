@@ -165,7 +165,8 @@ pub fn open_topic<S: Service, T: Topic>(
             )
         )
     };
-    let result = retry_abandoned(node.config(), name, open, hangs);
+    let pattern = MessagingPattern::PublishSubscribe;
+    let result = retry_abandoned(node, &service_name, pattern, open, hangs);
     result.map_err(|e| match e {
         PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
             PublishSubscribeOpenError::IncompatibleTypes,
@@ -185,37 +186,64 @@ const ABANDONED_RETRY: Duration = Duration::from_secs(10);
 
 /// Calls `open` (an iceoryx2 open-or-create, which waits `creation_timeout` on a service
 /// being created) until it does not fail as `hangs` says or [`ABANDONED_RETRY`] is over,
-/// removing the service files of creators that died (named on stderr) between attempts.
-fn retry_abandoned<R, E>(
-    config: &Config,
-    name: &str,
+/// removing between attempts the service files of creators that died (named on stderr).
+fn retry_abandoned<S: Service, R, E>(
+    node: &Node<S>,
+    service: &ServiceName,
+    pattern: MessagingPattern,
     mut open: impl FnMut() -> Result<R, E>,
     hangs: impl Fn(&E) -> bool,
 ) -> Result<R, E> {
     let end = Instant::now() + ABANDONED_RETRY;
+    let mut said = false;
     loop {
         match open() {
             Err(e) if hangs(&e) && Instant::now() < end => {
-                let dir = std::path::PathBuf::from(std::ffi::OsStr::from_bytes(
-                    config.global.service_dir().as_bytes(),
-                ));
-                match crate::abandoned::remove_abandoned(&dir) {
-                    Ok(removed) => {
-                        for f in removed {
-                            eprintln!(
-                                "service `{name}` was left half-created by a process that died: removed {}",
-                                f.display()
-                            );
-                        }
-                    }
-                    Err(err) => eprintln!(
-                        "service `{name}` hangs in creation; cannot clear {}: {err}",
-                        dir.display()
-                    ),
+                if !std::mem::replace(&mut said, true) {
+                    eprintln!(
+                        "service `{service}` hangs in creation: waiting for its creator (up to {} s), removing its files if it died",
+                        ABANDONED_RETRY.as_secs()
+                    );
                 }
+                remove_abandoned_files::<S>(node.config(), service, pattern);
             }
             other => return other,
         }
+    }
+}
+
+/// The service files left by dead creators (see [`crate::abandoned`]), `service`'s own if
+/// it exists without a dynamic config; each removal or failure is said on stderr.
+fn remove_abandoned_files<S: Service>(
+    config: &Config,
+    service: &ServiceName,
+    pattern: MessagingPattern,
+) {
+    let global = &config.global;
+    let dir =
+        std::path::PathBuf::from(std::ffi::OsStr::from_bytes(global.service_dir().as_bytes()));
+    let stuck = match S::details(service, config, pattern) {
+        Ok(Some(d)) if d.dynamic_details.is_none() => Some(dir.join(format!(
+            "{}{}{}",
+            String::from_utf8_lossy(global.prefix.as_bytes()),
+            d.static_details.service_hash().as_str(),
+            String::from_utf8_lossy(global.service.static_config_storage_suffix.as_bytes())
+        ))),
+        _ => None,
+    };
+    match crate::abandoned::remove_abandoned(&dir, stuck.as_deref()) {
+        Ok(removed) => {
+            for f in removed {
+                eprintln!(
+                    "service `{service}`: removed {}, left half-created by a process that died",
+                    f.display()
+                );
+            }
+        }
+        Err(err) => eprintln!(
+            "service `{service}` hangs in creation; cannot clear {}: {err}",
+            dir.display()
+        ),
     }
 }
 
@@ -320,10 +348,12 @@ pub fn open_event<S: Service>(
             EventOpenOrCreateError::EventOpenError(EventOpenError::HangsInCreation)
         )
     };
-    retry_abandoned(node.config(), name, open, hangs).map_err(|e| PortError::Open {
-        name: name.to_string(),
-        type_name: "event".to_string(),
-        detail: format!("{e:?}"),
+    retry_abandoned(node, &service_name, MessagingPattern::Event, open, hangs).map_err(|e| {
+        PortError::Open {
+            name: name.to_string(),
+            type_name: "event".to_string(),
+            detail: format!("{e:?}"),
+        }
     })
 }
 
