@@ -616,6 +616,8 @@ fn supervise(
     let sched = procs.len() - 1;
     // The first scheduler death of this start (the one a start begun again is for).
     let mut scheduler_death: Option<StartOver> = None;
+    // The scheduler ended without its stop once the record was finished.
+    let mut ended_after_record = false;
     let mut first_death: Option<(Instant, String)> = None;
     let mut terminated_at: Option<Instant> = None;
     // A hung scheduler ended for a replacement: why, and when it was seen.
@@ -720,6 +722,17 @@ fn supervise(
                 kill_all(procs, libc::SIGKILL);
                 reap(procs, Duration::from_secs(2));
                 return Ok(Supervised::StartOver(why));
+            }
+            if undisturbed && !s.success() && supervisor.restarts() && record_finished(procs) {
+                // The recorder exits successfully only after it acknowledged its stop, with
+                // every step recorded: nothing is left to the run but ending the rest.
+                eprintln!(
+                    "{ns} run: the scheduler (pid {}) {} after the recorder had finished the record: the run is complete; ending the other services",
+                    procs[sched].child.id(),
+                    describe(s)
+                );
+                ended_after_record = true;
+                break;
             }
             if !crashed || !undisturbed {
                 break;
@@ -834,6 +847,11 @@ fn supervise(
     let launcher_stopped = terminated_at.is_some() && first_death.is_some();
     match (sched_ok && all_ok, first_death) {
         (true, _) => Ok(Supervised::Ended),
+        (false, None) if ended_after_record => {
+            // A replacement's account of the roles gone after their stop is no fault.
+            let _ = std::fs::remove_file(out.join(FAULT_FILE));
+            Ok(Supervised::Ended)
+        }
         (false, _) if held.is_some() && !launcher_stopped => {
             bail!("{}", held.unwrap_or_default().trim())
         }
@@ -849,6 +867,16 @@ fn supervise(
             _ => bail!("the run failed (see the scheduler's report above)"),
         },
     }
+}
+
+/// True if the run's recorder (of its latest epoch) exited successfully: it does so only
+/// after acknowledging its stop, the record finished.
+fn record_finished(procs: &[Proc]) -> bool {
+    procs
+        .iter()
+        .rev()
+        .find(|p| p.role == RECORDER)
+        .is_some_and(|p| p.exit.is_some_and(|s| s.success()))
 }
 
 /// How [`supervise`] ended.

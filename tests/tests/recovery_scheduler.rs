@@ -321,6 +321,66 @@ fn a_scheduler_killed_while_the_start_is_held_begins_it_again_and_the_record_is_
     assert_started_over(&o, &out, &base, victim);
 }
 
+/// The scheduler SIGKILLed in the stop, after the recorder finished the record and while a
+/// participant is held (stopped) at its stop tick: nothing is left to do but end the rest, and
+/// the run completes with the undisturbed record (was: a replacement waited for the hellos of
+/// processes gone after their stop and the run failed; found by refuel chaos).
+#[test]
+fn a_scheduler_killed_after_the_record_is_finished_leaves_a_complete_run() {
+    let dir = scratch("scheduler-after-record");
+    let path = write_scenario(&dir, "s", &scenario("block", "restart"));
+    let base = baseline(&dir, &path);
+    let live = LiveRun::start_faulted(
+        &path,
+        &dir.join("run"),
+        T_END_S,
+        &[],
+        Some("hang-at-stop:controller"),
+    );
+    let end = Instant::now() + Duration::from_secs(30);
+    while !live.out.join("manifest.json").exists() {
+        assert!(Instant::now() < end, "the run did not start");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let (recorder, controller) = (live.pid("recorder"), live.pid("controller"));
+    while !lockstep::process::pid_stopped(controller) {
+        assert!(
+            Instant::now() < end,
+            "the controller did not stop at its stop tick"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    while lockstep::scheduler::pid_alive(u64::from(recorder)) {
+        assert!(
+            Instant::now() < end,
+            "the recorder did not end after its stop"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let victim = u64::from(live.pid("scheduler"));
+    signal(victim, libc::SIGKILL);
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains(&format!(
+            "the scheduler (pid {victim}) was killed by signal 9 (SIGKILL) after the recorder had finished the record: the run is complete"
+        )),
+        "{err}"
+    );
+    assert!(scheduler_restarts(&out).is_empty(), "no replacement needed");
+    assert!(!out.join("fault.txt").exists());
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record differs from the undisturbed run's"
+    );
+    assert_eq!(
+        manifest(&out)["result"].as_str(),
+        Some(format!("completed {N_STEPS} steps").as_str())
+    );
+}
+
 /// A scheduler stopped (SIGSTOP) for longer than the launcher's hang bound (stage + connect
 /// deadlines + 5 s: 8 s here) is ended and replaced, and the record is the undisturbed one's.
 #[test]
