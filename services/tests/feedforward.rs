@@ -34,14 +34,11 @@ fn run_case(out: &Path, tanker: u8, allocation: u8, feedforward: &str) -> RunMea
     report_run(out, false).unwrap().measures
 }
 
-/// The measured factor on x: y and z meet the issue's half, x does not (see the test).
-const X_FACTOR: f64 = 0.6;
-
-/// Tanker case 2, every allocation: max |dy|, max |dz| in the turn at most half of LQR+I's,
-/// max |dx| at most 0.6 x (the issue asks for half: with the feedforward the x error that
-/// remains is the wake's, measured 0.58, 0.58, 0.51 x in allocations 1, 2, 3; without the
-/// wake the feedforward keeps x within 0.02 m, see the README's "Beyond the paper"); no
-/// effector on a limit for more than 0.1 s; each effector's peak at most 1.5 x LQR+I's.
+/// Tanker case 2, every allocation: max |dx|, max |dy|, max |dz| in the turn at most half
+/// of LQR+I's (issue 13, Show 1; x reaches it with the wake channel,
+/// `refuel_receiver::wake_channel`: without it x stayed at 0.51..0.58, the wake's growth
+/// with the tanker's load factor); no effector on a limit for more than 0.1 s; each
+/// effector's peak at most 1.5 x LQR+I's.
 #[test]
 fn case_2_feedforward_shrinks_the_turn_envelope_in_every_allocation() {
     let dir = scratch("case2");
@@ -68,7 +65,7 @@ fn case_2_feedforward_shrinks_the_turn_envelope_in_every_allocation() {
             ff.max_deflection_deg,
             ff.limit_dwell_s,
         );
-        assert!(ratio[0] <= X_FACTOR, "allocation {a}: x ratio {}", ratio[0]);
+        assert!(ratio[0] <= 0.5, "allocation {a}: x ratio {}", ratio[0]);
         assert!(ratio[1] <= 0.5, "allocation {a}: y ratio {}", ratio[1]);
         assert!(ratio[2] <= 0.5, "allocation {a}: z ratio {}", ratio[2]);
         assert!(ff.limits_ok(0.1), "allocation {a}: {:?}", ff.limit_dwell_s);

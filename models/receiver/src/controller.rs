@@ -13,7 +13,7 @@
 
 use crate::actuators::Controls;
 use crate::design::{Allocation, ReceiverLaw, N_OUTPUTS};
-use crate::feedforward::{Disturbance, TankerFeedforward};
+use crate::feedforward::{Disturbance, TankerFeedforward, WindChange};
 use crate::plant::{StateVector, N_RIGID};
 use nalgebra::{SVector, Vector3};
 use refuel_models::control::filter::LagChain;
@@ -61,7 +61,7 @@ pub struct ReceiverController {
     filter: LagChain<1>,
     signal: ScheduleSignal,
     feedforward: Option<Arc<TankerFeedforward>>,
-    tanker: Option<Disturbance>,
+    tanker: Option<(Disturbance, WindChange)>,
 }
 
 impl ReceiverController {
@@ -99,9 +99,10 @@ impl ReceiverController {
         self.feedforward.is_some()
     }
 
-    /// The tanker's measured motion for the next command (`None`: not known, no
-    /// feedforward term).
-    pub fn observe_tanker(&mut self, w: Option<Disturbance>) {
+    /// The tanker's measured motion w and the wind change it causes at the receiver
+    /// (`crate::wake_channel`) for the next command (`None`: not known, no feedforward
+    /// term).
+    pub fn observe_tanker(&mut self, w: Option<(Disturbance, WindChange)>) {
         self.tanker = w;
     }
 
@@ -187,8 +188,8 @@ impl ReceiverController {
         let pos_err = x.fixed_rows::<3>(0) - xi_ref_bt_m;
         dx.fixed_rows_mut::<3>(0).copy_from(&pos_err);
         let mut u_trim = p.u_trim;
-        if let (Some(ff), Some(w)) = (&self.feedforward, &self.tanker) {
-            let (du, dxs) = ff.shift(sched.tanker_speed_mps, s_yaw, w);
+        if let (Some(ff), Some((w, d_wind))) = (&self.feedforward, &self.tanker) {
+            let (du, dxs) = ff.shift(sched.tanker_speed_mps, s_yaw, w, d_wind);
             u_trim += du;
             // C Pi = 0: the position is regulated to the reference as before.
             let shifted =

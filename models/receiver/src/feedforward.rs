@@ -29,6 +29,12 @@
 //! are designed at the paper's four design points and scheduled like the gains (bilinear
 //! over (V, |psi_dot|), held at the grid's edge, left turns by the lateral mirror).
 //!
+//! The tanker's motion reaches the receiver a second way, through its wake (Sec. IV: the
+//! circulation follows the tanker's lift, which grows with the load factor in a turn). The
+//! wind change dW the receiver predicts from w (`crate::wake_channel`) is decoupled the same
+//! way, `0 = A Pi_W + B_a Gamma_W + E_W`, `C Pi_W = 0`, E_W = df/d(W, P_w, Q_w, R_w), solved
+//! with w's in one least squares, and added: `u = ... + Gamma_W dW - Kx (... - Pi_W dW)`.
+//!
 //! What the receiver uses, and why it could have it: the tanker's body rates, angular
 //! acceleration, velocity in B_T and attitude, one step (10 ms) old, as the receiver
 //! plant publishes them with its state (the tanker motion it integrated over). The paper
@@ -39,7 +45,7 @@
 
 use crate::actuators::N_CONTROLS;
 use crate::design::{input_weight, ReceiverDesign, N_OUTPUTS, RECEIVER_MIRROR};
-use crate::plant::{ReceiverPlant, N_RIGID};
+use crate::plant::{ReceiverPlant, WindInput, N_RIGID};
 use crate::trim::{Trim, TrimCondition};
 use nalgebra::{DMatrix, DVector, SMatrix, SVector, Vector3};
 use refuel_models::control::mirror::{mirror_gain, symmetric_gain, Mirror};
@@ -52,6 +58,13 @@ use refuel_models::numerics::jacobian_central;
 pub const N_DIST: usize = 12;
 /// The tanker-motion disturbance w.
 pub type Disturbance = SVector<f64, N_DIST>;
+/// Number of wind components the wake channel decouples: W in B_R (3), (P_w, Q_w, R_w) (3).
+pub const N_WIND: usize = 6;
+/// A change of the effective wind at the receiver (`crate::wake_channel`).
+pub type WindChange = SVector<f64, N_WIND>;
+
+/// The mirror of the wind: W_y, P_w, R_w change sign.
+pub const WIND_MIRROR: Mirror<N_WIND> = Mirror::new([false, true, false, true, false, true]);
 
 /// The mirror of w: v_y; p, r; p_dot, r_dot; g_y change sign.
 pub const DIST_MIRROR: Mirror<N_DIST> = Mirror::new([
@@ -104,14 +117,41 @@ pub fn disturbance_matrix(plant: &ReceiverPlant, t: &Trim) -> DMatrix<f64> {
     jacobian_central(f, &DVector::from_column_slice(w0.as_slice()), 1e-6)
 }
 
-/// Pi (13 x 12) and Gamma (6 x 12, zero rows for held inputs) at one design point.
+/// E_W = df/d(W, P_w, Q_w, R_w) (13 x 6) of the design model at a trim (the wind enters
+/// Eq. 5 through W and Eqs. 6 and 8 through the air-relative velocity and rates), by
+/// central differences; W_dot (Eq. 6) is zero in a steady change.
+#[must_use]
+pub fn wind_matrix(plant: &ReceiverPlant, t: &Trim) -> DMatrix<f64> {
+    let base = t.condition.tanker.at(0.0);
+    let f = |v: &DVector<f64>| {
+        let wind = WindInput {
+            wind_br_mps: Vector3::new(v[0], v[1], v[2]),
+            wind_dot_br_mps2: Vector3::zeros(),
+            omega_wind_br_radps: Vector3::new(v[3], v[4], v[5]),
+        };
+        DVector::from_column_slice(
+            plant
+                .design_derivative_in_wind(&t.x, &t.u, &base, &wind)
+                .as_slice(),
+        )
+    };
+    jacobian_central(f, &DVector::zeros(N_WIND), 1e-6)
+}
+
+/// Pi (13 x 12) and Gamma (6 x 12, zero rows for held inputs) at one design point, and
+/// the same for a change of the wind (the wake channel).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DecouplingPoint {
     /// State shift per unit dw.
     pub pi: SMatrix<f64, N_RIGID, N_DIST>,
     /// Input shift per unit dw.
     pub gamma: SMatrix<f64, N_CONTROLS, N_DIST>,
-    /// Largest residual |A Pi + B Gamma + E| over its entries (0 when exactly decoupled).
+    /// State shift per unit wind change.
+    pub pi_wind: SMatrix<f64, N_RIGID, N_WIND>,
+    /// Input shift per unit wind change.
+    pub gamma_wind: SMatrix<f64, N_CONTROLS, N_WIND>,
+    /// Largest residual |A Pi + B Gamma + E| (and with E_W) over its entries (0 when
+    /// exactly decoupled).
     pub residual: f64,
 }
 
@@ -126,7 +166,17 @@ pub fn decouple(
     let p = &design.points[iv][ir];
     let act = design.allocation.active_inputs();
     let na = act.len();
-    let e = disturbance_matrix(plant, &p.trim);
+    let e_w = disturbance_matrix(plant, &p.trim);
+    let e_wind = wind_matrix(plant, &p.trim);
+    // Both inputs at once: E = [E_w E_W] (13 x 18).
+    let nd = N_DIST + N_WIND;
+    let e = DMatrix::from_fn(N_RIGID, nd, |i, j| {
+        if j < N_DIST {
+            e_w[(i, j)]
+        } else {
+            e_wind[(i, j - N_DIST)]
+        }
+    });
     let q = crate::design::state_weight(&plant.params);
     let r = input_weight(&plant.params, design.allocation);
     // Scaled unknowns y = S z, S = diag(sqrt Q_x, sqrt R): min |y| is min z' diag(Q, R) z.
@@ -149,7 +199,7 @@ pub fn decouple(
         };
         v / scale[j]
     });
-    let rhs = DMatrix::from_fn(N_RIGID + N_OUTPUTS, N_DIST, |i, j| {
+    let rhs = DMatrix::from_fn(N_RIGID + N_OUTPUTS, nd, |i, j| {
         if i < N_RIGID {
             -e[(i, j)]
         } else {
@@ -161,21 +211,26 @@ pub fn decouple(
     let y = svd
         .solve(&rhs, tol)
         .expect("the SVD was computed with U and V");
-    let z = DMatrix::from_fn(n, N_DIST, |i, j| y[(i, j)] / scale[i]);
+    let z = DMatrix::from_fn(n, nd, |i, j| y[(i, j)] / scale[i]);
+    let b_act = DMatrix::from_fn(N_RIGID, na, |i, k| p.b[(i, act[k])]);
+    let res = &p.a * z.rows(0, N_RIGID) + &b_act * z.rows(N_RIGID, na) + &e;
     let pi = SMatrix::<f64, N_RIGID, N_DIST>::from_fn(|i, j| z[(i, j)]);
+    let pi_wind = SMatrix::<f64, N_RIGID, N_WIND>::from_fn(|i, j| z[(i, N_DIST + j)]);
     let mut gamma = SMatrix::<f64, N_CONTROLS, N_DIST>::zeros();
+    let mut gamma_wind = SMatrix::<f64, N_CONTROLS, N_WIND>::zeros();
     for (k, &u) in act.iter().enumerate() {
         for j in 0..N_DIST {
             gamma[(u, j)] = z[(N_RIGID + k, j)];
         }
+        for j in 0..N_WIND {
+            gamma_wind[(u, j)] = z[(N_RIGID + k, N_DIST + j)];
+        }
     }
-    let b_act = DMatrix::from_fn(N_RIGID, na, |i, k| p.b[(i, act[k])]);
-    let g_act = DMatrix::from_fn(na, N_DIST, |k, j| gamma[(act[k], j)]);
-    let pi_d = DMatrix::from_fn(N_RIGID, N_DIST, |i, j| pi[(i, j)]);
-    let res = &p.a * &pi_d + &b_act * &g_act + &e;
     DecouplingPoint {
         pi,
         gamma,
+        pi_wind,
+        gamma_wind,
         residual: res.amax(),
     }
 }
@@ -200,6 +255,8 @@ impl TankerFeedforward {
                 DecouplingPoint {
                     pi: symmetric_gain(&RECEIVER_MIRROR.x, &DIST_MIRROR, &d.pi),
                     gamma: symmetric_gain(&RECEIVER_MIRROR.u, &DIST_MIRROR, &d.gamma),
+                    pi_wind: symmetric_gain(&RECEIVER_MIRROR.x, &WIND_MIRROR, &d.pi_wind),
+                    gamma_wind: symmetric_gain(&RECEIVER_MIRROR.u, &WIND_MIRROR, &d.gamma_wind),
                     ..d
                 }
             } else {
@@ -229,29 +286,38 @@ impl TankerFeedforward {
         )
     }
 
-    /// (Gamma dw, Pi dw) at schedule (v, psi_dot) for the measured `w`. Allocation-free.
+    /// (Gamma dw + Gamma_W dW, Pi dw + Pi_W dW) at schedule (v, psi_dot) for the measured
+    /// `w` and the wind change `d_wind` (`crate::wake_channel`; zero: no wake channel).
+    /// Allocation-free.
     #[must_use]
     pub fn shift(
         &self,
         v_mps: f64,
         psi_dot_radps: f64,
         w: &Disturbance,
+        d_wind: &WindChange,
     ) -> (SVector<f64, N_CONTROLS>, SVector<f64, N_RIGID>) {
         let dw = w - self.trim_disturbance(v_mps, psi_dot_radps);
         let wt = self.grid.weights(v_mps, psi_dot_radps.abs());
         let mut pi = SMatrix::<f64, N_RIGID, N_DIST>::zeros();
         let mut gamma = SMatrix::<f64, N_CONTROLS, N_DIST>::zeros();
+        let mut pi_wind = SMatrix::<f64, N_RIGID, N_WIND>::zeros();
+        let mut gamma_wind = SMatrix::<f64, N_CONTROLS, N_WIND>::zeros();
         for (wv, pv) in wt.iter().zip(&self.points) {
             for (&wij, p) in wv.iter().zip(pv) {
                 pi += p.pi * wij;
                 gamma += p.gamma * wij;
+                pi_wind += p.pi_wind * wij;
+                gamma_wind += p.gamma_wind * wij;
             }
         }
         if psi_dot_radps < 0.0 {
             pi = mirror_gain(&RECEIVER_MIRROR.x, &DIST_MIRROR, &pi);
             gamma = mirror_gain(&RECEIVER_MIRROR.u, &DIST_MIRROR, &gamma);
+            pi_wind = mirror_gain(&RECEIVER_MIRROR.x, &WIND_MIRROR, &pi_wind);
+            gamma_wind = mirror_gain(&RECEIVER_MIRROR.u, &WIND_MIRROR, &gamma_wind);
         }
-        (gamma * dw, pi * dw)
+        (gamma * dw + gamma_wind * d_wind, pi * dw + pi_wind * d_wind)
     }
 }
 
@@ -265,7 +331,8 @@ mod tests {
     /// where it is and leaves held inputs alone; and it cancels the steady effect of a
     /// change in the tanker's motion on the nonlinear model: at the 1.7 deg/s trim with the
     /// tanker in its 1.8 deg/s turn, the state derivative with the shift (Pi dw, Gamma dw)
-    /// is under 5 % of the one without it.
+    /// is under 5 % of the one without it; and so is the one with the wind shift (Pi_W dW,
+    /// Gamma_W dW) for a steady wind change of the size the turn's wake brings.
     #[test]
     fn decoupling_is_exact_and_cancels_a_steady_change_of_the_tanker_motion() {
         let plant = ReceiverPlant::new(ReceiverParams::load_default().unwrap());
@@ -286,7 +353,7 @@ mod tests {
                 .at(0.0);
             let w1 = disturbance(&m1);
             let g1 = Vector3::new(w1[9], w1[10], w1[11]);
-            let (du, dx) = ff.shift(200.0, r0, &w1);
+            let (du, dx) = ff.shift(200.0, r0, &w1, &WindChange::zeros());
             let f = |x: &SVector<f64, N_RIGID>, u: &SVector<f64, N_CONTROLS>| {
                 let d = plant.design_derivative_in_gravity(x, u, &m1, &g1);
                 // Scaled as the trim's residual: xi_dot / V, V_dot / g, rates, accelerations.
@@ -301,6 +368,30 @@ mod tests {
             assert!(
                 with < 0.05 * without,
                 "{case:?}: |f| {with:.3e} with the shift, {without:.3e} without"
+            );
+            // The wake channel: a steady wind change of the turn's size (1 m/s more
+            // downwash, 0.2 m/s more headwind, Q_w 0.02 rad/s more) at the same trim.
+            let dwind = WindChange::new(-0.2, 0.0, 1.0, 0.0, -0.02, 0.0);
+            let m0 = t0.condition.tanker.at(0.0);
+            let wind = WindInput {
+                wind_br_mps: Vector3::new(dwind[0], dwind[1], dwind[2]),
+                wind_dot_br_mps2: Vector3::zeros(),
+                omega_wind_br_radps: Vector3::new(dwind[3], dwind[4], dwind[5]),
+            };
+            let w0 = disturbance(&m0);
+            let (du, dx) = ff.shift(200.0, r0, &w0, &dwind);
+            let f = |x: &SVector<f64, N_RIGID>, u: &SVector<f64, N_CONTROLS>| {
+                let mut s = plant.design_derivative_in_wind(x, u, &m0, &wind);
+                s.fixed_rows_mut::<3>(0).scale_mut(1.0 / 200.0);
+                s[3] /= refuel_models::G0;
+                s[crate::plant::I_THRUST] = 0.0;
+                s.norm()
+            };
+            let without = f(&t0.x, &t0.u);
+            let with = f(&(t0.x + dx), &(t0.u + du));
+            assert!(
+                with < 0.05 * without,
+                "{case:?}: wind: |f| {with:.3e} with the shift, {without:.3e} without"
             );
         }
     }

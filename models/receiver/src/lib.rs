@@ -8,6 +8,7 @@
 //! - [`trim`]: trim behind a straight or steadily turning tanker, and linearisation.
 //! - [`design`]: LQR + integral design in the three allocation cases, design report.
 //! - [`feedforward`]: the tanker-motion feedforward (static disturbance decoupling, issue 13).
+//! - [`wake_channel`]: the feedforward's prediction of the wake's change with the tanker's motion.
 //! - [`controller`]: the gain-scheduled controller with plain-data state.
 //! - [`mod@reference`]: the C2 approach / stationkeeping / fly-away reference in B_T.
 //! - [`sim`]: closed-loop simulation against a given tanker motion.
@@ -28,3 +29,4 @@ pub mod plant;
 pub mod reference;
 pub mod sim;
 pub mod trim;
+pub mod wake_channel;

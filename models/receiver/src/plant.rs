@@ -227,7 +227,7 @@ impl ReceiverPlant {
         u: &Controls,
         tanker: &TankerMotion,
     ) -> SVector<f64, N_RIGID> {
-        self.design_derivative_in(x, u, tanker, None)
+        self.design_derivative_in(x, u, tanker, None, &WindInput::default())
     }
 
     /// [`Self::design_derivative`] with gravity in B_T given directly, `gravity_bt_mps2`
@@ -241,7 +241,20 @@ impl ReceiverPlant {
         tanker: &TankerMotion,
         gravity_bt_mps2: &Vector3<f64>,
     ) -> SVector<f64, N_RIGID> {
-        self.design_derivative_in(x, u, tanker, Some(gravity_bt_mps2))
+        self.design_derivative_in(x, u, tanker, Some(gravity_bt_mps2), &WindInput::default())
+    }
+
+    /// [`Self::design_derivative`] in the wind `wind` (the feedforward's wake channel
+    /// linearises in it, `crate::feedforward`).
+    #[must_use]
+    pub fn design_derivative_in_wind(
+        &self,
+        x: &SVector<f64, N_RIGID>,
+        u: &Controls,
+        tanker: &TankerMotion,
+        wind: &WindInput,
+    ) -> SVector<f64, N_RIGID> {
+        self.design_derivative_in(x, u, tanker, None, wind)
     }
 
     fn design_derivative_in(
@@ -250,6 +263,7 @@ impl ReceiverPlant {
         u: &Controls,
         tanker: &TankerMotion,
         gravity_bt_mps2: Option<&Vector3<f64>>,
+        wind: &WindInput,
     ) -> SVector<f64, N_RIGID> {
         let mut full = StateVector::zeros();
         full.fixed_rows_mut::<N_RIGID>(0).copy_from(x);
@@ -258,7 +272,7 @@ impl ReceiverPlant {
             &full,
             &defl,
             tanker,
-            &WindInput::default(),
+            wind,
             &self.nominal_mass(),
             gravity_bt_mps2,
         );

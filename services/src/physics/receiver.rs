@@ -28,6 +28,7 @@ use refuel_receiver::plant::{ReceiverPlant, StateVector, WindInput};
 use refuel_receiver::reference::ReferenceParams;
 use refuel_receiver::sim::state_at_trim;
 use refuel_receiver::trim::{trim, TrimCondition};
+use refuel_receiver::wake_channel::WakeChannel;
 use refuel_schema::physics::{ReceiverControl, ReceiverState, Reference, TankerState, Wake};
 use refuel_tanker::params::TankerParams;
 use serde::Deserialize;
@@ -383,6 +384,8 @@ pub struct ReceiverControlService {
     /// Restored from a controller of another allocation case: the command it last applied
     /// (the first step initialises the integrals bumplessly, see `bumpless.rs`).
     bumpless_from: Option<BumplessFrom>,
+    /// With the feedforward: its design and the wake's change it predicts.
+    feedforward: Option<(Arc<TankerFeedforward>, WakeChannel)>,
 }
 
 impl Participant for ReceiverControlService {
@@ -408,6 +411,7 @@ impl Participant for ReceiverControlService {
                 ScheduleSignal::TankerCommand,
             ),
         };
+        let feedforward = ff.clone().map(|f| (f, WakeChannel::new(&plant)));
         Ok(Self {
             controller: ReceiverController::new(
                 design.law_with(p.schedule.unwrap_or_default()),
@@ -420,6 +424,7 @@ impl Participant for ReceiverControlService {
             tau_s,
             dt_s: ctx.dt_s,
             bumpless_from: None,
+            feedforward,
         })
     }
 
@@ -440,8 +445,18 @@ impl Participant for ReceiverControlService {
                 ScheduleSignal::TankerCommand => r.tanker_yaw_rate_cmd_radps,
             },
         };
-        if self.controller.has_feedforward() {
-            self.controller.observe_tanker(measured_tanker(s));
+        if let Some((ff, wake)) = &mut self.feedforward {
+            let observed = measured_tanker(s).map(|w| {
+                let straight = ff.trim_disturbance(sched.tanker_speed_mps, 0.0);
+                let d_wind = wake.change(
+                    &w,
+                    &straight,
+                    &Vector3::from(r.xi_ref_bt_m),
+                    &Vector3::from(s.euler_br_bt_rad),
+                );
+                (w, d_wind)
+            });
+            self.controller.observe_tanker(observed);
         }
         if let Some(u_last) = self
             .bumpless_from
