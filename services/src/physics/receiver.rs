@@ -325,7 +325,8 @@ pub struct ReceiverControlParams {
     /// 1/(10s+1)) or `"tanker-command"` (the tanker's commanded yaw rate).
     pub schedule_signal: Option<ScheduleSignal>,
     /// `"none"` (default, the paper's) or `"tanker-motion"`: the static decoupling of the
-    /// tanker's measured motion (`refuel_receiver::feedforward`, issue 13); with it,
+    /// tanker's measured motion and of the wake's change it predicts
+    /// (`refuel_receiver::feedforward`, `refuel_receiver::wake_channel`, issue 13); with it,
     /// `schedule_signal` defaults to `"tanker-command"`.
     pub feedforward: Option<Feedforward>,
 }
