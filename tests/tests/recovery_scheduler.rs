@@ -381,6 +381,55 @@ fn a_scheduler_killed_after_the_record_is_finished_leaves_a_complete_run() {
     );
 }
 
+/// The scheduler SIGKILLed after the last step, while the recorder is held (stopped) at its
+/// stop tick: the replacement finds every step done and runs the stop (the held recorder is
+/// ended and its replacement finishes the record), and the record is the undisturbed one's
+/// (was: the replacement refused, "the stop in flight"; found by refuel chaos).
+#[test]
+fn a_scheduler_killed_after_the_last_step_is_replaced_by_one_that_runs_the_stop() {
+    let dir = scratch("scheduler-in-stop");
+    let path = write_scenario(&dir, "s", &scenario("block", "restart"));
+    let base = baseline(&dir, &path);
+    let live = LiveRun::start_faulted(
+        &path,
+        &dir.join("run"),
+        T_END_S,
+        &[],
+        Some("hang-at-stop:recorder"),
+    );
+    let end = Instant::now() + Duration::from_secs(30);
+    while !live.out.join("manifest.json").exists() {
+        assert!(Instant::now() < end, "the run did not start");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let recorder = live.pid("recorder");
+    while !lockstep::process::pid_stopped(recorder) {
+        assert!(
+            Instant::now() < end,
+            "the recorder did not stop at its stop tick"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let victim = u64::from(live.pid("scheduler"));
+    signal(victim, libc::SIGKILL);
+    let out = live.out.clone();
+    let o = live.finish();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let ev = scheduler_restarts(&out);
+    assert_eq!(ev.len(), 1, "one scheduler restart expected: {ev:?}");
+    assert_eq!(
+        (ev[0].old_pid, ev[0].step),
+        (victim, N_STEPS),
+        "{:?}",
+        ev[0]
+    );
+    assert!(
+        read_record(&out) == read_record(&base),
+        "the record differs from the undisturbed run's"
+    );
+}
+
 /// A scheduler stopped (SIGSTOP) for longer than the launcher's hang bound (stage + connect
 /// deadlines + 5 s: 8 s here) is ended and replaced, and the record is the undisturbed one's.
 #[test]

@@ -18,8 +18,8 @@
 //! recorder, whoever released it. A predecessor that died before it released step 0
 //! (hello and init in flight: which roles initialised is known nowhere, nothing is recorded)
 //! is not taken over: the replacement exits with [`crate::start_over::START_OVER_EXIT`] and the
-//! launcher begins the whole start again (see `crate::start_over`). Not resumed (the run
-//! stops, naming why): a predecessor that died after the last step (the stop in flight). A shadow the lane names
+//! launcher begins the whole start again (see `crate::start_over`). One that died after the
+//! last step is replaced by one that runs the stop. A shadow the lane names
 //! runs on once it answers (one that does not is gone: the lane is bound without it).
 
 use super::dead_watch::pid_alive;
@@ -59,7 +59,6 @@ impl Scheduler {
     /// the first step not completed, from which the run goes on.
     pub(super) fn take_over(&mut self, t: &Takeover) -> Result<u64, Fault> {
         remove_dead_schedulers(&self.config);
-        let refuse = |why: String| Err(Fault::new(SCHEDULER, 0, FaultKind::Reported(why)));
         let (released, _) = self.flow.released();
         if released == 0 {
             // Which roles initialised is known nowhere, and nothing is recorded yet: the
@@ -84,12 +83,9 @@ impl Scheduler {
         self.settle_in_flight(released, &replaced);
         let k = self.flow.completed_steps();
         tracing::info!(k, "take-over: the steps in flight settled");
-        if k >= self.n_steps {
-            return refuse(format!(
-                "the scheduler (pid {}) died after the last step (the stop in flight)",
-                t.old_pid
-            ));
-        }
+        // Every step done: the run goes on into its stop (a process that finished its own
+        // stop and ended would not have answered: then the recorder has finished the record,
+        // which the launcher sees).
         let event = RoleEvent {
             kind: EventKind::Restart,
             role: SCHEDULER.into(),
