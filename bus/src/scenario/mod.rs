@@ -633,6 +633,7 @@ impl Scenario {
                     crate::wait::auto::usable_cpus(),
                     processes,
                     overrides.paced,
+                    crate::wait::auto::other_runnable(),
                 );
                 (a.strategy, a.reason)
             }

@@ -1,19 +1,25 @@
 //! The default wait strategy (`wait = "auto"`, or no `wait` at all): the fastest strategy
 //! that is safe on the machine the run starts on, chosen from the CPUs this process may use,
-//! the number of processes of the run and whether the run is paced.
+//! the number of processes of the run, whether the run is paced and what else the machine
+//! runs at that moment.
 //!
 //! * A core per process, unpaced: `spin`. A hand-off is a cache line moving between cores,
 //!   nobody waits for a core.
-//! * More processes than cores, unpaced: `hybrid`, a spin of at most `hybrid_spin_us` (50 us)
-//!   then a sleep on the futex word. A hand-off that lands within the spin costs no wake-up;
-//!   a longer wait gives the core away, so the spin holds a core another process needs for
-//!   50 us at most. On 2 vCPUs and 8 processes (`bench/results/e2e.md`, the paper's 45 000
-//!   steps) unbounded spinning is fastest on an idle machine and slowest under a parallel
-//!   build, a futex sleep the reverse, and across cores its wake-up varies 2x from run to
-//!   run; hybrid is close to the best in both.
+//! * More processes than cores, unpaced, nothing else runnable: `spin`, every poll yielding
+//!   the core, so the process with the work gets it at once. On 2 vCPUs and 8 processes
+//!   (`bench/results/e2e.md`, the paper's 45 000 steps) it is the fastest strategy by far
+//!   on an idle machine (`scripts/bench-e2e.sh`: spin within 1.4x of in-process, hybrid 1.8x).
+//! * More processes than cores, unpaced, other work runnable (a build, another run):
+//!   `hybrid`, a spin of at most `hybrid_spin_us` (50 us) then a sleep on the futex word. A
+//!   hand-off that lands within the spin costs no wake-up; a longer wait gives the core away,
+//!   so the spin holds a core another process needs for 50 us at most: spinning processes
+//!   would share the cores with that work and slow it and the run down.
 //! * Paced: `futex`. The processes wait most of their wall time between steps.
 //!
-//! The choice never changes a record: records are bit-identical across strategies.
+//! What else runs is the kernel's count of runnable tasks (`/proc/loadavg`, fourth field),
+//! sampled a few times at start, less the launcher itself: an instant view, unlike the load
+//! averages, which still count a build that ended a minute ago. The choice never changes a
+//! record: records are bit-identical across strategies.
 
 use super::WaitStrategy;
 
@@ -55,24 +61,62 @@ pub struct AutoWait {
     pub reason: String,
 }
 
-/// Chooses the wait of a run of `processes` processes on `cpus` CPUs.
+/// Chooses the wait of a run of `processes` processes on `cpus` CPUs, with `others` tasks of
+/// other work runnable at start (None: unknown).
 #[must_use]
-pub fn choose(cpus: usize, processes: usize, paced: bool) -> AutoWait {
+pub fn choose(cpus: usize, processes: usize, paced: bool, others: Option<usize>) -> AutoWait {
     let facts = format!("{processes} processes on {cpus} CPUs");
     let (strategy, rule) = if paced {
-        (WaitStrategy::Futex, "paced: sleep between steps")
+        (WaitStrategy::Futex, "paced: sleep between steps".to_string())
     } else if cpus >= processes {
-        (WaitStrategy::Spin, "a core per process: spin")
+        (WaitStrategy::Spin, "a core per process: spin".to_string())
+    } else if others == Some(0) {
+        (
+            WaitStrategy::Spin,
+            "more processes than cores, nothing else runnable: spin, each poll yielding the core"
+                .to_string(),
+        )
     } else {
+        let what = others.map_or_else(
+            || "other work unknown".to_string(),
+            |n| format!("{n} other tasks runnable"),
+        );
         (
             WaitStrategy::Hybrid,
-            "more processes than cores: spin 50 us at most, then sleep",
+            format!("more processes than cores, {what}: spin 50 us at most, then sleep"),
         )
     };
     AutoWait {
         strategy,
         reason: format!("auto: {facts}, {rule} -> {strategy}"),
     }
+}
+
+/// Tasks of other work runnable now: the fewest of a few samples of the kernel's count of
+/// runnable tasks (`/proc/loadavg`), less this process; None if it cannot be read.
+#[must_use]
+pub fn other_runnable() -> Option<usize> {
+    const SAMPLES: usize = 5;
+    let mut fewest: Option<usize> = None;
+    for i in 0..SAMPLES {
+        if i > 0 {
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        let running = runnable_in(&std::fs::read_to_string("/proc/loadavg").ok()?)?;
+        fewest = Some(fewest.map_or(running, |f| f.min(running)));
+    }
+    fewest.map(|n| n.saturating_sub(1))
+}
+
+/// The runnable tasks in the text of `/proc/loadavg` (`0.52 0.58 0.59 3/467 12345`: 3).
+fn runnable_in(loadavg: &str) -> Option<usize> {
+    loadavg
+        .split_whitespace()
+        .nth(3)?
+        .split('/')
+        .next()?
+        .parse()
+        .ok()
 }
 
 /// The CPUs this process may run on (its affinity mask and cgroup quota), at least 1.
@@ -88,7 +132,7 @@ mod tests {
     #[test]
     fn paced_runs_sleep_whatever_the_cores() {
         for cpus in [1, 2, 8, 64] {
-            let a = choose(cpus, 8, true);
+            let a = choose(cpus, 8, true, Some(0));
             assert_eq!(a.strategy, WaitStrategy::Futex, "{cpus} CPUs");
             assert_eq!(
                 a.reason,
@@ -98,17 +142,34 @@ mod tests {
     }
 
     #[test]
-    fn unpaced_runs_spin_only_with_a_core_each_and_say_why() {
+    fn unpaced_runs_spin_with_a_core_each_or_an_idle_machine_and_say_why() {
         assert_eq!(
-            choose(8, 8, false).reason,
+            choose(8, 8, false, Some(3)).reason,
             "auto: 8 processes on 8 CPUs, a core per process: spin -> spin"
         );
-        let a = choose(2, 8, false);
-        assert_eq!(a.strategy, WaitStrategy::Hybrid);
+        let idle = choose(2, 8, false, Some(0));
+        assert_eq!(idle.strategy, WaitStrategy::Spin);
         assert_eq!(
-            a.reason,
-            "auto: 8 processes on 2 CPUs, more processes than cores: spin 50 us at most, then sleep -> hybrid"
+            idle.reason,
+            "auto: 8 processes on 2 CPUs, more processes than cores, nothing else runnable: spin, each poll yielding the core -> spin"
         );
+        let busy = choose(2, 8, false, Some(2));
+        assert_eq!(busy.strategy, WaitStrategy::Hybrid);
+        assert_eq!(
+            busy.reason,
+            "auto: 8 processes on 2 CPUs, more processes than cores, 2 other tasks runnable: spin 50 us at most, then sleep -> hybrid"
+        );
+        let unknown = choose(2, 8, false, None);
+        assert_eq!(unknown.strategy, WaitStrategy::Hybrid);
+        assert!(unknown.reason.contains("other work unknown"), "{}", unknown.reason);
+    }
+
+    #[test]
+    fn the_runnable_count_is_the_fourth_field_of_loadavg() {
+        assert_eq!(runnable_in("0.52 0.58 0.59 3/467 12345\n"), Some(3));
+        assert_eq!(runnable_in("0.52 0.58 0.59\n"), None);
+        assert_eq!(runnable_in("0.52 0.58 0.59 x/467 1\n"), None);
+        assert!(other_runnable().is_some(), "/proc/loadavg is readable on Linux");
     }
 
     #[test]
