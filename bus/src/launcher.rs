@@ -223,6 +223,7 @@ impl Manifest<'_> {
             "wait": scenario.run.wait.as_str(),
             "wait_origin": scenario.run.wait_origin,
             "pinning": scenario.run.pinning,
+            "auto_pinning": scenario.run.auto_pinning,
             "mode": self.mode,
             "iceoryx2": { "prefix": isolation.prefix, "root_path": isolation.root.display().to_string() },
             "pids": pids,
@@ -436,6 +437,7 @@ fn run_processes(
         common,
         workdir,
         first_start: true,
+        cpus: scenario.run.auto_pinning.clone(),
     };
     install_interrupt_handlers();
     let manifest = Manifest {

@@ -24,6 +24,9 @@ pub(crate) struct Spawner {
     /// The processes of the run's first start inherit an injected fault
     /// ([`FAULT_ENV`]); those of a start begun again, like every replacement, do not.
     pub(crate) first_start: bool,
+    /// CPU of each process the default wait spreads (the scenario's `auto_pinning`): each is
+    /// pinned by pid as it is spawned, replacements too.
+    pub(crate) cpus: std::collections::BTreeMap<String, usize>,
 }
 
 /// A role's process to start.
@@ -63,7 +66,7 @@ impl Spawner {
                 if joining {
                     cmd.env_remove(FAULT_ENV);
                 }
-                cmd.spawn()
+                self.pinned(p.role, cmd.spawn())
             }
             Some(exec) => {
                 let json: Vec<String> = args
@@ -80,9 +83,21 @@ impl Spawner {
                 if joining {
                     cmd.env_remove(FAULT_ENV);
                 }
-                cmd.spawn()
+                self.pinned(p.role, cmd.spawn())
             }
         }
+    }
+
+    /// `spawned`, pinned to the CPU [`Spawner::cpus`] gives `role` (a failed pin is said on
+    /// stderr: the process runs unpinned).
+    fn pinned(&self, role: &str, spawned: std::io::Result<Child>) -> std::io::Result<Child> {
+        let (Ok(child), Some(cpu)) = (&spawned, self.cpus.get(role)) else {
+            return spawned;
+        };
+        if let Err(e) = crate::pin::pin_pid_to_cpu(child.id(), *cpu) {
+            eprintln!("{role} (pid {}): {e}; it runs unpinned", child.id());
+        }
+        spawned
     }
 
     /// Starts the scheduler (`extra`: `--takeover-epoch E ...` for a replacement).
@@ -104,7 +119,7 @@ impl Spawner {
         if let Some(pace) = pace {
             cmd.arg("--pace").arg(pace.to_string());
         }
-        cmd.spawn()
+        self.pinned(SCHEDULER, cmd.spawn())
     }
 }
 

@@ -171,6 +171,10 @@ pub struct RunSettings {
     pub on_crash: OnCrash,
     /// CPU per role.
     pub pinning: BTreeMap<String, usize>,
+    /// The CPU of each process the default wait chose to spread (the launcher pins them by
+    /// pid; empty unless `wait` is `auto`, the run spins on an idle machine and `pinning` is
+    /// empty).
+    pub auto_pinning: BTreeMap<String, usize>,
 }
 
 /// One role after validation.
@@ -624,6 +628,7 @@ impl Scenario {
                 ));
             }
         }
+        let mut auto_pinning = BTreeMap::new();
         let (wait, wait_origin) = match (overrides.wait, file.run.wait) {
             (Some(w), _) => (w, "--wait".to_string()),
             (None, Some(WaitChoice::Fixed(w))) => (w, format!("{} [run] wait", path.display())),
@@ -635,6 +640,15 @@ impl Scenario {
                     overrides.paced,
                     crate::wait::auto::other_runnable(),
                 );
+                if a.spread && file.run.pinning.is_empty() {
+                    let mut order = vec![crate::registry::SCHEDULER];
+                    order.extend(stages.iter().flatten().map(String::as_str));
+                    order.push(crate::registry::RECORDER);
+                    auto_pinning = crate::wait::auto::alternate_cpus(
+                        &order,
+                        &crate::wait::auto::allowed_cpus(),
+                    );
+                }
                 (a.strategy, a.reason)
             }
         };
@@ -666,6 +680,7 @@ impl Scenario {
                     .iter()
                     .map(|(role, cpu)| (role.clone(), *cpu.get_ref()))
                     .collect(),
+                auto_pinning,
             },
             stages,
             roles,

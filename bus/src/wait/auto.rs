@@ -59,6 +59,39 @@ pub struct AutoWait {
     pub strategy: WaitStrategy,
     /// One line for the manifest and the console: the facts and the rule applied.
     pub reason: String,
+    /// Spread the processes over the CPUs ([`alternate_cpus`]): spinning on an idle machine
+    /// with more processes than cores, where it shortens a step (a process that hands a
+    /// step on finds the next one on the other core, not behind it in its own queue).
+    pub spread: bool,
+}
+
+/// The CPU of each process when they are spread: in the order given (the scheduler, the
+/// schedule's roles stage by stage, the recorder), each on the next of `cpus`, round robin.
+#[must_use]
+pub fn alternate_cpus(
+    processes: &[&str],
+    cpus: &[usize],
+) -> std::collections::BTreeMap<String, usize> {
+    processes
+        .iter()
+        .zip(cpus.iter().cycle())
+        .map(|(p, c)| ((*p).to_string(), *c))
+        .collect()
+}
+
+/// The CPUs this process may run on (its affinity mask), in order.
+#[must_use]
+pub fn allowed_cpus() -> Vec<usize> {
+    // SAFETY: a zeroed cpu_set_t is valid; sched_getaffinity writes it; CPU_ISSET reads it.
+    unsafe {
+        let mut set: libc::cpu_set_t = core::mem::zeroed();
+        if libc::sched_getaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), &mut set) != 0 {
+            return (0..usable_cpus()).collect();
+        }
+        (0..libc::CPU_SETSIZE as usize)
+            .filter(|&c| libc::CPU_ISSET(c, &set))
+            .collect()
+    }
 }
 
 /// Chooses the wait of a run of `processes` processes on `cpus` CPUs, with `others` tasks of
@@ -67,13 +100,16 @@ pub struct AutoWait {
 pub fn choose(cpus: usize, processes: usize, paced: bool, others: Option<usize>) -> AutoWait {
     let facts = format!("{processes} processes on {cpus} CPUs");
     let (strategy, rule) = if paced {
-        (WaitStrategy::Futex, "paced: sleep between steps".to_string())
+        (
+            WaitStrategy::Futex,
+            "paced: sleep between steps".to_string(),
+        )
     } else if cpus >= processes {
         (WaitStrategy::Spin, "a core per process: spin".to_string())
     } else if others == Some(0) {
         (
             WaitStrategy::Spin,
-            "more processes than cores, nothing else runnable: spin, each poll yielding the core"
+            "more processes than cores, nothing else runnable: spin, each poll yielding the core, the processes spread over the CPUs"
                 .to_string(),
         )
     } else {
@@ -89,6 +125,7 @@ pub fn choose(cpus: usize, processes: usize, paced: bool, others: Option<usize>)
     AutoWait {
         strategy,
         reason: format!("auto: {facts}, {rule} -> {strategy}"),
+        spread: !paced && cpus < processes && others == Some(0),
     }
 }
 
@@ -151,17 +188,24 @@ mod tests {
         assert_eq!(idle.strategy, WaitStrategy::Spin);
         assert_eq!(
             idle.reason,
-            "auto: 8 processes on 2 CPUs, more processes than cores, nothing else runnable: spin, each poll yielding the core -> spin"
+            "auto: 8 processes on 2 CPUs, more processes than cores, nothing else runnable: spin, each poll yielding the core, the processes spread over the CPUs -> spin"
         );
+        assert!(idle.spread);
+        assert!(!choose(8, 8, false, Some(0)).spread && !choose(2, 8, true, Some(0)).spread);
         let busy = choose(2, 8, false, Some(2));
         assert_eq!(busy.strategy, WaitStrategy::Hybrid);
+        assert!(!busy.spread);
         assert_eq!(
             busy.reason,
             "auto: 8 processes on 2 CPUs, more processes than cores, 2 other tasks runnable: spin 50 us at most, then sleep -> hybrid"
         );
         let unknown = choose(2, 8, false, None);
         assert_eq!(unknown.strategy, WaitStrategy::Hybrid);
-        assert!(unknown.reason.contains("other work unknown"), "{}", unknown.reason);
+        assert!(
+            unknown.reason.contains("other work unknown"),
+            "{}",
+            unknown.reason
+        );
     }
 
     #[test]
@@ -169,7 +213,30 @@ mod tests {
         assert_eq!(runnable_in("0.52 0.58 0.59 3/467 12345\n"), Some(3));
         assert_eq!(runnable_in("0.52 0.58 0.59\n"), None);
         assert_eq!(runnable_in("0.52 0.58 0.59 x/467 1\n"), None);
-        assert!(other_runnable().is_some(), "/proc/loadavg is readable on Linux");
+        assert!(
+            other_runnable().is_some(),
+            "/proc/loadavg is readable on Linux"
+        );
+    }
+
+    #[test]
+    fn spread_processes_take_the_cpus_in_turn() {
+        let m = alternate_cpus(&["scheduler", "a", "b", "c", "recorder"], &[2, 5]);
+        let got: Vec<(&str, usize)> = ["scheduler", "a", "b", "c", "recorder"]
+            .iter()
+            .map(|r| (*r, m[*r]))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("scheduler", 2),
+                ("a", 5),
+                ("b", 2),
+                ("c", 5),
+                ("recorder", 2)
+            ]
+        );
+        assert!(!allowed_cpus().is_empty());
     }
 
     #[test]
