@@ -183,3 +183,87 @@ fn feedforward_switched_on_and_off_mid_turn_by_a_live_swap_is_bumpless() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The feedforward's wake file (`feedforward_wake`): the project's data/wake.toml given by
+/// path gives the default's samples byte for byte, a changed copy other commands (the key is
+/// read), and a file that is not there stops the run naming the key and the file.
+#[test]
+fn the_feedforward_wake_file_is_the_one_named_and_a_missing_one_is_named() {
+    let dir = scratch("ff-wake");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let text = std::fs::read_to_string(root.join("scenarios/paper-t1-a1.toml")).unwrap();
+    let with = |extra: &str| {
+        text.replace(
+            "params = { allocation = 1 }",
+            &format!("params = {{ allocation = 1, feedforward = \"tanker-motion\"{extra} }}"),
+        )
+    };
+    let wake = root.join("data/wake.toml").canonicalize().unwrap();
+    let run = |name: &str, scenario: String| {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, scenario).unwrap();
+        Command::new(EXE)
+            .args([
+                "run",
+                "--in-process",
+                "--no-figures",
+                "--t-end",
+                "20",
+                "--scenario",
+            ])
+            .arg(&path)
+            .arg("--out")
+            .arg(dir.join(name))
+            .output()
+            .unwrap()
+    };
+    // Every topic's samples (the CSV export; run.mcap also holds the scenario's text).
+    let record = |name: &str| -> Vec<(std::ffi::OsString, Vec<u8>)> {
+        let mut files: Vec<_> = std::fs::read_dir(dir.join(name).join("record"))
+            .unwrap()
+            .flatten()
+            .filter(|e| e.path().extension().is_some_and(|x| x == "csv"))
+            .map(|e| (e.file_name(), std::fs::read(e.path()).unwrap()))
+            .collect();
+        files.sort();
+        assert!(files.len() >= 6, "{} topics", files.len());
+        files
+    };
+    let o = run("default", with(""));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run(
+        "named",
+        with(&format!(", feedforward_wake = \"{}\"", wake.display())),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(record("default") == record("named"), "the records differ");
+    let changed = dir.join("wider-cores.toml");
+    let wake_text = std::fs::read_to_string(&wake).unwrap();
+    let wider = wake_text.replacen(
+        "core_radius_over_span = 0.03",
+        "core_radius_over_span = 0.05",
+        1,
+    );
+    assert_ne!(wider, wake_text);
+    std::fs::write(&changed, wider).unwrap();
+    let o = run(
+        "changed",
+        with(&format!(", feedforward_wake = \"{}\"", changed.display())),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        record("default") != record("changed"),
+        "the changed wake file was not read"
+    );
+    let o = run(
+        "missing",
+        with(", feedforward_wake = \"no-such-wake.toml\""),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("`feedforward_wake`") && err.contains("no-such-wake.toml"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -38,7 +38,13 @@ impl WakeChannel {
     /// With the project's wake data at full strength, the design tanker mass and altitude.
     #[must_use]
     pub fn new(plant: &ReceiverPlant) -> Self {
-        let mut params = WakeParams::project_default();
+        Self::with_wake(plant, WakeParams::project_default())
+    }
+
+    /// As [`WakeChannel::new`] with the wake data `params` (its switch-on ignored: the
+    /// prediction is of the wake at full strength).
+    #[must_use]
+    pub fn with_wake(plant: &ReceiverPlant, mut params: WakeParams) -> Self {
         params.switch.on_time_s = 0.0;
         params.switch.ramp_duration_s = 0.0;
         let d = &plant.params.design;

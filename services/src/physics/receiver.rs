@@ -31,6 +31,7 @@ use refuel_receiver::trim::{trim, TrimCondition};
 use refuel_receiver::wake_channel::WakeChannel;
 use refuel_schema::physics::{ReceiverControl, ReceiverState, Reference, TankerState, Wake};
 use refuel_tanker::params::TankerParams;
+use refuel_wake::params::WakeParams;
 use serde::Deserialize;
 use std::sync::Arc;
 
@@ -329,6 +330,10 @@ pub struct ReceiverControlParams {
     /// (`refuel_receiver::feedforward`, `refuel_receiver::wake_channel`, issue 13); with it,
     /// `schedule_signal` defaults to `"tanker-command"`.
     pub feedforward: Option<Feedforward>,
+    /// Wake data file the feedforward predicts the wake's change with (relative to the
+    /// scenario; default: the project's data/wake.toml, the vortex's default): give the
+    /// vortex's `wake` file when it has one.
+    pub feedforward_wake: Option<String>,
 }
 
 /// The tanker's motion as the receiver state carries it (at t_{k-1}, the start of the step
@@ -412,7 +417,14 @@ impl Participant for ReceiverControlService {
                 ScheduleSignal::TankerCommand,
             ),
         };
-        let feedforward = ff.clone().map(|f| (f, WakeChannel::new(&plant)));
+        let wake = match &p.feedforward_wake {
+            Some(f) => WakeParams::from_file(&super::resolve(ctx, f))
+                .map_err(|e| build_error(ctx, format!("`feedforward_wake`: {e}")))?,
+            None => WakeParams::project_default(),
+        };
+        let feedforward = ff
+            .clone()
+            .map(|f| (f, WakeChannel::with_wake(&plant, wake)));
         Ok(Self {
             controller: ReceiverController::new(
                 design.law_with(p.schedule.unwrap_or_default()),
