@@ -489,7 +489,8 @@ fn run_processes(
         view.finish();
         let outcome = match outcome {
             Ok(Supervised::StartOver(why)) => {
-                crate::start_over::clear_start(out, isolation).with_context(|| {
+                let written = [FAULT_FILE, "progress", "shadow"];
+                crate::start_over::clear_start(out, isolation, &written).with_context(|| {
                     format!("clearing {} to begin the start again", out.display())
                 })?;
                 eprintln!(

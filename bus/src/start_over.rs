@@ -10,7 +10,6 @@
 //! it happened (`start-over`, from the dead scheduler's pid to the new one's).
 
 use crate::isolation::BusIsolation;
-use crate::launcher::FAULT_FILE;
 use crate::registry::SCHEDULER;
 use crate::scheduler::events::{unix_ns, EventKind, EventLog, RoleEvent, EVENT_LOG};
 use std::path::Path;
@@ -30,17 +29,22 @@ pub(crate) struct StartOver {
 }
 
 /// Clears what the abandoned start left (every one of its processes is reaped): the run's
-/// iceoryx2 files (claimed afresh), the record directory, the fault and the progress files.
-pub(crate) fn clear_start(out: &Path, isolation: &BusIsolation) -> std::io::Result<()> {
+/// iceoryx2 files (claimed afresh), the record directory (made again, empty) and `written`,
+/// the other files and directories of `out` a start writes (the fault, the progress).
+pub(crate) fn clear_start(
+    out: &Path,
+    isolation: &BusIsolation,
+    written: &[&str],
+) -> std::io::Result<()> {
     isolation.remove_files();
     isolation.claim()?;
     let record = out.join("record");
     remove_if_present(&record)?;
     std::fs::create_dir_all(&record)?;
-    for file in [FAULT_FILE, "progress"] {
-        remove_if_present(&out.join(file))?;
+    for name in written {
+        remove_if_present(&out.join(name))?;
     }
-    remove_if_present(&out.join("shadow"))
+    Ok(())
 }
 
 fn remove_if_present(path: &Path) -> std::io::Result<()> {
