@@ -7,8 +7,8 @@
 mod swap_support;
 
 use lockstep::scheduler::{read_events, EventKind, RoleEvent};
-use refuel_tests::harness::{manifest, read_record, run, scratch, stderr, write_scenario};
-use std::path::Path;
+use refuel_tests::harness::{manifest, read_record, run, scratch, stderr, write_scenario, Scratch};
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use swap_support::{run_with_fault, scenario, unix_ns, LiveRun, EXE};
 
@@ -232,6 +232,39 @@ fn a_scheduler_killed_while_a_shadow_runs_is_replaced_and_the_shadow_runs_on() {
     );
 }
 
+/// A run of the fixture scenario (policy `restart`) with `fault` injected, its undisturbed
+/// record and its scratch directory, once the process of `role` has stopped itself (the
+/// fault is a `hang-at-...` one): (scratch, baseline, run, the held pid).
+fn start_held(name: &str, fault: &str, role: &str) -> (Scratch, PathBuf, LiveRun, u32) {
+    let dir = scratch(name);
+    let path = write_scenario(&dir, "s", &scenario("block", "restart"));
+    let base = baseline(&dir, &path);
+    let live = LiveRun::start_faulted(&path, &dir.join("run"), T_END_S, &[], Some(fault));
+    let end = Instant::now() + Duration::from_secs(30);
+    while !live.out.join("manifest.json").exists() {
+        assert!(Instant::now() < end, "the run did not start");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let held = live.pid(role);
+    while !lockstep::process::pid_stopped(held) {
+        assert!(
+            Instant::now() < end,
+            "`{role}` did not stop itself ({fault})"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    (dir, base, live, held)
+}
+
+/// SIGKILLs the run's scheduler and waits for the run: (the scheduler's pid, the run's
+/// directory, the launcher's output).
+fn kill_scheduler_and_finish(live: LiveRun) -> (u64, PathBuf, std::process::Output) {
+    let victim = u64::from(live.pid("scheduler"));
+    signal(victim, libc::SIGKILL);
+    let out = live.out.clone();
+    (victim, out, live.finish())
+}
+
 /// Checks that the run in `out` began its start again once, from the scheduler `victim` to
 /// the final start's scheduler, and that its record is the undisturbed one's.
 fn assert_started_over(o: &std::process::Output, out: &Path, base: &Path, victim: u64) {
@@ -291,33 +324,12 @@ fn a_scheduler_dead_before_step_0_begins_the_start_again_and_the_record_is_byte_
 /// injected twice) and the record is the undisturbed one's.
 #[test]
 fn a_scheduler_killed_while_the_start_is_held_begins_it_again_and_the_record_is_byte_identical() {
-    let dir = scratch("scheduler-before-step-0");
-    let path = write_scenario(&dir, "s", &scenario("block", "restart"));
-    let base = baseline(&dir, &path);
-    let live = LiveRun::start_faulted(
-        &path,
-        &dir.join("run"),
-        T_END_S,
-        &[],
-        Some("hang-at-hello:controller"),
+    let (_dir, base, live, _) = start_held(
+        "scheduler-before-step-0",
+        "hang-at-hello:controller",
+        "controller",
     );
-    let end = Instant::now() + Duration::from_secs(20);
-    while !live.out.join("manifest.json").exists() {
-        assert!(Instant::now() < end, "the run did not start");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let held = live.pid("controller");
-    while !lockstep::process::pid_stopped(held) {
-        assert!(
-            Instant::now() < end,
-            "the controller did not stop at its hello"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let victim = u64::from(live.pid("scheduler"));
-    signal(victim, libc::SIGKILL);
-    let out = live.out.clone();
-    let o = live.finish();
+    let (victim, out, o) = kill_scheduler_and_finish(live);
     assert_started_over(&o, &out, &base, victim);
 }
 
@@ -327,29 +339,13 @@ fn a_scheduler_killed_while_the_start_is_held_begins_it_again_and_the_record_is_
 /// processes gone after their stop and the run failed; found by refuel chaos).
 #[test]
 fn a_scheduler_killed_after_the_record_is_finished_leaves_a_complete_run() {
-    let dir = scratch("scheduler-after-record");
-    let path = write_scenario(&dir, "s", &scenario("block", "restart"));
-    let base = baseline(&dir, &path);
-    let live = LiveRun::start_faulted(
-        &path,
-        &dir.join("run"),
-        T_END_S,
-        &[],
-        Some("hang-at-stop:controller"),
+    let (_dir, base, live, _) = start_held(
+        "scheduler-after-record",
+        "hang-at-stop:controller",
+        "controller",
     );
+    let recorder = live.pid("recorder");
     let end = Instant::now() + Duration::from_secs(30);
-    while !live.out.join("manifest.json").exists() {
-        assert!(Instant::now() < end, "the run did not start");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let (recorder, controller) = (live.pid("recorder"), live.pid("controller"));
-    while !lockstep::process::pid_stopped(controller) {
-        assert!(
-            Instant::now() < end,
-            "the controller did not stop at its stop tick"
-        );
-        std::thread::sleep(Duration::from_millis(2));
-    }
     while lockstep::scheduler::pid_alive(u64::from(recorder)) {
         assert!(
             Instant::now() < end,
@@ -357,10 +353,7 @@ fn a_scheduler_killed_after_the_record_is_finished_leaves_a_complete_run() {
         );
         std::thread::sleep(Duration::from_millis(2));
     }
-    let victim = u64::from(live.pid("scheduler"));
-    signal(victim, libc::SIGKILL);
-    let out = live.out.clone();
-    let o = live.finish();
+    let (victim, out, o) = kill_scheduler_and_finish(live);
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
     assert!(
@@ -387,33 +380,9 @@ fn a_scheduler_killed_after_the_record_is_finished_leaves_a_complete_run() {
 /// (was: the replacement refused, "the stop in flight"; found by refuel chaos).
 #[test]
 fn a_scheduler_killed_after_the_last_step_is_replaced_by_one_that_runs_the_stop() {
-    let dir = scratch("scheduler-in-stop");
-    let path = write_scenario(&dir, "s", &scenario("block", "restart"));
-    let base = baseline(&dir, &path);
-    let live = LiveRun::start_faulted(
-        &path,
-        &dir.join("run"),
-        T_END_S,
-        &[],
-        Some("hang-at-stop:recorder"),
-    );
-    let end = Instant::now() + Duration::from_secs(30);
-    while !live.out.join("manifest.json").exists() {
-        assert!(Instant::now() < end, "the run did not start");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let recorder = live.pid("recorder");
-    while !lockstep::process::pid_stopped(recorder) {
-        assert!(
-            Instant::now() < end,
-            "the recorder did not stop at its stop tick"
-        );
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    let victim = u64::from(live.pid("scheduler"));
-    signal(victim, libc::SIGKILL);
-    let out = live.out.clone();
-    let o = live.finish();
+    let (_dir, base, live, _) =
+        start_held("scheduler-in-stop", "hang-at-stop:recorder", "recorder");
+    let (victim, out, o) = kill_scheduler_and_finish(live);
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
     let ev = scheduler_restarts(&out);

@@ -327,6 +327,15 @@ mod tests {
     use crate::design::Allocation;
     use crate::params::ReceiverParams;
 
+    /// A state derivative's size, scaled as the trim's residual: xi_dot / V, V_dot / g,
+    /// rates, accelerations (the engine's lag left out).
+    fn residual(mut d: SVector<f64, N_RIGID>) -> f64 {
+        d.fixed_rows_mut::<3>(0).scale_mut(1.0 / 200.0);
+        d[3] /= refuel_models::G0;
+        d[crate::plant::I_THRUST] = 0.0;
+        d.norm()
+    }
+
     /// The decoupling is exact at every design point and case, keeps the tracked position
     /// where it is and leaves held inputs alone; and it cancels the steady effect of a
     /// change in the tanker's motion on the nonlinear model: at the 1.7 deg/s trim with the
@@ -355,13 +364,7 @@ mod tests {
             let g1 = Vector3::new(w1[9], w1[10], w1[11]);
             let (du, dx) = ff.shift(200.0, r0, &w1, &WindChange::zeros());
             let f = |x: &SVector<f64, N_RIGID>, u: &SVector<f64, N_CONTROLS>| {
-                let d = plant.design_derivative_in_gravity(x, u, &m1, &g1);
-                // Scaled as the trim's residual: xi_dot / V, V_dot / g, rates, accelerations.
-                let mut s = d;
-                s.fixed_rows_mut::<3>(0).scale_mut(1.0 / 200.0);
-                s[3] /= refuel_models::G0;
-                s[crate::plant::I_THRUST] = 0.0;
-                s.norm()
+                residual(plant.design_derivative_in_gravity(x, u, &m1, &g1))
             };
             let without = f(&t0.x, &t0.u);
             let with = f(&(t0.x + dx), &(t0.u + du));
@@ -381,11 +384,7 @@ mod tests {
             let w0 = disturbance(&m0);
             let (du, dx) = ff.shift(200.0, r0, &w0, &dwind);
             let f = |x: &SVector<f64, N_RIGID>, u: &SVector<f64, N_CONTROLS>| {
-                let mut s = plant.design_derivative_in_wind(x, u, &m0, &wind);
-                s.fixed_rows_mut::<3>(0).scale_mut(1.0 / 200.0);
-                s[3] /= refuel_models::G0;
-                s[crate::plant::I_THRUST] = 0.0;
-                s.norm()
+                residual(plant.design_derivative_in_wind(x, u, &m0, &wind))
             };
             let without = f(&t0.x, &t0.u);
             let with = f(&(t0.x + dx), &(t0.u + du));
