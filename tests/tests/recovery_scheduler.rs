@@ -60,7 +60,9 @@ fn kill_scheduler_and_compare(wait: &str, k: u64) {
     let dir = scratch(&format!("scheduler-kill-{k}"));
     let path = write_scenario(&dir, "s", &scenario(wait, "restart"));
     let base = baseline(&dir, &path);
-    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &["--pace", "20"]);
+    // Paced at 1000 steps/s: the late kill (300 steps before the end) lands in the steps
+    // even when the progress file (100 ms) is read late on a loaded machine.
+    let live = LiveRun::start_with(&path, &dir.join("run"), T_END_S, &["--pace", "10"]);
     live.wait_step(k);
     let victim = u64::from(live.pid("scheduler"));
     let killed_ns = unix_ns();
@@ -84,7 +86,8 @@ fn kill_scheduler_and_compare(wait: &str, k: u64) {
         (victim, 0, 1),
         "{e:?}"
     );
-    assert!((k..N_STEPS).contains(&e.step), "restart step {}", e.step);
+    // A kill after the last step is taken over too: its replacement runs the stop.
+    assert!((k..=N_STEPS).contains(&e.step), "restart step {}", e.step);
     assert_eq!(
         manifest(&out)["pids"]["scheduler@1"].as_u64(),
         Some(e.new_pid),
