@@ -8,7 +8,9 @@
 mod swap_support;
 
 use refuel_tests::harness::{read_record, run, scratch, stderr, write_scenario};
-use swap_support::{events, run_with_fault, scenario, unix_ns, LiveRun, EXE};
+use swap_support::{
+    events, fault_and_compare, run_with_fault, scenario, unix_ns, LiveRun, OneRestart, EXE,
+};
 
 const T_END_S: &str = "40";
 
@@ -102,29 +104,16 @@ fn without_the_restart_policy_a_crash_still_stops_the_run() {
 /// stopped, and the run completes with the record unchanged.
 #[test]
 fn a_participant_dying_in_the_stop_is_replaced_and_the_run_completes() {
-    let dir = scratch("recovery-in-stop");
-    let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
-    let base = dir.join("base");
-    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = dir.join("run");
-    let o = run_with_fault(&path, &out, T_END_S, "crash-at-stop:plant");
-    let err = stderr(&o);
-    assert!(o.status.success(), "{err}");
-    assert!(err.contains("was killed by signal 6"), "{err}");
-    let ev = events(&out);
-    assert_eq!(ev.len(), 1, "{ev:?}");
-    assert_eq!(
-        (
-            ev[0]["kind"].as_str(),
-            ev[0]["role"].as_str(),
-            ev[0]["step"].as_u64()
-        ),
-        (Some("restart"), Some("plant"), Some(4000))
-    );
-    assert!(
-        read_record(&out) == read_record(&base),
-        "the record differs"
+    fault_and_compare(
+        "recovery-in-stop",
+        &scenario("futex", "restart"),
+        T_END_S,
+        "crash-at-stop:plant",
+        &OneRestart {
+            said: "was killed by signal 6",
+            role: "plant",
+            step: 4000,
+        },
     );
 }
 
@@ -144,34 +133,18 @@ fn without_the_restart_policy_a_death_in_the_stop_still_stops_the_run() {
 /// `role` aborts when the hello tick comes, before it answers: its replacement's hello binds
 /// the role and the run completes with the record unchanged.
 fn crash_at_hello_and_compare(role: &str) {
-    let dir = scratch(&format!("recovery-at-hello-{role}"));
-    let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
-    let base = dir.join("base");
-    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = dir.join("run");
-    let o = run_with_fault(&path, &out, T_END_S, &format!("crash-at-hello:{role}"));
-    let err = stderr(&o);
-    assert!(o.status.success(), "{role}: {err}");
-    assert!(
-        err.contains("was killed by signal 6; restarting it"),
-        "{err}"
+    let event = fault_and_compare(
+        &format!("recovery-at-hello-{role}"),
+        &scenario("futex", "restart"),
+        T_END_S,
+        &format!("crash-at-hello:{role}"),
+        &OneRestart {
+            said: "was killed by signal 6; restarting it",
+            role,
+            step: 0,
+        },
     );
-    let ev = events(&out);
-    assert_eq!(ev.len(), 1, "{ev:?}");
-    assert_eq!(
-        (
-            ev[0]["kind"].as_str(),
-            ev[0]["role"].as_str(),
-            ev[0]["step"].as_u64()
-        ),
-        (Some("restart"), Some(role), Some(0))
-    );
-    assert_eq!(ev[0]["new_epoch"], 1);
-    assert!(
-        read_record(&out) == read_record(&base),
-        "{role}: the record differs"
-    );
+    assert_eq!(event["new_epoch"], 1);
 }
 
 #[test]
@@ -202,32 +175,15 @@ fn without_the_restart_policy_a_death_before_the_hello_still_stops_the_run() {
 /// hello tick instead, and the run completes with the record unchanged.
 #[test]
 fn a_replacement_started_before_the_scheduler_listens_still_connects() {
-    let dir = scratch("recovery-before-scheduler");
-    let path = write_scenario(&dir, "s", &scenario("futex", "restart"));
-    let base = dir.join("base");
-    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = dir.join("run");
-    let fault = "crash-at-start:recorder,late-start:scheduler";
-    let o = run_with_fault(&path, &out, T_END_S, fault);
-    let err = stderr(&o);
-    assert!(o.status.success(), "{err}");
-    assert!(
-        err.contains("was killed by signal 6; restarting it"),
-        "{err}"
-    );
-    let ev = events(&out);
-    assert_eq!(ev.len(), 1, "{ev:?}");
-    assert_eq!(
-        (
-            ev[0]["kind"].as_str(),
-            ev[0]["role"].as_str(),
-            ev[0]["step"].as_u64()
-        ),
-        (Some("restart"), Some("recorder"), Some(0))
-    );
-    assert!(
-        read_record(&out) == read_record(&base),
-        "the record differs"
+    fault_and_compare(
+        "recovery-before-scheduler",
+        &scenario("futex", "restart"),
+        T_END_S,
+        "crash-at-start:recorder,late-start:scheduler",
+        &OneRestart {
+            said: "was killed by signal 6; restarting it",
+            role: "recorder",
+            step: 0,
+        },
     );
 }

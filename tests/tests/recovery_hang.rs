@@ -7,7 +7,7 @@ mod swap_support;
 
 use refuel_tests::harness::{manifest, read_record, run, scratch, stderr, write_scenario};
 use std::time::{Duration, Instant};
-use swap_support::{events, run_with_fault, scenario, LiveRun, EXE};
+use swap_support::{events, fault_and_compare, scenario, LiveRun, OneRestart, EXE};
 
 const T_END_S: &str = "40";
 
@@ -214,32 +214,16 @@ fn a_crash_while_the_recorder_lags_loses_no_sample() {
 /// misses the stop's deadline, is ended and replaced, and the run completes unchanged.
 #[test]
 fn a_participant_hung_in_the_stop_is_ended_and_replaced() {
-    let dir = scratch("hang-in-stop");
-    let path = write_scenario(&dir, "s", &quick_deadlines(""));
-    let base = dir.join("base");
-    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = dir.join("run");
-    let o = run_with_fault(&path, &out, T_END_S, "hang-at-stop:controller");
-    let err = stderr(&o);
-    assert!(o.status.success(), "{err}");
-    assert!(
-        err.contains("missed the stage deadline of 1 s at step 4000: ending it"),
-        "{err}"
-    );
-    let ev = events(&out);
-    assert_eq!(ev.len(), 1, "{ev:?}");
-    assert_eq!(
-        (
-            ev[0]["kind"].as_str(),
-            ev[0]["role"].as_str(),
-            ev[0]["step"].as_u64()
-        ),
-        (Some("restart"), Some("controller"), Some(4000))
-    );
-    assert!(
-        read_record(&out) == read_record(&base),
-        "the record differs"
+    fault_and_compare(
+        "hang-in-stop",
+        &quick_deadlines(""),
+        T_END_S,
+        "hang-at-stop:controller",
+        &OneRestart {
+            said: "missed the stage deadline of 1 s at step 4000: ending it",
+            role: "controller",
+            step: 4000,
+        },
     );
 }
 
@@ -247,33 +231,16 @@ fn a_participant_hung_in_the_stop_is_ended_and_replaced() {
 /// the connect deadline, its replacement connects, and the run completes unchanged.
 #[test]
 fn a_participant_stopped_before_its_hello_is_ended_and_replaced() {
-    let dir = scratch("hang-at-hello");
-    let path = write_scenario(&dir, "s", &quick_deadlines(""));
-    let base = dir.join("base");
-    let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = dir.join("run");
-    let o = run_with_fault(&path, &out, T_END_S, "hang-at-hello:controller");
-    let err = stderr(&o);
-    assert!(o.status.success(), "{err}");
-    assert!(
-        err.contains(
-            "was stopped for longer than the connect deadline before the first step: ending it"
-        ),
-        "{err}"
-    );
-    let ev = events(&out);
-    assert_eq!(ev.len(), 1, "{ev:?}");
-    assert_eq!(
-        (
-            ev[0]["kind"].as_str(),
-            ev[0]["role"].as_str(),
-            ev[0]["step"].as_u64()
-        ),
-        (Some("restart"), Some("controller"), Some(0))
-    );
-    assert!(
-        read_record(&out) == read_record(&base),
-        "the record differs"
+    fault_and_compare(
+        "hang-at-hello",
+        &quick_deadlines(""),
+        T_END_S,
+        "hang-at-hello:controller",
+        &OneRestart {
+            said:
+                "was stopped for longer than the connect deadline before the first step: ending it",
+            role: "controller",
+            step: 0,
+        },
     );
 }

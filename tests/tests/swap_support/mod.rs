@@ -4,7 +4,9 @@
 #![allow(dead_code)]
 
 use lockstep::progress::Progress;
-use refuel_tests::harness::{fixture_scenario, manifest};
+use refuel_tests::harness::{
+    fixture_scenario, manifest, read_record, run, scratch, stderr, write_scenario,
+};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -142,4 +144,54 @@ pub fn run_with_fault(scenario: &Path, out: &Path, t_end_s: &str, fault: &str) -
         .env(lockstep::stepper::FAULT_ENV, fault)
         .output()
         .expect("spawn the fixture run")
+}
+
+/// What a run with an injected fault must show: its stderr says `said`, its event log holds
+/// exactly one restart, of `role` bound at step `step`, and its record is the undisturbed
+/// run's.
+pub struct OneRestart<'a> {
+    /// Text the launcher's or scheduler's stderr contains.
+    pub said: &'a str,
+    /// The role restarted.
+    pub role: &'a str,
+    /// The step its replacement was bound at.
+    pub step: u64,
+}
+
+/// Runs the scenario `text` for `t_end_s` in-process (the undisturbed record), then
+/// multi-process with `fault` (`lockstep::stepper::FAULT_ENV`), and checks `expect`. Returns
+/// the faulted run's one event, for further checks.
+pub fn fault_and_compare(
+    name: &str,
+    text: &str,
+    t_end_s: &str,
+    fault: &str,
+    expect: &OneRestart<'_>,
+) -> serde_json::Value {
+    let dir = scratch(name);
+    let path = write_scenario(&dir, "s", text);
+    let base = dir.join("base");
+    let o = run(EXE, &path, &base, &["--in-process", "--t-end", t_end_s]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("run");
+    let o = run_with_fault(&path, &out, t_end_s, fault);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{fault}: {err}");
+    assert!(err.contains(expect.said), "{fault}: {err}");
+    let ev = events(&out);
+    assert_eq!(ev.len(), 1, "{fault}: {ev:?}");
+    assert_eq!(
+        (
+            ev[0]["kind"].as_str(),
+            ev[0]["role"].as_str(),
+            ev[0]["step"].as_u64()
+        ),
+        (Some("restart"), Some(expect.role), Some(expect.step)),
+        "{fault}"
+    );
+    assert!(
+        read_record(&out) == read_record(&base),
+        "{fault}: the record differs"
+    );
+    ev[0].clone()
 }
