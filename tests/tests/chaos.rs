@@ -5,6 +5,7 @@
 //! init) and in the stop. (The scheduler is left out here: `recovery_scheduler.rs` covers it.)
 
 use refuel_tests::harness::{fixture_scenario, scratch, write_scenario};
+use std::path::Path;
 use std::process::Command;
 
 const EXE: &str = env!("CARGO_BIN_EXE_refuel-fixture");
@@ -17,22 +18,27 @@ fn quick_deadlines() -> String {
     )
 }
 
-#[test]
-fn faults_of_participants_and_the_recorder_leave_every_record_identical() {
-    let dir = scratch("chaos");
-    let path = write_scenario(&dir, "s", &quick_deadlines());
-    let out = dir.join("chaos");
-    let report = dir.join("chaos.md");
+/// Runs `chaos` over the participants and the recorder of the scenario at `path` (8 s runs)
+/// with `args` (trials, seed, phases), writing the trials to `out` and the tables to
+/// `report`; checks that it succeeded with every one of its `trials` identical, and returns
+/// the rows of the report's trial table.
+fn chaos_all_identical(
+    path: &Path,
+    out: &Path,
+    report: &Path,
+    trials: usize,
+    args: &[&str],
+) -> Vec<String> {
     let o = Command::new(EXE)
-        .args(["chaos", "--trials", "6", "--seed", "5", "--t-end", "8"])
+        .args(["chaos", "--trials", &trials.to_string(), "--t-end", "8"])
         .args(["--roles", "participants,recorder"])
-        .args(["--phases", "stepping,swap,shadow"])
+        .args(args)
         .arg("--scenario")
-        .arg(&path)
+        .arg(path)
         .arg("--out")
-        .arg(&out)
+        .arg(out)
         .arg("--report")
-        .arg(&report)
+        .arg(report)
         .output()
         .expect("spawn refuel-fixture chaos");
     let (stdout, stderr) = (
@@ -41,18 +47,37 @@ fn faults_of_participants_and_the_recorder_leave_every_record_identical() {
     );
     assert!(o.status.success(), "{stdout}\n{stderr}");
     assert!(
-        stdout.contains("| **all** | | 6 | | 100 % (6 of 6) |"),
+        stdout.contains(&format!(
+            "| **all** | | {trials} | | 100 % ({trials} of {trials}) |"
+        )),
         "{stdout}"
     );
-    let md = std::fs::read_to_string(&report).expect("the report");
-    let rows: Vec<&str> = md
+    let md = std::fs::read_to_string(report).expect("the report");
+    let rows: Vec<String> = md
         .split("### Trials")
         .nth(1)
         .expect("the trial table")
         .lines()
         .filter(|l| l.starts_with("| ") && !l.starts_with("| trial"))
+        .map(str::to_string)
         .collect();
-    assert_eq!(rows.len(), 6, "{md}");
+    assert_eq!(rows.len(), trials, "{md}");
+    rows
+}
+
+#[test]
+fn faults_of_participants_and_the_recorder_leave_every_record_identical() {
+    let dir = scratch("chaos");
+    let path = write_scenario(&dir, "s", &quick_deadlines());
+    let out = dir.join("chaos");
+    let report = dir.join("chaos.md");
+    let rows = chaos_all_identical(
+        &path,
+        &out,
+        &report,
+        6,
+        &["--seed", "5", "--phases", "stepping,swap,shadow"],
+    );
     for (i, row) in rows.iter().enumerate() {
         assert!(row.starts_with(&format!("| {i} | ")), "{row}");
         assert!(row.contains("| identical |"), "{row}");
@@ -83,36 +108,14 @@ fn faults_at_the_start_and_in_the_stop_leave_every_record_identical() {
     let dir = scratch("chaos-start-stop");
     let path = write_scenario(&dir, "s", &quick_deadlines());
     let report = dir.join("chaos.md");
-    let o = Command::new(EXE)
-        .args(["chaos", "--trials", "8", "--seed", "7", "--t-end", "8"])
-        .args(["--roles", "participants,recorder"])
-        .args(["--phases", "start,stop"])
-        .arg("--scenario")
-        .arg(&path)
-        .arg("--out")
-        .arg(dir.join("chaos"))
-        .arg("--report")
-        .arg(&report)
-        .output()
-        .expect("spawn refuel-fixture chaos");
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr),
+    let rows = chaos_all_identical(
+        &path,
+        &dir.join("chaos"),
+        &report,
+        8,
+        &["--seed", "7", "--phases", "start,stop"],
     );
-    assert!(o.status.success(), "{stdout}\n{stderr}");
-    assert!(
-        stdout.contains("| **all** | | 8 | | 100 % (8 of 8) |"),
-        "{stdout}"
-    );
-    let md = std::fs::read_to_string(&report).expect("the report");
-    let rows: Vec<&str> = md
-        .split("### Trials")
-        .nth(1)
-        .expect("the trial table")
-        .lines()
-        .filter(|l| l.starts_with("| ") && !l.starts_with("| trial"))
-        .collect();
-    assert_eq!(rows.len(), 8, "{md}");
+    let md = rows.join("\n");
     assert!(rows.iter().all(|r| r.contains("| identical |")), "{md}");
     // Both phases and both faults were drawn.
     for cell in [" | start | ", " | stop | "] {
