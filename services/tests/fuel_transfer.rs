@@ -328,6 +328,29 @@ fn plants_swapped_mid_transfer_take_over_the_fuel_state_bit_for_bit() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Writes `text` as `<dir>/<name>.toml`, runs it and checks the run is refused before it
+/// starts with `<file>:<line>: [roles.receiver-plant.params]: <message>`, the line being the
+/// first that contains `marker`.
+fn assert_refused(dir: &Path, name: &str, text: &str, marker: &str, message: &str) {
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    let line = 1 + text.lines().position(|l| l.contains(marker)).unwrap();
+    let o = Command::new(EXE)
+        .args(["run", "--in-process", "--no-figures", "--scenario"])
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.join("run"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    let expected = format!(
+        "{}:{line}: [roles.receiver-plant.params]: {message}",
+        path.display()
+    );
+    assert!(err.contains(&expected), "expected {expected}\nin {err}");
+}
+
 /// A rate beyond the tanker's boom (49 kg/s) is refused before the run, naming the
 /// scenario file, the key's line, the key and the limits.
 #[test]
@@ -339,26 +362,13 @@ fn an_out_of_range_transfer_rate_is_refused_naming_file_line_key_and_limits() {
         "rate_kgps = 60.0",
         1,
     );
-    let path = dir.join("too-fast.toml");
-    std::fs::write(&path, &text).unwrap();
-    let line = 1 + text
-        .lines()
-        .position(|l| l.contains("rate_kgps = 60.0"))
-        .unwrap();
-    let o = Command::new(EXE)
-        .args(["run", "--in-process", "--no-figures", "--scenario"])
-        .arg(&path)
-        .arg("--out")
-        .arg(dir.join("run"))
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    let expected = format!(
-        "{}:{line}: [roles.receiver-plant.params]: `fuel_transfer.rate_kgps` = 60 is out of range: allowed 0 ..= 49",
-        path.display()
+    assert_refused(
+        &dir,
+        "too-fast",
+        &text,
+        "rate_kgps = 60.0",
+        "`fuel_transfer.rate_kgps` = 60 is out of range: allowed 0 ..= 49",
     );
-    assert!(err.contains(&expected), "expected {expected}\nin {err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -380,25 +390,12 @@ fn fuel_transfer_without_an_offloading_tanker_is_refused() {
             "reads = [\"tanker-control\"]",
             1,
         );
-    let path = dir.join("no-offload.toml");
-    std::fs::write(&path, &text).unwrap();
-    let line = 1 + text
-        .lines()
-        .position(|l| l.contains("fuel_transfer = {"))
-        .unwrap();
-    let o = Command::new(EXE)
-        .args(["run", "--in-process", "--no-figures", "--scenario"])
-        .arg(&path)
-        .arg("--out")
-        .arg(dir.join("run"))
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    let expected = format!(
-        "{}:{line}: [roles.receiver-plant.params]: `fuel_transfer` needs a tanker plant that gives the fuel away",
-        path.display()
+    assert_refused(
+        &dir,
+        "no-offload",
+        &text,
+        "fuel_transfer = {",
+        "`fuel_transfer` needs a tanker plant that gives the fuel away",
     );
-    assert!(err.contains(&expected), "expected {expected}\nin {err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
