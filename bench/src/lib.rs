@@ -6,7 +6,6 @@
 //! - [`hgrm`]: the HdrHistogram percentile-distribution text format (`.hgrm`).
 //! - [`report`]: prints a measurement, writes its `.hgrm` file and appends a row to the
 //!   run's `summary.tsv`, from which `scripts/bench-bus.sh` builds the markdown table.
-//! - [`pinning`]: CPU pinning of the calling thread (`sched_setaffinity`).
 //! - [`futex`]: raw Linux futex wait/wake on a shared `AtomicU32`.
 //! - [`iox`]: a per-run iceoryx2 prefix and root path, and its removal.
 //! - [`args`]: the clap arguments every benchmark binary shares.
@@ -20,5 +19,4 @@ pub mod fuzz;
 pub mod hgrm;
 pub mod iox;
 pub mod latency;
-pub mod pinning;
 pub mod report;

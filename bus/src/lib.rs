@@ -17,73 +17,63 @@
 //!   [`Registry::register`] names it.
 //! - A [`Scenario`] file names the roles, the service each runs, the topics they read and
 //!   write, the stage order, and the run's settings.
-//! - [`cli::App`] is the command line an application completes with its registry and its
-//!   own verbs: `run` (the launcher: one process per role, the scheduler, the recorder),
-//!   `status`, `swap`.
-//! - Inside: [`scheduler`] (step boundaries, swaps, restarts, dead peers), [`dataflow`]
-//!   (the step protocol in shared words), [`wait`] (spin, block, hybrid, futex),
-//!   [`service_loop`] (the participant process), [`recorder`] and [`record`] (the recorder
-//!   and its MCAP record, read back and exported as CSV), [`mailbox`]
-//!   (last samples for takeover), [`in_process`] (every role in one process).
+//! - [`App`] is the command line an application completes with its registry and its own
+//!   verbs: `run` (the launcher: one process per role, the scheduler, the recorder),
+//!   `status`, `swap`. [`prelude`] has what a service author needs.
+//!
+//! ## The layers, in the order a step flows
+//!
+//! | folder | what |
+//! |---|---|
+//! | `platform/` | POSIX shared memory, CPU pinning, `/proc` |
+//! | `base/` | the sample ([`topic!`]), faults, names, a run's isolation, pacing, trust |
+//! | `transport/` | the shared words, iceoryx2 ports, mailboxes, control samples |
+//! | `wait/` | spin, block, hybrid, futex, auto |
+//! | `record/` | the record format (MCAP, CSV), read without a running bus |
+//! | `step/` | the [`Participant`] trait and the `Stepper` seam every runner drives |
+//! | `app/` | an application: its namespace and registry of services |
+//! | `scenario/` | the scenario file: roles, topics, stages, run settings |
+//! | `dataflow/` | the step protocol: the release gate and each role's lane |
+//! | `assembly/` | steppers built from a scenario; every role in one process |
+//! | `testing/` | fault injection for tests (hidden) |
+//! | `serve/` | the participant process: its loop and its statistics |
+//! | `scheduler/` | virtual time, boundaries, swaps, restarts, dead peers |
+//! | `launcher/` | spawning, supervision, restarts, pinned inputs, logs |
+//! | `cli/` | the command line's verbs, and the live tools |
+//! | `ffi/` | the C ABI for participants in C and Python |
 //!
 //! The bus knows nothing of any application: the [`Namespace`] an application gives names
 //! its files, services and messages.
 #![warn(missing_docs)]
 
-pub mod abandoned;
 pub mod app;
-pub mod assemble;
+pub mod assembly;
+pub mod base;
 pub mod cli;
-pub mod control;
 pub mod dataflow;
-pub mod fault;
 pub mod ffi;
-pub mod foreign;
-pub mod in_process;
-pub mod isolation;
 pub mod launcher;
-pub mod live;
-pub mod logs;
-pub mod mailbox;
-pub mod names;
-pub mod participant;
-mod phase_fault;
-pub mod pin;
-pub mod pinned;
-pub mod ports;
-pub mod process;
-pub mod progress;
-pub mod protocol;
+pub mod platform;
 pub mod record;
-pub mod recorder;
-pub mod registry;
 pub mod scenario;
 pub mod scheduler;
-pub(crate) mod segment;
-pub mod service_loop;
-pub mod shadow;
-pub(crate) mod shm;
-pub(crate) mod spawn;
-pub mod start_over;
-mod start_watch;
-pub mod stats;
-pub mod stepper;
-pub(crate) mod supervisor;
-#[cfg(test)]
-mod testkit;
-pub mod topic;
-pub mod trust;
+pub mod serve;
+pub mod step;
+pub mod testing;
+pub mod transport;
 pub mod wait;
-pub mod words;
 
-pub use fault::{Fault, FaultKind};
-pub use isolation::BusIsolation;
-pub use names::Namespace;
-pub use participant::{BuildContext, BuildError, InputSet, Participant, StepError};
-pub use registry::Registry;
+pub mod prelude;
+
+pub use app::registry::Registry;
+pub use app::App;
+pub use base::fault::{Fault, FaultKind};
+pub use base::isolation::BusIsolation;
+pub use base::names::Namespace;
+pub use base::topic::{self, Field, FieldKind, Topic, Value};
+pub use platform::shm::ShmError;
 pub use scenario::Scenario;
-pub use shm::ShmError;
-pub use topic::{Field, FieldKind, Topic, Value};
+pub use step::participant::{BuildContext, BuildError, InputSet, Participant, StepError};
 pub use wait::WaitStrategy;
 
 #[doc(hidden)]

@@ -4,10 +4,10 @@
 //! only safe with no other test thread running.
 
 use iceoryx2::prelude::*;
-use lockstep::control::Tick;
-use lockstep::isolation::BusIsolation;
-use lockstep::names::Namespace;
-use lockstep::ports::{create_node, publisher, subscriber};
+use lockstep::base::isolation::BusIsolation;
+use lockstep::base::names::Namespace;
+use lockstep::transport::control::Tick;
+use lockstep::transport::ports::{create_node, publisher, subscriber};
 use lockstep::Topic;
 use std::collections::BTreeSet;
 

@@ -12,7 +12,7 @@ use refuel_bench::args::CommonArgs;
 use refuel_bench::clock::mono_now_ns;
 use refuel_bench::futex;
 use refuel_bench::latency::LatencyHistogram;
-use refuel_bench::pinning::pin_current_thread;
+use lockstep::platform::pin::pin_to_cpu;
 use refuel_bench::report::{Measurement, Metric};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -215,7 +215,7 @@ fn run_processes(common: &CommonArgs) -> Result<Recorded> {
         // Child: the responder. Dies with the parent; never returns into the parent's code.
         // SAFETY: prctl with PR_SET_PDEATHSIG has no memory effects.
         unsafe { libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) };
-        let code = match pin_current_thread(placement.core_responder) {
+        let code = match pin_to_cpu(placement.core_responder) {
             Ok(()) => {
                 respond(
                     &FutexBell(&bells.ping.0),
@@ -232,7 +232,7 @@ fn run_processes(common: &CommonArgs) -> Result<Recorded> {
         // SAFETY: leave the forked child without running the parent's destructors.
         unsafe { libc::_exit(code) };
     }
-    pin_current_thread(placement.core_initiator)?;
+    pin_to_cpu(placement.core_initiator)?;
     let rec = initiate(
         &FutexBell(&bells.ping.0),
         &FutexBell(&bells.pong.0),
@@ -251,14 +251,14 @@ fn run_processes(common: &CommonArgs) -> Result<Recorded> {
 fn run_threads(common: &CommonArgs) -> Result<Recorded> {
     let placement = common.placement();
     let words = Arc::new((AtomicU32::new(0), AtomicU32::new(0), AtomicU64::new(0)));
-    pin_current_thread(placement.core_initiator)?;
+    pin_to_cpu(placement.core_initiator)?;
     let initiator = std::thread::current();
     let responder = {
         let words = Arc::clone(&words);
         std::thread::Builder::new()
             .name("responder".into())
             .spawn(move || -> std::io::Result<()> {
-                pin_current_thread(placement.core_responder)?;
+                pin_to_cpu(placement.core_responder)?;
                 let ping = ParkBell {
                     word: &words.0,
                     waiter: std::thread::current(),

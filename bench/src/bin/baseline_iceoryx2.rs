@@ -21,7 +21,7 @@ use refuel_bench::args::CommonArgs;
 use refuel_bench::clock::mono_now_ns;
 use refuel_bench::iox::IoxIsolation;
 use refuel_bench::latency::LatencyHistogram;
-use refuel_bench::pinning::pin_current_thread;
+use lockstep::platform::pin::pin_to_cpu;
 use refuel_bench::report::{Measurement, Metric};
 use std::path::PathBuf;
 use std::process::{Child, Command};
@@ -359,7 +359,7 @@ fn run_responder(cli: &Cli) -> Result<()> {
         prefix: cli.iox_prefix.clone().context("--iox-prefix is required")?,
         root: cli.iox_root.clone().context("--iox-root is required")?,
     };
-    pin_current_thread(cli.common.placement().core_responder)?;
+    pin_to_cpu(cli.common.placement().core_responder)?;
     let node = node(&iso)?;
     match cli.kind {
         Kind::Pubsub => respond_pubsub(&node),
@@ -368,7 +368,7 @@ fn run_responder(cli: &Cli) -> Result<()> {
 }
 
 fn run_initiator(cli: &Cli, iso: &IoxIsolation) -> Result<Recorded> {
-    pin_current_thread(cli.common.placement().core_initiator)?;
+    pin_to_cpu(cli.common.placement().core_initiator)?;
     let node = node(iso)?;
     match cli.kind {
         Kind::Pubsub => initiate_pubsub(cli, &node, iso),

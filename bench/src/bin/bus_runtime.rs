@@ -360,7 +360,7 @@ fn scheduler(argv: &[String]) -> Result<ExitCode> {
     )
     .map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(cpu) = scenario.run.pinning.get("scheduler") {
-        lockstep::pin::pin_to_cpu(*cpu).map_err(|e| anyhow::anyhow!("{e}"))?;
+        lockstep::platform::pin::pin_to_cpu(*cpu).map_err(|e| anyhow::anyhow!("{e}"))?;
     }
     let isolation = lockstep::BusIsolation {
         namespace: app().namespace,
@@ -385,7 +385,7 @@ mod tests {
 
     #[test]
     fn bench_stamp_type_name_carries_its_layout_hash() {
-        lockstep::topic::check_type_name::<BenchStamp>().unwrap();
+        lockstep::base::topic::check_type_name::<BenchStamp>().unwrap();
     }
 
     #[test]

@@ -10,7 +10,7 @@
 
 use clap::Parser;
 use lockstep::record::write_row;
-use lockstep::topic::{visit_values, Topic, Value};
+use lockstep::base::topic::{visit_values, Topic, Value};
 use refuel_schema::physics::ReceiverState;
 use std::io::{BufWriter, Write};
 use std::time::Instant;

@@ -16,9 +16,9 @@
 use anyhow::{ensure, Context};
 use clap::Parser;
 use iceoryx2::prelude::{ipc, local};
-use lockstep::assemble::check_roles;
-use lockstep::in_process::InProcessRun;
-use lockstep::registry::{Registry, Transport};
+use lockstep::assembly::assemble::check_roles;
+use lockstep::assembly::in_process::InProcessRun;
+use lockstep::app::registry::{Registry, Transport};
 use lockstep::scenario::{Overrides, Scenario};
 use lockstep::BusIsolation;
 use refuel_bench::latency::{LatencyHistogram, Summary};
@@ -523,7 +523,7 @@ fn section(md: &mut String, args: &Args, m: &Measured) {
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     let mut provenance = Provenance::at_start();
-    refuel_bench::pinning::pin_current_thread(args.core).context("pinning to --core")?;
+    lockstep::platform::pin::pin_to_cpu(args.core).context("pinning to --core")?;
     let registry = refuel::product_registry();
     let work = std::env::temp_dir()
         .join("refuel-bench")

@@ -9,10 +9,14 @@ use clap::Parser;
 use refuel_bench::latency::LatencyHistogram;
 use refuel_wake::core_profile::BurnhamHallock;
 use refuel_wake::kernel::{self, Horseshoes, Points, VelocitiesMut};
-use refuel_wake::kernel_glam;
 use refuel_wake::kernel_horseshoe::{self, HorseshoeSoa};
 use refuel_wake::nalgebra::Vector3;
-use refuel_wake::{glam, Wake, WakeParams};
+use refuel_wake::{Wake, WakeParams};
+
+/// The glam AoS kernel, the wake crate's test oracle (a dev-dependency there: the step path
+/// never uses glam), compared here.
+#[path = "../../../models/wake/tests/common/kernel_glam.rs"]
+mod kernel_glam;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -85,7 +89,7 @@ struct Row {
 fn main() {
     let args = Args::parse();
     if let Some(core) = args.core {
-        refuel_bench::pinning::pin_current_thread(core).expect("pinning the benchmark thread");
+        lockstep::platform::pin::pin_to_cpu(core).expect("pinning the benchmark thread");
     }
     let ghz = args.ghz.unwrap_or_else(cpu_ghz);
     // One core: 2 FMA pipes x 4 f64 lanes (AVX2) x 2 flops per FMA.

@@ -10,6 +10,10 @@
 //! `bench/src/bin/fuzz_inputs.rs` runs it (`--cases N --seed S`); a seeded sample runs in
 //! `cargo test` (`bench/tests/fuzz_sample.rs`).
 
+/// The bus tests' fixture participants (`lockstep-fixture`'s registry).
+#[path = "../../../bus/tests/support/fixtures.rs"]
+#[allow(dead_code, missing_docs)]
+mod fixtures;
 pub mod found;
 pub mod mutate;
 pub mod structured;
@@ -469,8 +473,8 @@ pub fn all_targets(dir: &Path) -> Vec<Box<dyn Target>> {
         )),
         Box::new(ScenarioTarget::new(
             "scenario-fixture",
-            refuel_tests::registry(),
-            vec![read(&root.join("tests/scenarios/bus-fixture.toml"))],
+            fixtures::registry(),
+            vec![read(&root.join("bus/tests/scenarios/bus-fixture.toml"))],
             d.clone(),
         )),
         Box::new(DataTarget::new(

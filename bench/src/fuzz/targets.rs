@@ -10,7 +10,7 @@
 
 use super::structured::Pools;
 use super::Input;
-use lockstep::assemble::{check_roles, AssembleError};
+use lockstep::assembly::assemble::{check_roles, AssembleError};
 use lockstep::scenario::{Overrides, Scenario, ScenarioError};
 use lockstep::Registry;
 use std::cell::RefCell;

@@ -2,8 +2,8 @@
 //! the processes swapped in or restarted for it), oldest first; `scheduler` and `launcher`
 //! are roles here too.
 
-use crate::live::newest_run;
-use crate::logs::{log_dir, role_logs};
+use crate::cli::live::newest_run;
+use crate::launcher::logs::{log_dir, role_logs};
 use anyhow::bail;
 use std::io::{Read, Seek, Write};
 use std::path::PathBuf;
@@ -60,7 +60,7 @@ pub fn run(args: &LogsArgs) -> anyhow::Result<ExitCode> {
         ends.push((f.clone(), file.stream_position()?));
     }
     if args.follow {
-        let view = crate::live::RunView::open(Some(&dir))?;
+        let view = crate::cli::live::RunView::open(Some(&dir))?;
         loop {
             let running = view.is_running();
             for (f, pos) in &mut ends {

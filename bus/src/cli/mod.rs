@@ -18,6 +18,7 @@
 
 pub mod chaos;
 pub mod export;
+pub mod live;
 pub mod logs;
 pub mod replay;
 pub mod run;
@@ -169,11 +170,11 @@ impl BusVerb {
             Self::Status(args) => status::run(&args),
             Self::Swap(args) => swap::run(app, &args),
             Self::Service(args) => {
-                crate::logs::log_to(&args.common.out, &service_log_name(&args));
+                crate::launcher::logs::log_to(&args.common.out, &service_log_name(&args));
                 logged(service::run_service(app, &args))
             }
             Self::Scheduler(args) => {
-                crate::logs::log_to(&args.common.out, crate::registry::SCHEDULER);
+                crate::launcher::logs::log_to(&args.common.out, crate::app::registry::SCHEDULER);
                 logged(service::run_scheduler(app, &args))
             }
             Self::Export(args) => export::run(&args),

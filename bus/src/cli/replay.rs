@@ -5,9 +5,9 @@
 //! run's (mode `replay`); the bus's files are removed at the end.
 
 use super::App;
-use crate::isolation::BusIsolation;
-use crate::ports::create_node;
+use crate::base::isolation::BusIsolation;
 use crate::record::{RecordFile, SampleWriter};
+use crate::transport::ports::create_node;
 use anyhow::Context;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -71,7 +71,7 @@ pub fn run(app: &App, args: &ReplayArgs) -> anyhow::Result<ExitCode> {
     let record = RecordFile::open_run(&args.run)?;
     let out = args.out.clone().unwrap_or_else(|| args.run.join("replay"));
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    crate::logs::log_to(&out, "replay");
+    crate::launcher::logs::log_to(&out, "replay");
     let iso = BusIsolation::fresh(&app.namespace);
     let guard = Remove(iso.clone());
     let config = iso.config().map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -1,19 +1,15 @@
 //! The internal verbs `service` and `scheduler`, spawned by the launcher.
 
 use super::App;
-use crate::assemble::{build_recorder_as, build_role_as, build_shadow, AssembleError, Binding};
-use crate::dataflow::FlowPlan;
-use crate::foreign::Callbacks;
-use crate::isolation::BusIsolation;
-use crate::pin::pin_to_cpu;
-use crate::progress::StepProbe;
-use crate::protocol::paced_window;
-use crate::registry::{RECORDER, SCHEDULER};
+use crate::base::names::SCHEDULER;
+use crate::base::isolation::BusIsolation;
+use crate::base::progress::StepProbe;
+use crate::platform::pin::pin_to_cpu;
 use crate::scenario::{OnCrash, Overrides, Scenario, ScenarioError};
 use crate::scheduler::{install_signal_handlers, Scheduler, Takeover, EVENT_LOG};
-use crate::service_loop::{run_loop, LoopEnd, LoopSpec};
-use crate::wait::{WaitStrategy, WaitTuning};
-use iceoryx2::prelude::*;
+use crate::serve::process::{serve_role, RoleArgs, RoleEnd};
+use crate::transport::protocol::paced_window;
+use crate::wait::WaitStrategy;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -102,115 +98,53 @@ pub struct SchedulerArgs {
     pub common: Common,
 }
 
-fn isolation(app: &App, c: &Common) -> BusIsolation {
-    BusIsolation {
-        namespace: app.namespace.clone(),
-        prefix: c.prefix.clone(),
-        root: c.root.clone(),
-    }
-}
-
 fn load(app: &App, c: &Common) -> Result<Scenario, ScenarioError> {
     Scenario::load(&c.scenario, &app.registry, c.overrides())
 }
 
-fn pin(scenario: &Scenario, role: &str) -> anyhow::Result<()> {
-    if let Some(cpu) = scenario.run.pinning.get(role) {
-        pin_to_cpu(*cpu).map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
-    }
-    Ok(())
-}
-
-/// Serves one role until the run stops. A scenario this build cannot accept (e.g. a
-/// foreign layout of a topic) is answered in the hello, so the scheduler names the role.
-pub fn run_service(app: &App, args: &ServiceArgs) -> anyhow::Result<ExitCode> {
-    serve(app, args, None)
-}
-
-/// As [`run_service`], the role served by the foreign participant `foreign` if given (the
-/// C ABI's `ls_serve`).
-pub fn serve(
-    app: &App,
-    args: &ServiceArgs,
-    foreign: Option<Callbacks>,
-) -> anyhow::Result<ExitCode> {
-    // SAFETY: ignoring SIGINT and SIGHUP: Ctrl-C and a closed terminal reach the whole process
-    // group; the launcher stops the run in order.
-    unsafe {
-        libc::signal(libc::SIGINT, libc::SIG_IGN);
-        libc::signal(libc::SIGHUP, libc::SIG_IGN);
-    }
-    crate::service_loop::install_stop_handler();
-    let c = &args.common;
-    let role = args.role.as_str();
-    let isolation = isolation(app, c);
-    let registry = &app.registry;
-    let setup = load(app, c);
-    if let Ok(scenario) = &setup {
-        pin(scenario, role)?;
-    }
-    let (wait, tuning) = setup.as_ref().map_or((c.wait, WaitTuning::default()), |s| {
-        (s.run.wait, s.run.tuning)
-    });
-    let record_dir = c.out.join("record");
-    let names = &app.namespace;
-    let plan = match &setup {
-        Ok(scenario) if args.shadow => FlowPlan::for_shadow(scenario, names, role),
-        Ok(scenario) => FlowPlan::for_role(scenario, names, role),
-        Err(_) => Ok(FlowPlan::none()),
-    }
-    .map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
-    let spec = LoopSpec {
-        role,
-        epoch: args.epoch,
-        takeover: args.takeover,
-        isolation: &isolation,
-        wait,
-        tuning,
-        plan,
-    };
-    let end = run_loop(
-        spec,
-        |config| match &setup {
-            Err(e) => Err(AssembleError::Scenario(e.clone())),
-            Ok(scenario) if role == RECORDER => build_recorder_as::<ipc::Service>(
-                scenario,
-                registry,
-                config,
-                &record_dir,
-                args.takeover,
-            ),
-            Ok(scenario) if args.shadow => {
-                build_shadow(scenario, registry, role, config, &c.out, foreign)
-            }
-            Ok(scenario) => {
-                let binding = Binding {
-                    foreign,
-                    ..Binding::default()
-                };
-                build_role_as::<ipc::Service>(scenario, registry, role, config, binding)
-            }
-        },
-        &mut |_| {},
-    )
-    .map_err(|e| anyhow::anyhow!("{role}: {e}"))?;
-    match end {
-        LoopEnd::Stopped => Ok(ExitCode::SUCCESS),
-        LoopEnd::Aborted => Ok(ExitCode::from(3)),
-        LoopEnd::Faulted(e) => {
-            eprintln!("{} service `{role}`: {e}", app.namespace);
-            Ok(ExitCode::from(2))
+impl ServiceArgs {
+    /// What the participant process is told, as [`serve_role`] takes it.
+    #[must_use]
+    pub fn role_args(&self) -> RoleArgs {
+        let c = &self.common;
+        RoleArgs {
+            role: self.role.clone(),
+            epoch: self.epoch,
+            takeover: self.takeover,
+            shadow: self.shadow,
+            scenario: c.scenario.clone(),
+            prefix: c.prefix.clone(),
+            root: c.root.clone(),
+            out: c.out.clone(),
+            wait: c.wait,
+            overrides: c.overrides(),
         }
     }
+}
+
+/// Serves one role until the run stops ([`serve_role`]); a fault is said on stderr.
+pub fn run_service(app: &App, args: &ServiceArgs) -> anyhow::Result<ExitCode> {
+    let end = serve_role(app, &args.role_args(), None)?;
+    if let RoleEnd::Faulted(e) = &end {
+        eprintln!("{} service `{}`: {e}", app.namespace, args.role);
+    }
+    Ok(ExitCode::from(end.exit_code()))
 }
 
 /// Drives the run.
 pub fn run_scheduler(app: &App, args: &SchedulerArgs) -> anyhow::Result<ExitCode> {
     install_signal_handlers();
     let scenario = load(app, &args.common).map_err(|e| anyhow::anyhow!("{e}"))?;
-    pin(&scenario, SCHEDULER)?;
-    let isolation = isolation(app, &args.common);
-    if let Some(f) = crate::phase_fault::PhaseFault::of(SCHEDULER) {
+    if let Some(cpu) = scenario.run.pinning.get(SCHEDULER) {
+        pin_to_cpu(*cpu).map_err(|e| anyhow::anyhow!("{SCHEDULER}: {e}"))?;
+    }
+    let c = &args.common;
+    let isolation = BusIsolation {
+        namespace: app.namespace.clone(),
+        prefix: c.prefix.clone(),
+        root: c.root.clone(),
+    };
+    if let Some(f) = crate::testing::phase_fault::PhaseFault::of(SCHEDULER) {
         f.at_start();
     }
     let mut scheduler =
@@ -255,7 +189,7 @@ pub fn run_scheduler(app: &App, args: &SchedulerArgs) -> anyhow::Result<ExitCode
         }
         Err(fault) if fault.starts_over() => {
             eprintln!("{} scheduler: {fault}", app.namespace);
-            Ok(ExitCode::from(crate::start_over::START_OVER_EXIT))
+            Ok(ExitCode::from(crate::launcher::start_over::START_OVER_EXIT))
         }
         Err(fault) => {
             let held = format!("run held at step {}: {fault}", fault.step);

@@ -1,7 +1,7 @@
 //! `status [RUN_DIR]`: a run's scenario, mode, result, live progress (step and
 //! virtual time) and its roles with pids (default: the newest run under `runs/`).
 
-use crate::progress::Progress;
+use crate::base::progress::Progress;
 use crate::scheduler::pid_alive;
 use anyhow::Context;
 use std::path::PathBuf;

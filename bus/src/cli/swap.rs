@@ -2,17 +2,17 @@
 //! role; the scheduler binds it at the next step boundary after its hello (the old process
 //! gets a stop tick of its own epoch and exits cleanly) and the candidate's first step
 //! restores from the role's last sample on the bus (see the supervisor (`supervisor.rs`) for the request
-//! channel, [`crate::mailbox`] for the state). Waits for the outcome and prints it.
+//! channel, [`crate::transport::mailbox`] for the state). Waits for the outcome and prints it.
 //!
 //! `--set key=value` (repeatable) starts the candidate with those parameters of the role's
 //! service changed (the value is a TOML literal: `3`, `0.5`, `"text"`, `[1, 2]`); a value the
 //! service refuses makes the candidate's hello a refusal, and the old process keeps the role.
 
 use super::App;
-use crate::participant::BuildContext;
+use crate::launcher::supervisor::{requests_dir, SwapRequest, SwapSpawned};
 use crate::scenario::{Overrides, Scenario};
 use crate::scheduler::{read_events, EventKind};
-use crate::supervisor::{requests_dir, SwapRequest, SwapSpawned};
+use crate::step::participant::BuildContext;
 use anyhow::{bail, Context};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -189,7 +189,7 @@ pub fn run(app: &App, args: &SwapArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let dir = requests_dir(&run);
-    crate::trust::create_private_dir(&dir)
+    crate::base::trust::create_private_dir(&dir)
         .with_context(|| format!("creating {}", dir.display()))?;
     let id = format!(
         "{:020}-{}",

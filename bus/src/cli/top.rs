@@ -1,9 +1,10 @@
 //! `top [RUN]`: per process of a running run, its pid, CPU % (from `/proc/<pid>/stat`),
 //! steps per second, step cost p50/p99 and waits per step (from the process's own
-//! statistics, [`crate::stats`]), over each interval.
+//! statistics, [`crate::serve::stats`]), over each interval.
 
-use crate::live::RunView;
-use crate::stats::{quantile_ns, StatsSnapshot};
+use crate::cli::live::RunView;
+use crate::platform::procfs::ProcStat;
+use crate::serve::stats::{quantile_ns, StatsSnapshot};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -23,14 +24,7 @@ pub struct TopArgs {
 
 /// CPU time of a process so far, s (utime + stime of `/proc/<pid>/stat`).
 fn cpu_s(pid: u64) -> Option<f64> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    // Fields after the command name (which may hold spaces) start at state, field 3.
-    let rest = &stat[stat.rfind(')')? + 2..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
-    // SAFETY: sysconf has no preconditions.
-    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64;
-    Some(ticks / hz)
+    ProcStat::of(pid).map(|s| s.cpu_s())
 }
 
 struct Row {
@@ -81,7 +75,7 @@ pub fn run(args: &TopArgs) -> anyhow::Result<ExitCode> {
         let start = Instant::now();
         std::thread::sleep(Duration::from_secs_f64(args.interval.max(0.05)));
         let secs = start.elapsed().as_secs_f64();
-        let progress = crate::progress::Progress::read(&view.dir);
+        let progress = crate::base::progress::Progress::read(&view.dir);
         println!(
             "run {}  {}  {}",
             view.dir.display(),

@@ -1,9 +1,9 @@
 //! `topic list|echo|hz`: the topics of a running run (or a replay), read by subscribers with
 //! the run's prefix and root from its manifest. A viewer never slows the run: a slow or
-//! stopped one loses samples (see [`crate::live`]).
+//! stopped one loses samples (see [`crate::cli::live`]).
 
 use super::App;
-use crate::live::{format_sample, RunView};
+use crate::cli::live::{format_sample, RunView};
 use crate::record::SampleReader;
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -7,8 +7,8 @@
 //! recorder refuses a type that fails it) and [`encode`] is an independent CDR encoder over
 //! the values, which the tests compare with [`sample_bytes`] for every type.
 
-use crate::topic::generate::TopicInfo;
-use crate::topic::{visit_values, FieldKind, Topic, Value};
+use crate::base::topic::generate::TopicInfo;
+use crate::base::topic::{visit_values, FieldKind, Topic, Value};
 
 /// The CDR encapsulation header of a plain little-endian message (`CDR_LE`, options 0).
 #[cfg(target_endian = "little")]
@@ -261,15 +261,15 @@ mod tests {
 
     #[test]
     fn a_layout_cdr_does_not_give_is_refused_naming_the_field() {
-        static FIELDS: [crate::topic::Field; 2] = [
-            crate::topic::Field {
+        static FIELDS: [crate::base::topic::Field; 2] = [
+            crate::base::topic::Field {
                 name: "step",
                 kind: FieldKind::U64,
                 offset: 0,
                 unit: "step",
                 doc: "",
             },
-            crate::topic::Field {
+            crate::base::topic::Field {
                 name: "x",
                 kind: FieldKind::F64,
                 offset: 16,

@@ -6,10 +6,10 @@
 //! about 45 % of an in-process paper run; see `bench/src/bin/record_rows.rs`. Its text
 //! differs from `Display` (`1.0` not `1`, `1e-7` not `0.0000001`) but parses to the same f64.
 
-use crate::fault::FaultKind;
-use crate::ports::{receive_one, subscriber_buffered, PortError};
-use crate::protocol::RECORDER_BUFFER;
-use crate::topic::{visit_values, FieldKind, Topic, Value};
+use crate::base::fault::FaultKind;
+use crate::base::topic::{visit_values, FieldKind, Topic, Value};
+use crate::transport::ports::{receive_one, subscriber_buffered, PortError};
+use crate::transport::protocol::RECORDER_BUFFER;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use std::fs::File;

@@ -1,7 +1,7 @@
 //! Records: every topic of a run, every step, in one MCAP file (`record/run.mcap`), and the
 //! CSV export made from it (`record/<topic>.csv`).
 //!
-//! - [`crate::recorder`]: the recorder stepper ([`crate::recorder::McapRecorder`]): one channel per topic, schema
+//! - [`crate::step::recorder`]: the recorder stepper ([`crate::step::recorder::McapRecorder`]): one channel per topic, schema
 //!   `ros2msg` from the field table, each message the sample's bytes behind the CDR header
 //!   ([`cdr`] proves that is CDR), log time k dt; the scenario and the run's facts as an
 //!   attachment and a metadata record;
@@ -26,8 +26,8 @@ pub use export::{export_csv, export_run_csv, ExportError};
 pub use read::{record_path, Columns, Layout, ReadError, RecordChannel, RecordFile};
 pub use sample_io::{SampleReader, SampleWriter, StepReader};
 
+use crate::base::topic::generate::TopicInfo;
 use crate::record::cdr::CdrError;
-use crate::topic::generate::TopicInfo;
 use std::path::PathBuf;
 
 /// The record file of a run, in its record directory.
@@ -74,10 +74,10 @@ pub enum RecorderError {
     Layout(#[from] CdrError),
     /// A topic could not be subscribed to.
     #[error(transparent)]
-    Port(#[from] crate::ports::PortError),
+    Port(#[from] crate::transport::ports::PortError),
     /// A topic's mailbox could not be opened.
     #[error(transparent)]
-    Mailbox(#[from] crate::shm::ShmError),
+    Mailbox(#[from] crate::platform::shm::ShmError),
     /// A replacement could not continue the record its predecessor left.
     #[error("cannot continue {path}: {why}")]
     Resume {

@@ -3,9 +3,9 @@
 //! order, and a topic as named columns. The CSV export, the replay and the application's
 //! reports read records through this.
 
+use crate::base::topic::FieldKind;
 use crate::record::cdr::cdr_offsets;
 use crate::record::{RECORD_FILE, RUN_METADATA, SCENARIO_ATTACHMENT};
-use crate::topic::FieldKind;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -71,7 +71,7 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// Parses a `ros2msg` definition as [`crate::topic::generate::ros2msg`] writes it.
+    /// Parses a `ros2msg` definition as [`crate::base::topic::generate::ros2msg`] writes it.
     pub fn from_ros2msg(text: &str) -> Result<Self, String> {
         let mut parsed = Vec::new();
         for (n, line) in text.lines().enumerate() {

@@ -1,13 +1,13 @@
 //! Untyped access to a topic's samples, for the recorder, the live tools and replay: a
 //! [`SampleReader`] copies the next sample's bytes out of a typed subscriber, a
 //! [`SampleWriter`] publishes bytes as a typed sample. The registry makes them per type
-//! ([`crate::registry::TopicEntry`]), so the ports carry the type's own iceoryx2 type name.
+//! ([`crate::app::registry::TopicEntry`]), so the ports carry the type's own iceoryx2 type name.
 
-use crate::mailbox::Mailbox;
-use crate::ports::{publisher, subscriber_buffered, PortError};
+use crate::base::topic::Topic;
+use crate::platform::shm::ShmError;
 use crate::record::cdr::copy_fields;
-use crate::shm::ShmError;
-use crate::topic::Topic;
+use crate::transport::mailbox::Mailbox;
+use crate::transport::ports::{publisher, subscriber_buffered, PortError};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
@@ -38,7 +38,7 @@ impl StepReader for Queued {
     }
 }
 
-/// A [`StepReader`] over the mailbox ring of a topic of `T` (see [`crate::mailbox`]).
+/// A [`StepReader`] over the mailbox ring of a topic of `T` (see [`crate::transport::mailbox`]).
 pub struct BoxReader<T: Topic> {
     mailbox: Mailbox<T>,
 }

@@ -23,7 +23,7 @@ mod graph;
 
 pub use error::ScenarioError;
 
-use crate::registry::{Registry, RESERVED_ROLES};
+use crate::app::registry::{Registry, RESERVED_ROLES};
 use crate::wait::auto::WaitChoice;
 use crate::wait::{WaitStrategy, WaitTuning};
 use error::{key_at, line_of, quoting_a_keyless_line};
@@ -80,8 +80,10 @@ pub const MAX_STEPS: u64 = 1 << 40;
 /// The most roles a scenario may have (the step segment has a lane per role and one for the
 /// recorder; each role writes one topic, so the topics fit its stamp words too).
 pub const MAX_ROLES: usize = 31;
-const _: () =
-    assert!(MAX_ROLES < crate::segment::LANES && MAX_ROLES + 3 <= crate::segment::STAMP_WORDS);
+const _: () = assert!(
+    MAX_ROLES < crate::transport::segment::LANES
+        && MAX_ROLES + 3 <= crate::transport::segment::STAMP_WORDS
+);
 /// The longest stage or connect deadline, s (11.6 days).
 pub const MAX_TIMEOUT_S: f64 = 1.0e6;
 /// The longest spin of the hybrid wait, us (1 s).
@@ -641,9 +643,9 @@ impl Scenario {
                     crate::wait::auto::other_runnable(),
                 );
                 if a.spread && file.run.pinning.is_empty() {
-                    let mut order = vec![crate::registry::SCHEDULER];
+                    let mut order = vec![crate::app::registry::SCHEDULER];
                     order.extend(stages.iter().flatten().map(String::as_str));
-                    order.push(crate::registry::RECORDER);
+                    order.push(crate::app::registry::RECORDER);
                     auto_pinning = crate::wait::auto::alternate_cpus(
                         &order,
                         &crate::wait::auto::allowed_cpus(),
@@ -700,7 +702,7 @@ fn shown(v: f64) -> String {
 }
 
 fn type_mismatch(topic: &str, reader: &str, expected: &str, writer: &str, actual: &str) -> String {
-    use crate::topic::split_type_name;
+    use crate::base::topic::split_type_name;
     match (split_type_name(expected), split_type_name(actual)) {
         (Some(a), Some(b)) if a.base == b.base => format!(
             "topic `{topic}`: type {} has layout hash {} in reader `{reader}` but {} in writer `{writer}`",

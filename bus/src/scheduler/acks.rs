@@ -5,10 +5,10 @@
 use super::dead_watch::{pid_alive, DeadWatch};
 use super::roles::Slot;
 use super::signals::terminated;
-use crate::control::{phase, read_text, status, Ack};
+use crate::app::registry::SCHEDULER;
+use crate::base::fault::{Fault, FaultKind};
 use crate::dataflow::Dataflow;
-use crate::fault::{Fault, FaultKind};
-use crate::registry::SCHEDULER;
+use crate::transport::control::{phase, read_text, status, Ack};
 use crate::wait::Condition;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};

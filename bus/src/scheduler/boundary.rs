@@ -7,10 +7,10 @@ use super::events::{unix_ns, EventKind, RoleEvent};
 use super::roles::{Candidate, Proc, ShadowSlot, ShadowState};
 use super::signals::terminated;
 use super::Scheduler;
-use crate::control::{phase, send_tick};
-use crate::fault::{Fault, FaultKind};
-use crate::registry::SCHEDULER;
+use crate::app::registry::SCHEDULER;
+use crate::base::fault::{Fault, FaultKind};
 use crate::scenario::OnCrash;
+use crate::transport::control::{phase, send_tick};
 use std::time::{Duration, Instant};
 
 impl Scheduler {
@@ -191,7 +191,7 @@ impl Scheduler {
     /// Restarts role `d` after its process died at step k (policy `restart`): waits for
     /// the hello of a higher epoch (the launcher spawned it), binds it, and, if the role had
     /// not acknowledged step k, lets it run step k (its first step is a takeover, see
-    /// [`crate::stepper::Stepper::takeover`]).
+    /// [`crate::step::stepper::Stepper::takeover`]).
     /// The recorder (the last slot) is restarted in a step or in the stop: its replacement
     /// continues the record and records every completed step from its predecessor's last. A
     /// participant restarted in the stop (every step completed) is only bound: the stop

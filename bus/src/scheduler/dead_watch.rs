@@ -5,7 +5,7 @@
 //! role (index + 1, and the dead process's pid) in atomics, which the scheduler reads while
 //! it waits (no allocation in its loop). The watch goes on after a report: the scheduler
 //! clears it when it has dealt with the death (a restart), and each death is reported once.
-//! A dead node's resources are not removed here (see [`crate::isolation::BusIsolation::config`]):
+//! A dead node's resources are not removed here (see [`crate::base::isolation::BusIsolation::config`]):
 //! a lagging recorder still reads the samples it sent.
 
 use iceoryx2::node::NodeView;
@@ -20,7 +20,7 @@ pub const DEAD_WATCH_PERIOD: Duration = Duration::from_millis(20);
 /// Period of the dead-peer watch's iceoryx2 node listing (also run when a pid is gone).
 pub const NODE_LIST_PERIOD: Duration = Duration::from_millis(500);
 
-pub use crate::process::pid_alive;
+pub use crate::platform::procfs::pid_alive;
 
 /// The watch thread and what it reports.
 pub(crate) struct DeadWatch {

@@ -47,16 +47,16 @@ pub use roles::RoleBinding;
 pub use signals::install_signal_handlers;
 pub use takeover::Takeover;
 
-use crate::control::{phase, read_text, send_tick, status, ALL_EPOCHS};
+use crate::app::registry::{RECORDER, SCHEDULER};
+use crate::base::fault::{Fault, FaultKind};
+use crate::base::isolation::{BusIsolation, IsolationError};
+use crate::base::names::Namespace;
 use crate::dataflow::{Dataflow, FlowPlan, PlanError};
-use crate::fault::{Fault, FaultKind};
-use crate::isolation::{BusIsolation, IsolationError};
-use crate::names::Namespace;
-use crate::ports::{self, NodeError, PortError};
-use crate::protocol::{FREE_RUN_WINDOW, RECORDER_LAG};
-use crate::registry::{RECORDER, SCHEDULER};
+use crate::platform::shm::ShmError;
 use crate::scenario::{OnCrash, Scenario};
-use crate::shm::ShmError;
+use crate::transport::control::{phase, read_text, send_tick, status, ALL_EPOCHS};
+use crate::transport::ports::{self, NodeError, PortError};
+use crate::transport::protocol::{FREE_RUN_WINDOW, RECORDER_LAG};
 use crate::wait::{AckCountdown, Doorbell, WaitSetupError, Waiter};
 use acks::AckWait;
 use dead_watch::DeadWatch;
@@ -125,7 +125,7 @@ impl Scheduler {
         let config = isolation.config()?;
         let names = isolation.namespace.clone();
         let node = ports::create_node::<ipc::Service>(SCHEDULER, &config)?;
-        crate::trust::tighten_global_mgmt(&isolation.prefix);
+        crate::base::trust::tighten_global_mgmt(&isolation.prefix);
         let wait = scenario.run.wait;
         let mut slots = Vec::new();
         let mut stages = Vec::new();
@@ -193,7 +193,7 @@ impl Scheduler {
     }
 
     /// Steps the participants release between two scheduler boundaries (at least 1; see
-    /// [`crate::protocol::paced_window`] for a paced run: the clock is met at the boundaries).
+    /// [`crate::transport::protocol::paced_window`] for a paced run: the clock is met at the boundaries).
     pub fn set_window(&mut self, steps: u64) {
         self.window = steps.clamp(1, FREE_RUN_WINDOW);
     }

@@ -1,8 +1,8 @@
 //! The scheduler's role table: per role, the process bound to it, its control ports, the
 //! candidates waiting for the next step boundary and the shadow beside it.
 
-use crate::control::{read_text, status, Ack, Tick, ALL_EPOCHS};
-use crate::shadow::SHADOW_HELLO;
+use crate::step::shadow::SHADOW_HELLO;
+use crate::transport::control::{read_text, status, Ack, Tick, ALL_EPOCHS};
 use crate::wait::Doorbell;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
@@ -91,7 +91,7 @@ pub(crate) struct Slot {
     pub(crate) done: bool,
     /// Processes of higher epochs waiting for the next step boundary, in arrival order.
     pub(crate) candidates: Vec<Candidate>,
-    /// The shadow ticked with this role (see [`crate::shadow`]).
+    /// The shadow ticked with this role (see [`crate::step::shadow`]).
     pub(crate) shadow: Option<ShadowSlot>,
     /// This step's barrier has counted the role (and its shadow) as done.
     pub(crate) counted: bool,
@@ -135,7 +135,7 @@ impl Slot {
     /// Notes the hello of another epoch: a candidate to bind, a shadow, or a refusal.
     /// Anything else of another epoch is ignored.
     pub(crate) fn note_candidate(&mut self, ack: &Ack) {
-        if ack.phase != crate::control::phase::HELLO
+        if ack.phase != crate::transport::control::phase::HELLO
             || ack.epoch <= self.binding.epoch
             || ack.epoch == ALL_EPOCHS
         {

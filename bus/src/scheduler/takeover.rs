@@ -17,8 +17,8 @@
 //! The record cannot tell: every step is run once by the roles and recorded once by the
 //! recorder, whoever released it. A predecessor that died before it released step 0
 //! (hello and init in flight: which roles initialised is known nowhere, nothing is recorded)
-//! is not taken over: the replacement exits with [`crate::start_over::START_OVER_EXIT`] and the
-//! launcher begins the whole start again (see `crate::start_over`). One that died after the
+//! is not taken over: the replacement exits with [`crate::launcher::start_over::START_OVER_EXIT`] and the
+//! launcher begins the whole start again (see `crate::launcher::start_over`). One that died after the
 //! last step is replaced by one that runs the stop. A shadow the lane names
 //! runs on once it answers (one that does not is gone: the lane is bound without it).
 
@@ -27,9 +27,9 @@ use super::events::{unix_ns, EventKind, RoleEvent};
 use super::roles::{Proc, ShadowSlot, ShadowState};
 use super::signals::terminated;
 use super::Scheduler;
-use crate::control::{phase, read_text, send_tick, status, ALL_EPOCHS};
-use crate::fault::{Fault, FaultKind};
-use crate::registry::SCHEDULER;
+use crate::app::registry::SCHEDULER;
+use crate::base::fault::{Fault, FaultKind};
+use crate::transport::control::{phase, read_text, send_tick, status, ALL_EPOCHS};
 use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
 use std::path::{Path, PathBuf};
@@ -307,7 +307,7 @@ impl StoppedWatch {
     /// [`STOPPED_BOUND`].
     fn check(&mut self, i: usize, pid: u64) {
         let Ok(p) = u32::try_from(pid) else { return };
-        if p == 0 || self.ended.contains(&i) || !crate::process::pid_stopped(p) {
+        if p == 0 || self.ended.contains(&i) || !crate::platform::procfs::pid_stopped(p) {
             self.since.remove(&i);
             return;
         }

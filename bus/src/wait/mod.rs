@@ -17,10 +17,10 @@
 pub mod auto;
 pub mod futex;
 
-use crate::ports::PortError;
-pub use crate::protocol::CHECK_PERIOD;
-use crate::segment::StepSegment;
-use crate::shm::ShmError;
+use crate::platform::shm::ShmError;
+use crate::transport::ports::PortError;
+pub use crate::transport::protocol::CHECK_PERIOD;
+use crate::transport::segment::StepSegment;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
@@ -170,7 +170,7 @@ impl<S: Service> Waiter<S> {
         let sleep = match strategy {
             WaitStrategy::Spin => Sleep::None,
             WaitStrategy::Block => {
-                let ev = crate::ports::open_event(node, wake)?;
+                let ev = crate::transport::ports::open_event(node, wake)?;
                 Sleep::Event(
                     ev.listener_builder()
                         .create()
@@ -329,7 +329,7 @@ impl<S: Service> Doorbell<S> {
         let ring = match strategy {
             WaitStrategy::Spin => Ring::None,
             WaitStrategy::Block => {
-                let ev = crate::ports::open_event(node, wake)?;
+                let ev = crate::transport::ports::open_event(node, wake)?;
                 Ring::Event(
                     ev.notifier_builder()
                         .create()

@@ -174,7 +174,7 @@ lockstep::export_c_abi!(app);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lockstep::topic::check_type_name;
+    use lockstep::base::topic::check_type_name;
 
     #[test]
     fn type_names_carry_their_layout_hashes() {

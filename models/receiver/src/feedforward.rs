@@ -49,7 +49,7 @@ use crate::plant::{ReceiverPlant, WindInput, N_RIGID};
 use crate::trim::{Trim, TrimCondition};
 use nalgebra::{DMatrix, DVector, SMatrix, SVector, Vector3};
 use refuel_models::control::mirror::{mirror_gain, symmetric_gain, Mirror};
-use refuel_models::control::schedule::Grid2;
+use refuel_models::control::grid::Grid2;
 use refuel_models::frames::r_b_ref_from_euler_zyx;
 use refuel_models::motion::TankerMotion;
 use refuel_models::numerics::jacobian_central;

@@ -34,7 +34,8 @@ use refuel_models::control::envelope::ENVELOPE;
 use refuel_models::control::envelope_lqi::{EnvelopeLqi, LawMirror};
 use refuel_models::control::lqi::LqiDesign;
 use refuel_models::control::mirror::Mirror;
-use refuel_models::control::schedule::{Grid2, LqiPoint, LqiSchedule, ScheduleMode, ScheduledLqi};
+use refuel_models::control::grid::{Grid2, LqiPoint, ScheduledLqi};
+use refuel_models::control::schedule::{LqiSchedule, ScheduleMode};
 use refuel_models::control::trim_table::{TableAxes, TrimTable};
 use std::sync::Arc;
 

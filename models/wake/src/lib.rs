@@ -13,14 +13,14 @@
 //! - [`decay`], [`switch_on`]: age decay and the ramp in time.
 //! - [`wind_rate`]: [`WindRate`], W_dot by backward difference.
 //! - [`nominal`]: a level-flight tanker motion for stand-alone use.
-//! - [`kernel_glam`]: the glam AoS variant, kept for the benchmark and as a test oracle.
+//! The glam AoS variant of the kernel (it lost the benchmark: see the README) is a test
+//! oracle in `tests/common/kernel_glam.rs`.
 #![warn(missing_docs)]
 
 pub mod averaging;
 pub mod core_profile;
 pub mod decay;
 pub mod kernel;
-pub mod kernel_glam;
 pub mod kernel_horseshoe;
 pub mod model;
 pub mod nominal;
@@ -28,8 +28,7 @@ pub mod params;
 pub mod switch_on;
 pub mod wind_rate;
 
-/// Re-exported (as rapier does) so callers name the same nalgebra and glam versions.
-pub use glam;
+/// Re-exported (as rapier does) so callers name the same nalgebra version.
 pub use nalgebra;
 
 pub use averaging::{EffectiveWind, SamplePoints};

@@ -29,7 +29,7 @@ pub mod table;
 pub mod trial;
 
 use super::App;
-use crate::registry::{RECORDER, SCHEDULER};
+use crate::app::registry::{RECORDER, SCHEDULER};
 use crate::scenario::{Overrides, Scenario};
 use anyhow::Context;
 use plan::{Fault, Phase, PlanSpace};

@@ -5,7 +5,7 @@
 
 use super::compare::compare_records;
 use super::plan::{Fault, Phase, Target, TrialPlan};
-use crate::progress::Progress;
+use crate::base::progress::Progress;
 use crate::scheduler::events::unix_ns;
 use crate::scheduler::{pid_alive, read_events, EventKind, RoleEvent};
 use std::ffi::OsString;
@@ -392,14 +392,12 @@ pub fn current_pid(out: &Path, role: &str) -> Option<u32> {
 
 /// The parent pid of `pid` (`/proc/<pid>/stat`).
 fn parent_of(pid: u32) -> Option<u32> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    let (_, rest) = stat.rsplit_once(") ")?;
-    rest.split_whitespace().nth(1)?.parse().ok()
+    crate::platform::procfs::ProcStat::of(u64::from(pid)).map(|s| s.ppid)
 }
 
 /// Whether the launcher has answered the swap request (spawned its candidate).
 fn candidate_spawned(out: &Path) -> bool {
-    std::fs::read_dir(crate::supervisor::requests_dir(out)).is_ok_and(|d| {
+    std::fs::read_dir(crate::launcher::supervisor::requests_dir(out)).is_ok_and(|d| {
         d.flatten()
             .any(|e| e.file_name().to_string_lossy().ends_with(".spawned.json"))
     })
@@ -483,7 +481,7 @@ fn shm_leftovers(out: &Path) -> Option<String> {
     let text = std::fs::read_to_string(out.join("manifest.json")).ok()?;
     let m: serde_json::Value = serde_json::from_str(&text).ok()?;
     let prefix = m["iceoryx2"]["prefix"].as_str().filter(|p| !p.is_empty())?;
-    let left = crate::isolation::shm_files_with_prefix(prefix);
+    let left = crate::base::isolation::shm_files_with_prefix(prefix);
     if left.is_empty() {
         return None;
     }

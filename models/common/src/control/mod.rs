@@ -6,7 +6,7 @@
 //! - [`report`]: the JSON design dump of one scheduling point.
 //! - [`schedule`]: the scheduled laws on (airspeed, yaw rate), allocation-free at run time:
 //!   [`envelope_lqi`] (trims over the envelope from [`trim_table`], gains over |yaw rate|,
-//!   left turns by [`mirror`] symmetry) and the clamped 2 x 2 grid.
+//!   left turns by [`mirror`] symmetry) and the clamped 2 x 2 [`grid`].
 //! - [`envelope`]: the envelope the scheduled controllers are valid in, and its check.
 //! - [`filter`]: chains of first-order lags (command shaping and scheduling filters).
 
@@ -14,6 +14,7 @@ pub mod care;
 pub mod envelope;
 pub mod envelope_lqi;
 pub mod filter;
+pub mod grid;
 pub mod lqi;
 pub mod mirror;
 pub mod report;

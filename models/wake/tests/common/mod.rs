@@ -1,6 +1,8 @@
 //! Shared helpers of the refuel-wake tests (included with `mod common;`).
 #![allow(dead_code)]
 
+pub mod kernel_glam;
+
 use refuel_wake::kernel::{FilamentSoa, Horseshoes};
 
 /// Horseshoes with only trailing filament 0 active: from `a` along `e`, Gamma, rc.

@@ -1,0 +1,373 @@
+//! The registry: service name -> constructor, and topic type -> recorder tap. A binary builds
+//! one with its services and hands it to the command line ([`crate::cli::App`]), which spawns
+//! the same binary for every role.
+
+use crate::base::topic::generate::TopicInfo;
+use crate::base::topic::Topic;
+use crate::record::sample_io::{
+    BoxReader, Queued, SampleReader, SampleWriter, StepReader, TypedReader, TypedWriter,
+};
+use crate::record::RecorderError;
+use crate::record::{RecordError, RecordTap, Tap};
+use crate::step::foreign::{self, Callbacks};
+use crate::step::participant::{BuildContext, BuildError, InputSet, Participant};
+use crate::step::stepper::{ParticipantStepper, RoleBindingSpec, Stepper, StepperError};
+use crate::transport::ports::PortError;
+use iceoryx2::config::Config;
+use iceoryx2::prelude::*;
+use std::path::Path;
+
+/// Builds a stepper of one participant type over one transport.
+pub type BuildFn =
+    fn(&BuildContext, &RoleBindingSpec, &Config) -> Result<Box<dyn Stepper>, StepperError>;
+/// Builds a stepper of a foreign participant (callbacks) for one service's types.
+pub type ForeignBuildFn = fn(
+    &BuildContext,
+    &str,
+    &RoleBindingSpec,
+    &Config,
+    Callbacks,
+) -> Result<Box<dyn Stepper>, StepperError>;
+/// Creates a record tap of one topic type over transport `S`.
+pub type TapFn<S> = fn(&Node<S>, &str, &Path, f64) -> Result<Box<dyn RecordTap>, RecordError>;
+
+/// Subscribes to a topic of one type over transport `S`, untyped (buffer in samples).
+pub type ReaderFn<S> = fn(&Node<S>, &str, usize) -> Result<Box<dyn SampleReader>, PortError>;
+/// Creates the recorder's reader of a topic on a node (buffer: a subscriber's, in-process).
+pub type StepReaderFn<S> = fn(&Node<S>, &str, usize) -> Result<Box<dyn StepReader>, RecorderError>;
+/// Creates a publisher on a topic of one type over shared memory, untyped.
+pub type WriterFn = fn(&Node<ipc::Service>, &str) -> Result<Box<dyn SampleWriter>, PortError>;
+
+pub use crate::base::names::{RECORDER, SCHEDULER};
+
+/// A topic type the registry knows.
+#[derive(Clone, Copy)]
+pub struct TopicEntry {
+    /// iceoryx2 type name.
+    pub type_name: &'static str,
+    /// Its struct name, field table and size.
+    pub info: TopicInfo,
+    tap_ipc: TapFn<ipc::Service>,
+    tap_local: TapFn<local::Service>,
+    reader_ipc: ReaderFn<ipc::Service>,
+    reader_local: ReaderFn<local::Service>,
+    step_reader_ipc: StepReaderFn<ipc::Service>,
+    step_reader_local: StepReaderFn<local::Service>,
+    /// Publishes bytes as samples of this type (replay).
+    pub writer: WriterFn,
+}
+
+/// A service (participant type) the registry knows.
+#[derive(Clone)]
+pub struct ServiceEntry {
+    /// Service name, as scenarios spell it in `[roles.<role>] service = "..."`.
+    pub name: &'static str,
+    /// Output topic type.
+    pub output: TopicEntry,
+    /// Input topic type names, in order.
+    pub inputs: Vec<&'static str>,
+    /// Whether the output is the next-step state (stamped k+1).
+    pub leads: bool,
+    /// False for an interface registered without a Rust implementation (its roles run
+    /// foreign participants, `exec`).
+    pub native: bool,
+    build_ipc: BuildFn,
+    build_local: BuildFn,
+    build_foreign: ForeignBuildFn,
+    check: fn(&BuildContext) -> Result<(), BuildError>,
+}
+
+impl ServiceEntry {
+    /// Builds the participant once without ports, to refuse bad parameters before a run starts.
+    pub fn check(&self, ctx: &BuildContext) -> Result<(), BuildError> {
+        (self.check)(ctx)
+    }
+
+    /// Builds the stepper of a foreign participant of this service (its samples are the
+    /// service's; `callbacks` declare theirs, which must be the same).
+    pub fn build_foreign(
+        &self,
+        ctx: &BuildContext,
+        spec: &RoleBindingSpec,
+        config: &Config,
+        callbacks: Callbacks,
+    ) -> Result<Box<dyn Stepper>, StepperError> {
+        (self.build_foreign)(ctx, self.name, spec, config, callbacks)
+    }
+}
+
+/// The transports a stepper can be built on.
+pub trait Transport: Service {
+    /// The constructor of `entry` on this transport.
+    fn build_fn(entry: &ServiceEntry) -> BuildFn;
+    /// The tap constructor of `entry` on this transport.
+    fn tap_fn(entry: &TopicEntry) -> TapFn<Self>;
+    /// The untyped subscriber constructor of `entry` on this transport.
+    fn reader_fn(entry: &TopicEntry) -> ReaderFn<Self>;
+    /// The recorder's reader constructor of `entry` on this transport (the mailbox ring over
+    /// shared memory, a subscriber in-process).
+    fn step_reader_fn(entry: &TopicEntry) -> StepReaderFn<Self>;
+}
+
+impl Transport for ipc::Service {
+    fn build_fn(entry: &ServiceEntry) -> BuildFn {
+        entry.build_ipc
+    }
+    fn tap_fn(entry: &TopicEntry) -> TapFn<Self> {
+        entry.tap_ipc
+    }
+    fn reader_fn(entry: &TopicEntry) -> ReaderFn<Self> {
+        entry.reader_ipc
+    }
+    fn step_reader_fn(entry: &TopicEntry) -> StepReaderFn<Self> {
+        entry.step_reader_ipc
+    }
+}
+
+impl Transport for local::Service {
+    fn build_fn(entry: &ServiceEntry) -> BuildFn {
+        entry.build_local
+    }
+    fn tap_fn(entry: &TopicEntry) -> TapFn<Self> {
+        entry.tap_local
+    }
+    fn reader_fn(entry: &TopicEntry) -> ReaderFn<Self> {
+        entry.reader_local
+    }
+    fn step_reader_fn(entry: &TopicEntry) -> StepReaderFn<Self> {
+        entry.step_reader_local
+    }
+}
+
+fn build<P: Participant, S: Service + 'static>(
+    ctx: &BuildContext,
+    spec: &RoleBindingSpec,
+    config: &Config,
+) -> Result<Box<dyn Stepper>, StepperError> {
+    Ok(Box::new(ParticipantStepper::<P, S>::new(
+        ctx, spec, config,
+    )?))
+}
+
+fn check<P: Participant>(ctx: &BuildContext) -> Result<(), BuildError> {
+    P::build(ctx).map(|_| ())
+}
+
+fn no_check(_: &BuildContext) -> Result<(), BuildError> {
+    Ok(())
+}
+
+fn build_foreign<P: Participant>(
+    ctx: &BuildContext,
+    service: &str,
+    spec: &RoleBindingSpec,
+    config: &Config,
+    callbacks: Callbacks,
+) -> Result<Box<dyn Stepper>, StepperError> {
+    if P::LEADS {
+        foreign::build_stepper::<P::Input, P::Output, true>(ctx, service, spec, config, callbacks)
+    } else {
+        foreign::build_stepper::<P::Input, P::Output, false>(ctx, service, spec, config, callbacks)
+    }
+}
+
+/// The interface of a service without a Rust implementation: its inputs `I`, its output `O`.
+struct Interface<I, O, const LEADS: bool>(core::marker::PhantomData<(I, O)>);
+
+impl<I: InputSet, O: crate::base::topic::Topic, const LEADS: bool> Participant
+    for Interface<I, O, LEADS>
+{
+    type Input = I;
+    type Output = O;
+    const LEADS: bool = LEADS;
+    fn build(ctx: &BuildContext) -> Result<Self, BuildError> {
+        Err(BuildError(format!(
+            "role `{}`: its service has no Rust implementation; give the role an `exec` command",
+            ctx.role
+        )))
+    }
+    fn step(
+        &mut self,
+        _: u64,
+        _: &I,
+        _: &mut O,
+    ) -> Result<(), crate::step::participant::StepError> {
+        unreachable!("an interface is never built")
+    }
+    fn restore(&mut self, _: &O) -> Result<(), crate::step::participant::StepError> {
+        unreachable!("an interface is never built")
+    }
+}
+
+fn tap<S: Service + 'static, T: Topic>(
+    node: &Node<S>,
+    topic: &str,
+    dir: &Path,
+    dt_s: f64,
+) -> Result<Box<dyn RecordTap>, RecordError> {
+    Ok(Box::new(Tap::<S, T>::create(node, topic, dir, dt_s)?))
+}
+
+fn reader<S: Service + 'static, T: Topic>(
+    node: &Node<S>,
+    topic: &str,
+    buffer: usize,
+) -> Result<Box<dyn SampleReader>, PortError> {
+    Ok(Box::new(TypedReader::<S, T>::create(node, topic, buffer)?))
+}
+
+fn box_reader<T: Topic>(
+    node: &Node<ipc::Service>,
+    topic: &str,
+    _buffer: usize,
+) -> Result<Box<dyn StepReader>, RecorderError> {
+    let prefix = String::from_utf8_lossy(node.config().global.prefix.as_bytes()).into_owned();
+    Ok(Box::new(BoxReader::<T>::open(&prefix, topic)?))
+}
+
+fn queued_reader<T: Topic>(
+    node: &Node<local::Service>,
+    topic: &str,
+    buffer: usize,
+) -> Result<Box<dyn StepReader>, RecorderError> {
+    Ok(Box::new(Queued(reader::<local::Service, T>(
+        node, topic, buffer,
+    )?)))
+}
+
+fn writer<T: Topic>(
+    node: &Node<ipc::Service>,
+    topic: &str,
+) -> Result<Box<dyn SampleWriter>, PortError> {
+    Ok(Box::new(TypedWriter::<ipc::Service, T>::create(
+        node, topic,
+    )?))
+}
+
+impl TopicEntry {
+    /// The entry of topic type `T`.
+    #[must_use]
+    pub fn of<T: Topic>() -> Self {
+        Self {
+            type_name: T::TYPE_NAME,
+            info: TopicInfo::of::<T>(),
+            tap_ipc: tap::<ipc::Service, T>,
+            tap_local: tap::<local::Service, T>,
+            reader_ipc: reader::<ipc::Service, T>,
+            reader_local: reader::<local::Service, T>,
+            step_reader_ipc: box_reader::<T>,
+            step_reader_local: queued_reader::<T>,
+            writer: writer::<T>,
+        }
+    }
+
+    /// Subscribes to `topic` over shared memory, untyped, holding up to `buffer` samples
+    /// (the live tools: a reader that falls behind loses samples, the writer never waits).
+    pub fn reader_ipc(
+        &self,
+        node: &Node<ipc::Service>,
+        topic: &str,
+        buffer: usize,
+    ) -> Result<Box<dyn SampleReader>, PortError> {
+        (self.reader_ipc)(node, topic, buffer)
+    }
+}
+
+/// Service name -> constructor.
+#[derive(Clone, Default)]
+pub struct Registry {
+    services: Vec<ServiceEntry>,
+}
+
+/// Names the recorder and scheduler take; no service or role may use them.
+pub const RESERVED_ROLES: [&str; 2] = [RECORDER, SCHEDULER];
+
+impl Registry {
+    /// An empty registry.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Registers participant type `P` under `name` (one line per service).
+    ///
+    /// # Panics
+    /// If `name` is taken or reserved (a programming error in the binary's registry).
+    pub fn register<P: Participant>(&mut self, name: &'static str) -> &mut Self {
+        self.push::<P>(name, true, check::<P>)
+    }
+
+    /// Registers the interface of a service implemented only by foreign participants (roles
+    /// that name it need an `exec` command): it reads `I`, publishes `O`, and leads (a plant,
+    /// publishing next-step states) if `leads`.
+    ///
+    /// # Panics
+    /// As [`Registry::register`].
+    pub fn register_interface<I: InputSet, O: crate::base::topic::Topic>(
+        &mut self,
+        name: &'static str,
+        leads: bool,
+    ) -> &mut Self {
+        if leads {
+            self.push::<Interface<I, O, true>>(name, false, no_check)
+        } else {
+            self.push::<Interface<I, O, false>>(name, false, no_check)
+        }
+    }
+
+    fn push<P: Participant>(
+        &mut self,
+        name: &'static str,
+        native: bool,
+        check: fn(&BuildContext) -> Result<(), BuildError>,
+    ) -> &mut Self {
+        // iceoryx2 checks a type's name and size only: the layout hash in the name is what
+        // makes a reordered field a refusal, so a stale one is a programming error.
+        if let Err(e) = crate::base::topic::check_type_name::<P::Output>() {
+            panic!("service `{name}`: {e}");
+        }
+        assert!(
+            self.get(name).is_none(),
+            "service `{name}` registered twice"
+        );
+        assert!(
+            !RESERVED_ROLES.contains(&name),
+            "service name `{name}` is reserved"
+        );
+        self.services.push(ServiceEntry {
+            name,
+            output: TopicEntry::of::<P::Output>(),
+            inputs: P::Input::type_names(),
+            leads: P::LEADS,
+            native,
+            build_ipc: build::<P, ipc::Service>,
+            build_local: build::<P, local::Service>,
+            build_foreign: build_foreign::<P>,
+            check,
+        });
+        self
+    }
+
+    /// The entry of a service.
+    #[must_use]
+    pub fn get(&self, name: &str) -> Option<&ServiceEntry> {
+        self.services.iter().find(|s| s.name == name)
+    }
+
+    /// The topic type named `type_name` (the output of some registered service).
+    #[must_use]
+    pub fn topic_type(&self, type_name: &str) -> Option<&TopicEntry> {
+        self.services
+            .iter()
+            .map(|s| &s.output)
+            .find(|t| t.type_name == type_name)
+    }
+
+    /// Every registered service name, sorted.
+    #[must_use]
+    pub fn names(&self) -> Vec<&'static str> {
+        let mut names: Vec<_> = self.services.iter().map(|s| s.name).collect();
+        names.sort_unstable();
+        names
+    }
+}

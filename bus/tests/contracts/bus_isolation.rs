@@ -1,0 +1,53 @@
+//! Show 4: two runs at once on one machine, on the same topic names, do not see each other
+//! and both give their own correct record.
+
+use crate::support::harness::{
+    fixture_scenario, manifest, read_record, run, scratch, stderr, write_scenario,
+};
+use std::process::Command;
+
+const EXE: &str = env!("CARGO_BIN_EXE_lockstep-fixture");
+
+#[test]
+fn two_simultaneous_runs_are_isolated_and_both_correct() {
+    let dir = scratch("isolation");
+    let a = write_scenario(&dir, "a", &fixture_scenario());
+    let b_text = fixture_scenario()
+        .replace("kp_npm = 8.0", "kp_npm = 5.0")
+        .replace("pos0_m = 0.25", "pos0_m = -0.75");
+    let b = write_scenario(&dir, "b", &b_text);
+    let start = |scenario: &std::path::Path, out: &str| {
+        Command::new(EXE)
+            .args(["run", "--wait", "hybrid", "--scenario"])
+            .arg(scenario)
+            .arg("--out")
+            .arg(dir.join(out))
+            .spawn()
+            .unwrap()
+    };
+    let (mut ra, mut rb) = (start(&a, "a"), start(&b, "b"));
+    assert!(ra.wait().unwrap().success(), "run a failed");
+    assert!(rb.wait().unwrap().success(), "run b failed");
+
+    let (pa, pb) = (manifest(&dir.join("a")), manifest(&dir.join("b")));
+    assert_ne!(pa["iceoryx2"]["prefix"], pb["iceoryx2"]["prefix"]);
+    for (scenario, out) in [(&a, "a"), (&b, "b")] {
+        let ip = dir.join(format!("{out}-ip"));
+        let o = run(EXE, scenario, &ip, &["--in-process"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            read_record(&dir.join(out)) == read_record(&ip),
+            "run {out}: record differs from its in-process reference"
+        );
+        let prefix = manifest(&dir.join(out))["iceoryx2"]["prefix"]
+            .as_str()
+            .unwrap()
+            .to_string();
+        assert!(lockstep::base::isolation::shm_files_with_prefix(&prefix).is_empty());
+    }
+    assert!(
+        read_record(&dir.join("a")) != read_record(&dir.join("b")),
+        "the two runs must differ"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

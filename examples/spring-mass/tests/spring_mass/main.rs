@@ -1,0 +1,4 @@
+//! The integration tests of `spring-mass`, one binary (one link) for all of them.
+
+mod foreign_participants;
+mod generated;

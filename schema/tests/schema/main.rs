@@ -1,0 +1,5 @@
+//! The integration tests of `schema`, one binary (one link) for all of them.
+
+mod cdr;
+mod generated;
+mod layout;

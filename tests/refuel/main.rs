@@ -1,0 +1,16 @@
+//! refuel's end-to-end tests: the `refuel` binary run as a user runs it (the paper's cases,
+//! records pinned by hash, swaps and restarts in the paper's run, the Python record
+//! reader). Targets of the `refuel` package (`services/Cargo.toml`), one binary so that the
+//! suite links once; the bus's own contracts are tested in `bus/tests/`.
+
+mod envelope_refused;
+mod feedforward;
+mod fuel_transfer;
+mod golden_records;
+mod paper_cases;
+mod paper_run;
+mod racetrack;
+mod record_python;
+mod short_runs;
+mod swap_paper;
+mod swap_promote;
