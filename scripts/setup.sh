@@ -5,7 +5,8 @@
 #    (Debian packages);
 #  - the Python side (tests and clients): a virtual environment `.venv/` in the repository
 #    with iceoryx2==0.10.0, numpy, mcap and mcap-ros2-support (the reference MCAP reader)
-#    from PyPI, and the repository's own package `python/` installed into it.
+#    and pytest from PyPI, and the repository's own packages `bus/python/` and `python/`
+#    installed into it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,10 +20,11 @@ fi
 VENV=.venv
 PY=$VENV/bin/python
 [ -x "$PY" ] || python3 -m venv "$VENV"
-if ! "$PY" -c "import iceoryx2, numpy, mcap, mcap_ros2, wheel, setuptools" 2>/dev/null; then
-    "$PY" -m pip install -q "iceoryx2==0.10.0" numpy mcap mcap-ros2-support wheel "setuptools>=61"
+if ! "$PY" -c "import iceoryx2, numpy, mcap, mcap_ros2, pytest, wheel, setuptools" 2>/dev/null; then
+    "$PY" -m pip install -q "iceoryx2==0.10.0" numpy mcap mcap-ros2-support pytest wheel "setuptools>=61"
 fi
-# The package from this checkout, as a user installs it (`pip install ./python`); its
-# dependencies are in already, so no network is needed here.
-"$PY" -m pip install -q --no-build-isolation --no-deps --force-reinstall ./python
-rm -rf python/build python/*.egg-info
+# The packages from this checkout, as a user installs them (`pip install ./bus/python
+# ./python`): the bus's (`lockstep-bus`, import `lockstep`) and refuel's on it (`refuel-sim`);
+# their dependencies are in already, so no network is needed here.
+"$PY" -m pip install -q --no-build-isolation --no-deps --force-reinstall ./bus/python ./python
+rm -rf python/build python/*.egg-info bus/python/build bus/python/*.egg-info

@@ -4,4 +4,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+# Python participants (`exec` roles) run with the python3 on PATH: the venv's, where the
+# bus's package `lockstep-bus` is installed.
+export PATH="$PWD/.venv/bin:$PATH"
 cargo test --workspace --locked "$@"
+# The Python packages' own tests (pytest), against the packages installed by setup.sh.
+.venv/bin/python -m pytest -q bus/python/tests python/tests

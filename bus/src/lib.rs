@@ -46,22 +46,69 @@
 //! its files, services and messages.
 #![warn(missing_docs)]
 
-pub mod app;
-pub mod assembly;
-pub mod base;
-pub mod cli;
-pub mod dataflow;
-pub mod ffi;
-pub mod launcher;
+// The layers, bottom-up. Those inside the API are `#[doc(hidden)]`: the bus's contract
+// tests, benchmarks and sibling crates reach them; a service author needs only the
+// prelude and the re-exports below (`cargo doc -p lockstep` shows those and the
+// documented modules).
+
+// POSIX shared memory, CPU pinning, /proc.
+#[doc(hidden)]
 pub mod platform;
-pub mod record;
-pub mod scenario;
-pub mod scheduler;
-pub mod serve;
-pub mod step;
-pub mod testing;
+
+// The sample, faults, names, a run's isolation, pacing, trust.
+#[doc(hidden)]
+pub mod base;
+
+// Shared words, iceoryx2 ports, mailboxes, control samples.
+#[doc(hidden)]
 pub mod transport;
+
+// Wait strategies.
 pub mod wait;
+
+// The record format, read without a running bus.
+pub mod record;
+
+// The Participant trait and the Stepper seam.
+#[doc(hidden)]
+pub mod step;
+
+// An application: namespace and registry.
+#[doc(hidden)]
+pub mod app;
+
+// The scenario file.
+pub mod scenario;
+
+// The step protocol: release gate and lanes.
+#[doc(hidden)]
+pub mod dataflow;
+
+// Steppers from a scenario; every role in one process.
+#[doc(hidden)]
+pub mod assembly;
+
+// Fault injection for tests.
+#[doc(hidden)]
+pub mod testing;
+
+// The participant process.
+#[doc(hidden)]
+pub mod serve;
+
+// The scheduler process.
+#[doc(hidden)]
+pub mod scheduler;
+
+// Spawning, supervision, restarts.
+#[doc(hidden)]
+pub mod launcher;
+
+// The command line.
+pub mod cli;
+
+// The C ABI.
+pub mod ffi;
 
 pub mod prelude;
 

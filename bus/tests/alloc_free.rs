@@ -11,18 +11,18 @@
 mod support;
 
 use iceoryx2::prelude::*;
-use lockstep::assembly::assemble::{build_recorder, build_role};
-use lockstep::transport::control::phase;
-use lockstep::dataflow::FlowPlan;
-use lockstep::assembly::in_process::InProcessRun;
 use lockstep::app::registry::Transport;
+use lockstep::assembly::assemble::{build_recorder, build_role};
+use lockstep::assembly::in_process::InProcessRun;
+use lockstep::dataflow::FlowPlan;
 use lockstep::scenario::{Overrides, Scenario};
 use lockstep::scheduler::Scheduler;
 use lockstep::serve::step_loop::{run_participant_probed, LoopEnd};
-use support::harness::{fixture_scenario, scratch};
+use lockstep::transport::control::phase;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::Path;
+use support::harness::{fixture_scenario, scratch};
 
 struct Counting;
 
@@ -78,13 +78,9 @@ fn steady_state_allocations<S: Transport + 'static>(name: &str) -> u64 {
     let dir = scratch(name);
     let sc = scenario(&dir, 20.0);
     let iso = support::harness::isolation();
-    let mut run = InProcessRun::with_transport::<S>(
-        &sc,
-        &support::registry(),
-        &iso,
-        &dir.join("record"),
-    )
-    .unwrap();
+    let mut run =
+        InProcessRun::with_transport::<S>(&sc, &support::registry(), &iso, &dir.join("record"))
+            .unwrap();
     run.init().unwrap();
     (0..200).for_each(|k| run.step(k).unwrap());
     let before = allocations();

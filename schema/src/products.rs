@@ -2,8 +2,8 @@
 //! header (`generated/refuel.h`) and Python module (`generated/refuel_schema.py`) hold.
 
 use crate::physics::{ReceiverControl, ReceiverState, Reference, TankerControl, TankerState, Wake};
-use lockstep::transport::control::{Ack, Tick};
 use lockstep::base::topic::generate::TopicInfo;
+use lockstep::transport::control::{Ack, Tick};
 
 /// refuel's namespace on the bus.
 pub const NAMESPACE: &str = "refuel";

@@ -124,7 +124,7 @@ fn col(header: &[String], name: &str) -> usize {
 /// Feedforward switched on mid-turn (tanker case 1, allocation 1, turn from 200 s) by a live
 /// swap with `--set feedforward=tanker-motion`, and off again later in the turn: at both
 /// swap steps the command on every input jumps by less than 0.02 rad (throttle: 0.02), the
-/// bound of the allocation-swap test (services/tests/swap_paper.rs).
+/// bound of the allocation-swap test (tests/refuel/swap_paper.rs).
 #[test]
 fn feedforward_switched_on_and_off_mid_turn_by_a_live_swap_is_bumpless() {
     let dir = scratch("swap");

@@ -8,11 +8,11 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, ValueEnum};
+use lockstep::platform::pin::pin_to_cpu;
 use refuel_bench::args::CommonArgs;
 use refuel_bench::clock::mono_now_ns;
 use refuel_bench::futex;
 use refuel_bench::latency::LatencyHistogram;
-use lockstep::platform::pin::pin_to_cpu;
 use refuel_bench::report::{Measurement, Metric};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::Arc;

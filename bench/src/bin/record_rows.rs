@@ -9,8 +9,8 @@
 //! signs, full 17-digit mantissas), so every float needs its full shortest representation.
 
 use clap::Parser;
-use lockstep::record::write_row;
 use lockstep::base::topic::{visit_values, Topic, Value};
+use lockstep::record::write_row;
 use refuel_schema::physics::ReceiverState;
 use std::io::{BufWriter, Write};
 use std::time::Instant;

@@ -16,9 +16,9 @@
 use anyhow::{ensure, Context};
 use clap::Parser;
 use iceoryx2::prelude::{ipc, local};
+use lockstep::app::registry::{Registry, Transport};
 use lockstep::assembly::assemble::check_roles;
 use lockstep::assembly::in_process::InProcessRun;
-use lockstep::app::registry::{Registry, Transport};
 use lockstep::scenario::{Overrides, Scenario};
 use lockstep::BusIsolation;
 use refuel_bench::latency::{LatencyHistogram, Summary};

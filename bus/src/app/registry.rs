@@ -363,6 +363,22 @@ impl Registry {
             .find(|t| t.type_name == type_name)
     }
 
+    /// Every topic type of the registry (the services' outputs), once each, in the order
+    /// of registration.
+    #[must_use]
+    pub fn topic_types(&self) -> Vec<&TopicEntry> {
+        let mut seen = Vec::new();
+        for s in &self.services {
+            if !seen
+                .iter()
+                .any(|t: &&TopicEntry| t.type_name == s.output.type_name)
+            {
+                seen.push(&s.output);
+            }
+        }
+        seen
+    }
+
     /// Every registered service name, sorted.
     #[must_use]
     pub fn names(&self) -> Vec<&'static str> {

@@ -1,6 +1,6 @@
 //! The command line an application completes: the bus's verbs (`run`, `status`, `swap`, the
-//! record and live tools `export`, `topic`, `top`, `logs`, `replay`, the fault trials
-//! `chaos`, and
+//! record and live tools `export`, `topic`, `top`, `logs`, `replay`, the generated C and
+//! Python samples `schema`, the fault trials `chaos`, and
 //! the internal `service` and `scheduler` the launcher spawns), the application's registry
 //! and namespace, and the application's own verbs beside them (or instead of a bus verb of
 //! the same name).
@@ -22,6 +22,7 @@ pub mod live;
 pub mod logs;
 pub mod replay;
 pub mod run;
+pub mod schema;
 pub mod service;
 pub mod status;
 pub mod swap;
@@ -147,6 +148,8 @@ pub enum BusVerb {
     Topic(topic::TopicArgs),
     /// Per role of a running run: pid, CPU %, step cost p50/p99, waits per step.
     Top(top::TopArgs),
+    /// Print the C header or Python module of the application's samples.
+    Schema(schema::SchemaArgs),
     /// Print a role's log (`<run>/logs/<role>.log`).
     Logs(logs::LogsArgs),
     /// Publish a recorded run on a fresh bus, paced, for the live tools and outside clients.
@@ -181,6 +184,7 @@ impl BusVerb {
             Self::Topic(args) => topic::run(app, &args),
             Self::Top(args) => top::run(&args),
             Self::Logs(args) => logs::run(&args),
+            Self::Schema(args) => schema::run(app, &args),
             Self::Replay(args) => replay::run(app, &args),
             Self::Chaos(args) => chaos::run(app, &args),
         }

@@ -1,8 +1,8 @@
 //! The internal verbs `service` and `scheduler`, spawned by the launcher.
 
 use super::App;
-use crate::base::names::SCHEDULER;
 use crate::base::isolation::BusIsolation;
+use crate::base::names::SCHEDULER;
 use crate::base::progress::StepProbe;
 use crate::platform::pin::pin_to_cpu;
 use crate::scenario::{OnCrash, Overrides, Scenario, ScenarioError};

@@ -13,8 +13,8 @@
 
 use crate::app::App;
 use crate::cli::service::ServiceArgs;
-use crate::serve::process::serve_role;
 use crate::scenario::Scenario;
+use crate::serve::process::serve_role;
 use crate::step::foreign::{set_failure, Callbacks, InitFn, RestoreFn, StepFn};
 use clap::Parser;
 use std::ffi::{c_char, c_void, CStr, CString};

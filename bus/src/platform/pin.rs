@@ -11,6 +11,12 @@ pub struct PinError {
     pub source: std::io::Error,
 }
 
+impl From<PinError> for std::io::Error {
+    fn from(e: PinError) -> Self {
+        Self::new(e.source.kind(), e.to_string())
+    }
+}
+
 /// Pins the calling thread (in a single-threaded process, the process) to one CPU.
 pub fn pin_to_cpu(cpu: usize) -> Result<(), PinError> {
     pin_pid_to_cpu(0, cpu)

@@ -138,9 +138,11 @@ pub fn serve_role(
             })?;
         }
     }
-    let (wait, tuning) = setup.as_ref().map_or((args.wait, WaitTuning::default()), |s| {
-        (s.run.wait, s.run.tuning)
-    });
+    let (wait, tuning) = setup
+        .as_ref()
+        .map_or((args.wait, WaitTuning::default()), |s| {
+            (s.run.wait, s.run.tuning)
+        });
     let record_dir = args.out.join("record");
     let names = &app.namespace;
     let plan = match &setup {

@@ -148,9 +148,9 @@ fn participant_built_with_another_layout_is_refused_naming_type_and_both_hashes(
 
 #[test]
 fn bus_refuses_to_open_a_topic_with_another_layout_of_its_type() {
+    use crate::support::fixtures::{FixPlantState, FixPlantStateReordered};
     use iceoryx2::prelude::*;
     use lockstep::transport::ports::{create_node, publisher, subscriber, PortError};
-    use crate::support::fixtures::{FixPlantState, FixPlantStateReordered};
     let iso = crate::support::harness::isolation();
     let config = iso.config().unwrap();
     let node = create_node::<ipc::Service>("layout-test", &config).unwrap();

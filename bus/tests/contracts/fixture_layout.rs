@@ -1,7 +1,7 @@
 //! The fixture topics carry their current layout hash, and the reordered twin differs.
 
-use lockstep::base::topic::{check_type_name, split_type_name, Topic};
 use crate::support::fixtures::{FixControl, FixPlantState, FixPlantStateReordered, FixReference};
+use lockstep::base::topic::{check_type_name, split_type_name, Topic};
 
 #[test]
 fn fixture_type_names_carry_current_hashes() {

@@ -1,8 +1,8 @@
 //! Contract 3 (state on the bus): a fresh participant restored from the last published sample
 //! continues bit-exactly, the basis of a live controller swap.
 
-use lockstep::step::participant::{BuildContext, Participant};
 use crate::support::fixtures::{ControlLag, DoubleIntegrator, FixControl, FixPlantState};
+use lockstep::step::participant::{BuildContext, Participant};
 
 fn ctx(role: &str, params: &str) -> BuildContext {
     BuildContext {

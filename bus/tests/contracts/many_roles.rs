@@ -4,7 +4,9 @@
 //! (it took 16, so the 16th reader of the hello topic was refused: found by the growth
 //! benchmark).
 
-use crate::support::harness::{fixture_scenario, read_record, run, scratch, stderr, write_scenario};
+use crate::support::harness::{
+    fixture_scenario, read_record, run, scratch, stderr, write_scenario,
+};
 
 const EXE: &str = env!("CARGO_BIN_EXE_lockstep-fixture");
 const WATCHERS: usize = 24;

@@ -1,7 +1,9 @@
 //! An output directory that holds a run is refused (the old run stays as it was) unless
 //! `--force`, which replaces it whole: nothing of the old run mixes into the new one.
 
-use crate::support::harness::{fixture_scenario, read_record, run, scratch, stderr, write_scenario};
+use crate::support::harness::{
+    fixture_scenario, read_record, run, scratch, stderr, write_scenario,
+};
 
 const EXE: &str = env!("CARGO_BIN_EXE_lockstep-fixture");
 

@@ -2,7 +2,6 @@
 //! (copied into `<run>/pinned/`), not the file edited mid-run, and the build the run started
 //! with: a rebuilt binary is refused, the run stops naming both hashes.
 
-
 use crate::support::harness::{read_record, run, scratch, stderr, write_scenario};
 use crate::swap_support::{events, scenario, LiveRun, EXE};
 

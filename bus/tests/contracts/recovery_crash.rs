@@ -5,7 +5,6 @@
 //! that dies in the stop, after the last step, and a participant or the recorder that dies
 //! before its hello (issue 14, item 1).
 
-
 use crate::support::harness::{read_record, run, scratch, stderr, write_scenario};
 use crate::swap_support::{
     events, fault_and_compare, run_with_fault, scenario, unix_ns, LiveRun, OneRestart, EXE,

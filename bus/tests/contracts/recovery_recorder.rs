@@ -4,7 +4,6 @@
 //! replaced, and its replacement continues `record/run.mcap` so that the file ends
 //! byte-identical to an undisturbed run's.
 
-
 use crate::support::harness::{read_record, run, scratch, stderr, write_scenario};
 use crate::swap_support::{events, run_with_fault, scenario, unix_ns, LiveRun, EXE};
 
@@ -136,7 +135,10 @@ fn without_restart_a_dead_recorder_stops_the_run() {
         .arg("--out")
         .arg(&out)
         .args(["--t-end", T_END_S])
-        .env(lockstep::step::stepper::FAULT_ENV, "crash-after-record:1000")
+        .env(
+            lockstep::step::stepper::FAULT_ENV,
+            "crash-after-record:1000",
+        )
         .output()
         .unwrap();
     let err = stderr(&o);

@@ -1,14 +1,14 @@
 //! Role bindings carry an epoch: a second process on a role's tick topic, serving another
 //! epoch (a swap candidate, issue 7), is ignored by the run until rebound, and stops with it.
 
+use crate::support::harness::{fixture_scenario, read_record, scratch, write_scenario};
 use iceoryx2::prelude::*;
 use lockstep::assembly::assemble::{build_recorder, build_role};
-use lockstep::dataflow::FlowPlan;
 use lockstep::assembly::in_process::InProcessRun;
+use lockstep::dataflow::FlowPlan;
 use lockstep::scenario::{Overrides, Scenario};
 use lockstep::scheduler::Scheduler;
 use lockstep::serve::step_loop::{run_participant_probed, LoopEnd};
-use crate::support::harness::{fixture_scenario, read_record, scratch, write_scenario};
 
 #[test]
 fn standby_process_of_another_epoch_is_ignored_and_stops_with_the_run() {
@@ -58,7 +58,8 @@ fn standby_process_of_another_epoch_is_ignored_and_stops_with_the_run() {
                             }
                         },
                         &mut |tick| {
-                            steps += u64::from(tick.phase == lockstep::transport::control::phase::STEP)
+                            steps +=
+                                u64::from(tick.phase == lockstep::transport::control::phase::STEP)
                         },
                     )
                     .unwrap();

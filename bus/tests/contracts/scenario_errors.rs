@@ -1,8 +1,8 @@
 //! Show 5: bad scenario input gives a clear error naming file, line and key, before anything
 //! starts.
 
-use lockstep::scenario::{Overrides, Scenario};
 use crate::support::harness::{fixture_scenario, scratch, stderr, write_scenario};
+use lockstep::scenario::{Overrides, Scenario};
 use std::path::Path;
 
 fn parse(text: &str) -> Result<Scenario, String> {
@@ -192,7 +192,8 @@ fn bad_params_name_the_role_table_and_key() {
     );
     for extra in [&[][..], &["--in-process"][..]] {
         let out = dir.join("out");
-        let o = crate::support::harness::run(env!("CARGO_BIN_EXE_lockstep-fixture"), &s, &out, extra);
+        let o =
+            crate::support::harness::run(env!("CARGO_BIN_EXE_lockstep-fixture"), &s, &out, extra);
         let err = stderr(&o);
         assert!(!o.status.success());
         // File, the line of the parameter and its dotted key, then the participant's reason.

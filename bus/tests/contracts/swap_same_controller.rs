@@ -2,10 +2,9 @@
 //! byte-identical to the run without a swap, for several k and every wait strategy; a
 //! candidate with a mismatched schema is refused and the run goes on unharmed.
 
-
 use crate::support::harness::{read_record, run, scratch, stderr, write_scenario};
-use std::path::Path;
 use crate::swap_support::{events, scenario, swap, LiveRun, EXE};
+use std::path::Path;
 
 const T_END_S: &str = "60";
 

@@ -3,7 +3,6 @@
 //! over with its own state. With the same build, the shadow's commands equal the live ones
 //! bit for bit (divergence 0) and the record equals the run without either.
 
-
 use crate::support::harness::{csv, read_record, run, scratch, stderr, write_scenario};
 use crate::swap_support::{events, scenario, swap, LiveRun, EXE};
 

@@ -1,7 +1,7 @@
 //! The fixture participants and topics.
 
-use lockstep::step::participant::{BuildContext, BuildError, Participant, StepError};
 use lockstep::app::registry::Registry;
+use lockstep::step::participant::{BuildContext, BuildError, Participant, StepError};
 use serde::Deserialize;
 
 lockstep::topic! {

@@ -10,9 +10,9 @@ use std::sync::atomic::{AtomicU32, Ordering};
 #[must_use]
 pub fn fixture_scenario() -> String {
     std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/bus-fixture.toml"),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenarios/bus-fixture.toml"),
     )
-    .expect("tests/scenarios/bus-fixture.toml")
+    .expect("bus/tests/scenarios/bus-fixture.toml")
 }
 
 /// A scratch directory, removed when dropped unless the test is failing (kept to inspect).

@@ -6,4 +6,4 @@
 pub mod fixtures;
 pub mod harness;
 
-pub use fixtures::{registry, registry_with_reordered_plant};
+pub use fixtures::registry;

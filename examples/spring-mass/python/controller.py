@@ -1,18 +1,12 @@
 """The example's PD controller in Python: the same arithmetic as the Rust `PdController`
 (same operations in the same order), so its record is the Rust controller's bit for bit.
 
-Started by the launcher for a role with `exec = ["python3", "python/controller.py"]`.
+Started by the launcher for a role with `exec = ["python3", "python/controller.py"]`, with
+the `python3` on PATH (one where `lockstep-bus` is installed: scripts/setup.sh makes `.venv/`).
 """
 
-import os
-import sys
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "generated"))
-sys.path.insert(0, os.path.join(HERE, "..", "..", "..", "bus", "python"))
-
-import lockstep  # noqa: E402
-from spring_mass_schema import Force, MassState  # noqa: E402
+import lockstep  # the bus's package: pip install ./bus/python (lockstep-bus)
+from spring_mass_schema import Force, MassState  # generated beside this file: `spring-mass schema python`
 
 
 class Pd:

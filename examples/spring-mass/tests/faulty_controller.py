@@ -12,7 +12,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "python"))
-import controller  # noqa: E402  (adds the generated schema and lockstep to the path)
+import controller  # noqa: E402  (the example's controller, beside its generated schema)
 
 import lockstep  # noqa: E402
 from spring_mass_schema import Force, MassState  # noqa: E402

@@ -1,7 +1,7 @@
 //! The layout hash in every type name matches the one recomputed from its field table.
 
-use lockstep::transport::control::{Ack, Tick};
 use lockstep::base::topic::{layout_hash, split_type_name, FieldKind, Topic};
+use lockstep::transport::control::{Ack, Tick};
 use refuel_schema::products::product_topics;
 
 #[test]

@@ -3,10 +3,10 @@
 
 #![allow(dead_code)]
 
-use lockstep::base::progress::Progress;
 use crate::support::harness::{
     fixture_scenario, manifest, read_record, run, scratch, stderr, write_scenario,
 };
+use lockstep::base::progress::Progress;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};

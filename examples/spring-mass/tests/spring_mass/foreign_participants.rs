@@ -8,16 +8,16 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-const EXE: &str = env!("CARGO_BIN_EXE_spring-mass");
+pub(crate) const EXE: &str = env!("CARGO_BIN_EXE_spring-mass");
 
-fn example() -> PathBuf {
+pub(crate) fn example() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-struct Scratch(PathBuf);
+pub(crate) struct Scratch(pub(crate) PathBuf);
 
 impl Scratch {
-    fn new(name: &str) -> Self {
+    pub(crate) fn new(name: &str) -> Self {
         let d = std::env::temp_dir().join(format!("spring-mass-{}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
@@ -35,7 +35,7 @@ impl Drop for Scratch {
 
 /// The example's scenario with the controller's `exec` set to `exec` (None: the Rust one)
 /// and `[run]` lines added, written into `dir` (the example's directory for relative paths).
-fn scenario(dir: &Path, name: &str, exec: Option<&[&str]>, run_extra: &str) -> PathBuf {
+pub(crate) fn scenario(dir: &Path, name: &str, exec: Option<&[&str]>, run_extra: &str) -> PathBuf {
     let text = std::fs::read_to_string(example().join("scenario.toml")).unwrap();
     let mut text = text.replace(
         "t_end_s = 10.0       # 1 000 steps",
@@ -53,7 +53,7 @@ fn scenario(dir: &Path, name: &str, exec: Option<&[&str]>, run_extra: &str) -> P
     path
 }
 
-fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
+pub(crate) fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
     Command::new(EXE)
         .arg("run")
         .arg("--scenario")
@@ -65,11 +65,11 @@ fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
         .expect("spawn spring-mass")
 }
 
-fn stderr(o: &Output) -> String {
+pub(crate) fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-fn record_hash(out: &Path) -> String {
+pub(crate) fn record_hash(out: &Path) -> String {
     let mut h = Sha256::new();
     for topic in ["force.csv", "mass-state.csv"] {
         h.update(std::fs::read(out.join("record").join(topic)).expect("record"));

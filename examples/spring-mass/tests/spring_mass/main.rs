@@ -2,3 +2,4 @@
 
 mod foreign_participants;
 mod generated;
+mod installed_package;

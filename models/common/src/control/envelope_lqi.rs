@@ -17,8 +17,8 @@
 //!   integral gain) of the right-turn gain; the straight-flight gains are made exactly
 //!   symmetric, so the law is continuous through psi_dot = 0.
 
-use super::mirror::{mirror_gain, symmetric_gain, Mirror};
 use super::grid::{Grid2, LqiPoint, ScheduledLqi};
+use super::mirror::{mirror_gain, symmetric_gain, Mirror};
 use super::trim_table::TrimTable;
 use nalgebra::SMatrix;
 use std::sync::Arc;
@@ -126,7 +126,7 @@ impl<const NX: usize, const NU: usize, const NY: usize> EnvelopeLqi<NX, NU, NY> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::transport::control::trim_table::TableAxes;
+    use crate::control::trim_table::TableAxes;
     use nalgebra::SVector;
 
     fn law() -> EnvelopeLqi<2, 1, 1> {

@@ -2,9 +2,9 @@
 //! a time over all filaments. Kept as the benchmark's comparison (it lost: see the
 //! crate README) and as an independent oracle in the tests; not used in the step path.
 
+use glam::DVec3;
 use refuel_wake::core_profile::CoreKernel;
 use refuel_wake::kernel::{Horseshoes, N_FIL};
-use glam::DVec3;
 
 /// One straight filament, array-of-structs form.
 #[derive(Debug, Clone, Copy, PartialEq)]

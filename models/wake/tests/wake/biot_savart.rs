@@ -1,9 +1,9 @@
 //! Biot-Savart kernel against closed forms (issue 5, show 1).
 
+use crate::common::kernel_glam;
 use crate::common::{assert_close, one_segment, one_trailing};
 use refuel_wake::core_profile::{BurnhamHallock, LambOseen, Rankine, LAMB_OSEEN_ALPHA};
 use refuel_wake::kernel::induced_velocity_at;
-use crate::common::kernel_glam;
 use std::f64::consts::PI;
 
 const GAMMA: f64 = 319.0;

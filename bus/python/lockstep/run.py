@@ -17,8 +17,9 @@ class Run:
     """A run directory (`manifest.json` beside `record/`), and a read-only iceoryx2 node
     with the run's prefix and root path."""
 
-    def __init__(self, run_dir):
+    def __init__(self, run_dir, types=None):
         self.dir = Path(run_dir)
+        self.types = dict(types or {})
         self._node = None
         self.manifest = self.read_manifest()
         iox = self.manifest.get("iceoryx2")
@@ -77,15 +78,14 @@ class Run:
         return self._node
 
     def sample_type(self, topic):
-        """The ctypes Structure of `topic` (from its type name in the manifest)."""
-        from . import TYPES
-
+        """The ctypes Structure of `topic` (from its type name in the manifest, looked up in
+        the `types` the run was opened with: the application's generated schema)."""
         info = self.topics.get(topic)
         if info is None:
             raise RunError(f"{self.dir / 'manifest.json'}: no topic `{topic}` (topics: {', '.join(self.topics)})")
-        cls = TYPES.get(info["type_name"])
+        cls = self.types.get(info["type_name"])
         if cls is None:
-            raise RunError(f"topic `{topic}` has type {info['type_name']}, which refuel.schema does not know (pass type=)")
+            raise RunError(f"topic `{topic}` has type {info['type_name']}, which the types given to open_run do not hold (pass type=)")
         return cls
 
     def subscribe(self, topic, type=None, count=None, timeout=None, buffer=8, poll_s=0.0005):
@@ -137,6 +137,8 @@ class Run:
                     pass
 
 
-def open_run(run_dir):
-    """The run in `run_dir` (its manifest read; the bus opened on first subscription)."""
-    return Run(run_dir)
+def open_run(run_dir, types=None):
+    """The run in `run_dir` (its manifest read; the bus opened on first subscription);
+    `types` maps iceoryx2 type names to ctypes Structures (`schema.TYPES` of a generated
+    module)."""
+    return Run(run_dir, types)

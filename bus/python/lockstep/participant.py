@@ -6,8 +6,8 @@ keeps its output in the role's mailbox so that another process can take the role
 needs no compiler: the application's C ABI library (a ``cdylib`` the launcher names in
 ``LOCKSTEP_CDYLIB``) is loaded with ``ctypes``.
 
-    import lockstep
-    from my_schema import Force, MassState   # generated ctypes Structures
+    import lockstep                          # pip install ./bus/python (lockstep-bus)
+    from my_schema import Force, MassState   # generated: `APP schema python`
 
     class Pd:
         def __init__(self, params):
@@ -66,7 +66,8 @@ def library(path=None):
         if not path:
             raise RuntimeError(
                 "LOCKSTEP_CDYLIB is not set: a foreign participant is started by the launcher "
-                "(a role with `exec`) of an application that names its C ABI library"
+                "(a role with `exec`) of an application that names its C ABI library with "
+                "`App::cdylib` (or pass the library's path to lockstep.library(path))"
             )
         lib = ctypes.CDLL(path)
         lib.ls_serve.argtypes = [ctypes.POINTER(_Participant), ctypes.c_char_p, ctypes.c_size_t]
