@@ -95,7 +95,7 @@ pub enum ServeError {
         /// The role.
         role: String,
         /// Why.
-        source: PlanError,
+        source: Box<PlanError>,
     },
     /// The participant loop could not run.
     #[error("{role}: {source}")]
@@ -103,7 +103,7 @@ pub enum ServeError {
         /// The role.
         role: String,
         /// Why.
-        source: LoopError,
+        source: Box<LoopError>,
     },
 }
 
@@ -152,7 +152,7 @@ pub fn serve_role(
     }
     .map_err(|source| ServeError::Plan {
         role: role.to_string(),
-        source,
+        source: Box::new(source),
     })?;
     let spec = LoopSpec {
         role,
@@ -189,7 +189,7 @@ pub fn serve_role(
     )
     .map_err(|source| ServeError::Loop {
         role: role.to_string(),
-        source,
+        source: Box::new(source),
     })?;
     Ok(match end {
         LoopEnd::Stopped => RoleEnd::Stopped,

@@ -149,14 +149,13 @@ impl StepSegment {
         // SAFETY: aligned (page-aligned mapping, LANES_AT and the stride multiples of the
         // padding's alignment), inside it; Lane is five atomics, valid for any bit pattern
         // (zero-filled at creation).
-        let lane = unsafe {
+        unsafe {
             &*self
                 .base
                 .cast::<u8>()
                 .add(LANES_AT + LANE_STRIDE * i)
                 .cast::<CachePadded<Lane>>()
-        };
-        lane
+        }
     }
 
     /// The scheduler's ack countdown: the acks the open barrier still waits for.

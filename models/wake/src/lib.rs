@@ -13,6 +13,7 @@
 //! - [`decay`], [`switch_on`]: age decay and the ramp in time.
 //! - [`wind_rate`]: [`WindRate`], W_dot by backward difference.
 //! - [`nominal`]: a level-flight tanker motion for stand-alone use.
+//!
 //! The glam AoS variant of the kernel (it lost the benchmark: see the README) is a test
 //! oracle in `tests/common/kernel_glam.rs`.
 #![warn(missing_docs)]
