@@ -24,7 +24,12 @@ pub struct App {
 
 impl App {
     /// An application named `namespace` with the services of `registry`.
+    ///
+    /// # Panics
+    /// If a type of `registry` has a stale layout hash, naming every such type at once
+    /// ([`Registry::assert_layouts`]).
     pub fn new(namespace: &str, registry: Registry) -> Result<Self, NamespaceError> {
+        registry.assert_layouts();
         Ok(Self {
             namespace: Namespace::new(namespace)?,
             registry,

@@ -277,6 +277,8 @@ impl TopicEntry {
 #[derive(Clone, Default)]
 pub struct Registry {
     services: Vec<ServiceEntry>,
+    /// The stale layout hashes found while registering, one line each.
+    stale: Vec<String>,
 }
 
 /// Names the recorder and scheduler take; no service or role may use them.
@@ -322,9 +324,10 @@ impl Registry {
         check: fn(&BuildContext) -> Result<(), BuildError>,
     ) -> &mut Self {
         // iceoryx2 checks a type's name and size only: the layout hash in the name is what
-        // makes a reordered field a refusal, so a stale one is a programming error.
+        // makes a reordered field a refusal, so a stale one is a programming error, said for
+        // every type at once by `assert_layouts` (one rebuild fixes them all).
         if let Err(e) = crate::base::topic::check_type_name::<P::Output>() {
-            panic!("service `{name}`: {e}");
+            self.stale.push(format!("service `{name}`: {e}"));
         }
         assert!(
             self.get(name).is_none(),
@@ -363,6 +366,21 @@ impl Registry {
             .find(|t| t.type_name == type_name)
     }
 
+    /// Panics naming every registered type whose type name carries a stale layout hash
+    /// (with the hash its field table gives), if any: [`crate::App::new`] and
+    /// [`crate::Scenario::load`] call it, so a registry with one is never used.
+    ///
+    /// # Panics
+    /// If a type name is stale (a programming error in the application's topics).
+    pub fn assert_layouts(&self) {
+        assert!(
+            self.stale.is_empty(),
+            "{} type name(s) with a stale layout hash (write the hash the field table gives into each `topic!` name):\n{}",
+            self.stale.len(),
+            self.stale.join("\n")
+        );
+    }
+
     /// Every topic type of the registry (the services' outputs), once each, in the order
     /// of registration.
     #[must_use]
@@ -385,5 +403,60 @@ impl Registry {
         let mut names: Vec<_> = self.services.iter().map(|s| s.name).collect();
         names.sort_unstable();
         names
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::step::participant::StepError;
+
+    crate::topic! {
+        /// A sample whose type name carries a made-up layout hash.
+        pub struct StaleA = "test::StaleA/v1/0000000000000000" {
+            /// A value.
+            a: f64 = "1",
+        }
+    }
+
+    crate::topic! {
+        /// Another one.
+        pub struct StaleB = "test::StaleB/v1/0000000000000001" {
+            /// A value.
+            b: f64 = "1",
+        }
+    }
+
+    struct Emit<T>(std::marker::PhantomData<T>);
+
+    impl<T: Topic> Participant for Emit<T> {
+        type Input = ();
+        type Output = T;
+        fn build(_: &BuildContext) -> Result<Self, BuildError> {
+            Ok(Self(std::marker::PhantomData))
+        }
+        fn step(&mut self, _: u64, (): &(), _: &mut T) -> Result<(), StepError> {
+            Ok(())
+        }
+        fn restore(&mut self, _: &T) -> Result<(), StepError> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn every_stale_layout_hash_is_named_in_one_message() {
+        let mut r = Registry::new();
+        r.register::<Emit<StaleA>>("a").register::<Emit<StaleB>>("b");
+        let message = std::panic::catch_unwind(|| r.assert_layouts())
+            .expect_err("stale hashes are refused")
+            .downcast::<String>()
+            .expect("a formatted message");
+        assert!(message.starts_with("2 type name(s) with a stale layout hash"), "{message}");
+        for (service, name) in [("a", StaleA::TYPE_NAME), ("b", StaleB::TYPE_NAME)] {
+            assert!(message.contains(&format!("service `{service}`")), "{message}");
+            assert!(message.contains(name), "{message}");
+        }
+        let hash = format!("{:016x}", StaleA::computed_layout_hash());
+        assert!(message.contains(&hash), "the right hash is given: {message}");
     }
 }

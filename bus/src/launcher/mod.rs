@@ -439,6 +439,7 @@ fn run_processes(
         .ok()
         .and_then(|p| p.parent().map(Path::to_path_buf))
         .unwrap_or_else(|| PathBuf::from("."));
+    check_foreign_roles(app, scenario, &exe)?;
     let mut spawner = Spawner {
         cdylib: app.cdylib_path(&exe),
         exe,
@@ -972,3 +973,23 @@ const PANIC_EXIT: i32 = 101;
 
 /// How long the scheduler has, after the launcher saw a child die, to report it itself.
 pub const DEAD_PEER_GRACE: Duration = Duration::from_secs(2);
+
+/// Refuses a run whose `exec` roles cannot load the application's C ABI library: the
+/// application names none ([`App::cdylib`]), or it is not built. Said before any process
+/// starts, instead of by each foreign participant's failure.
+fn check_foreign_roles(app: &App, scenario: &Scenario, exe: &Path) -> anyhow::Result<()> {
+    let Some(role) = scenario.roles.iter().find(|(_, r)| r.exec.is_some()).map(|(n, _)| n) else {
+        return Ok(());
+    };
+    let ns = app.namespace.as_str();
+    match app.cdylib_path(exe) {
+        None => bail!(
+            "role `{role}` is served by `exec` (a participant in C or Python), but {ns} names no C ABI library for it to load: the application calls `App::cdylib(\"lib<crate>.so\")` with the `cdylib` of a crate that calls `lockstep::export_c_abi!` (bus/README.md, \"For a newcomer\")"
+        ),
+        Some(lib) if !lib.exists() => bail!(
+            "role `{role}` is served by `exec`, but {ns}'s C ABI library {} is not built (nor in deps/ beside it): build the crate that calls `lockstep::export_c_abi!`",
+            lib.display()
+        ),
+        Some(_) => Ok(()),
+    }
+}

@@ -275,12 +275,16 @@ impl Scenario {
     }
 
     /// Parses and validates scenario text (`path` is used in messages).
+    ///
+    /// # Panics
+    /// If a type of `registry` has a stale layout hash ([`Registry::assert_layouts`]).
     pub fn parse(
         path: &Path,
         source: &str,
         registry: &Registry,
         overrides: Overrides,
     ) -> Result<Self, ScenarioError> {
+        registry.assert_layouts();
         let err =
             |span: Option<std::ops::Range<usize>>, key: &str, message: String| ScenarioError {
                 file: path.to_path_buf(),

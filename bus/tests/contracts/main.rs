@@ -20,6 +20,7 @@ mod golden_records;
 mod handover;
 mod live_tools;
 mod many_roles;
+mod newcomer;
 mod out_dir;
 mod pinned_inputs;
 mod recovery_crash;
