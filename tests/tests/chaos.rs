@@ -65,6 +65,49 @@ fn chaos_all_identical(
     rows
 }
 
+/// The faults of a trial-table `row`, each checked delivered: `(phase, fault)` for each
+/// `<role>: <fault> at step N, pid P` (or `before step 0`) of its faults cell, with a
+/// detection time in ms for each in its detection cell. (A draw whose fault was not
+/// delivered is re-drawn and named in the row's last cell; the row shows the last draw.)
+fn delivered_faults(row: &str) -> Vec<(String, String)> {
+    let cells: Vec<&str> = row.trim_matches('|').split(" | ").map(str::trim).collect();
+    assert_eq!(cells.len(), 8, "{row}");
+    if cells[7] != "-" {
+        eprintln!("re-drawn: {row}");
+        assert!(cells[7].starts_with("fault not delivered: "), "{row}");
+    }
+    let (phase, faults, detection) = (cells[1], cells[2], cells[5]);
+    let detection: Vec<f64> = detection
+        .split(", ")
+        .map(|ms| {
+            ms.parse()
+                .unwrap_or_else(|_| panic!("no detection time: {row}"))
+        })
+        .collect();
+    let faults: Vec<(String, String)> = faults
+        .split("; ")
+        .map(|f| {
+            let (_role, what) = f.split_once(": ").unwrap_or_else(|| panic!("{row}"));
+            let (fault, rest) = what.split_once(' ').unwrap_or_else(|| panic!("{row}"));
+            assert!(["kill", "stop"].contains(&fault), "{row}");
+            let (at, pid) = rest
+                .split_once(", pid ")
+                .unwrap_or_else(|| panic!("not delivered to a pid: {row}"));
+            assert!(
+                at == "before step 0"
+                    || at
+                        .strip_prefix("at step ")
+                        .is_some_and(|s| s.parse::<u64>().is_ok()),
+                "{row}"
+            );
+            assert!(pid.parse::<u32>().is_ok_and(|p| p > 0), "{row}");
+            (phase.to_string(), fault.to_string())
+        })
+        .collect();
+    assert_eq!(detection.len(), faults.len(), "{row}");
+    faults
+}
+
 #[test]
 fn faults_of_participants_and_the_recorder_leave_every_record_identical() {
     let dir = scratch("chaos");
@@ -82,6 +125,7 @@ fn faults_of_participants_and_the_recorder_leave_every_record_identical() {
         assert!(row.starts_with(&format!("| {i} | ")), "{row}");
         assert!(row.contains("| identical |"), "{row}");
         assert!(!row.contains("scheduler"), "{row}");
+        assert!(!delivered_faults(row).is_empty(), "{row}");
     }
     // 4 roles x 3 phases: the six trials take six different (role, phase) cells, so more
     // than one phase is exercised, and the swaps and shadows took effect.
@@ -117,9 +161,20 @@ fn faults_at_the_start_and_in_the_stop_leave_every_record_identical() {
     );
     let md = rows.join("\n");
     assert!(rows.iter().all(|r| r.contains("| identical |")), "{md}");
-    // Both phases and both faults were drawn.
+    // Both phases and both faults were drawn, and every fault drawn was delivered to a pid
+    // and answered (a detection time): each (phase, fault) pair occurs delivered.
     for cell in [" | start | ", " | stop | "] {
         assert!(rows.iter().any(|r| r.contains(cell)), "{cell}: {md}");
+    }
+    let delivered: std::collections::BTreeSet<(String, String)> =
+        rows.iter().flat_map(|r| delivered_faults(r)).collect();
+    for phase in ["start", "stop"] {
+        for fault in ["kill", "stop"] {
+            assert!(
+                delivered.contains(&(phase.to_string(), fault.to_string())),
+                "{fault} in the {phase} phase never delivered: {md}"
+            );
+        }
     }
 }
 

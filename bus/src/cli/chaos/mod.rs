@@ -222,6 +222,10 @@ fn run_reference(command: &RunCommand, dir: &Path) -> anyhow::Result<PathBuf> {
     Ok(out.join("record"))
 }
 
+/// How many times a trial whose fault was not delivered is drawn again before it counts as
+/// failed.
+const MAX_REDRAWS: usize = 2;
+
 /// The progress line of a finished trial.
 fn trial_line(ns: &str, trials: u32, r: &trial::TrialResult) -> String {
     let targets: Vec<String> = r
@@ -322,9 +326,24 @@ pub fn run(app: &App, args: &ChaosArgs) -> anyhow::Result<ExitCode> {
         reference: &reference_record,
     };
     let mut results = Vec::new();
-    for p in &plan::plan(args.seed, args.trials, &space) {
-        let dir = out.join(format!("trial-{:05}", p.index));
-        let r = trial::run_trial(&setup, p, &dir);
+    for first in &plan::plan(args.seed, args.trials, &space) {
+        let dir = out.join(format!("trial-{:05}", first.index));
+        let (mut p, mut redrawn) = (first.clone(), Vec::new());
+        let mut r = loop {
+            let r = trial::run_trial(&setup, &p, &dir);
+            match &r.outcome {
+                trial::Outcome::Undelivered(_) if redrawn.len() < MAX_REDRAWS => {
+                    eprintln!("{}: re-drawn", trial_line(ns, args.trials, &r));
+                    redrawn.push(r.outcome.to_string());
+                    if let Err(e) = std::fs::remove_dir_all(&dir) {
+                        eprintln!("{ns} chaos: cannot remove {}: {e}", dir.display());
+                    }
+                    p = plan::redraw(args.seed, first, redrawn.len() as u32, &space);
+                }
+                _ => break r,
+            }
+        };
+        r.redrawn = redrawn;
         let mut line = trial_line(ns, args.trials, &r);
         if r.outcome.is_failure() {
             let at = keep_dir(&dir, args.keep.as_deref());
@@ -353,7 +372,7 @@ pub fn run(app: &App, args: &ChaosArgs) -> anyhow::Result<ExitCode> {
     println!("{heading}\n\n{summary}");
     if let Some(path) = &args.report {
         let md = format!(
-            "{heading}\n\nA trial is identical when the run completed and its `record/` (`run.mcap`, the CSV export) is byte-identical to the undisturbed run's; the swaps and shadows are of the same service with the same parameters, so the undisturbed run is their reference too. Detection: fault to the run noticing it; recovery: fault to the replacement bound (the role event's times); `-`: no event answered the fault. A trial with two targets counts in both rows.\n\n{summary}\n### Trials\n\n{}",
+            "{heading}\n\nA trial is identical when every fault drawn for it was delivered (signalled to a pid of the run) and answered (a role event replaced that pid: its detection time), and the run completed with a `record/` (`run.mcap`, the CSV export) byte-identical to the undisturbed run's; a trial whose fault was not delivered or not answered is drawn again (the same role and phase; at most twice, the trial table's last column says why) and fails (`fault not delivered`) if no draw delivers it, so no trial is identical without its fault; the swaps and shadows are of the same service with the same parameters, so the undisturbed run is their reference too. Detection: fault to the run noticing it; recovery: fault to the replacement bound (the role event's times); `-`: no event answered the fault. A trial with two targets counts in both rows.\n\n{summary}\n### Trials\n\n{}",
             table::trial_table(&results)
         );
         std::fs::write(path, md).with_context(|| format!("writing {}", path.display()))?;

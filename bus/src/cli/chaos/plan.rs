@@ -200,38 +200,67 @@ pub fn plan(seed: u64, trials: u32, space: &PlanSpace) -> Vec<TrialPlan> {
     (0..trials)
         .map(|index| {
             let (role, phase) = cells[index as usize % cells.len()];
-            let mut rng =
-                SplitMix64::new(seed ^ u64::from(index).wrapping_mul(0xa076_1d64_78bd_642f));
-            let mut targets = vec![Target {
-                role: role.clone(),
-                fault: *rng.pick(&space.faults),
-            }];
-            let others: Vec<&String> = space.roles.iter().filter(|r| *r != role).collect();
-            if !others.is_empty() && rng.in_range(0, 4) == 0 {
-                targets.push(Target {
-                    role: (*rng.pick(&others)).clone(),
-                    fault: *rng.pick(&space.faults),
-                });
-            }
-            let (lo, hi) = phase.window(space.n_steps);
-            TrialPlan {
-                index,
-                phase,
-                targets,
-                at_step: rng.in_range(lo, hi),
-                delay_ms: if phase == Phase::Start {
-                    rng.in_range(0, 50)
-                } else {
-                    0
-                },
-                swap_role: match phase {
-                    Phase::Swap => Some(rng.pick(&space.participants).clone()),
-                    Phase::Shadow => Some(rng.pick(&space.shadowable).clone()),
-                    _ => None,
-                },
-            }
+            draw(seed, index, role, phase, 0, space)
         })
         .collect()
+}
+
+/// Trial `plan` drawn again (`attempt` 1, 2, ...): the same index, first role and phase,
+/// the rest (fault, step, second target, swapped role) drawn anew from the seed and the
+/// attempt. For a trial whose fault was not delivered (`chaos` re-draws it, saying so).
+#[must_use]
+pub fn redraw(seed: u64, plan: &TrialPlan, attempt: u32, space: &PlanSpace) -> TrialPlan {
+    draw(
+        seed,
+        plan.index,
+        &plan.targets[0].role,
+        plan.phase,
+        attempt,
+        space,
+    )
+}
+
+/// Trial `index` of cell (`role`, `phase`); attempt 0 is the plan's first draw.
+fn draw(
+    seed: u64,
+    index: u32,
+    role: &String,
+    phase: Phase,
+    attempt: u32,
+    space: &PlanSpace,
+) -> TrialPlan {
+    let mut rng = SplitMix64::new(
+        seed ^ u64::from(index).wrapping_mul(0xa076_1d64_78bd_642f)
+            ^ u64::from(attempt).wrapping_mul(0xe703_7ed1_a0b4_28db),
+    );
+    let mut targets = vec![Target {
+        role: role.clone(),
+        fault: *rng.pick(&space.faults),
+    }];
+    let others: Vec<&String> = space.roles.iter().filter(|r| *r != role).collect();
+    if !others.is_empty() && rng.in_range(0, 4) == 0 {
+        targets.push(Target {
+            role: (*rng.pick(&others)).clone(),
+            fault: *rng.pick(&space.faults),
+        });
+    }
+    let (lo, hi) = phase.window(space.n_steps);
+    TrialPlan {
+        index,
+        phase,
+        targets,
+        at_step: rng.in_range(lo, hi),
+        delay_ms: if phase == Phase::Start {
+            rng.in_range(0, 50)
+        } else {
+            0
+        },
+        swap_role: match phase {
+            Phase::Swap => Some(rng.pick(&space.participants).clone()),
+            Phase::Shadow => Some(rng.pick(&space.shadowable).clone()),
+            _ => None,
+        },
+    }
 }
 
 #[cfg(test)]
@@ -271,6 +300,23 @@ mod tests {
         assert_ne!(a, b);
         let differing = a.iter().zip(&b).filter(|(x, y)| x != y).count();
         assert!(differing > 30, "only {differing} of 60 trials differ");
+    }
+
+    #[test]
+    fn a_redrawn_trial_keeps_its_cell_and_draws_the_rest_anew() {
+        let s = space();
+        let first = plan(7, 40, &s);
+        let mut changed = 0;
+        for p in &first {
+            let again = redraw(7, p, 1, &s);
+            assert_eq!(again, redraw(7, p, 1, &s), "a re-draw is the seed's");
+            assert_eq!(
+                (again.index, again.phase, &again.targets[0].role),
+                (p.index, p.phase, &p.targets[0].role)
+            );
+            changed += usize::from(again != *p);
+        }
+        assert!(changed > 30, "only {changed} of 40 re-draws differ");
     }
 
     #[test]

@@ -105,7 +105,7 @@ fn ms(v: Option<f64>) -> String {
 #[must_use]
 pub fn trial_table(results: &[TrialResult]) -> String {
     let mut md = String::from(
-        "| trial | phase | faults (role: fault at step, pid) | swap / shadow | outcome | detection ms | recovery ms |\n|---:|---|---|---|---|---:|---:|\n",
+        "| trial | phase | faults (role: fault at step, pid) | swap / shadow | outcome | detection ms | recovery ms | re-drawn (fault not delivered) |\n|---:|---|---|---|---|---:|---:|---|\n",
     );
     for r in results {
         let faults: Vec<String> = r
@@ -141,9 +141,14 @@ pub fn trial_table(results: &[TrialResult]) -> String {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
+        let redrawn = if r.redrawn.is_empty() {
+            "-".to_string()
+        } else {
+            r.redrawn.join("; then ")
+        };
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
             r.plan.index,
             r.plan.phase,
             cell(&faults.join("; ")),
@@ -151,6 +156,7 @@ pub fn trial_table(results: &[TrialResult]) -> String {
             cell(&r.outcome.to_string()),
             times(|d| d.detection_ms),
             times(|d| d.recovery_ms),
+            cell(&redrawn),
         );
     }
     md
@@ -194,6 +200,7 @@ mod tests {
             }],
             swap: None,
             outcome,
+            redrawn: Vec::new(),
         }
     }
 
@@ -231,11 +238,11 @@ mod tests {
         let trials = trial_table(&results);
         assert_eq!(trials.lines().count(), 2 + 4, "{trials}");
         assert!(
-            trials.contains("| 2 | stepping | plant: kill at step 12, pid 102 |  | differs: record/run.mcap differs from byte 7 | 30 | 40 |"),
+            trials.contains("| 2 | stepping | plant: kill at step 12, pid 102 |  | differs: record/run.mcap differs from byte 7 | 30 | 40 | - |"),
             "{trials}"
         );
         assert!(
-            trials.contains("run failed: the scheduler died | - | - |"),
+            trials.contains("run failed: the scheduler died | - | - | - |"),
             "{trials}"
         );
     }

@@ -98,6 +98,9 @@ pub enum Outcome {
     Differs(String),
     /// The run failed (the launcher's reason) or left files behind.
     Failed(String),
+    /// A drawn fault was not delivered, or no role event answered it: the trial proves
+    /// nothing about that fault, whatever its record (the first such fault).
+    Undelivered(String),
 }
 
 impl Outcome {
@@ -114,6 +117,7 @@ impl std::fmt::Display for Outcome {
             Self::Identical => f.write_str("identical"),
             Self::Differs(d) => write!(f, "differs: {d}"),
             Self::Failed(r) => write!(f, "run failed: {r}"),
+            Self::Undelivered(w) => write!(f, "fault not delivered: {w}"),
         }
     }
 }
@@ -129,6 +133,8 @@ pub struct TrialResult {
     pub swap: Option<String>,
     /// How it ended.
     pub outcome: Outcome,
+    /// Why earlier draws of this trial were re-drawn (their fault not delivered), in order.
+    pub redrawn: Vec<String>,
 }
 
 /// Where a trial runs and against what it is compared.
@@ -151,6 +157,7 @@ pub fn run_trial(setup: &TrialSetup<'_>, plan: &TrialPlan, dir: &Path) -> TrialR
         deliveries: Vec::new(),
         swap: None,
         outcome: Outcome::Identical,
+        redrawn: Vec::new(),
     };
     if let Err(e) = std::fs::create_dir_all(dir) {
         result.outcome = Outcome::Failed(format!("creating {}: {e}", dir.display()));
@@ -216,10 +223,27 @@ pub fn run_trial(setup: &TrialSetup<'_>, plan: &TrialPlan, dir: &Path) -> TrialR
         result.outcome = Outcome::Failed(match &result.outcome {
             Outcome::Identical => left,
             Outcome::Differs(d) => format!("the record differs ({d}); {left}"),
-            Outcome::Failed(r) => format!("{r}; {left}"),
+            Outcome::Failed(r) | Outcome::Undelivered(r) => format!("{r}; {left}"),
         });
     }
+    if result.outcome == Outcome::Identical {
+        if let Some(why) = result.deliveries.iter().find_map(unanswered) {
+            result.outcome = Outcome::Undelivered(why);
+        }
+    }
     result
+}
+
+/// Why `d` does not count as a fault the run survived: not delivered (no pid), or delivered
+/// with no role event answering it (no detection time). None: delivered and answered.
+fn unanswered(d: &Delivery) -> Option<String> {
+    let what = format!("{}: {}", d.target.role, d.target.fault);
+    match (d.pid, d.detection_ms, &d.missed) {
+        (Some(_), Some(_), _) => None,
+        (Some(pid), None, _) => Some(format!("{what} to pid {pid}: no role event answered it")),
+        (None, _, Some(why)) => Some(format!("{what}: {why}")),
+        (None, _, None) => Some(format!("{what}: no pid")),
+    }
 }
 
 /// A trial's run while it goes.
@@ -499,6 +523,36 @@ fn shm_leftovers(out: &Path) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_fault_counts_only_when_delivered_to_a_pid_and_answered_by_an_event() {
+        let delivery = |pid, detection_ms, missed: Option<&str>| Delivery {
+            target: Target {
+                role: "plant".into(),
+                fault: Fault::Stop,
+            },
+            pid,
+            step: Some(3),
+            detection_ms,
+            recovery_ms: None,
+            missed: missed.map(str::to_string),
+            fault_unix_ns: pid.map(|_| 1),
+        };
+        assert_eq!(unanswered(&delivery(Some(7), Some(12.0), None)), None);
+        assert_eq!(
+            unanswered(&delivery(Some(7), None, None)).as_deref(),
+            Some("plant: stop to pid 7: no role event answered it")
+        );
+        assert_eq!(
+            unanswered(&delivery(None, None, Some("no pid of `plant` in the run"))).as_deref(),
+            Some("plant: stop: no pid of `plant` in the run")
+        );
+        assert_eq!(
+            Outcome::Undelivered("plant: stop: gone".into()).to_string(),
+            "fault not delivered: plant: stop: gone"
+        );
+        assert!(Outcome::Undelivered(String::new()).is_failure());
+    }
 
     #[test]
     fn a_failure_is_named_by_the_launchers_last_error_and_the_schedulers_own() {
