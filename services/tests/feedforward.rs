@@ -162,7 +162,61 @@ fn feedforward_switched_on_and_off_mid_turn_by_a_live_swap_is_bumpless() {
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     let events = m["events"].as_array().unwrap().clone();
     assert_eq!(events.len(), 2, "{events:?}");
+    // The two swaps bound, of the controller, each with the feedforward it was asked for.
+    for e in &events {
+        assert_eq!(
+            (e["kind"].as_str(), e["role"].as_str()),
+            (Some("swap"), Some("receiver-control")),
+            "{events:?}"
+        );
+    }
+    let feedforward: Vec<&str> = m["epochs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["params"]["feedforward"].as_str().unwrap_or("(unset)"))
+        .collect();
+    assert_eq!(feedforward, ["tanker-motion", "none"], "{}", m["epochs"]);
     let (h, u) = csv_rows(&out, "receiver-control");
+    // The feedforward acted in between: until the first swap the commands are those of the
+    // same run without swaps (in-process), from it they differ.
+    let base_out = dir.join("base");
+    let o = Command::new(EXE)
+        .args([
+            "run",
+            "--in-process",
+            "--no-figures",
+            "--t-end",
+            "300",
+            "--scenario",
+        ])
+        .arg(&path)
+        .arg("--out")
+        .arg(&base_out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (hb, b) = csv_rows(&base_out, "receiver-control");
+    assert_eq!((&h, u.len()), (&hb, b.len()));
+    let (on, off) = (
+        events[0]["step"].as_u64().unwrap() as usize,
+        events[1]["step"].as_u64().unwrap() as usize,
+    );
+    assert!(on < off, "{events:?}");
+    assert!(
+        u[..on] == b[..on],
+        "the commands before the swap on are the undisturbed run's"
+    );
+    let acted = (on..off).filter(|&k| u[k] != b[k]).count();
+    eprintln!(
+        "feedforward on: {acted} of {} steps' commands differ from the run without it",
+        off - on
+    );
+    assert!(
+        acted > (off - on) / 2,
+        "the feedforward changed {acted} of {} steps",
+        off - on
+    );
     let names = [
         "deflection_cmd_rad_0",
         "deflection_cmd_rad_1",

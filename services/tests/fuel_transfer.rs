@@ -318,14 +318,66 @@ fn plants_swapped_mid_transfer_take_over_the_fuel_state_bit_for_bit() {
         "{}",
         m["events"]
     );
-    for topic in ["receiver-state", "tanker-state", "receiver-control", "wake"] {
-        let f = format!("record/{topic}.csv");
+    // Each plant swapped once, in that order, at a step inside the turn (yaw-rate command
+    // on) with fuel flowing (the tanker's offloaded total rising across the swap step).
+    let rec = swapped.join("record");
+    let offloaded = Columns::read(&rec, "tanker-state").unwrap();
+    let offloaded = offloaded.col("fuel_offloaded_kg").unwrap();
+    let reference = Columns::read(&rec, "reference").unwrap();
+    let yaw_rate_cmd = reference.col("tanker_yaw_rate_cmd_radps").unwrap();
+    for (e, role) in m["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(["tanker-plant", "receiver-plant"])
+    {
+        assert_eq!(
+            (e["kind"].as_str(), e["role"].as_str()),
+            (Some("swap"), Some(role)),
+            "{}",
+            m["events"]
+        );
+        let k = e["step"].as_u64().unwrap() as usize;
         assert!(
-            std::fs::read(plain.join(&f)).unwrap() == std::fs::read(swapped.join(&f)).unwrap(),
-            "{topic} differs after the swaps"
+            yaw_rate_cmd[k] != 0.0,
+            "{role} swapped at step {k}, outside the turn"
+        );
+        assert!(
+            offloaded[k - 1] < offloaded[k] && offloaded[k] < offloaded[k + 1],
+            "{role} swapped at step {k} with no fuel flowing: {:?} kg",
+            &offloaded[k - 1..=k + 1]
+        );
+        eprintln!(
+            "{role} swapped at step {k}: yaw-rate command {:.4} rad/s, {:.3} kg offloaded",
+            yaw_rate_cmd[k], offloaded[k]
         );
     }
+    // The record whole: every CSV and run.mcap.
+    let (a, b) = (read_record(&plain), read_record(&swapped));
+    assert_eq!(
+        a.keys().collect::<Vec<_>>(),
+        b.keys().collect::<Vec<_>>(),
+        "the same record files"
+    );
+    assert!(a.contains_key("run.mcap") && a.len() >= 7, "{:?}", a.keys());
+    for (name, bytes) in &a {
+        assert!(*bytes == b[name], "{name} differs after the swaps");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Every file of `<out>/record/` by name (run.mcap and the CSVs).
+fn read_record(out: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(out.join("record"))
+        .unwrap()
+        .flatten()
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect()
 }
 
 /// Writes `text` as `<dir>/<name>.toml`, runs it and checks the run is refused before it

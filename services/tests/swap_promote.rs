@@ -127,7 +127,12 @@ fn promoting_a_shadow_of_allocation_3_makes_allocation_3_live_bumplessly() {
     ok(&swap(&out, &["--shadow", "--allocation", "3"]));
     wait_step(&out, 22_000);
     let refused = swap(&out, &["--promote", "--set", "allocation=2"]);
-    assert!(!refused.status.success());
+    let why = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success(), "{why}");
+    assert!(
+        why.contains("--promote makes the shadow's own configuration live; it takes no --set"),
+        "the refusal names its reason: {why}"
+    );
     ok(&swap(&out, &["--promote"]));
     let o = child.wait_with_output().unwrap();
     ok(&o);
@@ -222,6 +227,11 @@ fn swap_with_set_binds_a_valid_value_and_refuses_an_invalid_one_naming_its_limit
         events.len(),
         1,
         "only the valid candidate was bound: {events:?}"
+    );
+    assert_eq!(
+        (events[0]["kind"].as_str(), events[0]["role"].as_str()),
+        (Some("swap"), Some("receiver-control")),
+        "{events:?}"
     );
     let k = events[0]["step"].as_u64().unwrap() as usize;
     let epochs = m["epochs"].as_array().unwrap();

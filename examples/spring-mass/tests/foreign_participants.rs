@@ -201,7 +201,64 @@ fn live_swaps_rust_to_python_to_rust_leave_the_record_as_without_swaps() {
         events[0].step < events[1].step && events[1].step < 1000,
         "{events:?}"
     );
+    // Both swaps of the controller; the first bound the Python process, the second a
+    // process running no foreign command (the Rust controller).
+    for e in &events {
+        assert_eq!(
+            (e.kind, e.role.as_str()),
+            (lockstep::scheduler::EventKind::Swap, "controller"),
+            "{events:?}"
+        );
+    }
+    assert!(events[0].step >= 150 && events[1].step >= 500, "{events:?}");
+    let m = manifest(&out);
+    let epochs = m["epochs"].as_array().unwrap();
+    assert_eq!(epochs.len(), 2, "{epochs:?}");
+    assert_eq!(
+        epochs[0]["pid"].as_u64(),
+        Some(events[0].new_pid),
+        "{epochs:?}"
+    );
+    assert_eq!(
+        epochs[0]["exec"],
+        serde_json::json!(python_exec()),
+        "{epochs:?}"
+    );
+    assert_eq!(
+        epochs[1]["pid"].as_u64(),
+        Some(events[1].new_pid),
+        "{epochs:?}"
+    );
+    assert!(epochs[1]["exec"].is_null(), "{epochs:?}");
     assert_eq!(record_hash(&out), want);
+    // The record whole (run.mcap too): the swapped run's is the unswapped run's.
+    assert_same_record(&out, &dir.0.join("rust"));
+}
+
+fn manifest(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap()
+}
+
+/// Every file of `a`'s record (run.mcap and the CSVs) is `b`'s, byte for byte.
+fn assert_same_record(a: &Path, b: &Path) {
+    let files = |out: &Path| -> std::collections::BTreeMap<String, Vec<u8>> {
+        std::fs::read_dir(out.join("record"))
+            .unwrap()
+            .flatten()
+            .map(|e| {
+                (
+                    e.file_name().to_string_lossy().into_owned(),
+                    std::fs::read(e.path()).unwrap(),
+                )
+            })
+            .collect()
+    };
+    let (x, y) = (files(a), files(b));
+    assert!(x.contains_key("run.mcap"), "{:?}", x.keys());
+    assert_eq!(x.keys().collect::<Vec<_>>(), y.keys().collect::<Vec<_>>());
+    for (name, bytes) in &x {
+        assert!(*bytes == y[name], "record/{name} differs");
+    }
 }
 
 #[test]
@@ -231,7 +288,39 @@ fn crashed_python_controller_is_restarted_in_python_and_the_record_is_unchanged(
             .any(|e| e.kind == lockstep::scheduler::EventKind::Restart),
         "{events:?}"
     );
+    // One event: the killed pid's role restarted after the kill, by a process running the
+    // Python command again.
+    assert_eq!(events.len(), 1, "{events:?}");
+    let e = &events[0];
+    assert_eq!(
+        (e.kind, e.role.as_str(), e.old_pid),
+        (
+            lockstep::scheduler::EventKind::Restart,
+            "controller",
+            pid as u64
+        ),
+        "{events:?}"
+    );
+    assert!((200..1000).contains(&e.step), "{events:?}");
+    let m = manifest(&out);
+    let epochs = m["epochs"].as_array().unwrap();
+    assert_eq!(epochs.len(), 1, "{epochs:?}");
+    assert_eq!(
+        (epochs[0]["reason"].as_str(), epochs[0]["pid"].as_u64()),
+        (Some("restart"), Some(e.new_pid)),
+        "{epochs:?}"
+    );
+    assert_eq!(
+        epochs[0]["exec"],
+        serde_json::json!(python_exec()),
+        "{epochs:?}"
+    );
     assert_eq!(record_hash(&out), want);
+    // The record whole (run.mcap too) against the same scenario run without the crash.
+    let plain = dir.0.join("plain");
+    let o = run(&dir.0.join("crash.toml"), &plain, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_same_record(&out, &plain);
 }
 
 extern "C" {
