@@ -87,8 +87,28 @@ fn the_default_wait_is_chosen_at_start_and_named() {
     let m = manifest(&dir);
     let origin = m["wait_origin"].as_str().unwrap().to_string();
     let cpus = std::thread::available_parallelism().unwrap().get();
-    // 6 roles, the scheduler and the recorder.
-    let want = if cpus >= 8 { "spin" } else { "hybrid" };
+    // 6 roles, the scheduler and the recorder. With fewer cores than processes the choice
+    // depends on what else was runnable when the run started, which only the run saw: the
+    // rule its `wait_origin` names decides, and that rule must be the one for these cores.
+    let rule = origin
+        .split_once(" CPUs, ")
+        .map_or("", |(_, r)| r)
+        .to_string();
+    let want = if cpus >= 8 {
+        assert!(rule.starts_with("a core per process: spin"), "{origin}");
+        "spin"
+    } else if rule.starts_with("more processes than cores, nothing else runnable: spin") {
+        "spin"
+    } else {
+        let others = rule
+            .strip_prefix("more processes than cores, ")
+            .and_then(|r| r.split_once(" other tasks runnable: spin 50 us at most, then sleep"))
+            .and_then(|(n, _)| n.parse::<usize>().ok());
+        let unknown = rule.starts_with("more processes than cores, other work unknown: spin 50 us");
+        assert!(unknown || others.is_some_and(|n| n > 0), "{origin}");
+        "hybrid"
+    };
+    assert!(origin.ends_with(&format!("-> {want}")), "{origin}");
     assert_eq!(m["wait"], want, "{origin}");
     assert!(
         origin.starts_with(&format!("auto: 8 processes on {cpus} CPUs")),

@@ -63,6 +63,27 @@ fn stepping_s(err: &str) -> f64 {
         .unwrap()
 }
 
+/// Runs `f` and returns its result with the rate the run in `out` stepped at meanwhile
+/// (its progress file before and after), steps per wall s: what the live tools measure must
+/// agree with what the run did, however fast a loaded machine let it go.
+fn with_run_rate<T>(out: &Path, f: impl FnOnce() -> T) -> (T, f64) {
+    let step = || lockstep::progress::Progress::read(out).map_or(0, |p| p.step);
+    let (k0, t0) = (step(), Instant::now());
+    let v = f();
+    let (k1, dt) = (step(), t0.elapsed().as_secs_f64());
+    assert!(
+        k1 > k0,
+        "the run did not step while the tool ran ({k0} -> {k1})"
+    );
+    (v, (k1 - k0) as f64 / dt)
+}
+
+/// `measured` within a factor 1.5 of `run_rate` (the tool's window is inside the interval
+/// the run's rate was taken over, and the progress file has 100 ms resolution).
+fn agrees(measured: f64, run_rate: f64) -> bool {
+    (run_rate / 1.5..run_rate * 1.5).contains(&measured)
+}
+
 fn signal(child: &Child, sig: libc::c_int) {
     // SAFETY: signalling our own child, not yet reaped.
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, sig) }, 0);
@@ -78,9 +99,10 @@ fn no_shm_left(out: &Path) {
 }
 
 /// Show 4: a viewer SIGSTOPped in the middle of a paced run (its subscriber buffer full, never
-/// read again) does not slow the run (the scheduler steps 2000 steps in the paced 4 s) and
-/// the record is byte for byte the one of a run nobody watched. `topic list`, `hz` and
-/// `top` read the live run meanwhile.
+/// read again) does not slow the run (its stepping time is within 10 % of the same paced run
+/// nobody watches, started beside it, and no shorter than the pace allows) and the record is
+/// byte for byte the one of a run nobody watched. `topic list`, `hz` and `top` read the live
+/// run meanwhile, with rates that agree with the run's own progress.
 #[test]
 fn a_stopped_viewer_does_not_slow_the_run_and_the_live_tools_read_it() {
     let dir = scratch("live-tools");
@@ -89,6 +111,8 @@ fn a_stopped_viewer_does_not_slow_the_run_and_the_live_tools_read_it() {
     let o = run(EXE, &scenario, &reference, &["--in-process"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = dir.join("watched");
+    // The same paced run with no viewer, beside the watched one: same machine, same load.
+    let beside = start_run(&scenario, &dir.join("unwatched-paced"), &["--pace", "5"]);
     let live = start_run(&scenario, &out, &["--pace", "5"]);
     let run_dir = out.to_str().unwrap();
     let mut viewer = Command::new(EXE)
@@ -101,7 +125,9 @@ fn a_stopped_viewer_does_not_slow_the_run_and_the_live_tools_read_it() {
     let first = lines.next().unwrap().unwrap();
     assert!(first.starts_with("--- fix/plant-state step "), "{first}");
     signal(&viewer, libc::SIGSTOP);
-    let list = tool(&["topic", "list", run_dir, "--window", "0.5"]);
+    let (list, run_rate) = with_run_rate(&out, || {
+        tool(&["topic", "list", run_dir, "--window", "0.5"])
+    });
     let text = stdout(&list);
     assert!(list.status.success(), "{text}{}", stderr(&list));
     for (topic, writer) in [
@@ -116,21 +142,27 @@ fn a_stopped_viewer_does_not_slow_the_run_and_the_live_tools_read_it() {
         let cells: Vec<&str> = row.split_whitespace().collect();
         assert_eq!(cells[2], writer, "{row}");
         assert!(cells[1].starts_with("refuel::Fix"), "{row}");
-        // Paced at 5 virtual s per wall s with dt 0.01: 500 samples/s.
+        // Paced at 5 virtual s per wall s with dt 0.01: at most 500 samples/s, one a step.
         let rate: f64 = cells[3].parse().unwrap();
-        assert!((300.0..700.0).contains(&rate), "{row}");
+        assert!(rate < 700.0, "{row}");
+        assert!(
+            agrees(rate, run_rate),
+            "{row}: the run stepped at {run_rate:.0} steps/s"
+        );
     }
-    let hz = tool(&[
-        "topic",
-        "hz",
-        "fix/control",
-        "--run",
-        run_dir,
-        "--window",
-        "0.5",
-        "-n",
-        "1",
-    ]);
+    let (hz, run_rate) = with_run_rate(&out, || {
+        tool(&[
+            "topic",
+            "hz",
+            "fix/control",
+            "--run",
+            run_dir,
+            "--window",
+            "0.5",
+            "-n",
+            "1",
+        ])
+    });
     let text = stdout(&hz);
     assert!(
         text.contains("fix/control: ") && text.contains("virtual s per wall s"),
@@ -145,8 +177,15 @@ fn a_stopped_viewer_does_not_slow_the_run_and_the_live_tools_read_it() {
         .unwrap()
         .parse()
         .unwrap();
-    assert!((3.0..7.0).contains(&virt), "{text}");
-    let top = tool(&["top", run_dir, "--interval", "0.5", "-n", "1"]);
+    // dt 0.01 s: virtual s per wall s is the steps per s over 100, at most the pace.
+    assert!(virt < 7.0, "{text}");
+    assert!(
+        agrees(virt, run_rate * 0.01),
+        "{text}: the run stepped at {run_rate:.0} steps/s"
+    );
+    let (top, run_rate) = with_run_rate(&out, || {
+        tool(&["top", run_dir, "--interval", "0.5", "-n", "1"])
+    });
     let text = stdout(&top);
     for role in ["reference", "controller", "plant", "recorder", "scheduler"] {
         assert!(text.lines().any(|l| l.starts_with(role)), "{role}: {text}");
@@ -154,7 +193,11 @@ fn a_stopped_viewer_does_not_slow_the_run_and_the_live_tools_read_it() {
     let plant = text.lines().find(|l| l.starts_with("plant")).unwrap();
     let cells: Vec<&str> = plant.split_whitespace().collect();
     let steps_per_s: f64 = cells[3].parse().unwrap_or_else(|_| panic!("{plant}"));
-    assert!((300.0..700.0).contains(&steps_per_s), "{plant}");
+    assert!(steps_per_s < 700.0, "{plant}");
+    assert!(
+        agrees(steps_per_s, run_rate),
+        "{plant}: the run stepped at {run_rate:.0} steps/s"
+    );
     assert!(
         cells[4].parse::<f64>().is_ok() && cells[5] == "us",
         "{plant}"
@@ -162,9 +205,21 @@ fn a_stopped_viewer_does_not_slow_the_run_and_the_live_tools_read_it() {
     let o = live.wait_with_output().unwrap();
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
-    // 2000 steps at 500 steps/s: 4 s, with the viewer stopped all along.
+    // 2000 steps at 500 steps/s: 4 s at least (the pace), with the viewer stopped all
+    // along; no slower than the unwatched run beside it, to 10 %.
     let secs = stepping_s(&err);
-    assert!((3.9..4.6).contains(&secs), "stepping took {secs} s: {err}");
+    let b = beside.wait_with_output().unwrap();
+    assert!(b.status.success(), "{}", stderr(&b));
+    let unwatched_secs = stepping_s(&stderr(&b));
+    eprintln!("stepping: {secs:.3} s watched by a stopped viewer, {unwatched_secs:.3} s unwatched beside it");
+    assert!(
+        secs >= 3.9,
+        "stepping took {secs} s: faster than the pace: {err}"
+    );
+    assert!(
+        secs <= 1.1 * unwatched_secs,
+        "stepping took {secs} s watched, {unwatched_secs} s unwatched: {err}"
+    );
     assert!(
         read_record(&out) == read_record(&reference),
         "the watched run's record differs"
@@ -173,6 +228,7 @@ fn a_stopped_viewer_does_not_slow_the_run_and_the_live_tools_read_it() {
     let _ = viewer.kill();
     let _ = viewer.wait();
     no_shm_left(&out);
+    no_shm_left(&dir.join("unwatched-paced"));
 }
 
 /// Replay: a finished run published again on a fresh bus; `topic echo` on it prints the

@@ -169,10 +169,31 @@ fn shipped_case() -> (refuel_wake::kernel::Horseshoes, [Vec<f64>; 3]) {
     (h, [x, y, z])
 }
 
+/// Which build of a kernel runs: the dispatching call (AVX2 if the CPU has it), the
+/// portable (baseline) one, or the AVX2 one called directly (only where the CPU has AVX2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Build {
+    Dispatch,
+    Portable,
+    Avx2,
+}
+
+/// Whether this CPU runs AVX2 code (the kernels' run-time check).
+fn avx2_detected() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 fn run_general<C: refuel_wake::core_profile::CoreKernel>(
     h: &refuel_wake::kernel::Horseshoes,
     p: &[Vec<f64>; 3],
-    dispatch: bool,
+    build: Build,
 ) -> [Vec<f64>; 3] {
     use refuel_wake::kernel::{
         induced_velocities, induced_velocities_portable, Points, VelocitiesMut,
@@ -189,10 +210,20 @@ fn run_general<C: refuel_wake::core_profile::CoreKernel>(
         v: &mut v,
         w: &mut w,
     };
-    if dispatch {
-        induced_velocities::<C>(h, pts, out);
-    } else {
-        induced_velocities_portable::<C>(h, pts, out);
+    match build {
+        Build::Dispatch => induced_velocities::<C>(h, pts, out),
+        Build::Portable => induced_velocities_portable::<C>(h, pts, out),
+        Build::Avx2 => {
+            assert!(
+                avx2_detected(),
+                "the AVX2 build runs only on a CPU with AVX2"
+            );
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU supports AVX2 (asserted just above).
+            unsafe {
+                refuel_wake::kernel::induced_velocities_avx2::<C>(h, pts, out);
+            }
+        }
     }
     [u, v, w]
 }
@@ -200,7 +231,7 @@ fn run_general<C: refuel_wake::core_profile::CoreKernel>(
 fn run_horseshoe<C: refuel_wake::core_profile::CoreKernel>(
     h: &refuel_wake::kernel::Horseshoes,
     p: &[Vec<f64>; 3],
-    dispatch: bool,
+    build: Build,
 ) -> [Vec<f64>; 3] {
     use refuel_wake::kernel::{Points, VelocitiesMut};
     use refuel_wake::kernel_horseshoe::{
@@ -219,10 +250,20 @@ fn run_horseshoe<C: refuel_wake::core_profile::CoreKernel>(
         v: &mut v,
         w: &mut w,
     };
-    if dispatch {
-        induced_velocities::<C>(&hs, pts, out);
-    } else {
-        induced_velocities_portable::<C>(&hs, pts, out);
+    match build {
+        Build::Dispatch => induced_velocities::<C>(&hs, pts, out),
+        Build::Portable => induced_velocities_portable::<C>(&hs, pts, out),
+        Build::Avx2 => {
+            assert!(
+                avx2_detected(),
+                "the AVX2 build runs only on a CPU with AVX2"
+            );
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU supports AVX2 (asserted just above).
+            unsafe {
+                refuel_wake::kernel_horseshoe::induced_velocities_avx2::<C>(&hs, pts, out);
+            }
+        }
     }
     [u, v, w]
 }
@@ -238,8 +279,8 @@ fn the_horseshoe_kernel_equals_the_general_kernel_for_every_profile() {
         h: &refuel_wake::kernel::Horseshoes,
         p: &[Vec<f64>; 3],
     ) {
-        let a = run_general::<C>(h, p, true);
-        let b = run_horseshoe::<C>(h, p, true);
+        let a = run_general::<C>(h, p, Build::Dispatch);
+        let b = run_horseshoe::<C>(h, p, Build::Dispatch);
         for c in 0..3 {
             for i in 0..p[0].len() {
                 let (x, y) = (a[c][i], b[c][i]);
@@ -261,26 +302,57 @@ fn the_horseshoe_kernel_equals_the_general_kernel_for_every_profile() {
     check::<Rankine>(&h, &p);
 }
 
+/// Both kernels, every core profile: the AVX2 build called directly and the portable
+/// (baseline) build give the same bits, and so does the dispatching call. On a CPU without
+/// AVX2 there is one build only: the test says so (its output) and checks the dispatching
+/// call against the portable one, which is all such a machine can compare.
 #[test]
 fn the_avx2_and_baseline_builds_of_both_kernels_are_bit_identical() {
+    fn check<C: refuel_wake::core_profile::CoreKernel>(
+        h: &refuel_wake::kernel::Horseshoes,
+        p: &[Vec<f64>; 3],
+        avx2: bool,
+    ) {
+        type Run = fn(&refuel_wake::kernel::Horseshoes, &[Vec<f64>; 3], Build) -> [Vec<f64>; 3];
+        let runs: [(&str, Run); 2] = [
+            ("general", run_general::<C>),
+            ("horseshoe", run_horseshoe::<C>),
+        ];
+        for (kernel, run) in runs {
+            let base = run(h, p, Build::Portable);
+            assert!(
+                base.iter().flatten().any(|v| v.abs() > 0.1),
+                "{:?} {kernel}: non-trivial field",
+                C::PROFILE
+            );
+            assert_eq!(
+                bits(&run(h, p, Build::Dispatch)),
+                bits(&base),
+                "{:?} {kernel} kernel: dispatching and baseline differ",
+                C::PROFILE
+            );
+            if avx2 {
+                assert_eq!(
+                    bits(&run(h, p, Build::Avx2)),
+                    bits(&base),
+                    "{:?} {kernel} kernel: AVX2 and baseline differ",
+                    C::PROFILE
+                );
+            }
+        }
+    }
     let (h, p) = shipped_case();
-    let (a, b) = (
-        run_general::<BurnhamHallock>(&h, &p, true),
-        run_general::<BurnhamHallock>(&h, &p, false),
+    let avx2 = avx2_detected();
+    check::<BurnhamHallock>(&h, &p, avx2);
+    check::<LambOseen>(&h, &p, avx2);
+    check::<Rankine>(&h, &p, avx2);
+    assert!(
+        run_general::<BurnhamHallock>(&h, &p, Build::Portable)[2][0].abs() > 0.1,
+        "non-trivial field"
     );
-    assert_eq!(
-        bits(&a),
-        bits(&b),
-        "general kernel: dispatching and baseline differ"
-    );
-    let (c, d) = (
-        run_horseshoe::<BurnhamHallock>(&h, &p, true),
-        run_horseshoe::<BurnhamHallock>(&h, &p, false),
-    );
-    assert_eq!(
-        bits(&c),
-        bits(&d),
-        "horseshoe kernel: dispatching and baseline differ"
-    );
-    assert!(a[2][0].abs() > 0.1, "non-trivial field");
+    if avx2 {
+        eprintln!("AVX2 present: the AVX2 and the portable builds compared, 3 core profiles, both kernels");
+    } else {
+        eprintln!("AVX2 ABSENT on this CPU: no AVX2 build to compare; only the dispatching call against the portable build (the same code here), 3 core profiles, both kernels");
+    }
 }
