@@ -33,7 +33,13 @@ def main(run):
             decoded.setdefault(channel.topic, []).append((message.log_time, ros))
     dt = float(facts["dt_s"])
     failures = 0
+    csvs = {p.stem for p in (run / "record").glob("*.csv")}
+    unread = csvs - {t.replace("/", "_") for t in decoded}
+    if not decoded or unread:
+        print(f"no channel decoded for the CSV export's {sorted(unread) or 'topics'}")
+        failures += 1
     for topic, msgs in decoded.items():
+        topic_failures = 0
         arrays = {
             m.group(2)
             for m in re.finditer(r"^(float64|uint8)\[\d+\]\s+(\w+)", schemas[topic], re.M)
@@ -50,7 +56,10 @@ def main(run):
             step = msg.step
             if log_time != round(step * dt * 1e9):
                 print(f"{topic} row {r}: log time {log_time} for step {step}")
-                failures += 1
+                topic_failures += 1
+            if len(row) != len(header):
+                print(f"{topic} row {r}: {len(row)} cells, {len(header)} columns")
+                topic_failures += 1
             for col, cell in zip(header, row):
                 if col == "t":
                     ok = bits(float(cell)) == bits(step * dt)
@@ -64,13 +73,18 @@ def main(run):
                         v = getattr(msg, col)
                     ok = bits(float(cell)) == bits(float(v))
                 if not ok:
-                    failures += 1
-                    if failures < 20:
+                    topic_failures += 1
+                    if topic_failures < 20:
                         print(f"{topic} row {r} column {col}: CSV {cell}, decoded differs")
-        print(f"{topic}: {len(msgs)} messages, {len(header)} columns, every value equal to the CSV export")
+        failures += topic_failures
+        if topic_failures:
+            print(f"{topic}: {len(msgs)} messages, {len(header)} columns, {topic_failures} values differ from the CSV export")
+        else:
+            print(f"{topic}: {len(msgs)} messages, {len(header)} columns, every value equal to the CSV export")
     print(f"checked {sum(len(m) for m in decoded.values())} messages on {len(decoded)} channels")
+    if failures:
+        print(f"FAILED: {failures} differences")
     return 1 if failures else 0
-
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1]))

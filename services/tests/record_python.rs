@@ -72,11 +72,46 @@ fn a_reference_decoder_reads_every_channel_of_the_default_run_equal_to_the_csv_e
             "{topic}: {t}"
         );
         assert!(t.contains("every value equal"), "{topic}: {t}");
+        assert!(
+            t.lines().any(|l| l.starts_with(&format!("{topic}: "))
+                && l.ends_with("every value equal to the CSV export")),
+            "{topic}: {t}"
+        );
     }
     // Four command topics of n messages, two state topics of n + 1.
     let total = 6 * n + 2;
     assert!(
         t.contains(&format!("checked {total} messages on 6 channels")),
+        "{t}"
+    );
+    // The checker can fail: one CSV cell changed, it names the topic, row and column, does
+    // not call that topic equal, and exits 1.
+    let wake = out.join("record/wake.csv");
+    let csv = std::fs::read_to_string(&wake).unwrap();
+    let mut lines: Vec<String> = csv.lines().map(str::to_string).collect();
+    let column = lines[0].split(',').nth(1).unwrap().to_string();
+    let mut cells: Vec<String> = lines[1].split(',').map(str::to_string).collect();
+    cells[1] = format!("{}", cells[1].parse::<f64>().unwrap() + 1.0);
+    lines[1] = cells.join(",");
+    std::fs::write(&wake, lines.join("\n") + "\n").unwrap();
+    let o = Command::new(python())
+        .arg(repo().join("python/tests/check_reference_reader.py"))
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains(&format!("wake row 2 column {column}: CSV")),
+        "{t}"
+    );
+    assert!(
+        !t.lines()
+            .any(|l| l.starts_with("wake: ") && l.contains("every value equal")),
+        "{t}"
+    );
+    assert!(
+        t.contains("wake: ") && t.contains("1 values differ from the CSV export"),
         "{t}"
     );
     std::fs::remove_dir_all(&out).unwrap();

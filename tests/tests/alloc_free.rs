@@ -154,6 +154,16 @@ fn every_stepper_allocates_nothing_of_its_own_per_step_on_shared_memory() {
     );
 }
 
+/// The allocations between a thread's two probes, which must both have fired (a probe that
+/// never ran would read as zero allocations), in order.
+fn fired(who: &str, at_from: Option<u64>, at_to: Option<u64>) -> u64 {
+    let (Some(from), Some(to)) = (at_from, at_to) else {
+        panic!("{who}: a probe never fired (at the first step {at_from:?}, at the last {at_to:?})");
+    };
+    assert!(to >= from, "{who}: probes out of order");
+    to - from
+}
+
 /// Allocations of each thread between the start of step `FROM` and the start of step `TO`,
 /// in a threaded run of the real participant loops and the scheduler over shared memory.
 fn loop_allocations(wait: lockstep::wait::WaitStrategy) -> Vec<(String, u64)> {
@@ -173,7 +183,7 @@ fn loop_allocations(wait: lockstep::wait::WaitStrategy) -> Vec<(String, u64)> {
             .map(|role| {
                 let (sc, iso, registry, record) = (&sc, &iso, &registry, &record);
                 scope.spawn(move || {
-                    let (mut at_from, mut at_to) = (0, 0);
+                    let (mut at_from, mut at_to) = (None, None);
                     let end = run_participant_probed(
                         role,
                         0,
@@ -190,27 +200,27 @@ fn loop_allocations(wait: lockstep::wait::WaitStrategy) -> Vec<(String, u64)> {
                         },
                         // After answering step k: record at the ends of steps FROM-1 and TO-1.
                         &mut |tick| match (tick.phase, tick.step + 1) {
-                            (phase::STEP, FROM) => at_from = allocations(),
-                            (phase::STEP, TO) => at_to = allocations(),
+                            (phase::STEP, FROM) => at_from = Some(allocations()),
+                            (phase::STEP, TO) => at_to = Some(allocations()),
                             _ => {}
                         },
                     )
                     .unwrap();
                     assert_eq!(end, LoopEnd::Stopped);
-                    (role.clone(), at_to - at_from)
+                    (role.clone(), fired(role, at_from, at_to))
                 })
             })
             .collect();
         let scheduler = scope.spawn(|| {
             let mut s = Scheduler::new(&sc, &iso).unwrap();
-            let (mut at_from, mut at_to) = (0, 0);
+            let (mut at_from, mut at_to) = (None, None);
             s.run_probed(&mut |k| match k {
-                FROM => at_from = allocations(),
-                TO => at_to = allocations(),
+                FROM => at_from = Some(allocations()),
+                TO => at_to = Some(allocations()),
                 _ => {}
             })
             .unwrap();
-            ("scheduler".to_string(), at_to - at_from)
+            ("scheduler".to_string(), fired("scheduler", at_from, at_to))
         });
         let mut counts: Vec<_> = participants
             .into_iter()
@@ -240,6 +250,14 @@ fn loop_allocations(wait: lockstep::wait::WaitStrategy) -> Vec<(String, u64)> {
 #[test]
 fn participant_loops_and_scheduler_allocate_nothing_of_their_own_per_step() {
     use lockstep::wait::WaitStrategy;
+    // The counter counts: a zero below means no allocation, not a counter that never moves.
+    let before = allocations();
+    drop(std::hint::black_box(vec![0u8; 64]));
+    assert_eq!(
+        allocations() - before,
+        1,
+        "the counting allocator counts this thread's allocations"
+    );
     for wait in [
         WaitStrategy::Futex,
         WaitStrategy::Block,

@@ -326,6 +326,15 @@ fn a_later_run_sweeps_the_files_of_a_run_whose_launcher_was_killed() {
     let (_err, _took, out, dir) = interrupt_run("swept", "launcher", libc::SIGKILL, &[]);
     let m = manifest(&out);
     let prefix = m["iceoryx2"]["prefix"].as_str().unwrap().to_string();
+    let root = std::path::PathBuf::from(m["iceoryx2"]["root_path"].as_str().unwrap());
+    // Every run of the application sweeps the files of a dead launcher, so another test's
+    // run could take them before ours: the launcher's claim (`<root>.launcher`, its pid) is
+    // pointed at this live test process while its services end, and back at the killed
+    // launcher's pid just before the next run.
+    let claim = std::path::PathBuf::from(format!("{}.launcher", root.display()));
+    let killed = std::fs::read_to_string(&claim)
+        .unwrap_or_else(|e| panic!("the killed launcher left no claim {}: {e}", claim.display()));
+    std::fs::write(&claim, format!("{}\n", std::process::id())).unwrap();
     // Its services end once they see their parent gone; their shared memory stays.
     let deadline = Instant::now() + Duration::from_secs(10);
     for role in ["reference", "controller", "plant", "recorder", "scheduler"] {
@@ -335,17 +344,35 @@ fn a_later_run_sweeps_the_files_of_a_run_whose_launcher_was_killed() {
             std::thread::sleep(Duration::from_millis(10));
         }
     }
-    // (Another test's run may sweep them first: every run of the application does.)
+    // The precondition: the killed run's files are there before the next run.
+    let left = lockstep::isolation::shm_files_with_prefix(&prefix);
+    assert!(
+        !left.is_empty(),
+        "the killed run left no file in /dev/shm ({prefix}*)"
+    );
+    assert!(root.exists(), "the killed run left no {}", root.display());
     let next = dir.join("next");
     let s = write_scenario(&dir, "short", &variant("t_end_s = 20.0", "t_end_s = 0.5"));
+    std::fs::write(&claim, killed).unwrap();
     let o = run(EXE, &s, &next, &[]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
     assert!(
         lockstep::isolation::shm_files_with_prefix(&prefix).is_empty(),
         "the next run did not sweep {prefix}"
     );
-    let root = std::path::PathBuf::from(m["iceoryx2"]["root_path"].as_str().unwrap());
     assert!(!root.exists(), "{} left behind", root.display());
+    // ... naming each file it removed.
+    for f in left.iter().chain([&root, &claim]) {
+        assert!(
+            err.contains(&format!(
+                "run: removed {} (a run whose launcher is gone)",
+                f.display()
+            )),
+            "{} not named: {err}",
+            f.display()
+        );
+    }
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Show 4: two runs at once on one machine, on the same topic names, do not see each other
 //! and both give their own correct record.
 
+use lockstep::progress::Progress;
 use refuel_tests::harness::{
     fixture_scenario, manifest, read_record, run, scratch, stderr, write_scenario,
 };
@@ -16,9 +17,11 @@ fn two_simultaneous_runs_are_isolated_and_both_correct() {
         .replace("kp_npm = 8.0", "kp_npm = 5.0")
         .replace("pos0_m = 0.25", "pos0_m = -0.75");
     let b = write_scenario(&dir, "b", &b_text);
+    // Paced (20 s of virtual time at 10 per wall s: about 2 s each), so that both step at
+    // once however the machine schedules their start; the pace changes no record.
     let start = |scenario: &std::path::Path, out: &str| {
         Command::new(EXE)
-            .args(["run", "--wait", "hybrid", "--scenario"])
+            .args(["run", "--wait", "hybrid", "--pace", "10", "--scenario"])
             .arg(scenario)
             .arg("--out")
             .arg(dir.join(out))
@@ -26,8 +29,28 @@ fn two_simultaneous_runs_are_isolated_and_both_correct() {
             .unwrap()
     };
     let (mut ra, mut rb) = (start(&a, "a"), start(&b, "b"));
-    assert!(ra.wait().unwrap().success(), "run a failed");
-    assert!(rb.wait().unwrap().success(), "run b failed");
+    // Simultaneous: at some instant both runs are between their first and last step (their
+    // progress files, read together).
+    let mut both_stepping = 0u32;
+    let (mut a_done, mut b_done) = (None, None);
+    while a_done.is_none() || b_done.is_none() {
+        let stepping = |out: &str| {
+            Progress::read(&dir.join(out)).is_some_and(|p| p.step > 0 && p.step < p.n_steps)
+        };
+        if stepping("a") && stepping("b") {
+            both_stepping += 1;
+        }
+        a_done = a_done.or_else(|| ra.try_wait().unwrap());
+        b_done = b_done.or_else(|| rb.try_wait().unwrap());
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(a_done.unwrap().success(), "run a failed");
+    assert!(b_done.unwrap().success(), "run b failed");
+    eprintln!("both runs stepping at {both_stepping} of the 5 ms polls");
+    assert!(
+        both_stepping >= 10,
+        "the two runs did not step at the same time"
+    );
 
     let (pa, pb) = (manifest(&dir.join("a")), manifest(&dir.join("b")));
     assert_ne!(pa["iceoryx2"]["prefix"], pb["iceoryx2"]["prefix"]);

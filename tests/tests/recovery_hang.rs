@@ -7,21 +7,22 @@ mod swap_support;
 
 use refuel_tests::harness::{manifest, read_record, run, scratch, stderr, write_scenario};
 use std::time::{Duration, Instant};
-use swap_support::{events, fault_and_compare, scenario, LiveRun, OneRestart, EXE};
+use swap_support::{edited, events, fault_and_compare, scenario, LiveRun, OneRestart, EXE};
 
 const T_END_S: &str = "40";
 
 /// The fixture scenario with the restart policy and 1 s deadlines.
 fn quick_deadlines(extra_plant: &str) -> String {
-    scenario("block", "restart")
-        .replace(
-            "stage_timeout_s = 5.0",
-            "stage_timeout_s = 1.0\nconnect_timeout_s = 2.0",
-        )
-        .replace(
-            "vel0_mps = -0.1 }",
-            &format!("vel0_mps = -0.1{extra_plant} }}"),
-        )
+    let text = edited(
+        &scenario("block", "restart"),
+        "stage_timeout_s = 5.0",
+        "stage_timeout_s = 1.0\nconnect_timeout_s = 2.0",
+    );
+    edited(
+        &text,
+        "vel0_mps = -0.1 }",
+        &format!("vel0_mps = -0.1{extra_plant} }}"),
+    )
 }
 
 #[test]
@@ -96,7 +97,11 @@ fn a_participant_that_crashes_after_every_restart_spends_its_budget_and_stops_th
 #[test]
 fn a_stopped_scheduler_is_ended_by_the_launcher() {
     let dir = scratch("hang-scheduler");
-    let text = quick_deadlines("").replace("on_crash = \"restart\"", "on_crash = \"stop\"");
+    let text = edited(
+        &quick_deadlines(""),
+        "on_crash = \"restart\"",
+        "on_crash = \"stop\"",
+    );
     let path = write_scenario(&dir, "s", &text);
     let live = LiveRun::start_with(
         &path,
@@ -179,7 +184,11 @@ fn a_crash_while_the_recorder_lags_loses_no_sample() {
     let path = write_scenario(
         &dir,
         "s",
-        &quick_deadlines("").replace("stage_timeout_s = 1.0", "stage_timeout_s = 5.0"),
+        &edited(
+            &quick_deadlines(""),
+            "stage_timeout_s = 1.0",
+            "stage_timeout_s = 5.0",
+        ),
     );
     let base = dir.join("base");
     let o = run(EXE, &path, &base, &["--in-process", "--t-end", T_END_S]);

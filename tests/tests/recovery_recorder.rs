@@ -7,7 +7,7 @@
 mod swap_support;
 
 use refuel_tests::harness::{read_record, run, scratch, stderr, write_scenario};
-use swap_support::{events, run_with_fault, scenario, unix_ns, LiveRun, EXE};
+use swap_support::{edited, events, run_with_fault, scenario, unix_ns, LiveRun, EXE};
 
 const T_END_S: &str = "40";
 const N_STEPS: u64 = 4000;
@@ -151,7 +151,8 @@ fn without_restart_a_dead_recorder_stops_the_run() {
 #[test]
 fn a_hung_recorder_is_ended_and_replaced_and_the_record_is_byte_identical() {
     let dir = scratch("recorder-hang");
-    let text = scenario("block", "restart").replace(
+    let text = edited(
+        &scenario("block", "restart"),
         "stage_timeout_s = 5.0",
         "stage_timeout_s = 1.0\nconnect_timeout_s = 2.0",
     );

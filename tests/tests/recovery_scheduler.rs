@@ -10,7 +10,7 @@ use lockstep::scheduler::{read_events, EventKind, RoleEvent};
 use refuel_tests::harness::{manifest, read_record, run, scratch, stderr, write_scenario, Scratch};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
-use swap_support::{run_with_fault, scenario, unix_ns, LiveRun, EXE};
+use swap_support::{edited, run_with_fault, scenario, unix_ns, LiveRun, EXE};
 
 const T_END_S: f64 = 40.0;
 const N_STEPS: u64 = 4000;
@@ -407,7 +407,8 @@ fn a_scheduler_killed_after_the_last_step_is_replaced_by_one_that_runs_the_stop(
 #[test]
 fn a_stopped_scheduler_is_ended_and_replaced_and_the_record_is_byte_identical() {
     let dir = scratch("scheduler-stop");
-    let text = scenario("block", "restart").replace(
+    let text = edited(
+        &scenario("block", "restart"),
         "stage_timeout_s = 5.0",
         "stage_timeout_s = 1.0\nconnect_timeout_s = 2.0",
     );

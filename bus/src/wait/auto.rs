@@ -250,7 +250,16 @@ mod tests {
     }
 
     #[test]
-    fn usable_cpus_is_at_least_one() {
-        assert!(usable_cpus() >= 1);
+    fn usable_cpus_are_at_least_one_and_at_most_the_affinity_mask() {
+        // The count is a NonZeroUsize's, so at least 1 by type; what can be wrong is a count
+        // above the CPUs this process may run on (the affinity mask bounds it, a cgroup
+        // quota may lower it further).
+        let usable = usable_cpus();
+        assert!(usable >= 1);
+        assert!(
+            usable <= allowed_cpus().len(),
+            "{usable} usable CPUs, affinity mask {:?}",
+            allowed_cpus()
+        );
     }
 }

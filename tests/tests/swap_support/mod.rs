@@ -16,12 +16,28 @@ pub const EXE: &str = env!("CARGO_BIN_EXE_refuel-fixture");
 
 /// The fixture scenario with a wait strategy and a crash policy.
 pub fn scenario(wait: &str, on_crash: &str) -> String {
-    fixture_scenario()
-        .replace("wait = \"block\"", &format!("wait = \"{wait}\""))
-        .replace(
-            "stage_timeout_s = 5.0",
-            &format!("stage_timeout_s = 5.0\non_crash = \"{on_crash}\""),
-        )
+    let text = edited(
+        &fixture_scenario(),
+        "wait = \"block\"",
+        &format!("wait = \"{wait}\""),
+    );
+    edited(
+        &text,
+        "stage_timeout_s = 5.0",
+        &format!("stage_timeout_s = 5.0\non_crash = \"{on_crash}\""),
+    )
+}
+
+/// `text` with its one occurrence of `from` replaced by `to`; panics naming `from` if the
+/// text holds it not exactly once (an edit that found nothing would test the unedited
+/// scenario under the edited one's name).
+pub fn edited(text: &str, from: &str, to: &str) -> String {
+    assert_eq!(
+        text.matches(from).count(),
+        1,
+        "the scenario should hold `{from}` once:\n{text}"
+    );
+    text.replacen(from, to, 1)
 }
 
 /// A multi-process run started in the background.
