@@ -29,19 +29,20 @@ fn two_simultaneous_runs_are_isolated_and_both_correct() {
             .unwrap()
     };
     let (mut ra, mut rb) = (start(&a, "a"), start(&b, "b"));
-    // Simultaneous: at some instant both runs are between their first and last step (their
-    // progress files, read together).
+    // Simultaneous: at some instant both runs are going (neither launcher has ended) and
+    // past their first step (their progress files, read together; a finished run's progress
+    // file stays at its last step, so the launchers' ends are checked too).
     let mut both_stepping = 0u32;
     let (mut a_done, mut b_done) = (None, None);
     while a_done.is_none() || b_done.is_none() {
+        a_done = a_done.or_else(|| ra.try_wait().unwrap());
+        b_done = b_done.or_else(|| rb.try_wait().unwrap());
         let stepping = |out: &str| {
             Progress::read(&dir.join(out)).is_some_and(|p| p.step > 0 && p.step < p.n_steps)
         };
-        if stepping("a") && stepping("b") {
+        if a_done.is_none() && b_done.is_none() && stepping("a") && stepping("b") {
             both_stepping += 1;
         }
-        a_done = a_done.or_else(|| ra.try_wait().unwrap());
-        b_done = b_done.or_else(|| rb.try_wait().unwrap());
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     assert!(a_done.unwrap().success(), "run a failed");
