@@ -4,8 +4,10 @@
 #  - plotters renders text through fontconfig/freetype, and the figures use the DejaVu fonts
 #    (Debian packages);
 #  - the Python side (tests and clients): a virtual environment `.venv/` in the repository
-#    with iceoryx2==0.10.0, numpy, mcap and mcap-ros2-support (the reference MCAP reader)
-#    from PyPI, and the repository's own package `python/` installed into it.
+#    with iceoryx2==0.10.0, numpy, mcap and mcap-ros2-support (the reference MCAP reader),
+#    mcap-protobuf-support, foxglove-sdk and rerun-sdk (the scene channels' reference
+#    decoders: Foxglove's schemas and Rerun's MCAP import) from PyPI, and the repository's
+#    own package `python/` installed into it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,6 +23,9 @@ PY=$VENV/bin/python
 [ -x "$PY" ] || python3 -m venv "$VENV"
 if ! "$PY" -c "import iceoryx2, numpy, mcap, mcap_ros2, wheel, setuptools" 2>/dev/null; then
     "$PY" -m pip install -q "iceoryx2==0.10.0" numpy mcap mcap-ros2-support wheel "setuptools>=61"
+fi
+if ! "$PY" -c "import mcap_protobuf, foxglove, rerun" 2>/dev/null; then
+    "$PY" -m pip install -q mcap-protobuf-support "foxglove-sdk==0.30.3" "rerun-sdk==0.41.0"
 fi
 # The package from this checkout, as a user installs it (`pip install ./python`); its
 # dependencies are in already, so no network is needed here.

@@ -43,11 +43,14 @@ class Record:
             reader = make_reader(f)
             summary = reader.get_summary()
             for schema, channel, message in reader.iter_messages():
+                # Channels of another encoding (the scene's protobuf channels) are not topics.
+                if channel.message_encoding != "cdr":
+                    continue
                 if channel.topic not in self.channels:
                     self.channels[channel.topic] = (channel, schema, len(message.data) - 4)
                 chunks.setdefault(channel.topic, []).append(message.data[4:])
             for ch in summary.channels.values():
-                if ch.topic not in self.channels:
+                if ch.message_encoding == "cdr" and ch.topic not in self.channels:
                     self.channels[ch.topic] = (ch, summary.schemas[ch.schema_id], None)
             for m in reader.iter_metadata():
                 self.metadata[m.name] = dict(m.metadata)

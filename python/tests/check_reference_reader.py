@@ -2,6 +2,9 @@
 `mcap` package with `mcap-ros2-support`'s CDR decoder, from PyPI) and checks every value
 equals the CSV export bit for bit (floats compared as IEEE 754 bit patterns).
 
+The scene's protobuf channels (`/tf/...`, `/scene/...`) are not bus topics: left to
+check_scene.py.
+
 Usage: python check_reference_reader.py RUN_DIR   (prints one line per channel; exit 1 on
 any difference, naming topic, row and column)."""
 
@@ -27,7 +30,8 @@ def main(run):
         for m in reader.iter_metadata():
             if m.name == "run":
                 facts = dict(m.metadata)
-        for schema, channel, message, ros in reader.iter_decoded_messages():
+        cdr = [c.topic for c in reader.get_summary().channels.values() if c.message_encoding == "cdr"]
+        for schema, channel, message, ros in reader.iter_decoded_messages(topics=cdr):
             assert channel.message_encoding == "cdr" and schema.encoding == "ros2msg"
             schemas[channel.topic] = schema.data.decode()
             decoded.setdefault(channel.topic, []).append((message.log_time, ros))

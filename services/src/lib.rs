@@ -12,6 +12,7 @@ pub mod cli;
 pub mod paper;
 pub mod physics;
 pub mod report;
+pub mod scene;
 
 /// The product's services.
 #[must_use]

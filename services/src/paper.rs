@@ -179,13 +179,16 @@ pub struct RunReport {
     pub changes: Vec<RoleChange>,
 }
 
-/// Measures a finished paper run in `dir`, writes `summary.md` and (unless `figures` is
-/// false) the figures into `dir/figures/`.
+/// Adds the scene channels to a finished paper run's record ([`crate::scene`]), measures
+/// the run in `dir`, writes `summary.md` and (unless `figures` is false) the figures into
+/// `dir/figures/`.
 pub fn report_run(dir: &Path, figures_too: bool) -> Result<RunReport> {
     let text = std::fs::read_to_string(dir.join("scenario.toml"))
         .with_context(|| format!("reading {}/scenario.toml", dir.display()))?;
     let tanker_case = tanker_case_of(&text)
         .context("the run's scenario has no `paper-reference` role: not a paper scenario")?;
+    // The scene channels first (off the record's topics, which stay as they are).
+    crate::scene::add_scene_to_record(dir)?;
     let receiver = ReceiverParams::load_default()?;
     let record = dir.join("record");
     let mut m = RunMeasures::from_record(&record, &receiver, &reference_params_of(&text)?)?;

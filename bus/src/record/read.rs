@@ -1,5 +1,6 @@
 //! Reading a record back (`record/run.mcap`) with the `mcap` crate: its channels with the
-//! layout their `ros2msg` schema gives, the run's facts and scenario, every message in file
+//! layout their `ros2msg` schema gives (channels of another message encoding, which an
+//! application may add after the run, are skipped), the run's facts and scenario, every message in file
 //! order, and a topic as named columns. The CSV export, the replay and the application's
 //! reports read records through this.
 
@@ -255,10 +256,15 @@ impl RecordFile {
                         topic: c.topic.clone(),
                         detail,
                     };
+                    // A channel of another message encoding (an application's derived
+                    // channels, e.g. protobuf scene messages) is not a bus topic: skipped.
+                    if c.message_encoding != "cdr" {
+                        continue;
+                    }
                     let (name, encoding, data) = schemas
                         .get(&c.schema_id)
                         .ok_or_else(|| channel_error(format!("no schema {}", c.schema_id)))?;
-                    if encoding != "ros2msg" || c.message_encoding != "cdr" {
+                    if encoding != "ros2msg" {
                         return Err(channel_error(format!(
                             "schema encoding `{encoding}` and message encoding `{}`; a record has ros2msg and cdr",
                             c.message_encoding
