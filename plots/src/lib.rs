@@ -5,6 +5,7 @@
 #![warn(missing_docs)]
 
 pub mod chart;
+pub mod geometry3d;
 pub mod paper;
 pub mod tanker;
 pub mod wake;

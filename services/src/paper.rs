@@ -2,7 +2,7 @@
 //! `refuel run` needs no files, and the post-run report of a paper run.
 
 use crate::report::changes::{self, RoleChange};
-use crate::report::{figures, summary, RunMeasures};
+use crate::report::{figures, geometry, summary, RunMeasures};
 use anyhow::{Context, Result};
 use refuel_receiver::params::ReceiverParams;
 use refuel_receiver::reference::ReferenceParams;
@@ -204,13 +204,21 @@ pub fn report_run(dir: &Path, figures_too: bool) -> Result<RunReport> {
     .context("writing summary.md")?;
     if figures_too {
         let label = format!("tanker {tanker_case}, {}", m.config.describe());
+        let run_label = label.clone();
         let run = figures::FigureRun {
-            record,
+            record: record.clone(),
             label,
             measures: m.clone(),
             marks: changes::marks(&changes),
         };
-        figures::write(&[run], &dir.join("figures"))?;
+        let mut written = figures::write(&[run], &dir.join("figures"))?;
+        written.push(geometry::write(
+            &record,
+            &m,
+            &run_label,
+            &dir.join("figures"),
+        )?);
+        summary::append_figures(&dir.join("summary.md"), &written)?;
     }
     Ok(RunReport {
         dir: dir.to_path_buf(),

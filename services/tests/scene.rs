@@ -5,7 +5,8 @@
 //! - `rerun mcap convert` (PyPI `rerun-sdk`) turns the record into Rerun's Transform3D for the
 //!   three frames, every step (`python/tests/check_rerun.py`);
 //! - the record with the scene is byte-identical across runs and modes (in-process and one
-//!   process per role), its topics' CSV export unchanged by the scene.
+//!   process per role), its topics' CSV export unchanged by the scene;
+//! - `figures/fig11_geometry_3d.png` is written and listed in `summary.md`.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -76,7 +77,7 @@ fn csvs(dir: &Path) -> Vec<(String, Vec<u8>)> {
 #[test]
 fn the_scene_channels_decode_with_foxglove_and_rerun_every_step_and_repeat_bit_for_bit() {
     let (a, b) = (scratch("in-process"), scratch("processes"));
-    refuel(&["run", "--in-process", "--no-figures", "--t-end", T_END], &a);
+    refuel(&["run", "--in-process", "--t-end", T_END], &a);
     refuel(&["run", "--no-figures", "--t-end", T_END], &b);
     let mcap = |d: &Path| std::fs::read(d.join("record/run.mcap")).unwrap();
     assert!(
@@ -147,6 +148,14 @@ fn the_scene_channels_decode_with_foxglove_and_rerun_every_step_and_repeat_bit_f
         );
     }
 
+    // fig11, listed in the summary.
+    let png = std::fs::read(a.join("figures/fig11_geometry_3d.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let summary = std::fs::read_to_string(a.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("[`figures/fig11_geometry_3d.png`](figures/fig11_geometry_3d.png): the formation in 3-D"),
+        "{summary}"
+    );
     for d in [a, b] {
         std::fs::remove_dir_all(d).unwrap();
     }

@@ -8,6 +8,7 @@ pub mod beyond;
 pub mod changes;
 pub mod columns;
 pub mod figures;
+pub mod geometry;
 pub mod measures;
 pub mod mirror;
 pub mod study;

@@ -215,3 +215,28 @@ pub fn comparison(rows: &[(u8, &RunMeasures)]) -> String {
     }
     s
 }
+
+/// Appends the `## Figures` list (the files in `figures/`, each with what it shows) to the
+/// summary at `path`.
+pub fn append_figures(
+    path: &std::path::Path,
+    figures: &[std::path::PathBuf],
+) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    let mut s = String::from("\n## Figures\n\n");
+    for f in figures {
+        let name = f
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        let what = if name == super::geometry::FILE {
+            ": the formation in 3-D through the turn (the tanker's track with the formation magnified; the receiver relative to the tanker, both aircraft to scale); the record's scene channels show the same live in Foxglove and Rerun (README)"
+        } else {
+            ""
+        };
+        let _ = writeln!(s, "- [`figures/{name}`](figures/{name}){what}");
+    }
+    let mut text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    text.push_str(&s);
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}
