@@ -87,8 +87,9 @@ pub fn write(record_dir: &Path, m: &RunMeasures, label: &str, dir: &Path) -> Res
             chart([o[0] + v[0], o[1] + v[1], o[2] + v[2]])
         }));
     }
-    // Paths thinned to about 500 points (a step is far below a pixel).
-    let every = (turn.len() / 500).max(1);
+    // Paths thinned to about 150 points (a step is far below a pixel; plotters draws a
+    // thick polyline of many short segments ragged).
+    let every = (turn.len() / 150).max(1);
     let rel_path: Vec<[f64; 3]> = turn
         .clone()
         .step_by(every)

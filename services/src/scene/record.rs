@@ -133,7 +133,7 @@ fn scene_messages(rec: &RecordFile) -> Result<Option<Vec<SceneMessage>>> {
             let u: SceneUpdate = aircraft_update(&tanker, &receiver, connect_radius_m, t);
             out.push((t, 3, 0, encoded(&u)));
         }
-        if k % wake_every == 0 {
+        if k.is_multiple_of(wake_every) {
             out.push((
                 t,
                 4,
