@@ -4,9 +4,10 @@
 #  - plotters renders text through fontconfig/freetype, and the figures use the DejaVu fonts
 #    (Debian packages);
 #  - the Python side (tests and clients): a virtual environment `.venv/` in the repository
-#    with iceoryx2==0.10.0, numpy, mcap and mcap-ros2-support (the reference MCAP reader)
-#    and pytest from PyPI, and the repository's own packages `bus/python/` and `python/`
-#    installed into it.
+#    with iceoryx2==0.10.0, numpy, mcap and mcap-ros2-support (the reference MCAP reader),
+#    mcap-protobuf-support, foxglove-sdk and rerun-sdk (the scene channels' reference
+#    decoders: Foxglove's schemas and Rerun's MCAP import) and pytest from PyPI, and the
+#    repository's own packages `bus/python/` and `python/` installed into it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,6 +23,9 @@ PY=$VENV/bin/python
 [ -x "$PY" ] || python3 -m venv "$VENV"
 if ! "$PY" -c "import iceoryx2, numpy, mcap, mcap_ros2, pytest, wheel, setuptools" 2>/dev/null; then
     "$PY" -m pip install -q "iceoryx2==0.10.0" numpy mcap mcap-ros2-support pytest wheel "setuptools>=61"
+fi
+if ! "$PY" -c "import mcap_protobuf, foxglove, rerun" 2>/dev/null; then
+    "$PY" -m pip install -q mcap-protobuf-support "foxglove-sdk==0.30.3" "rerun-sdk==0.41.0"
 fi
 # The packages from this checkout, as a user installs them (`pip install ./bus/python
 # ./python`): the bus's (`lockstep-bus`, import `lockstep`) and refuel's on it (`refuel-sim`);

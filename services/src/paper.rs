@@ -2,7 +2,7 @@
 //! `refuel run` needs no files, and the post-run report of a paper run.
 
 use crate::report::changes::{self, RoleChange};
-use crate::report::{figures, summary, RunMeasures};
+use crate::report::{figures, geometry, summary, RunMeasures};
 use anyhow::{Context, Result};
 use refuel_receiver::params::ReceiverParams;
 use refuel_receiver::reference::ReferenceParams;
@@ -179,13 +179,16 @@ pub struct RunReport {
     pub changes: Vec<RoleChange>,
 }
 
-/// Measures a finished paper run in `dir`, writes `summary.md` and (unless `figures` is
-/// false) the figures into `dir/figures/`.
+/// Adds the scene channels to a finished paper run's record ([`crate::scene`]), measures
+/// the run in `dir`, writes `summary.md` and (unless `figures` is false) the figures into
+/// `dir/figures/`.
 pub fn report_run(dir: &Path, figures_too: bool) -> Result<RunReport> {
     let text = std::fs::read_to_string(dir.join("scenario.toml"))
         .with_context(|| format!("reading {}/scenario.toml", dir.display()))?;
     let tanker_case = tanker_case_of(&text)
         .context("the run's scenario has no `paper-reference` role: not a paper scenario")?;
+    // The scene channels first (off the record's topics, which stay as they are).
+    crate::scene::add_scene_to_record(dir)?;
     let receiver = ReceiverParams::load_default()?;
     let record = dir.join("record");
     let mut m = RunMeasures::from_record(&record, &receiver, &reference_params_of(&text)?)?;
@@ -201,13 +204,21 @@ pub fn report_run(dir: &Path, figures_too: bool) -> Result<RunReport> {
     .context("writing summary.md")?;
     if figures_too {
         let label = format!("tanker {tanker_case}, {}", m.config.describe());
+        let run_label = label.clone();
         let run = figures::FigureRun {
-            record,
+            record: record.clone(),
             label,
             measures: m.clone(),
             marks: changes::marks(&changes),
         };
-        figures::write(&[run], &dir.join("figures"))?;
+        let mut written = figures::write(&[run], &dir.join("figures"))?;
+        written.push(geometry::write(
+            &record,
+            &m,
+            &run_label,
+            &dir.join("figures"),
+        )?);
+        summary::append_figures(&dir.join("summary.md"), &written)?;
     }
     Ok(RunReport {
         dir: dir.to_path_buf(),

@@ -10,6 +10,7 @@ mod golden_records;
 mod paper_cases;
 mod paper_run;
 mod racetrack;
+mod scene;
 mod record_python;
 mod short_runs;
 mod swap_paper;
