@@ -6,6 +6,12 @@
 //! A service is one [`lockstep::Participant`] struct plus one registration line in
 //! [`product_registry`]; the binary hands the registry to [`cli::app`], whose launcher spawns
 //! the same binary for every role.
+//!
+//! The library is also a `cdylib`, `librefuel.so`, exporting the bus's C ABI
+//! ([`lockstep::export_c_abi!`]): any role of a refuel scenario can then be served by a
+//! Python (`ctypes`, `bus/python/lockstep.py`) or C (`bus/include/lockstep.h`) program named
+//! in the role's `exec`, with the samples of `schema/generated/` (`refuel_schema.py`,
+//! `refuel.h`); `python/examples/receiver_lqi.py` is the receiver's controller so served.
 #![warn(missing_docs)]
 
 pub mod cli;
@@ -20,3 +26,5 @@ pub fn product_registry() -> lockstep::Registry {
     physics::register(&mut r);
     r
 }
+
+lockstep::export_c_abi!(cli::app);

@@ -23,6 +23,7 @@ pub fn app() -> App {
         "refuel: aerial refuelling in racetrack manoeuvres, simulated on a lockstep iceoryx2 bus",
     )
     .source_dir(env!("CARGO_MANIFEST_DIR"))
+    .cdylib("librefuel.so")
 }
 
 /// refuel's verbs (the bus adds `status`, `service` and `scheduler`).
