@@ -27,7 +27,7 @@ use crate::trim::{linearise, trim, Trim, TrimCondition, TrimError};
 use nalgebra::{DMatrix, SMatrix};
 use refuel_models::control::care::CareError;
 use refuel_models::control::envelope::ENVELOPE;
-use refuel_models::control::envelope_lqi::{EnvelopeLqi, LawMirror};
+use refuel_models::control::envelope_lqi::{EnvelopeLqi, EnvelopeLqiData, LawMirror};
 use refuel_models::control::lqi::LqiDesign;
 use refuel_models::control::mirror::Mirror;
 use refuel_models::control::schedule::{Grid2, LqiPoint, LqiSchedule, ScheduleMode, ScheduledLqi};
@@ -328,9 +328,10 @@ impl ReceiverDesign {
         }
     }
 
-    /// The design report.
+    /// The design report; `schedule_filter_tau_s` is the controller's scheduling filter's
+    /// (the parameters' `controller.schedule_filter_tau_s`), reported with the law.
     #[must_use]
-    pub fn report(&self) -> DesignReport {
+    pub fn report(&self, schedule_filter_tau_s: f64) -> DesignReport {
         let points = self
             .points
             .iter()
@@ -344,9 +345,20 @@ impl ReceiverDesign {
                 )
             })
             .collect();
+        let LqiSchedule::Envelope(law) = self.law() else {
+            unreachable!("law() is the envelope law")
+        };
         DesignReport {
             allocation: self.allocation.number(),
             points,
+            law: LawReport {
+                allocation: self.allocation.number(),
+                schedule_filter_tau_s,
+                states: DESIGN_STATE_NAMES.map(str::to_owned).to_vec(),
+                inputs: CONTROL_NAMES.map(str::to_owned).to_vec(),
+                active_inputs: self.allocation.active_inputs().to_vec(),
+                envelope: law.data(),
+            },
         }
     }
 }
@@ -355,7 +367,8 @@ impl ReceiverDesign {
 /// `allocation` (1, 2 or 3) with `params`; print `to_json()` or `table()`.
 pub fn design_report(params: &ReceiverParams, allocation: u8) -> Result<DesignReport, DesignError> {
     let case = Allocation::from_number(allocation)?;
-    Ok(ReceiverDesign::new(&ReceiverPlant::new(*params), case)?.report())
+    Ok(ReceiverDesign::new(&ReceiverPlant::new(*params), case)?
+        .report(params.controller.schedule_filter_tau_s))
 }
 
 /// Names of the 13 design-model states (rows/columns of A before the 3 integrals).
@@ -459,7 +472,27 @@ impl TrimReport {
 /// K the full gain with du = -K z. SI units, radians.
 pub type ReportPoint = refuel_models::control::report::ReportPoint<TrimReport>;
 
-/// The design dump of one allocation case: JSON `{"points":[...]}`.
+/// The scheduled law the controller runs ([`ReceiverDesign::law`]), as data: JSON key `law`
+/// of `refuel design receiver --json`. With it a controller written in another language
+/// (`python/examples/receiver_lqi.py`) computes the Rust controller's commands bit for bit.
+#[derive(Debug, Clone, Serialize)]
+pub struct LawReport {
+    /// Allocation case number.
+    pub allocation: u8,
+    /// Time constant tau of the scheduling filter 1/(tau s + 1), s.
+    pub schedule_filter_tau_s: f64,
+    /// The design states: the order of x_trim's entries and of Kx's columns.
+    pub states: Vec<String>,
+    /// The inputs: the order of u_trim's entries and of the gains' rows.
+    pub inputs: Vec<String>,
+    /// Indices of the inputs this case moves (the others are held at trim: zero gain rows).
+    pub active_inputs: Vec<usize>,
+    /// Gains, trims and mirror of the envelope law.
+    #[serde(flatten)]
+    pub envelope: EnvelopeLqiData,
+}
+
+/// The design dump of one allocation case: JSON `{"points":[...],"law":{...}}`.
 #[derive(Debug, Clone, Serialize)]
 pub struct DesignReport {
     /// Allocation case number (table only).
@@ -467,6 +500,8 @@ pub struct DesignReport {
     pub allocation: u8,
     /// The four points, `[iv][ir]` order.
     pub points: Vec<ReportPoint>,
+    /// The scheduled law over the envelope.
+    pub law: LawReport,
 }
 
 impl DesignReport {
@@ -569,7 +604,7 @@ mod tests {
             }
             let json: serde_json::Value = serde_json::from_str(&rep.to_json()).unwrap();
             let obj = json.as_object().unwrap();
-            assert_eq!(obj.keys().collect::<Vec<_>>(), ["points"]);
+            assert_eq!(obj.keys().collect::<Vec<_>>(), ["law", "points"]);
             let mut keys: Vec<_> = json["points"][0]
                 .as_object()
                 .unwrap()

@@ -46,7 +46,8 @@ pub enum Which {
         /// Allocation case: 1 effectors + thrust vectoring, 2 effectors only, 3 elevon + thrust vectoring.
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=3))]
         allocation: u8,
-        /// Print JSON: {"points":[{"V","psi_dot","trim","A","B","Q","R","K"}]}.
+        /// Print JSON: {"points":[{"V","psi_dot","trim","A","B","Q","R","K"}],"law":{..}}
+        /// ("law": the scheduled gains, trim table and mirror the controller runs).
         #[arg(long)]
         json: bool,
         /// Aircraft data file (default: the embedded data/aircraft/ice.toml).

@@ -19,7 +19,7 @@
 
 use super::mirror::{mirror_gain, symmetric_gain, Mirror};
 use super::schedule::{Grid2, LqiPoint, ScheduledLqi};
-use super::trim_table::TrimTable;
+use super::trim_table::{TrimTable, TrimTableData};
 use nalgebra::SMatrix;
 use std::sync::Arc;
 
@@ -32,6 +32,27 @@ pub struct LawMirror<const NX: usize, const NU: usize, const NY: usize> {
     pub u: Mirror<NU>,
     /// Tracked outputs (and their error integrals).
     pub y: Mirror<NY>,
+}
+
+/// An [`EnvelopeLqi`] as data (JSON): everything [`EnvelopeLqi::blend`] reads, so that a
+/// controller written in another language computes the same law bit for bit (the numbers
+/// print shortest-round-trip, so they parse back to the same doubles).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EnvelopeLqiData {
+    /// The gain grid (the four design points).
+    pub grid: Grid2,
+    /// Kx at `[iv][ir]`, rows per input (NU x NX), straight-flight points symmetrised.
+    pub kx: [[Vec<Vec<f64>>; 2]; 2],
+    /// Ki at `[iv][ir]`, rows per input (NU x NY), straight-flight points symmetrised.
+    pub ki: [[Vec<Vec<f64>>; 2]; 2],
+    /// The trims.
+    pub trim_table: TrimTableData,
+    /// Lateral entries of the state, input and output (true: the sign changes in a left turn).
+    pub mirror_x: Vec<bool>,
+    /// See `mirror_x`.
+    pub mirror_u: Vec<bool>,
+    /// See `mirror_x`.
+    pub mirror_y: Vec<bool>,
 }
 
 /// See the module docs. Cloning shares the trim table (no allocation).
@@ -88,6 +109,27 @@ impl<const NX: usize, const NU: usize, const NY: usize> EnvelopeLqi<NX, NU, NY> 
     #[must_use]
     pub fn table(&self) -> &TrimTable<NX, NU> {
         &self.table
+    }
+
+    /// The law as data (see [`EnvelopeLqiData`]).
+    #[must_use]
+    pub fn data(&self) -> EnvelopeLqiData {
+        fn rows<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<Vec<f64>> {
+            (0..R)
+                .map(|i| (0..C).map(|j| m[(i, j)]).collect())
+                .collect()
+        }
+        let kx = |iv: usize| [rows(&self.kx[iv][0]), rows(&self.kx[iv][1])];
+        let ki = |iv: usize| [rows(&self.ki[iv][0]), rows(&self.ki[iv][1])];
+        EnvelopeLqiData {
+            grid: self.grid,
+            kx: [kx(0), kx(1)],
+            ki: [ki(0), ki(1)],
+            trim_table: self.table.data(),
+            mirror_x: self.mirror.x.lateral.to_vec(),
+            mirror_u: self.mirror.u.lateral.to_vec(),
+            mirror_y: self.mirror.y.lateral.to_vec(),
+        }
     }
 
     /// The gain grid (the paper's four design points).

@@ -64,6 +64,24 @@ fn locate(x: f64, lo: f64, hi: f64, n: usize) -> (usize, f64) {
     (i, s - i as f64)
 }
 
+/// A [`TrimTable`] as data (JSON): its axes and every node's trim, in node order (node
+/// (i, j) at `i * yaw_rate_nodes + j`), the numbers [`TrimTable::at`] interpolates.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TrimTableData {
+    /// First and last airspeed, m/s.
+    pub airspeed_mps: [f64; 2],
+    /// Number of airspeeds.
+    pub airspeed_nodes: usize,
+    /// Largest yaw rate, rad/s.
+    pub max_yaw_rate_radps: f64,
+    /// Number of yaw rates from 0 to the largest.
+    pub yaw_rate_nodes: usize,
+    /// Trim states, one row per node.
+    pub x: Vec<Vec<f64>>,
+    /// Trim inputs, one row per node.
+    pub u: Vec<Vec<f64>>,
+}
+
 /// Trim states and inputs over an envelope.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrimTable<const NX: usize, const NU: usize> {
@@ -115,6 +133,22 @@ impl<const NX: usize, const NU: usize> TrimTable<NX, NU> {
     #[must_use]
     pub fn axes(&self) -> &TableAxes {
         &self.axes
+    }
+
+    /// The table as data (for a controller written elsewhere: `refuel design receiver --json`).
+    #[must_use]
+    pub fn data(&self) -> TrimTableData {
+        let rows = |v: &[SVector<f64, NX>]| v.iter().map(|x| x.iter().copied().collect()).collect();
+        let urows =
+            |v: &[SVector<f64, NU>]| v.iter().map(|u| u.iter().copied().collect()).collect();
+        TrimTableData {
+            airspeed_mps: self.axes.airspeed_mps,
+            airspeed_nodes: self.axes.airspeed_nodes,
+            max_yaw_rate_radps: self.axes.max_yaw_rate_radps,
+            yaw_rate_nodes: self.axes.yaw_rate_nodes,
+            x: rows(&self.x),
+            u: urows(&self.u),
+        }
     }
 
     /// The stored trim of node (i, j) (yaw rate >= 0).
