@@ -239,14 +239,19 @@ extern "C" {
     fn libc_kill(pid: i32, sig: i32) -> i32;
 }
 
-/// A faulty Python controller stops the run at step 150 with the given message; the record
-/// holds steps 0..149.
-fn assert_fault(mode: &str, run_extra: &str, expect: &[&str]) {
+#[path = "../../../bus/tests/support/foreign_faults.rs"]
+mod foreign_faults;
+
+/// A faulty Python controller stops the run at step 150 with the messages of
+/// `foreign_faults::expectations`; the record holds steps 0..149.
+fn assert_fault(mode: &str) {
     let dir = Scratch::new(&format!("fault-{mode}"));
     let script = example()
         .join("tests/faulty_controller.py")
         .display()
         .to_string();
+    let (run_extra, expect) =
+        foreign_faults::expectations(mode, "controller", 150, "force.force_n");
     let s = scenario(
         &dir.0,
         mode,
@@ -257,8 +262,11 @@ fn assert_fault(mode: &str, run_extra: &str, expect: &[&str]) {
     let o = run(&s, &out, &[]);
     let err = stderr(&o);
     assert!(!o.status.success(), "{mode}: the run must fail:\n{err}");
-    for e in expect {
-        assert!(err.contains(e), "{mode}: `{e}` missing from:\n{err}");
+    for e in &expect {
+        assert!(
+            err.contains(e.as_str()),
+            "{mode}: `{e}` missing from:\n{err}"
+        );
     }
     assert_eq!(rows(&out, "force"), 150, "{mode}: force rows kept");
     let m: serde_json::Value =
@@ -268,57 +276,25 @@ fn assert_fault(mode: &str, run_extra: &str, expect: &[&str]) {
 
 #[test]
 fn a_python_controller_that_raises_stops_the_run_naming_role_step_and_exception() {
-    assert_fault(
-        "raise",
-        "",
-        &[
-            "service `controller` at step 150",
-            "ValueError: injected failure at step 150",
-        ],
-    );
+    assert_fault("raise");
 }
 
 #[test]
 fn a_python_controller_that_exits_is_a_dead_peer() {
-    assert_fault(
-        "exit",
-        "",
-        &["`controller`", "participant is dead", "exited with code 7"],
-    );
+    assert_fault("exit");
 }
 
 #[test]
 fn a_python_controller_that_hangs_misses_its_deadline() {
-    assert_fault(
-        "hang",
-        "stage_timeout_s = 1.0",
-        &[
-            "service `controller` at step 150",
-            "missed the stage deadline of 1 s",
-        ],
-    );
+    assert_fault("hang");
 }
 
 #[test]
 fn a_python_controller_that_overwrites_its_stamp_is_refused() {
-    assert_fault(
-        "stamp",
-        "",
-        &[
-            "service `controller` at step 150",
-            "stamped 155, expected stamp 150",
-        ],
-    );
+    assert_fault("stamp");
 }
 
 #[test]
 fn a_python_controller_that_publishes_a_nan_is_named_with_its_field() {
-    assert_fault(
-        "nan",
-        "",
-        &[
-            "service `controller` at step 150",
-            "non-finite value NaN in field `force.force_n`",
-        ],
-    );
+    assert_fault("nan");
 }
