@@ -1,0 +1,363 @@
+//! Issue 24: the receiver controller in Python (`python/examples/receiver_lqi.py`, on the bus's
+//! C ABI from refuel's `cdylib`), real processes. It records the Rust controller's bytes in
+//! the paper's scenario through a tanker turn, right and left (Show 1); swapped in live from
+//! the Rust controller and back in the middle of the turn, the record is the run's without
+//! swaps (Show 2); misbehaving, it gets the faults a foreign participant gets in
+//! examples/spring-mass (Show 4).
+//!
+//! The runs are the paper's scenario cut short: the turn step switches on at 5 s instead of
+//! 200 s (the receiver still at the observation point) and the run ends at 30 s, 3000 steps,
+//! so that the turn is inside a run a Python participant makes in seconds.
+
+use lockstep::progress::Progress;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+#[path = "../../bus/tests/support/foreign_faults.rs"]
+mod foreign_faults;
+
+const EXE: &str = env!("CARGO_BIN_EXE_refuel");
+const T_END_S: &str = "30";
+/// The turn step's switch-on in the tests' runs, s (the paper's: 200).
+const TURN_ON: &str = "turn_on_s = 5.0";
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn controller_py() -> String {
+    repo()
+        .join("python/examples/receiver_lqi.py")
+        .canonicalize()
+        .unwrap()
+        .display()
+        .to_string()
+}
+
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Self {
+        let d = std::env::temp_dir().join(format!("refuel-python-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        Self(d)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// `scenarios/<name>.toml` with the early turn (`direction` left or right), `[run]` lines
+/// `run_extra` and the receiver controller's `exec` made absolute (or replaced by `exec`),
+/// written into `dir`.
+fn scenario(
+    dir: &Path,
+    name: &str,
+    direction: &str,
+    run_extra: &str,
+    exec: Option<&str>,
+) -> PathBuf {
+    let text = std::fs::read_to_string(repo().join(format!("scenarios/{name}.toml"))).unwrap();
+    assert!(
+        text.contains("turn_on_s = 200.0"),
+        "{name}: the turn line moved"
+    );
+    let turn = format!("{TURN_ON}, turn_direction = \"{direction}\"");
+    let mut text = text
+        .replace("turn_on_s = 200.0", &turn)
+        .replacen("[run]\n", &format!("[run]\n{run_extra}\n"), 1)
+        .replace(
+            "\"../python/examples/receiver_lqi.py\"",
+            &format!("{:?}", controller_py()),
+        );
+    if let Some(exec) = exec {
+        text = text.replace(
+            "service = \"receiver-lqi\"\n",
+            &format!("service = \"receiver-lqi\"\nexec = {exec}\n"),
+        );
+    }
+    let path = dir.join(format!("{name}-{direction}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn refuel(args: &[&str], scenario: &Path, out: &Path) -> Output {
+    Command::new(EXE)
+        .args(["run", "--no-figures", "--t-end", T_END_S])
+        .args(args)
+        .arg("--scenario")
+        .arg(scenario)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("spawn refuel")
+}
+
+fn ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "refuel failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Every CSV of the record, by file name.
+fn record(out: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(out.join("record"))
+        .expect("record dir")
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == "csv"))
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect()
+}
+
+fn rows(out: &Path, topic: &str) -> usize {
+    std::fs::read_to_string(out.join("record").join(format!("{topic}.csv")))
+        .map(|t| t.lines().count().saturating_sub(1))
+        .unwrap_or(0)
+}
+
+fn manifest(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap()
+}
+
+/// The Rust controller's record of the paper's scenario (in-process, the early turn).
+fn baseline(dir: &Path, direction: &str) -> BTreeMap<String, Vec<u8>> {
+    let out = dir.join(format!("rust-{direction}"));
+    ok(&refuel(
+        &["--in-process"],
+        &scenario(dir, "paper-t1-a1", direction, "", None),
+        &out,
+    ));
+    assert_eq!(rows(&out, "receiver-control"), 3000);
+    record(&out)
+}
+
+/// The largest |Python - Rust| over the numbers of two CSV texts (0 if they are identical).
+fn max_difference(a: &[u8], b: &[u8]) -> f64 {
+    let (a, b) = (String::from_utf8_lossy(a), String::from_utf8_lossy(b));
+    a.lines()
+        .skip(1)
+        .zip(b.lines().skip(1))
+        .flat_map(|(x, y)| {
+            x.split(',')
+                .zip(y.split(','))
+                .map(|(p, q)| (p.parse::<f64>().unwrap() - q.parse::<f64>().unwrap()).abs())
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0, f64::max)
+}
+
+fn assert_same_record(got: &BTreeMap<String, Vec<u8>>, want: &BTreeMap<String, Vec<u8>>) {
+    assert_eq!(
+        got.keys().collect::<Vec<_>>(),
+        want.keys().collect::<Vec<_>>()
+    );
+    for (topic, bytes) in want {
+        assert!(
+            &got[topic] == bytes,
+            "{topic} differs from the Rust controller's record: largest difference {:e}",
+            max_difference(&got[topic], bytes)
+        );
+    }
+}
+
+/// `scenarios/paper-python-receiver.toml` is the default scenario with one `exec` line (and
+/// its name and header comment).
+#[test]
+fn the_python_scenario_is_the_default_with_one_exec_line() {
+    let read =
+        |n: &str| std::fs::read_to_string(repo().join(format!("scenarios/{n}.toml"))).unwrap();
+    let (paper, python) = (read("paper-t1-a1"), read("paper-python-receiver"));
+    let python: Vec<&str> = python
+        .lines()
+        .skip_while(|l| !l.starts_with("# The paper's scenario: tanker case 1"))
+        .filter(|l| !l.starts_with("exec = [\"python3\", \"../python/examples/receiver_lqi.py\"]"))
+        .collect();
+    let paper: Vec<&str> = paper.lines().collect();
+    let differ: Vec<_> = paper.iter().zip(&python).filter(|(a, b)| a != b).collect();
+    assert_eq!(paper.len(), python.len());
+    assert_eq!(
+        differ,
+        [(
+            &"name = \"paper-t1-a1\"",
+            &"name = \"paper-python-receiver\""
+        )]
+    );
+}
+
+#[test]
+fn python_receiver_controller_records_the_rust_controllers_bytes_through_a_right_turn() {
+    let dir = Scratch::new("right");
+    let want = baseline(&dir.0, "right");
+    let out = dir.0.join("python");
+    let o = refuel(
+        &[],
+        &scenario(&dir.0, "paper-python-receiver", "right", "", None),
+        &out,
+    );
+    ok(&o);
+    let m = manifest(&out);
+    assert_eq!(m["roles"]["receiver-control"]["exec"][0], "python3", "{m}");
+    assert_same_record(&record(&out), &want);
+}
+
+/// A left turn: the trims and gains are the right turn's mirror image.
+#[test]
+fn python_receiver_controller_records_the_rust_controllers_bytes_through_a_left_turn() {
+    let dir = Scratch::new("left");
+    let want = baseline(&dir.0, "left");
+    let out = dir.0.join("python");
+    ok(&refuel(
+        &[],
+        &scenario(&dir.0, "paper-python-receiver", "left", "", None),
+        &out,
+    ));
+    assert_same_record(&record(&out), &want);
+}
+
+fn wait_step(out: &Path, k: u64) {
+    let end = Instant::now() + Duration::from_secs(120);
+    while Progress::read(out).is_none_or(|p| p.step < k) {
+        assert!(Instant::now() < end, "the run did not reach step {k}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn swap(out: &Path, args: &[&str]) {
+    let o = Command::new(EXE)
+        .args(["swap", "receiver-control", "--run"])
+        .arg(out)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "swap {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Rust -> Python at 12 s and Python -> Rust at 22 s, the tanker turning from 5 s: the
+/// record is the run's without swaps.
+#[test]
+fn live_swaps_rust_to_python_to_rust_in_the_turn_leave_the_record_as_without_swaps() {
+    let dir = Scratch::new("swap");
+    let want = baseline(&dir.0, "right");
+    let out = dir.0.join("swapped");
+    let child: Child = Command::new(EXE)
+        .args(["run", "--no-figures", "--pace", "3", "--t-end", T_END_S])
+        .arg("--scenario")
+        .arg(scenario(&dir.0, "paper-t1-a1", "right", "", None))
+        .arg("--out")
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_step(&out, 1200);
+    swap(&out, &["--exec", &format!("python3 {}", controller_py())]);
+    wait_step(&out, 2200);
+    swap(&out, &["--no-exec"]);
+    let o = child.wait_with_output().unwrap();
+    ok(&o);
+    let events = manifest(&out)["events"].as_array().unwrap().clone();
+    assert_eq!(events.len(), 2, "{events:?}");
+    let at: Vec<u64> = events.iter().map(|e| e["step"].as_u64().unwrap()).collect();
+    assert!(events.iter().all(|e| e["kind"] == "swap"), "{events:?}");
+    // Both inside the turn (the step switched on at 500) and before the end.
+    assert!(500 < at[0] && at[0] < at[1] && at[1] < 3000, "{at:?}");
+    assert_same_record(&record(&out), &want);
+}
+
+/// The law as `refuel design receiver --json` prints it, written once for the fault runs.
+fn law_file() -> &'static Path {
+    static LAW: OnceLock<PathBuf> = OnceLock::new();
+    LAW.get_or_init(|| {
+        let o = Command::new(EXE)
+            .args(["design", "receiver", "--allocation", "1", "--json"])
+            .output()
+            .unwrap();
+        ok(&o);
+        let p = std::env::temp_dir().join(format!("refuel-python-{}-law.json", std::process::id()));
+        std::fs::write(&p, &o.stdout).unwrap();
+        p
+    })
+}
+
+/// The Python controller faulting in `mode` at step 150 stops the run with the messages
+/// foreign participants get (`foreign_faults`); the record holds steps 0..149.
+fn assert_fault(mode: &str) {
+    let dir = Scratch::new(&format!("fault-{mode}"));
+    let script = repo().join("services/tests/faulty_receiver.py");
+    let exec = format!(
+        "[\"python3\", {:?}, {mode:?}, \"150\", \"--law\", {:?}]",
+        script.display().to_string(),
+        law_file().display().to_string()
+    );
+    let (run_extra, expect) = foreign_faults::expectations(
+        mode,
+        "receiver-control",
+        150,
+        "receiver-control.throttle_cmd",
+    );
+    let s = scenario(&dir.0, "paper-t1-a1", "right", run_extra, Some(&exec));
+    let out = dir.0.join("run");
+    let o = Command::new(EXE)
+        .args(["run", "--no-figures", "--t-end", "3", "--scenario"])
+        .arg(&s)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{mode}: the run must fail:\n{err}");
+    for e in &expect {
+        assert!(
+            err.contains(e.as_str()),
+            "{mode}: `{e}` missing from:\n{err}"
+        );
+    }
+    assert_eq!(rows(&out, "receiver-control"), 150, "{mode}: rows kept");
+    let m = manifest(&out);
+    assert!(m["result"].as_str().unwrap().starts_with("failed"), "{m}");
+}
+
+#[test]
+fn a_python_receiver_controller_that_raises_stops_the_run_naming_role_step_and_exception() {
+    assert_fault("raise");
+}
+
+#[test]
+fn a_python_receiver_controller_that_exits_is_a_dead_peer() {
+    assert_fault("exit");
+}
+
+#[test]
+fn a_python_receiver_controller_that_hangs_misses_its_deadline() {
+    assert_fault("hang");
+}
+
+#[test]
+fn a_python_receiver_controller_that_overwrites_its_stamp_is_refused() {
+    assert_fault("stamp");
+}
+
+#[test]
+fn a_python_receiver_controller_that_publishes_a_nan_is_named_with_its_field() {
+    assert_fault("nan");
+}
