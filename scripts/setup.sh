@@ -4,7 +4,8 @@
 #  - plotters renders text through fontconfig/freetype, and the figures use the DejaVu fonts
 #    (Debian packages);
 #  - the Python side (tests and clients): a virtual environment `.venv/` in the repository
-#    with iceoryx2==0.10.0, numpy, mcap and mcap-ros2-support (the reference MCAP reader)
+#    with iceoryx2==0.10.0, numpy, mcap and mcap-ros2-support (the reference MCAP reader),
+#    and python-control (`control`, the LQR design of python/examples/design_receiver.py)
 #    from PyPI, and the repository's own package `python/` installed into it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,8 +20,9 @@ fi
 VENV=.venv
 PY=$VENV/bin/python
 [ -x "$PY" ] || python3 -m venv "$VENV"
-if ! "$PY" -c "import iceoryx2, numpy, mcap, mcap_ros2, wheel, setuptools" 2>/dev/null; then
-    "$PY" -m pip install -q "iceoryx2==0.10.0" numpy mcap mcap-ros2-support wheel "setuptools>=61"
+# (found, not imported: importing python-control takes seconds)
+if ! "$PY" -c "import importlib.util as u, sys; sys.exit(not all(u.find_spec(m) for m in ('iceoryx2', 'numpy', 'mcap', 'mcap_ros2', 'control', 'wheel', 'setuptools')))" 2>/dev/null; then
+    "$PY" -m pip install -q "iceoryx2==0.10.0" numpy mcap mcap-ros2-support control wheel "setuptools>=61"
 fi
 # The package from this checkout, as a user installs it (`pip install ./python`); its
 # dependencies are in already, so no network is needed here.

@@ -361,3 +361,85 @@ fn a_python_receiver_controller_that_overwrites_its_stamp_is_refused() {
 fn a_python_receiver_controller_that_publishes_a_nan_is_named_with_its_field() {
     assert_fault("nan");
 }
+
+/// Largest |xi - xi_ref| per axis from 10 s on (the state stamped k against the reference k).
+fn station_error(out: &Path) -> [f64; 3] {
+    let read = |topic: &str| -> (Vec<String>, Vec<Vec<f64>>) {
+        let text =
+            std::fs::read_to_string(out.join("record").join(format!("{topic}.csv"))).unwrap();
+        let mut lines = text.lines();
+        let header = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .map(str::to_string)
+            .collect();
+        let rows = lines
+            .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+            .collect();
+        (header, rows)
+    };
+    let ((hs, s), (hr, r)) = (read("receiver-state"), read("reference"));
+    let col = |h: &[String], n: String| h.iter().position(|c| *c == n).unwrap();
+    let mut worst = [0.0f64; 3];
+    for (a, b) in s.iter().zip(&r).skip(1000) {
+        for (i, w) in worst.iter_mut().enumerate() {
+            let e = a[col(&hs, format!("xi_bt_m_{i}"))] - b[col(&hr, format!("xi_ref_bt_m_{i}"))];
+            *w = w.max(e.abs());
+        }
+    }
+    worst
+}
+
+/// The python-control design (`design_receiver.py`: LQR + integral with the position
+/// weights 4 times the paper's) is stable at the four points (its exit status) and, flown by
+/// the Python controller through the early turn, holds station tighter than the paper's law
+/// on every axis.
+#[test]
+fn a_python_control_design_with_heavier_position_weights_holds_station_tighter() {
+    let dir = Scratch::new("designed");
+    let python = repo().join(".venv/bin/python");
+    assert!(
+        python.exists(),
+        "{}: run scripts/setup.sh",
+        python.display()
+    );
+    let law = dir.0.join("designed.json");
+    let o = Command::new(&python)
+        .arg(repo().join("python/examples/design_receiver.py"))
+        .args(["--allocation", "1", "--out"])
+        .arg(&law)
+        .env("REFUEL_EXE", EXE)
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && said.contains("largest closed-loop real part"),
+        "{said}"
+    );
+    let paper = dir.0.join("rust-right");
+    ok(&refuel(
+        &["--in-process"],
+        &scenario(&dir.0, "paper-t1-a1", "right", "", None),
+        &paper,
+    ));
+    let exec = format!(
+        "[\"python3\", {:?}, \"--law\", {:?}]",
+        controller_py(),
+        law.display().to_string()
+    );
+    let out = dir.0.join("designed");
+    ok(&refuel(
+        &[],
+        &scenario(&dir.0, "paper-t1-a1", "right", "", Some(&exec)),
+        &out,
+    ));
+    let (mine, theirs) = (station_error(&out), station_error(&paper));
+    eprintln!("largest |xi - xi_ref| from 10 s: designed {mine:?} m, paper's {theirs:?} m");
+    for i in 0..3 {
+        assert!(
+            mine[i] < theirs[i] && mine[i] < 1.0,
+            "axis {i}: {mine:?} against {theirs:?}"
+        );
+    }
+}
