@@ -10,12 +10,12 @@
 # `<!-- python-receiver:end -->` in README.md. Nothing in that block is typed by hand.
 #
 # Usage: scripts/python-receiver.sh [DIR]   (env: EXE=path of a refuel binary, default: the
-# release build, built here; T_END=s, default the scenario's 450; PACE=40)
+# release build, built here; T_END=s, default the scenario's 450; PACE=20)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh >/dev/null
 out="${1:-runs/python-receiver}"
-pace="${PACE:-40}"
+pace="${PACE:-20}"
 t_end=()
 [[ -n "${T_END:-}" ]] && t_end=(--t-end "$T_END")
 if [[ -z "${EXE:-}" ]]; then
@@ -85,7 +85,7 @@ grep -h "scheduler: completed" "$out/rust/logs/scheduler.log" "$out/python/logs/
 run_pid=$!
 wait_step "$out/swapped" 22000
 show "$exe" swap receiver-control --run "$out/swapped" --exec "python3 ../python/examples/receiver_lqi.py"
-wait_step "$out/swapped" 26000
+wait_step "$out/swapped" 28000
 show "$exe" swap receiver-control --run "$out/swapped" --no-exec
 wait "$run_pid"
 {
