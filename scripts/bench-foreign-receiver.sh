@@ -50,7 +50,7 @@ mkdir -p "$OUT"
     echo "# The receiver controller in Rust and in Python: step cost"
     echo
     echo "Measured $(date -u +%Y-%m-%dT%H:%MZ) at git $(git -C "$ROOT" rev-parse --short HEAD) on $(nproc) vCPU, load average $LOAD_START at the start, $(cut -d' ' -f1-3 /proc/loadavg) at the end."
-    echo "The paper's default scenario (6 roles, the scheduler and the recorder), $T_END s = $(awk -v t="$T_END" 'BEGIN { printf "%d", t / 0.01 + 0.5 }') steps, $profile build, the scheduler's stepping phase per step, median of $REPS runs, the two controllers alternated. Reproduce: \`scripts/bench-foreign-receiver.sh\`."
+    echo "The paper's default scenario (6 roles, the scheduler and the recorder), $T_END s = $(awk -v t="$T_END" 'BEGIN { printf "%d", t / 0.01 + 0.5 }') steps, $profile build, the scheduler's stepping phase per step, median of $REPS runs, the two controllers alternated. Reproduce: \`scripts/bench-foreign-receiver.sh\`. The first $T_END s of the run: the tanker flies straight, so the Python law's interpolation is computed once and reused (in a turn it is computed every step)."
     echo
     echo "| receiver controller | wait | us per step | / Rust |"
     echo "|---|---|---:|---:|"
