@@ -13,7 +13,6 @@ use lockstep::progress::Progress;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 #[path = "../../bus/tests/support/foreign_faults.rs"]
@@ -284,19 +283,16 @@ fn live_swaps_rust_to_python_to_rust_in_the_turn_leave_the_record_as_without_swa
     assert_same_record(&record(&out), &want);
 }
 
-/// The law as `refuel design receiver --json` prints it, written once for the fault runs.
-fn law_file() -> &'static Path {
-    static LAW: OnceLock<PathBuf> = OnceLock::new();
-    LAW.get_or_init(|| {
-        let o = Command::new(EXE)
-            .args(["design", "receiver", "--allocation", "1", "--json"])
-            .output()
-            .unwrap();
-        ok(&o);
-        let p = std::env::temp_dir().join(format!("refuel-python-{}-law.json", std::process::id()));
-        std::fs::write(&p, &o.stdout).unwrap();
-        p
-    })
+/// The law as `refuel design receiver --json` prints it, written into `dir`.
+fn law_file(dir: &Path) -> PathBuf {
+    let o = Command::new(EXE)
+        .args(["design", "receiver", "--allocation", "1", "--json"])
+        .output()
+        .unwrap();
+    ok(&o);
+    let p = dir.join("law.json");
+    std::fs::write(&p, &o.stdout).unwrap();
+    p
 }
 
 /// The Python controller faulting in `mode` at step 150 stops the run with the messages
@@ -307,7 +303,7 @@ fn assert_fault(mode: &str) {
     let exec = format!(
         "[\"python3\", {:?}, {mode:?}, \"150\", \"--law\", {:?}]",
         script.display().to_string(),
-        law_file().display().to_string()
+        law_file(&dir.0).display().to_string()
     );
     let (run_extra, expect) = foreign_faults::expectations(
         mode,
