@@ -104,6 +104,19 @@ show "$exe" run --no-figures "${t_end[@]}" --scenario scenarios/paper-python-des
 {
     echo '```'
     echo
+    echo '**4. The same law vectorised with numpy** (`receiver_lqi.py --numpy`: the blends and the products by numpy, which sums in its own order): not bit-exact, the largest difference from the Rust record per topic:'
+    echo
+    echo '```console'
+} >>"$md"
+sed -e "s#exec = \[\"python3\", \"../python/examples/receiver_lqi.py\"\]#exec = [\"$PWD/.venv/bin/python\", \"$PWD/python/examples/receiver_lqi.py\", \"--numpy\"]#" \
+    scenarios/paper-python-receiver.toml >"$out/numpy.toml"
+echo "\$ grep ^exec $out/numpy.toml" >>"$md"
+grep ^exec "$out/numpy.toml" | sed -e "s|$PWD/||g" >>"$md"
+show "$exe" run --no-figures "${t_end[@]}" --scenario "$out/numpy.toml" --out "$out/numpy"
+show python3 python/examples/record_difference.py "$out/rust/record" "$out/numpy/record"
+{
+    echo '```'
+    echo
     echo "Written by \`scripts/python-receiver.sh\` with the $profile build, $(date -u +%Y-%m-%dT%H:%MZ), git $(git rev-parse --short HEAD)."
 } | sed -e "s|$exe|refuel|g" >>"$md"
 cat "$md"

@@ -174,8 +174,56 @@ class Law:
         return self._point
 
 
+class NumpyLaw(Law):
+    """The same law vectorised with numpy (`--numpy`): the blends as weighted sums of arrays,
+    the products by BLAS. Not bit-exact: numpy sums in its own order (pairwise, SIMD, maybe
+    fused multiply-adds), so the record departs from the Rust controller's by rounding."""
+
+    def __init__(self, law):
+        import numpy as np
+
+        super().__init__(law)
+        self.np = np
+        self.a_kx = np.array(self.kx)  # (4, nu, nx)
+        self.a_ki = np.array(self.ki)
+        self.a_x = np.array(self.t_x)
+        self.a_u = np.array(self.t_u)
+        self.m_x, self.m_u, self.m_y = (np.array(m) for m in (self.mx, self.mu, self.my))
+
+    def blend(self, v, psi_dot):
+        key = (v, psi_dot)
+        if key != self._key:
+            np = self.np
+            i, s = _locate(v, self.t_v[0], self.t_v[1], self.t_nv)
+            j, t = _locate(abs(psi_dot), 0.0, self.t_rmax, self.t_nr)
+            n = self.t_nr
+            k = i * n + j
+            w = np.array([(1.0 - s) * (1.0 - t), (1.0 - s) * t, s * (1.0 - t), s * t])
+            idx = [k, k + 1, k + n, k + n + 1]
+            x, u = w @ self.a_x[idx], w @ self.a_u[idx]
+
+            def frac(a, g):
+                return _clamp((a - g[0]) / (g[1] - g[0]), 0.0, 1.0)
+
+            s2, t2 = frac(v, self.grid_v), frac(abs(psi_dot), self.grid_r)
+            wg = np.array([(1.0 - s2) * (1.0 - t2), (1.0 - s2) * t2, s2 * (1.0 - t2), s2 * t2])
+            kx = np.tensordot(wg, self.a_kx, axes=1)
+            ki = np.tensordot(wg, self.a_ki, axes=1)
+            if psi_dot < 0.0:
+                x, u = self.m_x * x, self.m_u * u
+                kx = np.outer(self.m_u, self.m_x) * kx
+                ki = np.outer(self.m_u, self.m_y) * ki
+            self._key, self._point = key, (x, u, kx, ki)
+        return self._point
+
+
 def _matvec(m, v):
-    """nalgebra's gemv: y_i = m_i0 v_0, then y_i = m_ij v_j + y_i column by column."""
+    """nalgebra's gemv: y_i = m_i0 v_0, then y_i = m_ij v_j + y_i column by column (a numpy
+    matrix: its own product)."""
+    if not isinstance(m, list):
+        import numpy as np
+
+        return (m @ np.asarray(v, dtype=float)).tolist()
     out = []
     for row in m:
         acc = row[0] * v[0]
@@ -283,9 +331,10 @@ class ReceiverLqi:
         self.bumpless_from = (u_last, last.allocation != self.law.allocation)
 
 
-def participant(law_file=None):
+def participant(law_file=None, vectorised=False):
     """The controller of this process's role (`lockstep.context()`), flying the law of
-    `law_file` (default: `refuel design receiver --json` for the role's parameters)."""
+    `law_file` (default: `refuel design receiver --json` for the role's parameters), with
+    numpy if `vectorised` ([`NumpyLaw`])."""
     ctx = lockstep.context()
     params = ctx["params"]
     if law_file:
@@ -293,7 +342,8 @@ def participant(law_file=None):
             doc = json.load(f)
     else:
         doc = design_json(int(params["allocation"]), params.get("aircraft"))
-    return ReceiverLqi(params, Law(doc.get("law", doc)), ctx["dt_s"])
+    law = (NumpyLaw if vectorised else Law)(doc.get("law", doc))
+    return ReceiverLqi(params, law, ctx["dt_s"])
 
 
 def serve(p):
@@ -304,7 +354,9 @@ def serve(p):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--law", help="the law as JSON (default: `refuel design receiver --json` for the role's allocation)")
-    return serve(participant(ap.parse_args(argv).law))
+    ap.add_argument("--numpy", action="store_true", help="the law vectorised with numpy (not bit-exact)")
+    args = ap.parse_args(argv)
+    return serve(participant(args.law, args.numpy))
 
 
 if __name__ == "__main__":
