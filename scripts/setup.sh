@@ -6,7 +6,8 @@
 #  - the Python side (tests and clients): a virtual environment `.venv/` in the repository
 #    with iceoryx2==0.10.0, numpy, mcap and mcap-ros2-support (the reference MCAP reader),
 #    mcap-protobuf-support, foxglove-sdk and rerun-sdk (the scene channels' reference
-#    decoders: Foxglove's schemas and Rerun's MCAP import) and pytest from PyPI, and the
+#    decoders: Foxglove's schemas and Rerun's MCAP import), python-control (`control`, the
+#    LQR design of python/examples/design_receiver.py) and pytest from PyPI, and the
 #    repository's own packages `bus/python/` and `python/` installed into it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,8 +22,9 @@ fi
 VENV=.venv
 PY=$VENV/bin/python
 [ -x "$PY" ] || python3 -m venv "$VENV"
-if ! "$PY" -c "import iceoryx2, numpy, mcap, mcap_ros2, pytest, wheel, setuptools" 2>/dev/null; then
-    "$PY" -m pip install -q "iceoryx2==0.10.0" numpy mcap mcap-ros2-support pytest wheel "setuptools>=61"
+# (found, not imported: importing python-control takes seconds)
+if ! "$PY" -c "import importlib.util as u, sys; sys.exit(not all(u.find_spec(m) for m in ('iceoryx2', 'numpy', 'mcap', 'mcap_ros2', 'control', 'pytest', 'wheel', 'setuptools')))" 2>/dev/null; then
+    "$PY" -m pip install -q "iceoryx2==0.10.0" numpy mcap mcap-ros2-support control pytest wheel "setuptools>=61"
 fi
 if ! "$PY" -c "import mcap_protobuf, foxglove, rerun" 2>/dev/null; then
     "$PY" -m pip install -q mcap-protobuf-support "foxglove-sdk==0.30.3" "rerun-sdk==0.41.0"

@@ -9,6 +9,7 @@ mod fuel_transfer;
 mod golden_records;
 mod paper_cases;
 mod paper_run;
+mod python_receiver;
 mod racetrack;
 mod scene;
 mod record_python;
