@@ -446,17 +446,27 @@ mod tests {
     #[test]
     fn every_stale_layout_hash_is_named_in_one_message() {
         let mut r = Registry::new();
-        r.register::<Emit<StaleA>>("a").register::<Emit<StaleB>>("b");
+        r.register::<Emit<StaleA>>("a")
+            .register::<Emit<StaleB>>("b");
         let message = std::panic::catch_unwind(|| r.assert_layouts())
             .expect_err("stale hashes are refused")
             .downcast::<String>()
             .expect("a formatted message");
-        assert!(message.starts_with("2 type name(s) with a stale layout hash"), "{message}");
+        assert!(
+            message.starts_with("2 type name(s) with a stale layout hash"),
+            "{message}"
+        );
         for (service, name) in [("a", StaleA::TYPE_NAME), ("b", StaleB::TYPE_NAME)] {
-            assert!(message.contains(&format!("service `{service}`")), "{message}");
+            assert!(
+                message.contains(&format!("service `{service}`")),
+                "{message}"
+            );
             assert!(message.contains(name), "{message}");
         }
         let hash = format!("{:016x}", StaleA::computed_layout_hash());
-        assert!(message.contains(&hash), "the right hash is given: {message}");
+        assert!(
+            message.contains(&hash),
+            "the right hash is given: {message}"
+        );
     }
 }

@@ -978,7 +978,12 @@ pub const DEAD_PEER_GRACE: Duration = Duration::from_secs(2);
 /// application names none ([`App::cdylib`]), or it is not built. Said before any process
 /// starts, instead of by each foreign participant's failure.
 fn check_foreign_roles(app: &App, scenario: &Scenario, exe: &Path) -> anyhow::Result<()> {
-    let Some(role) = scenario.roles.iter().find(|(_, r)| r.exec.is_some()).map(|(n, _)| n) else {
+    let Some(role) = scenario
+        .roles
+        .iter()
+        .find(|(_, r)| r.exec.is_some())
+        .map(|(n, _)| n)
+    else {
         return Ok(());
     };
     let ns = app.namespace.as_str();

@@ -1,10 +1,10 @@
 //! Show 4: two runs at once on one machine, on the same topic names, do not see each other
 //! and both give their own correct record.
 
-use lockstep::base::progress::Progress;
 use crate::support::harness::{
     fixture_scenario, manifest, read_record, run, scratch, stderr, write_scenario,
 };
+use lockstep::base::progress::Progress;
 use std::process::Command;
 
 const EXE: &str = env!("CARGO_BIN_EXE_lockstep-fixture");

@@ -23,9 +23,15 @@ fn an_exec_role_without_a_c_abi_library_is_refused_naming_the_role_and_app_cdyli
     let o = run(EXE, &s, &out, &["--t-end", "0.1"]);
     assert!(!o.status.success());
     let err = stderr(&o);
-    assert!(err.contains("role `controller` is served by `exec`"), "{err}");
+    assert!(
+        err.contains("role `controller` is served by `exec`"),
+        "{err}"
+    );
     assert!(err.contains("App::cdylib"), "{err}");
-    assert!(!out.join("logs/scheduler.log").exists(), "nothing was started");
+    assert!(
+        !out.join("logs/scheduler.log").exists(),
+        "nothing was started"
+    );
 }
 
 #[test]
@@ -39,7 +45,10 @@ fn the_schema_verb_prints_the_samples_with_the_scenarios_topic_names() {
         .unwrap();
     assert!(python.status.success(), "{}", stderr(&python));
     let text = String::from_utf8(python.stdout).unwrap();
-    assert!(text.contains("class FixControl(ctypes.Structure)"), "{text}");
+    assert!(
+        text.contains("class FixControl(ctypes.Structure)"),
+        "{text}"
+    );
     assert!(text.contains("\"fix/control\": FixControl"), "{text}");
     let header = dir.join("fixture.h");
     let c = Command::new(EXE)
@@ -49,10 +58,17 @@ fn the_schema_verb_prints_the_samples_with_the_scenarios_topic_names() {
         .unwrap();
     assert!(c.status.success(), "{}", stderr(&c));
     let h = std::fs::read_to_string(&header).unwrap();
-    assert!(h.contains("typedef struct") && h.contains("FixPlantState"), "{h}");
+    assert!(
+        h.contains("typedef struct") && h.contains("FixPlantState"),
+        "{h}"
+    );
     // A C compiler accepts it.
     let probe = dir.join("probe.c");
-    std::fs::write(&probe, "#include \"fixture.h\"\nint main(void) { return 0; }\n").unwrap();
+    std::fs::write(
+        &probe,
+        "#include \"fixture.h\"\nint main(void) { return 0; }\n",
+    )
+    .unwrap();
     let cc = Command::new("cc")
         .arg("-std=c11")
         .arg("-fsyntax-only")
@@ -61,5 +77,9 @@ fn the_schema_verb_prints_the_samples_with_the_scenarios_topic_names() {
         .arg(&probe)
         .output()
         .unwrap();
-    assert!(cc.status.success(), "{}", String::from_utf8_lossy(&cc.stderr));
+    assert!(
+        cc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cc.stderr)
+    );
 }

@@ -4,8 +4,8 @@
 //! the step and the exits; a hung scheduler is ended by the launcher.
 
 use crate::support::harness::{manifest, read_record, run, scratch, stderr, write_scenario};
-use std::time::{Duration, Instant};
 use crate::swap_support::{edited, events, fault_and_compare, scenario, LiveRun, OneRestart, EXE};
+use std::time::{Duration, Instant};
 
 const T_END_S: &str = "40";
 

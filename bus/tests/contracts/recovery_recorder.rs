@@ -135,7 +135,10 @@ fn without_restart_a_dead_recorder_stops_the_run() {
         .arg("--out")
         .arg(&out)
         .args(["--t-end", T_END_S])
-        .env(lockstep::step::stepper::FAULT_ENV, "crash-after-record:1000")
+        .env(
+            lockstep::step::stepper::FAULT_ENV,
+            "crash-after-record:1000",
+        )
         .output()
         .unwrap();
     let err = stderr(&o);

@@ -4,11 +4,13 @@
 //! export) ends byte-identical to an undisturbed run's; the restart is a role event of the
 //! same shape as a participant's, and it counts against the scheduler's restart budget.
 
+use crate::support::harness::{
+    manifest, read_record, run, scratch, stderr, write_scenario, Scratch,
+};
+use crate::swap_support::{edited, run_with_fault, scenario, unix_ns, LiveRun, EXE};
 use lockstep::scheduler::{read_events, EventKind, RoleEvent};
-use crate::support::harness::{manifest, read_record, run, scratch, stderr, write_scenario, Scratch};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
-use crate::swap_support::{edited, run_with_fault, scenario, unix_ns, LiveRun, EXE};
 
 const T_END_S: f64 = 40.0;
 const N_STEPS: u64 = 4000;
