@@ -1,5 +1,5 @@
 //! Who may change a running run: the checks of the launcher's request channel
-//! (`<run>/requests/`, see [`crate::launcher::supervisor`]) and of the binaries a swap starts.
+//! (`<run>/requests/`, see `launcher/supervisor.rs`) and of the binaries a swap starts.
 //!
 //! - The requests directory is the run user's, owner-only (0700): the launcher creates it
 //!   so at start and reads no request while it is otherwise.

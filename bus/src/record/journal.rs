@@ -6,7 +6,7 @@
 //! journal's length, replays the open chunk and continues, writing the same bytes.
 //!
 //! Layout: `[magic u64][active u64][slot 0: file u64, chunk u64][slot 1: ...]`, the chunk's
-//! records from byte [`DATA`]. A message is copied in, then the active slot's chunk length
+//! records from byte `DATA`. A message is copied in, then the active slot's chunk length
 //! grows (one word). When a chunk is written and flushed, the other slot gets the new file
 //! length and chunk length 0, then `active` flips (one word): every instant holds a whole
 //! state.

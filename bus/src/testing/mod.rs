@@ -1,6 +1,6 @@
 //! Test support, not part of the API: faults injected at a process's phases
 //! ([`phase_fault`], read from the environment by the process mains) and, in unit tests, a
-//! small kit of participants and isolations ([`testkit`]).
+//! small kit of participants and isolations (`testkit`).
 
 #[doc(hidden)]
 pub mod phase_fault;

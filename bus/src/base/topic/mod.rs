@@ -12,7 +12,7 @@ pub use layout::{layout_hash, layout_text, split_type_name, TypeNameParts};
 
 /// A bus sample: `#[repr(C)]`, plain old data (only `f64`, `u64`, `u32`, `[f64; N]` fields;
 /// control samples may also carry `[u8; N]` text),
-/// starting with its step stamp `step: u64`. Declare one with [`topic!`](macro@crate::base::topic).
+/// starting with its step stamp `step: u64`. Declare one with [`topic!`](macro@crate::topic).
 pub trait Topic:
     iceoryx2::prelude::ZeroCopySend + Copy + Default + core::fmt::Debug + Send + 'static
 {
