@@ -12,6 +12,8 @@
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
+# `exec` roles run with the python3 on PATH: the venv's, where lockstep-bus and refuel-sim are.
+export PATH="$ROOT/.venv/bin:$PATH"
 OUT=${OUT:-$ROOT/bench/results}
 REPS=${REPS:-3}
 T_END=${T_END:-20}

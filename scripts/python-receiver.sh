@@ -13,6 +13,8 @@
 # release build, built here; T_END=s, default the scenario's 450; PACE=20)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# `exec` roles run with the python3 on PATH: the venv's, where lockstep-bus and refuel-sim are.
+export PATH="$PWD/.venv/bin:$PATH"
 scripts/setup.sh >/dev/null
 out="${1:-runs/python-receiver}"
 pace="${PACE:-20}"

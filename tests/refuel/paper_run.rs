@@ -167,7 +167,14 @@ fn each_allocation_case_keeps_its_invariants_over_a_short_run() {
                 "axis {i} left the observation point"
             );
         }
-        assert_eq!(std::fs::read_dir(out.join("figures")).unwrap().count(), 10);
+        // fig01..fig10 in the spirit of the paper's figures, and fig11 the 3-D geometry.
+        let mut figures: Vec<String> = std::fs::read_dir(out.join("figures"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        figures.sort();
+        assert_eq!(figures.len(), 11, "{figures:?}");
+        assert!(figures[10].starts_with("fig11_geometry_3d"), "{figures:?}");
         std::fs::remove_dir_all(out).unwrap();
     }
 }

@@ -299,7 +299,7 @@ fn law_file(dir: &Path) -> PathBuf {
 /// foreign participants get (`foreign_faults`); the record holds steps 0..149.
 fn assert_fault(mode: &str) {
     let dir = Scratch::new(&format!("fault-{mode}"));
-    let script = repo().join("services/tests/faulty_receiver.py");
+    let script = repo().join("tests/refuel/faulty_receiver.py");
     let exec = format!(
         "[\"python3\", {:?}, {mode:?}, \"150\", \"--law\", {:?}]",
         script.display().to_string(),
