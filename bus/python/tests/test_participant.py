@@ -29,7 +29,7 @@ def test_the_exit_codes_and_abi_version_are_the_c_headers():
 
 def test_the_participant_struct_has_the_headers_fields_in_order():
     body = re.search(r"typedef struct ls_participant \{(.*?)\} ls_participant;", HEADER.read_text(), re.S)[1]
-    names = re.findall(r"\*?(\w+);", body)
+    names = re.findall(r"(\w+);", re.sub(r"/\*.*?\*/", "", body, flags=re.S))
     assert [f[0] for f in participant._Participant._fields_] == names
     # pointers and size_t are 8 bytes on the 64-bit targets the bus builds for
     assert ctypes.sizeof(participant._Participant) == 4 + 4 + 8 * 9

@@ -5,8 +5,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* service "mass-state" carries MassState */
 /* service "force" carries Force */
+/* service "mass-state" carries MassState */
 
 /* The mass's state x_{k+1}, v_{k+1} (published at step k, stamped k + 1). */
 #define SPRING_MASS_MASSSTATE_TYPE_NAME "spring::MassState/v1/d8ac2e8d580ce036"

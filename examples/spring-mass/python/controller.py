@@ -5,6 +5,8 @@ Started by the launcher for a role with `exec = ["python3", "python/controller.p
 the `python3` on PATH (one where `lockstep-bus` is installed: scripts/setup.sh makes `.venv/`).
 """
 
+import sys
+
 import lockstep  # the bus's package: pip install ./bus/python (lockstep-bus)
 from spring_mass_schema import Force, MassState  # generated beside this file: `spring-mass schema python`
 

@@ -43,6 +43,6 @@ assert Force.force_n.offset == 8
 
 # Service name ('{role}' stands for a role name) -> Structure it carries.
 SERVICES = {
-    "mass-state": MassState,
     "force": Force,
+    "mass-state": MassState,
 }

@@ -21,15 +21,10 @@ fn a_participant_outside_the_repository_runs_on_the_pip_installed_package() {
     let venv = s.0.join("venv");
     ok(Command::new("python3").arg("-m").arg("venv").arg(&venv));
     let bus_python = example().join("../../bus/python");
+    // As a user installs it: pip builds the package in isolation (setuptools from PyPI),
+    // `--no-deps` because a participant needs only the standard library.
     ok(Command::new(venv.join("bin/python"))
-        .args([
-            "-m",
-            "pip",
-            "install",
-            "-q",
-            "--no-deps",
-            "--no-build-isolation",
-        ])
+        .args(["-m", "pip", "install", "-q", "--no-deps"])
         .arg(&bus_python));
     // The participant's own directory: the controller and its generated schema, copied.
     let mine = s.0.join("my-controller");
