@@ -4,6 +4,7 @@
 //! and off mid-turn by a live swap (`--set feedforward=...`) the command jumps by less than
 //! the allocation-swap test allows.
 
+use crate::record_csv::{col, csv_rows};
 use lockstep::base::progress::Progress;
 use refuel::paper::report_run;
 use refuel::report::RunMeasures;
@@ -100,25 +101,6 @@ fn swap_set(out: &Path, value: &str) {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
-
-fn csv_rows(out: &Path, topic: &str) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(out.join("record").join(format!("{topic}.csv"))).unwrap();
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
-fn col(header: &[String], name: &str) -> usize {
-    header.iter().position(|h| h == name).unwrap()
 }
 
 /// Feedforward switched on mid-turn (tanker case 1, allocation 1, turn from 200 s) by a live

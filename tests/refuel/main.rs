@@ -11,6 +11,7 @@ mod paper_cases;
 mod paper_run;
 mod python_receiver;
 mod racetrack;
+mod record_csv;
 mod record_python;
 mod scene;
 mod short_runs;

@@ -3,6 +3,7 @@
 //! vortex service and the receiver plant under `on_crash = "restart"`, each leave the record
 //! byte-identical to the uninterrupted in-process run.
 
+use crate::record_csv::{col, csv_rows};
 use lockstep::base::progress::Progress;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -162,26 +163,6 @@ fn paper_receiver_controller_swapped_for_the_same_build_records_the_same_bits() 
     assert!(events[0]["step"].as_u64().unwrap() >= 3000);
     assert!(record(&out) == base, "the record after a swap differs");
     std::fs::remove_dir_all(&dir).unwrap();
-}
-
-/// Header and rows of `<out>/record/<topic>.csv` (`topic` may climb out of `record/`).
-fn csv_rows(out: &Path, topic: &str) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(out.join("record").join(format!("{topic}.csv"))).unwrap();
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
-fn col(header: &[String], name: &str) -> usize {
-    header.iter().position(|h| h == name).unwrap()
 }
 
 /// Allocation 1 -> 3 in the middle of the tanker's turn (turn command from 200 s): the new

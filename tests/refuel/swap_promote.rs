@@ -3,6 +3,7 @@
 //! candidate with a changed parameter, or is refused naming the key and its limits, leaving
 //! the run as it was; the manifest lists the parameters of every epoch.
 
+use crate::record_csv::{col, csv_rows};
 use lockstep::base::progress::Progress;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -67,25 +68,6 @@ fn ok(o: &Output) {
 
 fn manifest(out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap()
-}
-
-fn csv_rows(out: &Path, topic: &str) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(out.join("record").join(format!("{topic}.csv"))).unwrap();
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
-fn col(header: &[String], name: &str) -> usize {
-    header.iter().position(|h| h == name).unwrap()
 }
 
 /// The rows of `summary.md`'s live-changes table: (time, step, role, kind, from -> to).
