@@ -4,22 +4,14 @@
 //! and off mid-turn by a live swap (`--set feedforward=...`) the command jumps by less than
 //! the allocation-swap test allows.
 
-use crate::record_csv::{col, csv_rows};
-use lockstep::base::progress::Progress;
+use crate::support::{col, csv_rows};
+use crate::support::{scratch, wait_step};
 use refuel::paper::report_run;
 use refuel::report::RunMeasures;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 const EXE: &str = env!("CARGO_BIN_EXE_refuel");
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("refuel-ff-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn run_case(out: &Path, tanker: u8, allocation: u8, feedforward: &str) -> RunMeasures {
     let o = Command::new(EXE)
@@ -83,14 +75,6 @@ fn case_2_feedforward_shrinks_the_turn_envelope_in_every_allocation() {
         }
     }
     std::fs::remove_dir_all(&dir).unwrap();
-}
-
-fn wait_step(out: &Path, k: u64) {
-    let end = Instant::now() + Duration::from_secs(90);
-    while Progress::read(out).is_none_or(|p| p.step < k) {
-        assert!(Instant::now() < end, "the run did not reach step {k}");
-        std::thread::sleep(Duration::from_millis(5));
-    }
 }
 
 fn swap_set(out: &Path, value: &str) {

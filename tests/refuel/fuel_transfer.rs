@@ -6,22 +6,16 @@
 //! swapped mid-transfer. An out-of-range rate, and fuel transfer without a tanker plant
 //! that gives the fuel away, are refused naming the file, line and key.
 
+use crate::support::{scratch, wait_step};
 use refuel::paper::report_run;
 use refuel::report::beyond::FuelMoved;
 use refuel::report::columns::Columns;
 use refuel::report::RunMeasures;
 use refuel_receiver::params::ReceiverParams;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 const EXE: &str = env!("CARGO_BIN_EXE_refuel");
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("refuel-fuel-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn run_case(out: &Path, fuel_transfer: bool, in_process: bool) -> RunMeasures {
     run_allocation(out, 1, fuel_transfer, in_process)
@@ -260,17 +254,6 @@ fn fuel_transfer_records_the_same_bytes_in_process_and_multi_process() {
     }
     assert_eq!(a.len(), b.len());
     std::fs::remove_dir_all(&dir).unwrap();
-}
-
-fn wait_step(out: &Path, k: u64) {
-    let end = std::time::Instant::now() + std::time::Duration::from_secs(90);
-    while lockstep::base::progress::Progress::read(out).is_none_or(|p| p.step < k) {
-        assert!(
-            std::time::Instant::now() < end,
-            "the run did not reach step {k}"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
 }
 
 fn swap(out: &Path, role: &str) {

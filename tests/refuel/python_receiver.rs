@@ -9,11 +9,10 @@
 //! 200 s (the receiver still at the observation point) and the run ends at 30 s, 3000 steps,
 //! so that the turn is inside a run a Python participant makes in seconds.
 
-use lockstep::base::progress::Progress;
+use crate::support::{manifest, wait_step};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
 
 #[path = "../../bus/tests/support/foreign_faults.rs"]
 mod foreign_faults;
@@ -130,10 +129,6 @@ fn rows(out: &Path, topic: &str) -> usize {
         .unwrap_or(0)
 }
 
-fn manifest(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap()
-}
-
 /// The Rust controller's record of the paper's scenario (in-process, the early turn).
 fn baseline(dir: &Path, direction: &str) -> BTreeMap<String, Vec<u8>> {
     let out = dir.join(format!("rust-{direction}"));
@@ -227,14 +222,6 @@ fn python_receiver_controller_records_the_rust_controllers_bytes_through_a_left_
         &out,
     ));
     assert_same_record(&record(&out), &want);
-}
-
-fn wait_step(out: &Path, k: u64) {
-    let end = Instant::now() + Duration::from_secs(120);
-    while Progress::read(out).is_none_or(|p| p.step < k) {
-        assert!(Instant::now() < end, "the run did not reach step {k}");
-        std::thread::sleep(Duration::from_millis(5));
-    }
 }
 
 fn swap(out: &Path, args: &[&str]) {

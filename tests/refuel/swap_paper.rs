@@ -3,22 +3,14 @@
 //! vortex service and the receiver plant under `on_crash = "restart"`, each leave the record
 //! byte-identical to the uninterrupted in-process run.
 
-use crate::record_csv::{col, csv_rows};
-use lockstep::base::progress::Progress;
+use crate::support::{col, csv_rows};
+use crate::support::{manifest, scratch, wait_step};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
 
 const EXE: &str = env!("CARGO_BIN_EXE_refuel");
 const T_END_S: &str = "100";
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("refuel-swap-paper-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// The paper scenario (t1, a1) with the restart policy.
 fn scenario(dir: &Path) -> PathBuf {
@@ -41,10 +33,6 @@ fn record(dir: &Path) -> BTreeMap<String, Vec<u8>> {
             )
         })
         .collect()
-}
-
-fn manifest(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap()
 }
 
 fn baseline(dir: &Path, path: &Path) -> BTreeMap<String, Vec<u8>> {
@@ -86,14 +74,6 @@ fn start(path: &Path, out: &Path) -> Child {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap()
-}
-
-fn wait_step(out: &Path, k: u64) {
-    let end = Instant::now() + Duration::from_secs(60);
-    while Progress::read(out).is_none_or(|p| p.step < k) {
-        assert!(Instant::now() < end, "the run did not reach step {k}");
-        std::thread::sleep(Duration::from_millis(5));
-    }
 }
 
 fn finish(child: Child) -> Output {

@@ -3,20 +3,12 @@
 //! candidate with a changed parameter, or is refused naming the key and its limits, leaving
 //! the run as it was; the manifest lists the parameters of every epoch.
 
-use crate::record_csv::{col, csv_rows};
-use lockstep::base::progress::Progress;
+use crate::support::{col, csv_rows};
+use crate::support::{manifest, scratch, wait_step};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
 
 const EXE: &str = env!("CARGO_BIN_EXE_refuel");
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("refuel-promote-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn scenario(dir: &Path) -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper-t1-a1.toml");
@@ -45,14 +37,6 @@ fn start(path: &Path, out: &Path, t_end: &str, pace: &str) -> Child {
         .unwrap()
 }
 
-fn wait_step(out: &Path, k: u64) {
-    let end = Instant::now() + Duration::from_secs(90);
-    while Progress::read(out).is_none_or(|p| p.step < k) {
-        assert!(Instant::now() < end, "the run did not reach step {k}");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
-
 fn swap(out: &Path, args: &[&str]) -> Output {
     Command::new(EXE)
         .args(["swap", "receiver-control", "--run"])
@@ -64,10 +48,6 @@ fn swap(out: &Path, args: &[&str]) -> Output {
 
 fn ok(o: &Output) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
-
-fn manifest(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap()
 }
 
 /// The rows of `summary.md`'s live-changes table: (time, step, role, kind, from -> to).

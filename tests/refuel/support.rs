@@ -1,0 +1,54 @@
+//! Helpers the refuel end-to-end tests share: scratch directories, waiting for a step of a
+//! running run, its manifest, and the record's CSV export read back.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::{Duration, Instant};
+
+/// A fresh directory under the system temp dir, unique to this process and call.
+pub(crate) fn scratch(name: &str) -> PathBuf {
+    static N: AtomicU32 = AtomicU32::new(0);
+    let d = std::env::temp_dir().join(format!(
+        "refuel-tests-{}-{}-{name}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::SeqCst)
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Waits (up to 90 s) until the run in `out` reports step `k` in its progress file.
+pub(crate) fn wait_step(out: &Path, k: u64) {
+    let end = Instant::now() + Duration::from_secs(90);
+    while lockstep::base::progress::Progress::read(out).is_none_or(|p| p.step < k) {
+        assert!(Instant::now() < end, "the run did not reach step {k}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// The run's `manifest.json`.
+pub(crate) fn manifest(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap()
+}
+
+/// Header and rows of `<out>/record/<topic>.csv`, every cell parsed as a number.
+pub(crate) fn csv_rows(out: &Path, topic: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(out.join("record").join(format!("{topic}.csv"))).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// The column of `name` in `header`.
+pub(crate) fn col(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap()
+}
