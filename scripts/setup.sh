@@ -2,6 +2,7 @@
 # Installs what refuel needs beyond the Rust toolchain, if it is missing. Safe to run again;
 # does nothing that is already done (and so needs no network then).
 #  - plotters renders text through fontconfig/freetype, and the figures use the DejaVu fonts;
+#    cmake builds the Reference FMUs of lockstep-fmi's tests (scripts/build-reference-fmus.sh);
 #    the C receiver controller (c/receiver_lqi.c) reads its law's JSON with Jansson (Debian
 #    packages);
 #  - the Python side (tests and clients): a virtual environment `.venv/` in the repository
@@ -9,17 +10,17 @@
 #    mcap-protobuf-support, foxglove-sdk and rerun-sdk (the scene channels' reference
 #    decoders: Foxglove's schemas and Rerun's MCAP import), websockets (the WebSocket client
 #    of the live Foxglove server's tests), python-control (`control`, the LQR design of
-#    python/examples/design_receiver.py), dask and distributed (the sweep's cluster engine)
-#    and pytest from PyPI, and the
+#    python/examples/design_receiver.py), dask and distributed (the sweep's cluster engine),
+#    fmpy (lockstep-fmi's reference FMU driver) and pytest from PyPI, and the
 #    repository's own packages `bus/python/` and `python/` installed into it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! { pkg-config --exists fontconfig freetype2 jansson 2>/dev/null && fc-list 2>/dev/null | grep -qi dejavu; }; then
+if ! { pkg-config --exists fontconfig freetype2 jansson 2>/dev/null && fc-list 2>/dev/null | grep -qi dejavu && command -v cmake >/dev/null; }; then
     SUDO=""
     [ "$(id -u)" -ne 0 ] && SUDO="sudo"
     $SUDO apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core libjansson-dev
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core libjansson-dev cmake
 fi
 
 VENV=.venv
@@ -39,6 +40,10 @@ fi
 # websockets: the client of the live Foxglove server's tests (tests/refuel/foxglove_live.rs).
 if ! "$PY" -c "import websockets" 2>/dev/null; then
     "$PY" -m pip install -q "websockets==17.4"
+fi
+# FMPy: the reference FMU driver of lockstep-fmi's tests (bus/fmi/tests/fmpy_drive.py).
+if ! "$PY" -c "import importlib.util as u, sys; sys.exit(not u.find_spec('fmpy'))" 2>/dev/null; then
+    "$PY" -m pip install -q "fmpy==0.3.32"
 fi
 # The packages from this checkout, as a user installs them (`pip install ./bus/python
 # ./python`): the bus's (`lockstep-bus`, import `lockstep`) and refuel's on it (`refuel-sim`);

@@ -6,7 +6,7 @@ as numpy arrays (`load_record`). Installed with `pip install ./bus/python` (dist
 A participant needs only the standard library: `run` (iceoryx2) and `record` (numpy,
 mcap) are imported when first used, so a participant process starts without them."""
 
-from .participant import ABI_VERSION, ABORTED, FAULTED, SETUP, STOPPED, context, library, serve
+from .participant import ABI_VERSION, ABORTED, FAULTED, SETUP, STOPPED, context, library, serve, structure
 
 _LAZY = {
     "Record": "record",
@@ -26,4 +26,4 @@ def __getattr__(name):
     raise AttributeError(f"module 'lockstep' has no attribute '{name}'")
 
 
-__all__ = ["ABI_VERSION", "STOPPED", "SETUP", "FAULTED", "ABORTED", "context", "library", "serve", *_LAZY]
+__all__ = ["ABI_VERSION", "STOPPED", "SETUP", "FAULTED", "ABORTED", "context", "library", "serve", "structure", *_LAZY]

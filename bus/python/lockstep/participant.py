@@ -21,6 +21,10 @@ needs no compiler: the application's C ABI library (a ``cdylib`` the launcher na
     ctx = lockstep.context()
     raise SystemExit(lockstep.serve(Pd(ctx["params"]), inputs=(MassState,), output=Force))
 
+On topics declared in the scenario (``[topics.<name>]``) no generated module is needed:
+``serve(participant)`` lays the samples out from the tables the context gives
+(``structure(table)``), and ``inputs``/``output`` may be left out.
+
 An exception in a callback becomes the participant's fault (the run stops naming the role,
 the step and the exception); the exit code of ``serve`` tells the launcher how it ended.
 """
@@ -88,6 +92,41 @@ def context(lib=None):
     return ctx
 
 
+_KINDS = {
+    "f64": ctypes.c_double,
+    "u64": ctypes.c_uint64,
+    "i64": ctypes.c_int64,
+    "u32": ctypes.c_uint32,
+    "bool": ctypes.c_bool,
+}
+
+
+def _ctype(kind):
+    if kind in _KINDS:
+        return _KINDS[kind]
+    if kind.startswith("[f64;") and kind.endswith("]"):
+        return ctypes.c_double * int(kind[5:-1])
+    raise ValueError(f"field kind {kind!r} is not one a bus sample has")
+
+
+def structure(table):
+    """A ctypes Structure laid out as a topic's table (``context()["reads"][i]`` or
+    ``["writes"]``): its fields at the table's offsets (checked), ``type_name()`` the bus's."""
+    fields = [(f["name"], _ctype(f["kind"])) for f in table["fields"]]
+    cls = type(
+        table["struct_name"],
+        (ctypes.Structure,),
+        {"_fields_": fields, "type_name": staticmethod(lambda n=table["type_name"]: n)},
+    )
+    for f in table["fields"]:
+        got = getattr(cls, f["name"]).offset
+        if got != f["offset"]:
+            raise ValueError(f"{table['type_name']}: field {f['name']} at {got} here, {f['offset']} on the bus")
+    if ctypes.sizeof(cls) != table["size"]:
+        raise ValueError(f"{table['type_name']}: {ctypes.sizeof(cls)} bytes here, {table['size']} on the bus")
+    return cls
+
+
 def _guard(lib, fn):
     """0 if ``fn()`` returns; 1 if it raises, the exception and its traceback given to
     ``ls_fail`` (the run names the callback, the role and the step)."""
@@ -100,14 +139,21 @@ def _guard(lib, fn):
         return 1
 
 
-def serve(participant, inputs, output, lib=None):
+def serve(participant, inputs=None, output=None, lib=None):
     """Serves this process's role with ``participant`` (``step(k, inputs, out)``,
     ``restore(last)``, optionally ``init(out)``) until the run ends; returns the exit code.
 
     ``inputs`` are the ctypes Structures the role reads, in the service's order; ``output``
     the Structure it writes. Their ``type_name()`` and size must be the service's own.
+    Left out (``None``), they are made from the context's tables (``structure``).
     """
     lib = lib or library()
+    if inputs is None or output is None:
+        ctx = context(lib)
+        if inputs is None:
+            inputs = [structure(t) for t in ctx["reads"]]
+        if output is None:
+            output = structure(ctx["writes"])
     inputs = tuple(inputs)
     names = (ctypes.c_char_p * max(1, len(inputs)))(*[t.type_name().encode() for t in inputs])
     sizes = (ctypes.c_size_t * max(1, len(inputs)))(*[ctypes.sizeof(t) for t in inputs])

@@ -5,7 +5,8 @@
 use crate::base::topic::generate::TopicInfo;
 use crate::base::topic::Topic;
 use crate::record::sample_io::{
-    BoxReader, Queued, SampleReader, SampleWriter, StepReader, TypedReader, TypedWriter,
+    BoxReader, Queued, RawBoxReader, RawReader, RawWriter, SampleReader, SampleWriter, StepReader,
+    TypedReader, TypedWriter,
 };
 use crate::record::RecorderError;
 use crate::record::{CsvTap, RecordError, TypedTap};
@@ -17,25 +18,30 @@ use iceoryx2::config::Config;
 use iceoryx2::prelude::*;
 use std::path::Path;
 
-/// Builds a stepper of one participant type over one transport.
-pub type BuildFn = fn(&BuildContext, &RolePorts, &Config) -> Result<Box<dyn Stepper>, StepperError>;
+/// Builds a stepper of one participant type over one transport (its service's entry first).
+pub type BuildFn =
+    fn(&ServiceEntry, &BuildContext, &RolePorts, &Config) -> Result<Box<dyn Stepper>, StepperError>;
 /// Builds a stepper of a foreign participant (callbacks) for one service's types.
 pub type ForeignBuildFn = fn(
+    &ServiceEntry,
     &BuildContext,
-    &str,
     &RolePorts,
     &Config,
     Callbacks,
 ) -> Result<Box<dyn Stepper>, StepperError>;
-/// Creates a record tap of one topic type over transport `S`.
-pub type TapFn<S> = fn(&Node<S>, &str, &Path, f64) -> Result<Box<dyn CsvTap>, RecordError>;
+/// Creates a record tap of one topic type over transport `S` (the type's table first).
+pub type TapFn<S> =
+    fn(&TopicInfo, &Node<S>, &str, &Path, f64) -> Result<Box<dyn CsvTap>, RecordError>;
 
 /// Subscribes to a topic of one type over transport `S`, untyped (buffer in samples).
-pub type ReaderFn<S> = fn(&Node<S>, &str, usize) -> Result<Box<dyn SampleReader>, PortError>;
+pub type ReaderFn<S> =
+    fn(&TopicInfo, &Node<S>, &str, usize) -> Result<Box<dyn SampleReader>, PortError>;
 /// Creates the recorder's reader of a topic on a node (buffer: a subscriber's, in-process).
-pub type StepReaderFn<S> = fn(&Node<S>, &str, usize) -> Result<Box<dyn StepReader>, RecorderError>;
+pub type StepReaderFn<S> =
+    fn(&TopicInfo, &Node<S>, &str, usize) -> Result<Box<dyn StepReader>, RecorderError>;
 /// Creates a publisher on a topic of one type over shared memory, untyped.
-pub type WriterFn = fn(&Node<ipc::Service>, &str) -> Result<Box<dyn SampleWriter>, PortError>;
+pub type WriterFn =
+    fn(&TopicInfo, &Node<ipc::Service>, &str) -> Result<Box<dyn SampleWriter>, PortError>;
 
 pub use crate::base::names::{RECORDER, SCHEDULER};
 
@@ -52,8 +58,7 @@ pub struct TopicEntry {
     reader_local: ReaderFn<local::Service>,
     step_reader_ipc: StepReaderFn<ipc::Service>,
     step_reader_local: StepReaderFn<local::Service>,
-    /// Publishes bytes as samples of this type (replay).
-    pub writer: WriterFn,
+    writer: WriterFn,
 }
 
 /// A service (participant type) the registry knows.
@@ -65,6 +70,8 @@ pub struct ServiceEntry {
     pub output: TopicEntry,
     /// Input topic type names, in order.
     pub inputs: Vec<&'static str>,
+    /// Input topic tables, in order.
+    pub input_infos: Vec<TopicInfo>,
     /// Whether the output is the next-step state (stamped k+1).
     pub leads: bool,
     /// False for an interface registered without a Rust implementation (its roles run
@@ -91,8 +98,97 @@ impl ServiceEntry {
         config: &Config,
         callbacks: Callbacks,
     ) -> Result<Box<dyn Stepper>, StepperError> {
-        (self.build_foreign)(ctx, self.name, spec, config, callbacks)
+        (self.build_foreign)(self, ctx, spec, config, callbacks)
     }
+
+    /// Builds the stepper of this service's own implementation on transport `S`.
+    pub fn build<S: Transport>(
+        &self,
+        ctx: &BuildContext,
+        spec: &RolePorts,
+        config: &Config,
+    ) -> Result<Box<dyn Stepper>, StepperError> {
+        (S::build_fn(self))(self, ctx, spec, config)
+    }
+
+    /// The service of a role on topics declared in data, without a compiled type: it reads
+    /// `inputs` and writes `output` (a plant if `leads`); served by an `exec` participant,
+    /// or by `build` (`None`: only `exec`), in the role's own process.
+    #[must_use]
+    pub fn declared(
+        name: &'static str,
+        output: TopicInfo,
+        inputs: Vec<TopicInfo>,
+        leads: bool,
+        build: Option<BuildFn>,
+    ) -> Self {
+        Self {
+            name,
+            output: TopicEntry::declared(output),
+            inputs: inputs.iter().map(|i| i.type_name).collect(),
+            input_infos: inputs,
+            leads,
+            native: build.is_some(),
+            build_ipc: build.unwrap_or(refuse_declared),
+            build_local: refuse_declared,
+            build_foreign: build_declared_foreign,
+            check: no_check,
+        }
+    }
+}
+
+impl core::fmt::Debug for ServiceEntry {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("ServiceEntry")
+            .field("name", &self.name)
+            .field("output", &self.output.type_name)
+            .field("inputs", &self.inputs)
+            .field("leads", &self.leads)
+            .field("native", &self.native)
+            .finish_non_exhaustive()
+    }
+}
+
+impl PartialEq for ServiceEntry {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+            && self.output.type_name == other.output.type_name
+            && self.inputs == other.inputs
+            && self.leads == other.leads
+            && self.native == other.native
+    }
+}
+
+fn refuse_declared(
+    entry: &ServiceEntry,
+    ctx: &BuildContext,
+    _: &RolePorts,
+    _: &Config,
+) -> Result<Box<dyn Stepper>, StepperError> {
+    Err(BuildError::Refused(format!(
+        "role `{}` (`{}`) is served by its `exec` command only, in a process of its own",
+        ctx.role, entry.name
+    ))
+    .into())
+}
+
+fn build_declared_foreign(
+    entry: &ServiceEntry,
+    ctx: &BuildContext,
+    spec: &RolePorts,
+    config: &Config,
+    callbacks: Callbacks,
+) -> Result<Box<dyn Stepper>, StepperError> {
+    foreign::build_raw_stepper(
+        ctx,
+        entry.name,
+        entry.leads,
+        spec,
+        &entry.input_infos,
+        &entry.output.info,
+        config,
+        callbacks,
+    )
 }
 
 /// The transports a stepper can be built on.
@@ -139,6 +235,7 @@ impl Transport for local::Service {
 }
 
 fn build<P: Participant, S: Service + 'static>(
+    _: &ServiceEntry,
     ctx: &BuildContext,
     spec: &RolePorts,
     config: &Config,
@@ -157,12 +254,13 @@ fn no_check(_: &BuildContext) -> Result<(), BuildError> {
 }
 
 fn build_foreign<P: Participant>(
+    entry: &ServiceEntry,
     ctx: &BuildContext,
-    service: &str,
     spec: &RolePorts,
     config: &Config,
     callbacks: Callbacks,
 ) -> Result<Box<dyn Stepper>, StepperError> {
+    let service = entry.name;
     if P::LEADS {
         foreign::build_stepper::<P::Input, P::Output, true>(ctx, service, spec, config, callbacks)
     } else {
@@ -199,6 +297,7 @@ impl<I: InputSet, O: crate::base::topic::Topic, const LEADS: bool> Participant
 }
 
 fn tap<S: Service + 'static, T: Topic>(
+    _: &TopicInfo,
     node: &Node<S>,
     topic: &str,
     dir: &Path,
@@ -208,6 +307,7 @@ fn tap<S: Service + 'static, T: Topic>(
 }
 
 fn reader<S: Service + 'static, T: Topic>(
+    _: &TopicInfo,
     node: &Node<S>,
     topic: &str,
     buffer: usize,
@@ -216,6 +316,7 @@ fn reader<S: Service + 'static, T: Topic>(
 }
 
 fn box_reader<T: Topic>(
+    _: &TopicInfo,
     node: &Node<ipc::Service>,
     topic: &str,
     _buffer: usize,
@@ -225,16 +326,18 @@ fn box_reader<T: Topic>(
 }
 
 fn queued_reader<T: Topic>(
+    info: &TopicInfo,
     node: &Node<local::Service>,
     topic: &str,
     buffer: usize,
 ) -> Result<Box<dyn StepReader>, RecorderError> {
     Ok(Box::new(Queued(reader::<local::Service, T>(
-        node, topic, buffer,
+        info, node, topic, buffer,
     )?)))
 }
 
 fn writer<T: Topic>(
+    _: &TopicInfo,
     node: &Node<ipc::Service>,
     topic: &str,
 ) -> Result<Box<dyn SampleWriter>, PortError> {
@@ -260,6 +363,23 @@ impl TopicEntry {
         }
     }
 
+    /// The entry of a topic declared in data ([`crate::base::topic::declared`]): raw ports
+    /// over shared memory; no CSV tap (shadows) and no in-process transport.
+    #[must_use]
+    pub fn declared(info: TopicInfo) -> Self {
+        Self {
+            type_name: info.type_name,
+            info,
+            tap_ipc: declared_tap::<ipc::Service>,
+            tap_local: declared_tap::<local::Service>,
+            reader_ipc: raw_reader::<ipc::Service>,
+            reader_local: raw_reader::<local::Service>,
+            step_reader_ipc: raw_box_reader,
+            step_reader_local: raw_queued_reader,
+            writer: raw_writer,
+        }
+    }
+
     /// Subscribes to `topic` over shared memory, untyped, holding up to `buffer` samples
     /// (the live tools: a reader that falls behind loses samples, the writer never waits).
     pub fn reader_ipc(
@@ -268,8 +388,91 @@ impl TopicEntry {
         topic: &str,
         buffer: usize,
     ) -> Result<Box<dyn SampleReader>, PortError> {
-        (self.reader_ipc)(node, topic, buffer)
+        (self.reader_ipc)(&self.info, node, topic, buffer)
     }
+
+    /// Creates a record tap of `topic` (a shadow's) in `dir`.
+    pub fn tap<S: Transport>(
+        &self,
+        node: &Node<S>,
+        topic: &str,
+        dir: &Path,
+        dt_s: f64,
+    ) -> Result<Box<dyn CsvTap>, RecordError> {
+        (S::tap_fn(self))(&self.info, node, topic, dir, dt_s)
+    }
+
+    /// Creates the recorder's reader of `topic`.
+    pub fn step_reader<S: Transport>(
+        &self,
+        node: &Node<S>,
+        topic: &str,
+        buffer: usize,
+    ) -> Result<Box<dyn StepReader>, RecorderError> {
+        (S::step_reader_fn(self))(&self.info, node, topic, buffer)
+    }
+
+    /// Creates a publisher of `topic`'s samples given as bytes (replay).
+    pub fn writer(
+        &self,
+        node: &Node<ipc::Service>,
+        topic: &str,
+    ) -> Result<Box<dyn SampleWriter>, PortError> {
+        (self.writer)(&self.info, node, topic)
+    }
+}
+
+fn declared_tap<S: Service>(
+    info: &TopicInfo,
+    _: &Node<S>,
+    topic: &str,
+    _: &Path,
+    _: f64,
+) -> Result<Box<dyn CsvTap>, RecordError> {
+    Err(RecordError::Unsupported(format!(
+        "topic `{topic}` ({}) is declared in the scenario: a shadow of its writer is not supported",
+        info.type_name
+    )))
+}
+
+fn raw_reader<S: Service + 'static>(
+    info: &TopicInfo,
+    node: &Node<S>,
+    topic: &str,
+    buffer: usize,
+) -> Result<Box<dyn SampleReader>, PortError> {
+    Ok(Box::new(RawReader::<S>::create(node, topic, info, buffer)?))
+}
+
+fn raw_box_reader(
+    info: &TopicInfo,
+    node: &Node<ipc::Service>,
+    topic: &str,
+    _buffer: usize,
+) -> Result<Box<dyn StepReader>, RecorderError> {
+    let prefix = String::from_utf8_lossy(node.config().global.prefix.as_bytes()).into_owned();
+    Ok(Box::new(RawBoxReader::open(&prefix, topic, info)?))
+}
+
+fn raw_queued_reader(
+    info: &TopicInfo,
+    node: &Node<local::Service>,
+    topic: &str,
+    buffer: usize,
+) -> Result<Box<dyn StepReader>, RecorderError> {
+    Ok(Box::new(Queued(raw_reader::<local::Service>(
+        info, node, topic, buffer,
+    )?)))
+}
+
+fn raw_writer(
+    info: &TopicInfo,
+    node: &Node<ipc::Service>,
+    topic: &str,
+) -> Result<Box<dyn SampleWriter>, PortError> {
+    Ok(Box::new(RawWriter::<ipc::Service>::create(
+        node, topic, info,
+    )?))
 }
 
 /// Service name -> constructor.
@@ -340,6 +543,7 @@ impl Registry {
             name,
             output: TopicEntry::of::<P::Output>(),
             inputs: P::Input::type_names(),
+            input_infos: P::Input::infos(),
             leads: P::LEADS,
             native,
             build_ipc: build::<P, ipc::Service>,

@@ -102,11 +102,10 @@ fn role_of<'a>(scenario: &'a Scenario, role: &str) -> Result<&'a Role, AssembleE
 
 fn entry_of<'a>(
     registry: &'a Registry,
-    service: &str,
+    role: &'a Role,
 ) -> Result<&'a crate::app::registry::ServiceEntry, AssembleError> {
-    registry
-        .get(service)
-        .ok_or_else(|| AssembleError::UnknownService(service.to_string()))
+    role.entry(registry)
+        .ok_or_else(|| AssembleError::UnknownService(role.service.clone()))
 }
 
 fn create_dir(dir: &Path) -> Result<(), AssembleError> {
@@ -120,7 +119,7 @@ fn create_dir(dir: &Path) -> Result<(), AssembleError> {
 /// anything starts, naming the file, the line and the key.
 pub fn check_roles(scenario: &Scenario, registry: &Registry) -> Result<(), AssembleError> {
     for (role, r) in &scenario.roles {
-        entry_of(registry, &r.service)?
+        entry_of(registry, r)?
             .check(&context(scenario, role, r))
             .map_err(|source| {
                 let param = match &source {
@@ -234,7 +233,7 @@ pub fn build_role<S: Transport + 'static>(
     options: RoleOptions<'_>,
 ) -> Result<Box<dyn Stepper>, AssembleError> {
     let r = role_of(scenario, role)?;
-    let entry = entry_of(registry, &r.service)?;
+    let entry = entry_of(registry, r)?;
     let spec = RolePorts {
         reads: r.reads.clone(),
         writes: options
@@ -245,7 +244,7 @@ pub fn build_role<S: Transport + 'static>(
     let ctx = context(scenario, role, r);
     let built = match options.foreign {
         Some(callbacks) => entry.build_foreign(&ctx, &spec, config, callbacks),
-        None => (S::build_fn(entry))(&ctx, &spec, config),
+        None => entry.build::<S>(&ctx, &spec, config),
     };
     built.map_err(|source| AssembleError::Role {
         role: role.to_string(),
@@ -265,7 +264,7 @@ pub fn build_shadow(
     foreign: Option<Callbacks>,
 ) -> Result<Box<dyn Stepper>, AssembleError> {
     let r = role_of(scenario, role)?;
-    let entry = entry_of(registry, &r.service)?;
+    let entry = entry_of(registry, r)?;
     if entry.leads {
         return Err(AssembleError::NotShadowable(role.to_string()));
     }
@@ -273,12 +272,9 @@ pub fn build_shadow(
     let dir = shadow_dir(run);
     create_dir(&dir)?;
     let node = create_node::<ipc::Service>(&format!("{role}.shadow-tap"), config)?;
-    let tap = (<ipc::Service as Transport>::tap_fn(&entry.output))(
-        &node,
-        &topic,
-        &dir,
-        scenario.run.dt_s,
-    )?;
+    let tap = entry
+        .output
+        .tap::<ipc::Service>(&node, &topic, &dir, scenario.run.dt_s)?;
     let options = RoleOptions {
         writes: Some(&topic),
         restore_from: Some(&r.writes),
@@ -302,9 +298,10 @@ pub fn build_recorder<S: Transport + 'static>(
     let node = create_node::<S>(RECORDER, config)?;
     let mut topics = Vec::new();
     for topic in &scenario.topics {
-        let service = &scenario.roles[&topic.writer].service;
-        let entry = entry_of(registry, service)?;
-        let reader = (S::step_reader_fn(&entry.output))(&node, &topic.name, RECORDER_BUFFER)?;
+        let entry = entry_of(registry, &scenario.roles[&topic.writer])?;
+        let reader = entry
+            .output
+            .step_reader::<S>(&node, &topic.name, RECORDER_BUFFER)?;
         topics.push(RecordedTopic {
             topic: topic.name.clone(),
             writer: topic.writer.clone(),
@@ -336,9 +333,10 @@ pub fn build_csv_recorder<S: Transport + 'static>(
     let node = create_node::<S>(RECORDER, config)?;
     let mut taps = Vec::new();
     for topic in &scenario.topics {
-        let service = &scenario.roles[&topic.writer].service;
-        let entry = entry_of(registry, service)?;
-        let tap = (S::tap_fn(&entry.output))(&node, &topic.name, record_dir, scenario.run.dt_s)?;
+        let entry = entry_of(registry, &scenario.roles[&topic.writer])?;
+        let tap = entry
+            .output
+            .tap::<S>(&node, &topic.name, record_dir, scenario.run.dt_s)?;
         taps.push((topic.name.clone(), tap));
     }
     Ok(Box::new(CsvRecorder::new(node, taps)))

@@ -223,9 +223,13 @@ pub fn format_sample(
             FieldKind::U64 => {
                 u64::from_ne_bytes(bytes[at(0)..at(0) + 8].try_into().expect("8")).to_string()
             }
+            FieldKind::I64 => {
+                i64::from_ne_bytes(bytes[at(0)..at(0) + 8].try_into().expect("8")).to_string()
+            }
             FieldKind::U32 => {
                 u32::from_ne_bytes(bytes[at(0)..at(0) + 4].try_into().expect("4")).to_string()
             }
+            FieldKind::Bool => (bytes[at(0)] != 0).to_string(),
             FieldKind::Bytes(n) => String::from_utf8_lossy(&bytes[at(0)..at(0) + n])
                 .trim_end_matches('\0')
                 .to_string(),

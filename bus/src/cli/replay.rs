@@ -96,7 +96,7 @@ pub fn run(app: &App, args: &ReplayArgs) -> anyhow::Result<ExitCode> {
                 c.type_name
             )
         })?;
-        writers.insert(c.id, (entry.writer)(&node, &c.topic)?);
+        writers.insert(c.id, entry.writer(&node, &c.topic)?);
     }
     write_manifest(&out, &record, &run, &iso, "running")?;
     // SAFETY: the handler only stores to an atomic.

@@ -143,9 +143,8 @@ fn check_candidate(app: &App, scenario: &Path, role: &str) -> anyhow::Result<()>
         .roles
         .get(role)
         .with_context(|| format!("the scenario has no role `{role}`"))?;
-    let entry = app
-        .registry
-        .get(&r.service)
+    let entry = r
+        .entry(&app.registry)
         .with_context(|| format!("unknown service `{}`", r.service))?;
     let ctx = BuildContext {
         role: role.to_string(),

@@ -196,6 +196,15 @@ fn context(app: &App) -> Result<serde_json::Value, String> {
         .get(&args.role)
         .ok_or_else(|| format!("scenario has no role `{}`", args.role))?;
     let params = serde_json::to_value(&role.params).map_err(|e| e.to_string())?;
+    let entry = role
+        .entry(&app.registry)
+        .ok_or_else(|| format!("unknown service `{}`", role.service))?;
+    let reads: Vec<_> = role
+        .reads
+        .iter()
+        .zip(&entry.input_infos)
+        .map(|(topic, info)| table_json(topic, info))
+        .collect();
     Ok(serde_json::json!({
         "role": args.role,
         "service": role.service,
@@ -204,7 +213,32 @@ fn context(app: &App) -> Result<serde_json::Value, String> {
         "dt_s": scenario.run.dt_s,
         "n_steps": scenario.run.n_steps,
         "params": params,
+        "leads": entry.leads,
+        "reads": reads,
+        "writes": table_json(&role.writes, &entry.output.info),
     }))
+}
+
+/// A topic's table as the context gives it: topic, type name, struct name, size and fields
+/// (name, kind as declared topics spell it, offset, unit), from which a participant can lay
+/// out its samples without generated code.
+fn table_json(topic: &str, info: &crate::base::topic::generate::TopicInfo) -> serde_json::Value {
+    let fields: Vec<_> = info
+        .fields
+        .iter()
+        .map(|f| {
+            let mut kind = String::new();
+            f.kind.write_spelling(&mut kind);
+            serde_json::json!({"name": f.name, "kind": kind, "offset": f.offset, "unit": f.unit})
+        })
+        .collect();
+    serde_json::json!({
+        "topic": topic,
+        "type_name": info.type_name,
+        "struct_name": info.struct_name,
+        "size": info.size,
+        "fields": fields,
+    })
 }
 
 /// The role's parameter `key` as a number (`ls_param_f64`): 0 and `*value` set if it is one,

@@ -111,33 +111,43 @@ pub fn check_layout(t: &TopicInfo) -> Result<(), CdrError> {
     Ok(())
 }
 
+/// Calls `copy(a, b)` for each run `[a, b)` of consecutive field bytes of a sample laid out
+/// as `fields` (the padding between runs is never in one).
+fn field_runs(fields: &[crate::base::topic::Field], mut copy: impl FnMut(usize, usize)) {
+    let mut run: Option<(usize, usize)> = None;
+    for f in fields {
+        let (a, b) = (f.offset, f.offset + f.kind.len() * f.kind.scalar_size());
+        run = match run {
+            Some((s, e)) if e == a => Some((s, b)),
+            Some((s, e)) => {
+                copy(s, e);
+                Some((a, b))
+            }
+            None => Some((a, b)),
+        };
+    }
+    if let Some((s, e)) = run {
+        copy(s, e);
+    }
+}
+
 /// Copies the bytes of every field of `sample` to the same offsets of `out` (`size_of::<T>()`
 /// bytes); the padding bytes of `out` are left as they are (zero, when `out` was zeroed).
 /// Allocation-free: consecutive fields are copied as one run.
 pub fn copy_fields<T: Topic>(sample: &T, out: &mut [u8]) {
     assert_eq!(out.len(), core::mem::size_of::<T>());
     let base = core::ptr::from_ref(sample).cast::<u8>();
-    let mut run: Option<(usize, usize)> = None;
-    let flush = |(a, b): (usize, usize), out: &mut [u8]| {
+    field_runs(T::FIELDS, |a, b| {
         // SAFETY: [a, b) covers initialised fields inside the struct (offsets and sizes from
         // the field table `topic!` generates), never its padding.
         let src = unsafe { core::slice::from_raw_parts(base.add(a), b - a) };
         out[a..b].copy_from_slice(src);
-    };
-    for f in T::FIELDS {
-        let (a, b) = (f.offset, f.offset + f.kind.len() * f.kind.scalar_size());
-        run = match run {
-            Some((s, e)) if e == a => Some((s, b)),
-            Some(r) => {
-                flush(r, out);
-                Some((a, b))
-            }
-            None => Some((a, b)),
-        };
-    }
-    if let Some(r) = run {
-        flush(r, out);
-    }
+    });
+}
+
+/// As [`copy_fields`] for a sample given as bytes laid out as `fields` (a declared topic's).
+pub fn copy_fields_raw(fields: &[crate::base::topic::Field], sample: &[u8], out: &mut [u8]) {
+    field_runs(fields, |a, b| out[a..b].copy_from_slice(&sample[a..b]));
 }
 
 /// The sample's bytes, padding as zero (what a record message carries behind its header).
@@ -163,6 +173,8 @@ pub fn encode<T: Topic>(sample: &T) -> Vec<u8> {
     visit_values(sample, |_, _, v| match v {
         Value::F64(x) => put(&x.to_ne_bytes()),
         Value::U64(x) => put(&x.to_ne_bytes()),
+        Value::I64(x) => put(&x.to_ne_bytes()),
+        Value::Bool(x) => put(&[u8::from(x)]),
         Value::U32(x) => put(&x.to_ne_bytes()),
         Value::U8(x) => put(&[x]),
     });
@@ -187,6 +199,11 @@ pub fn distinct_sample<T: Topic>(seed: u64) -> T {
                         base.add(at).cast::<f64>().write_unaligned(n as f64 + 0.5)
                     }
                     FieldKind::U64 => base.add(at).cast::<u64>().write_unaligned(n << 20 | n),
+                    FieldKind::I64 => base
+                        .add(at)
+                        .cast::<i64>()
+                        .write_unaligned(-((n << 20 | n) as i64)),
+                    FieldKind::Bool => base.add(at).cast::<bool>().write(n % 2 == 1),
                     FieldKind::U32 => base.add(at).cast::<u32>().write_unaligned(n as u32 | 1),
                     FieldKind::Bytes(_) => base.add(at).write((n % 250) as u8 + 1),
                 }

@@ -64,6 +64,8 @@ pub(crate) fn write_row_of(
             Value::F64(v) => floats.format(v),
             Value::U64(v) => ints.format(v),
             Value::U32(v) => ints.format(v),
+            Value::I64(v) => ints.format(v),
+            Value::Bool(v) => ints.format(u8::from(v)),
             Value::U8(_) => return,
         };
         result = out
@@ -88,6 +90,9 @@ pub enum RecordError {
         /// The OS error.
         source: std::io::Error,
     },
+    /// The topic cannot be tapped so (in its words).
+    #[error("{0}")]
+    Unsupported(String),
 }
 
 /// One recorded topic: reads its subscriber once per step and appends a row.

@@ -99,11 +99,13 @@ impl Layout {
                 ("float64", None) => FieldKind::F64,
                 ("float64", Some(n)) => FieldKind::F64Array(n),
                 ("uint64", None) => FieldKind::U64,
+                ("int64", None) => FieldKind::I64,
+                ("bool", None) => FieldKind::Bool,
                 ("uint32", None) => FieldKind::U32,
                 ("uint8", Some(n)) => FieldKind::Bytes(n),
                 _ => {
                     return Err(format!(
-                        "line {}: type `{ty}` is not one a bus sample has (float64, float64[N], uint64, uint32, uint8[N])",
+                        "line {}: type `{ty}` is not one a bus sample has (float64, float64[N], uint64, int64, uint32, bool, uint8[N])",
                         n + 1
                     ))
                 }
@@ -151,7 +153,9 @@ impl Layout {
                         Value::F64(f64::from_le_bytes(b(8).try_into().expect("8")))
                     }
                     FieldKind::U64 => Value::U64(u64::from_le_bytes(b(8).try_into().expect("8"))),
+                    FieldKind::I64 => Value::I64(i64::from_le_bytes(b(8).try_into().expect("8"))),
                     FieldKind::U32 => Value::U32(u32::from_le_bytes(b(4).try_into().expect("4"))),
+                    FieldKind::Bool => Value::Bool(payload[at] != 0),
                     FieldKind::Bytes(_) => Value::U8(payload[at]),
                 };
                 f(field, i, v);
@@ -428,6 +432,8 @@ impl RecordFile {
                     crate::Value::F64(x) => x,
                     crate::Value::U64(x) => x as f64,
                     crate::Value::U32(x) => f64::from(x),
+                    crate::Value::I64(x) => x as f64,
+                    crate::Value::Bool(x) => f64::from(u8::from(x)),
                     crate::Value::U8(_) => return,
                 };
                 data[col].push(x);

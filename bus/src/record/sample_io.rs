@@ -3,11 +3,15 @@
 //! [`SampleWriter`] publishes bytes as a typed sample. The registry makes them per type
 //! ([`crate::app::registry::TopicEntry`]), so the ports carry the type's own iceoryx2 type name.
 
+use crate::base::topic::generate::TopicInfo;
 use crate::base::topic::Topic;
 use crate::platform::shm::ShmError;
-use crate::record::cdr::copy_fields;
-use crate::transport::mailbox::Mailbox;
-use crate::transport::ports::{publisher, subscriber_buffered, PortError};
+use crate::record::cdr::{copy_fields, copy_fields_raw};
+use crate::transport::mailbox::{Mailbox, RawMailbox};
+use crate::transport::ports::{
+    publisher, raw_publisher, raw_subscriber, send_raw, subscriber_buffered, take_raw, PortError,
+    RawPublisher, RawSubscriber,
+};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
@@ -150,5 +154,107 @@ impl<S: Service, T: Topic> SampleWriter for TypedWriter<S, T> {
 
     fn size(&self) -> usize {
         core::mem::size_of::<T>()
+    }
+}
+
+/// A [`SampleReader`] of a declared topic: a raw subscriber and the topic's table.
+pub struct RawReader<S: Service> {
+    sub: RawSubscriber<S>,
+    topic: String,
+    info: TopicInfo,
+    scratch: Vec<u8>,
+}
+
+impl<S: Service> RawReader<S> {
+    /// Subscribes to `topic`, samples of `info`, with a buffer of `buffer` samples.
+    pub fn create(
+        node: &Node<S>,
+        topic: &str,
+        info: &TopicInfo,
+        buffer: usize,
+    ) -> Result<Self, PortError> {
+        Ok(Self {
+            sub: raw_subscriber(node, topic, info, buffer)?,
+            topic: topic.to_string(),
+            info: *info,
+            scratch: vec![0; info.size],
+        })
+    }
+}
+
+impl<S: Service> SampleReader for RawReader<S> {
+    fn take_into(&mut self, out: &mut [u8]) -> Result<Option<u64>, String> {
+        let got = take_raw(&self.sub, &self.topic, &mut self.scratch).map_err(|e| e.to_string())?;
+        if got.is_some() {
+            copy_fields_raw(self.info.fields, &self.scratch, out);
+        }
+        Ok(got)
+    }
+
+    fn size(&self) -> usize {
+        self.info.size
+    }
+}
+
+/// A [`StepReader`] over the mailbox ring of a declared topic.
+pub struct RawBoxReader {
+    mailbox: RawMailbox,
+    info: TopicInfo,
+    scratch: Vec<u8>,
+}
+
+impl RawBoxReader {
+    /// Opens the mailbox of `topic` (samples of `info`) in the run with iceoryx2 `prefix`.
+    pub fn open(prefix: &str, topic: &str, info: &TopicInfo) -> Result<Self, ShmError> {
+        Ok(Self {
+            mailbox: RawMailbox::open(prefix, topic, info.size)?,
+            info: *info,
+            scratch: vec![0; info.size],
+        })
+    }
+}
+
+impl StepReader for RawBoxReader {
+    fn read_step(&mut self, k: u64, out: &mut [u8]) -> Result<Option<u64>, String> {
+        Ok(self.mailbox.read(k, &mut self.scratch).map(|_| {
+            copy_fields_raw(self.info.fields, &self.scratch, out);
+            k
+        }))
+    }
+}
+
+/// A [`SampleWriter`] of a declared topic.
+pub struct RawWriter<S: Service> {
+    publisher: RawPublisher<S>,
+    topic: String,
+    size: usize,
+}
+
+impl<S: Service> RawWriter<S> {
+    /// Creates a publisher on `topic` for samples of `info`.
+    pub fn create(node: &Node<S>, topic: &str, info: &TopicInfo) -> Result<Self, PortError> {
+        Ok(Self {
+            publisher: raw_publisher(node, topic, info)?,
+            topic: topic.to_string(),
+            size: info.size,
+        })
+    }
+}
+
+impl<S: Service> SampleWriter for RawWriter<S> {
+    fn publish(&mut self, bytes: &[u8]) -> Result<(), String> {
+        if bytes.len() != self.size {
+            return Err(format!(
+                "`{}`: a sample is {} bytes, got {}",
+                self.topic,
+                self.size,
+                bytes.len()
+            ));
+        }
+        send_raw(&self.publisher, &self.topic, bytes).map_err(|e| e.to_string())
+    }
+
+    fn size(&self) -> usize {
+        self.size
     }
 }

@@ -21,6 +21,7 @@
 //! params = { mass_kg = 2.0 }              # the participant's own typed parameters
 //! ```
 
+pub mod declared;
 mod error;
 mod graph;
 mod groups;
@@ -51,6 +52,8 @@ pub struct ScenarioFile {
     pub roles: BTreeMap<String, RoleSection>,
     /// Process groups: the roles of each share one process (`groups.rs`).
     pub groups: Option<BTreeMap<String, Spanned<Vec<Spanned<String>>>>>,
+    /// Topics declared in data (`declared.rs`).
+    pub topics: Option<BTreeMap<String, declared::TopicSection>>,
 }
 
 /// `[run]`.
@@ -145,8 +148,12 @@ pub struct ScheduleSection {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoleSection {
-    /// Registry name of the service bound to the role.
-    pub service: Spanned<String>,
+    /// Registry name of the service bound to the role; absent for a role on declared
+    /// topics served by its `exec` command only.
+    pub service: Option<Spanned<String>>,
+    /// Without `service`: whether the role publishes next-step states (a plant, stamped
+    /// k + 1 at step k). Default false.
+    pub leads: Option<Spanned<bool>>,
     /// Topics read, in the participant's input order (absent: none).
     pub reads: Option<Spanned<Vec<String>>>,
     /// Topic written.
@@ -207,7 +214,25 @@ pub struct Role {
     /// the `[roles.<role>.params]` header; the role's `service` line when it has none), for
     /// errors about them.
     pub params_line: usize,
+    /// The service of a role without `service` (on declared topics), made from the scenario.
+    pub declared: Option<crate::app::registry::ServiceEntry>,
 }
+
+impl Role {
+    /// The role's service: its declared one, or the registry's entry of its `service`.
+    #[must_use]
+    pub fn entry<'a>(
+        &'a self,
+        registry: &'a Registry,
+    ) -> Option<&'a crate::app::registry::ServiceEntry> {
+        self.declared
+            .as_ref()
+            .or_else(|| registry.get(&self.service))
+    }
+}
+
+/// The service name shown for a role on declared topics served by its `exec` command.
+pub const DECLARED_SERVICE: &str = "exec";
 
 /// One topic after validation.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -237,6 +262,8 @@ pub struct Scenario {
     pub roles: BTreeMap<String, Role>,
     /// Topics, in role order.
     pub topics: Vec<TopicBinding>,
+    /// The tables of the topics declared in `[topics]`, by topic name.
+    pub declared_topics: BTreeMap<String, crate::base::topic::generate::TopicInfo>,
     /// Process groups: each group's roles in stage order (`[groups]`, or `run --groups`).
     pub groups: BTreeMap<String, Vec<String>>,
     /// Who chose the groups: `--groups`, the scenario's `[groups]`, or `auto`'s reason
@@ -395,48 +422,37 @@ impl Scenario {
             ));
         }
 
+        // [topics]
+        let declared_topics = match &file.topics {
+            Some(t) => declared::declared_topics(t)
+                .map_err(|(span, key, message)| err(span, &key, message))?,
+            None => BTreeMap::new(),
+        };
+
         // [roles]
         let mut roles = BTreeMap::new();
         for (name, r) in &file.roles {
             let key = format!("roles.{name}");
+            let anchor = r
+                .service
+                .as_ref()
+                .map_or_else(|| r.writes.span(), Spanned::span);
             if RESERVED_ROLES.contains(&name.as_str()) {
                 return Err(err(
-                    Some(r.service.span()),
+                    Some(anchor),
                     &key,
                     format!("`{name}` is reserved for the runtime; pick another role name"),
                 ));
             }
-            let service = r.service.get_ref();
-            let Some(entry) = registry.get(service) else {
-                return Err(err(
-                    Some(r.service.span()),
-                    &format!("{key}.service"),
-                    format!(
-                        "unknown service `{service}`; known services: {}",
-                        registry.names().join(", ")
-                    ),
-                ));
-            };
             let reads = r
                 .reads
                 .as_ref()
                 .map(|v| v.get_ref().clone())
                 .unwrap_or_default();
-            if reads.len() != entry.inputs.len() {
-                return Err(err(
-                    Some(
-                        r.reads
-                            .as_ref()
-                            .map_or_else(|| r.service.span(), Spanned::span),
-                    ),
-                    &format!("{key}.reads"),
-                    format!(
-                        "service `{service}` reads {} topics, the scenario lists {}",
-                        entry.inputs.len(),
-                        reads.len()
-                    ),
-                ));
-            }
+            let reads_span = r
+                .reads
+                .as_ref()
+                .map_or_else(|| anchor.clone(), Spanned::span);
             let exec = r.exec.as_ref().map(|e| e.get_ref().clone());
             if exec
                 .as_ref()
@@ -448,21 +464,90 @@ impl Scenario {
                     "the command is empty; give the program and its arguments, e.g. [\"python3\", \"controller.py\"]".to_string(),
                 ));
             }
-            if exec.is_none() && !entry.native {
-                return Err(err(
-                    Some(r.service.span()),
-                    &format!("{key}.exec"),
-                    format!("service `{service}` has no Rust implementation; give the role an `exec` command that serves it"),
-                ));
-            }
+            let (service, leads) = match &r.service {
+                Some(service) => {
+                    let service = service.get_ref();
+                    let Some(entry) = registry.get(service) else {
+                        return Err(err(
+                            Some(anchor),
+                            &format!("{key}.service"),
+                            format!(
+                                "unknown service `{service}`; known services: {}",
+                                registry.names().join(", ")
+                            ),
+                        ));
+                    };
+                    if let Some(l) = &r.leads {
+                        return Err(err(
+                            Some(l.span()),
+                            &format!("{key}.leads"),
+                            format!("service `{service}` says whether it leads; `leads` is for a role without `service`"),
+                        ));
+                    }
+                    if reads.len() != entry.inputs.len() {
+                        return Err(err(
+                            Some(reads_span),
+                            &format!("{key}.reads"),
+                            format!(
+                                "service `{service}` reads {} topics, the scenario lists {}",
+                                entry.inputs.len(),
+                                reads.len()
+                            ),
+                        ));
+                    }
+                    if exec.is_none() && !entry.native {
+                        return Err(err(
+                            Some(anchor),
+                            &format!("{key}.exec"),
+                            format!("service `{service}` has no Rust implementation; give the role an `exec` command that serves it"),
+                        ));
+                    }
+                    (service.clone(), entry.leads)
+                }
+                None => {
+                    if exec.is_none() {
+                        return Err(err(
+                            Some(anchor),
+                            &key,
+                            "a role needs a `service` (a registered one) or an `exec` command that serves it on declared topics".to_string(),
+                        ));
+                    }
+                    if !declared_topics.contains_key(r.writes.get_ref()) {
+                        return Err(err(
+                            Some(r.writes.span()),
+                            &format!("{key}.writes"),
+                            format!(
+                                "role `{name}` has no `service`: the topic it writes, `{}`, must be declared in [topics.{}]",
+                                r.writes.get_ref(),
+                                r.writes.get_ref()
+                            ),
+                        ));
+                    }
+                    if reads.len() > crate::step::participant::MAX_INPUTS {
+                        return Err(err(
+                            Some(reads_span),
+                            &format!("{key}.reads"),
+                            format!(
+                                "{} topics; a participant reads at most {}",
+                                reads.len(),
+                                crate::step::participant::MAX_INPUTS
+                            ),
+                        ));
+                    }
+                    (
+                        DECLARED_SERVICE.to_string(),
+                        r.leads.as_ref().is_some_and(|l| *l.get_ref()),
+                    )
+                }
+            };
             roles.insert(
                 name.clone(),
                 Role {
-                    service: service.clone(),
+                    service,
                     stage: usize::MAX,
                     reads,
                     writes: r.writes.get_ref().clone(),
-                    leads: entry.leads,
+                    leads,
                     exec,
                     params: r
                         .params
@@ -471,11 +556,9 @@ impl Scenario {
                         .unwrap_or_default(),
                     params_line: line_of(
                         source,
-                        r.params
-                            .as_ref()
-                            .map_or_else(|| r.service.span(), Spanned::span)
-                            .start,
+                        r.params.as_ref().map_or(anchor, Spanned::span).start,
                     ),
+                    declared: None,
                 },
             );
         }
@@ -535,7 +618,7 @@ impl Scenario {
                 .nth(MAX_ROLES)
                 .expect("more than MAX_ROLES");
             return Err(err(
-                Some(r.service.span()),
+                Some(r.service.as_ref().map_or_else(|| r.writes.span(), Spanned::span)),
                 &format!("roles.{name}"),
                 format!(
                     "{} roles; a run has at most {MAX_ROLES} (one step lane each, the recorder takes another)",
@@ -546,6 +629,7 @@ impl Scenario {
 
         // Topics: one writer each; every read has a writer of the same type.
         let mut topics: Vec<TopicBinding> = Vec::new();
+        let mut infos = BTreeMap::new();
         for (name, r) in &roles {
             if let Some(t) = topics.iter().find(|t| t.name == r.writes) {
                 return Err(err(
@@ -557,18 +641,38 @@ impl Scenario {
                     ),
                 ));
             }
-            let entry = registry.get(&r.service).expect("checked above");
+            let info = match registry
+                .get(&r.service)
+                .filter(|_| file.roles[name].service.is_some())
+            {
+                Some(entry) => entry.output.info,
+                None => declared_topics[&r.writes],
+            };
+            if let Some(d) = declared_topics.get(&r.writes) {
+                if d.type_name != info.type_name {
+                    return Err(err(
+                        Some(file.roles[name].writes.span()),
+                        &format!("topics.{}", r.writes),
+                        format!(
+                            "topic `{}` is declared as {}, but its writer `{name}` (service `{}`) publishes {}: declare the service's fields (and type) or drop the declaration",
+                            r.writes, d.type_name, r.service, info.type_name
+                        ),
+                    ));
+                }
+            }
+            infos.insert(r.writes.clone(), info);
             topics.push(TopicBinding {
                 name: r.writes.clone(),
                 writer: name.clone(),
-                type_name: entry.output.type_name.to_string(),
+                type_name: info.type_name.to_string(),
             });
         }
-        for (name, r) in &roles {
-            let entry = registry.get(&r.service).expect("checked above");
-            for (topic, expected) in r.reads.iter().zip(&entry.inputs) {
-                let span = file.roles[name].reads.as_ref().map(Spanned::span);
-                let key = format!("roles.{name}.reads");
+        for (name, role) in &mut roles {
+            let r = &file.roles[name];
+            let span = r.reads.as_ref().map(Spanned::span);
+            let key = format!("roles.{name}.reads");
+            let mut read_infos = Vec::new();
+            for topic in &role.reads {
                 let Some(t) = topics.iter().find(|t| &t.name == topic) else {
                     return Err(err(
                         span,
@@ -576,14 +680,38 @@ impl Scenario {
                         format!("topic `{topic}` is written by no role"),
                     ));
                 };
-                if t.type_name != *expected {
-                    return Err(err(
-                        span,
-                        &key,
-                        type_mismatch(topic, name, expected, &t.writer, &t.type_name),
-                    ));
+                read_infos.push(infos[topic]);
+                if let Some(entry) = registry.get(&role.service).filter(|_| r.service.is_some()) {
+                    let expected = entry.inputs[read_infos.len() - 1];
+                    if t.type_name != expected {
+                        return Err(err(
+                            span,
+                            &key,
+                            type_mismatch(topic, name, expected, &t.writer, &t.type_name),
+                        ));
+                    }
                 }
             }
+            if r.service.is_none() {
+                role.declared = Some(crate::app::registry::ServiceEntry::declared(
+                    DECLARED_SERVICE,
+                    infos[&role.writes],
+                    read_infos,
+                    role.leads,
+                    None,
+                ));
+            }
+        }
+        for (topic, _) in declared_topics
+            .iter()
+            .filter(|(t, _)| !infos.contains_key(*t))
+        {
+            let t = &file.topics.as_ref().expect("declared")[topic];
+            return Err(err(
+                Some(t.fields.span()),
+                &format!("topics.{topic}"),
+                format!("topic `{topic}` is declared but no role writes it"),
+            ));
         }
 
         // Same-step dependencies (writer publishes stamp k, reader reads it at step k): no
@@ -735,6 +863,7 @@ impl Scenario {
             stages,
             roles,
             topics,
+            declared_topics,
             groups,
             groups_origin,
         })

@@ -5,8 +5,10 @@
 //! registered service the role names, so the bus's ports stay typed; the callbacks get
 //! pointers to those `#[repr(C)]` samples. See [`crate::ffi`] for the C ABI.
 
+use crate::base::topic::generate::TopicInfo;
 use crate::base::topic::Topic;
 use crate::step::participant::{BuildContext, BuildError, InputSet, Participant, StepError};
+use crate::step::raw::{RawParticipant, RawStepper};
 use crate::step::stepper::{ParticipantStepper, RolePorts, Stepper, StepperError};
 use iceoryx2::config::Config;
 use iceoryx2::prelude::*;
@@ -127,21 +129,21 @@ impl<I: InputSet, O: Topic, const LEADS: bool> Participant for ForeignParticipan
     }
 }
 
-/// The foreign side declared other samples than the service's.
-fn check_types<I: InputSet, O: Topic>(service: &str, cb: &Callbacks) -> Result<(), BuildError> {
-    let ours: Vec<(String, usize)> = I::type_names()
-        .into_iter()
-        .map(str::to_string)
-        .zip(I::sizes())
-        .collect();
-    let out = (O::TYPE_NAME.to_string(), core::mem::size_of::<O>());
+/// The foreign side declared other samples than the service's (`ours`: its inputs' and
+/// output's type names and sizes).
+fn check_types(
+    service: &str,
+    ours: &[(String, usize)],
+    out: &(String, usize),
+    cb: &Callbacks,
+) -> Result<(), BuildError> {
     let show = |v: &[(String, usize)]| {
         v.iter()
             .map(|(n, s)| format!("{n} ({s} bytes)"))
             .collect::<Vec<_>>()
             .join(", ")
     };
-    if cb.output != out {
+    if cb.output != *out {
         return Err(BuildError::Mismatch(format!(
             "service `{service}` publishes {} ({} bytes); the foreign participant was built for {} ({} bytes)",
             out.0, out.1, cb.output.0, cb.output.1
@@ -150,11 +152,105 @@ fn check_types<I: InputSet, O: Topic>(service: &str, cb: &Callbacks) -> Result<(
     if cb.inputs != ours {
         return Err(BuildError::Mismatch(format!(
             "service `{service}` reads [{}]; the foreign participant was built for [{}]",
-            show(&ours),
+            show(ours),
             show(&cb.inputs)
         )));
     }
     Ok(())
+}
+
+fn typed_check<I: InputSet, O: Topic>(service: &str, cb: &Callbacks) -> Result<(), BuildError> {
+    let ours: Vec<(String, usize)> = I::type_names()
+        .into_iter()
+        .map(str::to_string)
+        .zip(I::sizes())
+        .collect();
+    let out = (O::TYPE_NAME.to_string(), core::mem::size_of::<O>());
+    check_types(service, &ours, &out, cb)
+}
+
+/// A participant behind the C ABI on samples known by their tables (declared topics).
+struct ForeignRaw(Callbacks);
+
+impl RawParticipant for ForeignRaw {
+    fn init(&mut self, out: &mut [u8]) -> Result<(), StepError> {
+        let Some(init) = self.0.init else {
+            return Ok(());
+        };
+        // SAFETY: the callback was declared for this output's type and size (checked in
+        // `build_raw_stepper`); `out` holds that many writable bytes.
+        let code = unsafe { init(self.0.user, out.as_mut_ptr()) };
+        if code == 0 {
+            Ok(())
+        } else {
+            Err(take_failure("init", code))
+        }
+    }
+
+    fn step(&mut self, k: u64, inputs: &[&[u8]], out: &mut [u8]) -> Result<(), StepError> {
+        let mut p = [core::ptr::null(); 6];
+        for (p, i) in p.iter_mut().zip(inputs) {
+            *p = i.as_ptr();
+        }
+        // SAFETY: as in `init`; `p[i]` points at input i's bytes, of its declared size.
+        let code = unsafe { (self.0.step)(self.0.user, k, p.as_ptr(), out.as_mut_ptr()) };
+        if code == 0 {
+            Ok(())
+        } else {
+            Err(take_failure("step", code))
+        }
+    }
+
+    fn restore(&mut self, last: &[u8]) -> Result<(), StepError> {
+        // SAFETY: as in `init`, `last` the output's bytes.
+        let code = unsafe { (self.0.restore)(self.0.user, last.as_ptr()) };
+        if code == 0 {
+            Ok(())
+        } else {
+            Err(take_failure("restore", code))
+        }
+    }
+}
+
+/// A stepper of the foreign participant `callbacks` for a role on declared topics: it reads
+/// samples of `inputs` and publishes samples of `output` (stamped k + 1 if it `leads`).
+pub fn build_raw_stepper(
+    ctx: &BuildContext,
+    service: &str,
+    leads: bool,
+    spec: &RolePorts,
+    inputs: &[TopicInfo],
+    output: &TopicInfo,
+    config: &Config,
+    callbacks: Callbacks,
+) -> Result<Box<dyn Stepper>, StepperError> {
+    if inputs.len() > 6 {
+        return Err(BuildError::Refused(format!(
+            "role `{}` reads {} topics; a foreign participant reads at most 6",
+            ctx.role,
+            inputs.len()
+        ))
+        .into());
+    }
+    let ours: Vec<(String, usize)> = inputs
+        .iter()
+        .map(|i| (i.type_name.to_string(), i.size))
+        .collect();
+    check_types(
+        service,
+        &ours,
+        &(output.type_name.to_string(), output.size),
+        &callbacks,
+    )?;
+    Ok(Box::new(RawStepper::new(
+        ForeignRaw(callbacks),
+        &ctx.role,
+        leads,
+        spec,
+        inputs,
+        output,
+        config,
+    )?))
 }
 
 /// A stepper of the foreign participant `callbacks` for a role of a service reading `I`
@@ -166,7 +262,7 @@ pub fn build_stepper<I: InputSet, O: Topic, const LEADS: bool>(
     config: &Config,
     callbacks: Callbacks,
 ) -> Result<Box<dyn Stepper>, StepperError> {
-    check_types::<I, O>(service, &callbacks)?;
+    typed_check::<I, O>(service, &callbacks)?;
     let participant = ForeignParticipant::<I, O, LEADS> {
         callbacks,
         _types: PhantomData,

@@ -5,6 +5,7 @@
 
 pub mod foreign;
 pub mod participant;
+pub mod raw;
 pub mod recorder;
 pub mod shadow;
 pub mod stepper;

@@ -159,6 +159,9 @@ pub trait Participant: Sized + 'static {
     fn restore(&mut self, last: &Self::Output) -> Result<(), StepError>;
 }
 
+/// The most topics a participant reads (the longest [`InputSet`] tuple; the C ABI's array).
+pub const MAX_INPUTS: usize = 6;
+
 /// A tuple of topics a participant reads; implemented for `()` and tuples up to six.
 pub trait InputSet: Copy + Default + 'static {
     /// Number of topics.
@@ -169,6 +172,8 @@ pub trait InputSet: Copy + Default + 'static {
     fn type_names() -> Vec<&'static str>;
     /// Sizes in bytes, in order.
     fn sizes() -> Vec<usize>;
+    /// The tables of the element types, in order.
+    fn infos() -> Vec<crate::base::topic::generate::TopicInfo>;
     /// Pointers to the elements (the first [`InputSet::ARITY`] of the array; the rest null),
     /// for a participant behind the C ABI.
     fn pointers(&self) -> [*const u8; 6];
@@ -223,6 +228,9 @@ impl InputSet for () {
     fn sizes() -> Vec<usize> {
         Vec::new()
     }
+    fn infos() -> Vec<crate::base::topic::generate::TopicInfo> {
+        Vec::new()
+    }
     fn pointers(&self) -> [*const u8; 6] {
         [core::ptr::null(); 6]
     }
@@ -263,6 +271,9 @@ macro_rules! impl_input_set {
             }
             fn sizes() -> Vec<usize> {
                 vec![$(core::mem::size_of::<$t>()),+]
+            }
+            fn infos() -> Vec<crate::base::topic::generate::TopicInfo> {
+                vec![$(crate::base::topic::generate::TopicInfo::of::<$t>()),+]
             }
             fn pointers(&self) -> [*const u8; 6] {
                 let mut p = [core::ptr::null(); 6];

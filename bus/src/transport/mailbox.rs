@@ -26,16 +26,17 @@ const HEADER: usize = 24;
 pub const MAILBOX_SLOTS: u64 = 2 * RECORDER_LAG;
 const _: () = assert!(MAILBOX_SLOTS > RECORDER_LAG + 2);
 
-/// The mailbox of one topic of type `T`.
-pub struct Mailbox<T: Topic> {
+/// The mailbox of one topic whose samples are `payload` bytes (a declared topic's, or the
+/// bytes of a compiled one under [`Mailbox`]).
+pub struct RawMailbox {
     base: *mut u8,
     size: usize,
-    _t: PhantomData<T>,
+    payload: usize,
 }
 
 // SAFETY: the mapping is shared memory accessed through atomics and whole-slot copies
 // guarded by the sequence word.
-unsafe impl<T: Topic> Send for Mailbox<T> {}
+unsafe impl Send for RawMailbox {}
 
 /// Shared-memory object name of a topic's mailbox.
 #[must_use]
@@ -43,16 +44,16 @@ pub fn mailbox_name(prefix: &str, topic: &str) -> String {
     format!("/{prefix}last_{}", topic.replace('/', "_"))
 }
 
-impl<T: Topic> Mailbox<T> {
-    fn slot_size() -> usize {
-        (HEADER + core::mem::size_of::<T>()).next_multiple_of(8)
+impl RawMailbox {
+    fn slot_size(payload: usize) -> usize {
+        (HEADER + payload).next_multiple_of(8)
     }
 
-    /// Opens (or creates, zero-filled) the mailbox of `topic` in the run with iceoryx2 `prefix`.
-    /// An empty prefix gives a private mailbox of this process (no file; in-process runs,
-    /// where no process takes a role over).
-    pub fn open(prefix: &str, topic: &str) -> Result<Self, ShmError> {
-        let size = MAILBOX_SLOTS as usize * Self::slot_size();
+    /// Opens (or creates, zero-filled) the mailbox of `topic`, samples of `payload` bytes, in
+    /// the run with iceoryx2 `prefix`. An empty prefix gives a private mailbox of this process
+    /// (no file; in-process runs, where no process takes a role over).
+    pub fn open(prefix: &str, topic: &str, payload: usize) -> Result<Self, ShmError> {
+        let size = MAILBOX_SLOTS as usize * Self::slot_size(payload);
         if prefix.is_empty() {
             // SAFETY: an anonymous shared mapping of `size` bytes; the result is checked.
             let p = unsafe {
@@ -74,22 +75,28 @@ impl<T: Topic> Mailbox<T> {
             return Ok(Self {
                 base: p.cast(),
                 size,
-                _t: PhantomData,
+                payload,
             });
         }
         let base = map_named_shm(&mailbox_name(prefix, topic), size)?;
         Ok(Self {
             base,
             size,
-            _t: PhantomData,
+            payload,
         })
+    }
+
+    /// Bytes of one sample.
+    #[must_use]
+    pub fn payload(&self) -> usize {
+        self.payload
     }
 
     fn slot(&self, stamp: u64) -> *mut u8 {
         // SAFETY: the slot index is below MAILBOX_SLOTS, inside the mapping.
         unsafe {
             self.base
-                .add((stamp % MAILBOX_SLOTS) as usize * Self::slot_size())
+                .add((stamp % MAILBOX_SLOTS) as usize * Self::slot_size(self.payload))
         }
     }
 
@@ -99,24 +106,34 @@ impl<T: Topic> Mailbox<T> {
         unsafe { &*slot.add(8 * i).cast::<AtomicU64>() }
     }
 
-    /// Copies `sample` into the slot of its stamp, not yet marked sent (allocation-free).
-    pub fn write(&self, sample: &T) {
-        let slot = self.slot(sample.stamp());
+    /// Copies the sample at `src` (`payload` bytes, stamped `stamp`) into the slot of its
+    /// stamp, not yet marked sent (allocation-free).
+    ///
+    /// # Safety
+    /// `src` points at `payload` readable bytes.
+    pub unsafe fn write_from(&self, stamp: u64, src: *const u8) {
+        let slot = self.slot(stamp);
         let seq = Self::word(slot, 0);
         let s = seq.load(Ordering::Relaxed);
         seq.store(s | 1, Ordering::Relaxed);
         std::sync::atomic::fence(Ordering::Release);
         Self::word(slot, 2).store(0, Ordering::Relaxed);
-        Self::word(slot, 1).store(sample.stamp(), Ordering::Relaxed);
-        // SAFETY: the payload region holds size_of::<T>() bytes after the header; T is plain data.
-        unsafe {
-            core::ptr::copy_nonoverlapping(
-                core::ptr::from_ref(sample).cast::<u8>(),
-                slot.add(HEADER),
-                core::mem::size_of::<T>(),
-            );
-        }
+        Self::word(slot, 1).store(stamp, Ordering::Relaxed);
+        // SAFETY: the payload region holds `payload` bytes after the header; the caller
+        // vouches for `src`.
+        unsafe { core::ptr::copy_nonoverlapping(src, slot.add(HEADER), self.payload) };
         seq.store((s | 1) + 1, Ordering::Release);
+    }
+
+    /// Copies `sample` (its stamp in its first 8 bytes) into the slot of its stamp.
+    ///
+    /// # Panics
+    /// If `sample` is not `payload` bytes.
+    pub fn write(&self, sample: &[u8]) {
+        assert_eq!(sample.len(), self.payload, "a sample of the mailbox's size");
+        let stamp = u64::from_ne_bytes(sample[..8].try_into().expect("a stamp"));
+        // SAFETY: `sample` holds `payload` bytes.
+        unsafe { self.write_from(stamp, sample.as_ptr()) };
     }
 
     /// Marks the sample stamped `stamp` as sent on the bus.
@@ -127,9 +144,12 @@ impl<T: Topic> Mailbox<T> {
         }
     }
 
-    /// The sample stamped `stamp` and whether it was sent, if the mailbox holds it.
-    #[must_use]
-    pub fn read(&self, stamp: u64) -> Option<(T, bool)> {
+    /// Copies the sample stamped `stamp` to `dst` (`payload` bytes) and says whether it was
+    /// sent, if the mailbox holds it; `dst` may be overwritten with a torn copy otherwise.
+    ///
+    /// # Safety
+    /// `dst` points at `payload` writable bytes, for which any bit pattern is valid.
+    pub unsafe fn read_to(&self, stamp: u64, dst: *mut u8) -> Option<bool> {
         let slot = self.slot(stamp);
         let seq = Self::word(slot, 0);
         for _ in 0..1000 {
@@ -142,28 +162,76 @@ impl<T: Topic> Mailbox<T> {
                 return None;
             }
             let sent = Self::word(slot, 2).load(Ordering::Acquire) == 1;
-            let mut out = T::default();
-            // SAFETY: as in `write`; a torn copy is discarded by the sequence check below.
-            unsafe {
-                core::ptr::copy_nonoverlapping(
-                    slot.add(HEADER),
-                    core::ptr::from_mut(&mut out).cast::<u8>(),
-                    core::mem::size_of::<T>(),
-                );
-            }
+            // SAFETY: as in `write_from`; a torn copy is discarded by the sequence check below.
+            unsafe { core::ptr::copy_nonoverlapping(slot.add(HEADER), dst, self.payload) };
             std::sync::atomic::fence(Ordering::Acquire);
-            if seq.load(Ordering::Relaxed) == before && out.stamp() == stamp {
-                return Some((out, sent));
+            // SAFETY: `dst` holds at least the 8 stamp bytes just copied.
+            let got = unsafe { dst.cast::<u64>().read_unaligned() };
+            if seq.load(Ordering::Relaxed) == before && got == stamp {
+                return Some(sent);
             }
         }
         None
     }
+
+    /// As [`RawMailbox::read_to`] into `out` (`payload` bytes).
+    ///
+    /// # Panics
+    /// If `out` is not `payload` bytes.
+    pub fn read(&self, stamp: u64, out: &mut [u8]) -> Option<bool> {
+        assert_eq!(out.len(), self.payload, "a buffer of the mailbox's size");
+        // SAFETY: `out` holds `payload` writable bytes.
+        unsafe { self.read_to(stamp, out.as_mut_ptr()) }
+    }
 }
 
-impl<T: Topic> Drop for Mailbox<T> {
+impl Drop for RawMailbox {
     fn drop(&mut self) {
         // SAFETY: unmapping our own mapping.
         unsafe { libc::munmap(self.base.cast(), self.size) };
+    }
+}
+
+/// The mailbox of one topic of type `T`.
+pub struct Mailbox<T: Topic> {
+    raw: RawMailbox,
+    _t: PhantomData<T>,
+}
+
+impl<T: Topic> Mailbox<T> {
+    /// Opens (or creates) the mailbox of `topic` (see [`RawMailbox::open`]).
+    pub fn open(prefix: &str, topic: &str) -> Result<Self, ShmError> {
+        Ok(Self {
+            raw: RawMailbox::open(prefix, topic, core::mem::size_of::<T>())?,
+            _t: PhantomData,
+        })
+    }
+
+    /// Copies `sample` into the slot of its stamp, not yet marked sent (allocation-free).
+    pub fn write(&self, sample: &T) {
+        // SAFETY: `sample` is a `T` of `size_of::<T>()` bytes, the mailbox's payload.
+        unsafe {
+            self.raw
+                .write_from(sample.stamp(), core::ptr::from_ref(sample).cast::<u8>());
+        }
+    }
+
+    /// Marks the sample stamped `stamp` as sent on the bus.
+    pub fn mark_sent(&self, stamp: u64) {
+        self.raw.mark_sent(stamp);
+    }
+
+    /// The sample stamped `stamp` and whether it was sent, if the mailbox holds it.
+    #[must_use]
+    pub fn read(&self, stamp: u64) -> Option<(T, bool)> {
+        let mut out = T::default();
+        // SAFETY: `out` is a `T` (plain data: every bit pattern of its fields is valid but a
+        // `bool`'s, which only a sample the bus checked reaches the mailbox with).
+        let sent = unsafe {
+            self.raw
+                .read_to(stamp, core::ptr::from_mut(&mut out).cast::<u8>())
+        }?;
+        Some((out, sent))
     }
 }
 

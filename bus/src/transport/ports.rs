@@ -2,6 +2,7 @@
 //! data and control topic is opened with.
 
 use crate::base::fault::FaultKind;
+use crate::base::topic::generate::TopicInfo;
 use crate::base::topic::{split_type_name, Topic};
 use crate::transport::mailbox::Mailbox;
 use crate::transport::protocol::{RECORDER_BUFFER, SUBSCRIBER_BUFFER};
@@ -13,6 +14,8 @@ use iceoryx2::service::builder::event::{EventCreateError, EventOpenError, EventO
 use iceoryx2::service::builder::publish_subscribe::{
     PublishSubscribeCreateError, PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
 };
+use iceoryx2::service::marker::{CustomHeaderMarker, CustomPayloadMarker};
+use iceoryx2::service::static_config::message_type_details::{TypeDetail, TypeVariant};
 use std::os::unix::ffi::OsStrExt;
 use std::time::{Duration, Instant};
 
@@ -135,6 +138,59 @@ const MAX_PORTS: usize = 2 * (crate::transport::segment::LANES + 1) + MAX_VIEWER
 /// Nodes of one service: at most one per port.
 const MAX_NODES: usize = MAX_PORTS;
 
+/// The settings every data and control topic is opened with, on any payload type.
+fn configured<P, U, S>(
+    b: iceoryx2::service::builder::publish_subscribe::Builder<P, U, S>,
+    control: bool,
+) -> iceoryx2::service::builder::publish_subscribe::Builder<P, U, S>
+where
+    P: core::fmt::Debug + iceoryx2::prelude::IceoryxSend + ?Sized,
+    U: core::fmt::Debug + iceoryx2::prelude::ZeroCopySend,
+    S: Service,
+{
+    b.max_publishers(MAX_PORTS)
+        .max_subscribers(MAX_PORTS)
+        .max_nodes(MAX_NODES)
+        .history_size(0)
+        .subscriber_max_buffer_size(RECORDER_BUFFER)
+        .enable_safe_overflow(control)
+}
+
+// iceoryx2's open-or-create gives up after the node's `creation_timeout` with the oldest of
+// its last few errors, so a service whose creator is stopped in the middle of creating it (a
+// SIGSTOP at the start) can come back as "does not exist" or "is being created by another
+// instance" as well as "hangs in creation": all three are waited out.
+fn pubsub_hangs(e: &PublishSubscribeOpenOrCreateError) -> bool {
+    matches!(
+        e,
+        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
+            PublishSubscribeOpenError::HangsInCreation | PublishSubscribeOpenError::DoesNotExist
+        ) | PublishSubscribeOpenOrCreateError::PublishSubscribeCreateError(
+            PublishSubscribeCreateError::HangsInCreation
+                | PublishSubscribeCreateError::IsBeingCreatedByAnotherInstance
+        )
+    )
+}
+
+fn pubsub_error<S: Service>(
+    node: &Node<S>,
+    service_name: &ServiceName,
+    name: &str,
+    type_name: &str,
+    e: PublishSubscribeOpenOrCreateError,
+) -> PortError {
+    match e {
+        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
+            PublishSubscribeOpenError::IncompatibleTypes,
+        ) => layout_mismatch_message::<S>(node, service_name, type_name),
+        other => PortError::Open {
+            name: name.to_string(),
+            type_name: type_name.to_string(),
+            detail: format!("{other:?}"),
+        },
+    }
+}
+
 /// Opens (or creates) the publish-subscribe service `name` for `T`. Data topics drop a sample
 /// rather than overwrite an unread one (the reader then sees a stamp gap); control topics
 /// overwrite (hello ticks are repeated until answered).
@@ -145,44 +201,188 @@ pub fn open_topic<S: Service, T: Topic>(
 ) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<S, T, ()>, PortError> {
     let service_name = service_name(name)?;
     let open = || {
-        node.service_builder(&service_name)
-            .publish_subscribe::<T>()
-            .max_publishers(MAX_PORTS)
-            .max_subscribers(MAX_PORTS)
-            .max_nodes(MAX_NODES)
-            .history_size(0)
-            .subscriber_max_buffer_size(RECORDER_BUFFER)
-            .enable_safe_overflow(control)
-            .open_or_create()
-    };
-    // iceoryx2's open-or-create gives up after the node's `creation_timeout` with the oldest
-    // of its last few errors, so a service whose creator is stopped in the middle of creating
-    // it (a SIGSTOP at the start) can come back as "does not exist" or "is being created by
-    // another instance" as well as "hangs in creation": all three are waited out here.
-    let hangs = |e: &PublishSubscribeOpenOrCreateError| {
-        matches!(
-            e,
-            PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
-                PublishSubscribeOpenError::HangsInCreation
-                    | PublishSubscribeOpenError::DoesNotExist
-            ) | PublishSubscribeOpenOrCreateError::PublishSubscribeCreateError(
-                PublishSubscribeCreateError::HangsInCreation
-                    | PublishSubscribeCreateError::IsBeingCreatedByAnotherInstance
-            )
+        configured(
+            node.service_builder(&service_name).publish_subscribe::<T>(),
+            control,
         )
+        .open_or_create()
     };
     let pattern = MessagingPattern::PublishSubscribe;
-    let result = retry_abandoned(node, &service_name, pattern, open, hangs);
-    result.map_err(|e| match e {
-        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
-            PublishSubscribeOpenError::IncompatibleTypes,
-        ) => layout_mismatch_message::<S>(node, &service_name, T::TYPE_NAME),
-        other => PortError::Open {
+    retry_abandoned(node, &service_name, pattern, open, pubsub_hangs)
+        .map_err(|e| pubsub_error(node, &service_name, name, T::TYPE_NAME, e))
+}
+
+/// A publisher of samples known by their table only (a declared topic's): bytes.
+pub type RawPublisher<S> = Publisher<S, [CustomPayloadMarker], CustomHeaderMarker>;
+/// A subscriber of samples known by their table only.
+pub type RawSubscriber<S> = Subscriber<S, [CustomPayloadMarker], CustomHeaderMarker>;
+type RawFactory<S> = iceoryx2::service::port_factory::publish_subscribe::PortFactory<
+    S,
+    [CustomPayloadMarker],
+    CustomHeaderMarker,
+>;
+
+/// Opens (or creates) data topic `name` for samples of `info`'s layout: the iceoryx2 type
+/// details a compiled topic of that table has (type name, size, alignment 8, no user
+/// header), so compiled and declared participants of one type share the service.
+pub fn open_raw_topic<S: Service>(
+    node: &Node<S>,
+    name: &str,
+    info: &TopicInfo,
+) -> Result<RawFactory<S>, PortError> {
+    let service_name = service_name(name)?;
+    let payload = TypeDetail::__internal_new_from_parts(
+        TypeVariant::FixedSize,
+        info.type_name,
+        info.size,
+        SAMPLE_ALIGN,
+    )
+    .map_err(|e| PortError::InvalidName {
+        name: info.type_name.to_string(),
+        detail: format!("not an iceoryx2 type name: {e:?}"),
+    })?;
+    let header = TypeDetail::new::<()>(TypeVariant::FixedSize);
+    let open = || {
+        let b = node
+            .service_builder(&service_name)
+            .publish_subscribe::<[CustomPayloadMarker]>()
+            .user_header::<CustomHeaderMarker>();
+        // SAFETY: the details are those of a compiled sample of this table (`topic!`:
+        // `#[repr(C)]`, 8-aligned, `()` user header); every port on it copies whole samples.
+        let b = unsafe {
+            b.__internal_set_payload_type_details(&payload)
+                .__internal_set_user_header_type_details(&header)
+        };
+        configured(b, false).open_or_create()
+    };
+    let pattern = MessagingPattern::PublishSubscribe;
+    retry_abandoned(node, &service_name, pattern, open, pubsub_hangs)
+        .map_err(|e| pubsub_error(node, &service_name, name, info.type_name, e))
+}
+
+/// The alignment of every bus sample (its stamp is a `u64`).
+const SAMPLE_ALIGN: usize = 8;
+
+/// Creates a publisher of `info`'s samples as bytes.
+pub fn raw_publisher<S: Service>(
+    node: &Node<S>,
+    name: &str,
+    info: &TopicInfo,
+) -> Result<RawPublisher<S>, PortError> {
+    open_raw_topic(node, name, info)?
+        .publisher_builder()
+        .max_loaned_samples(2)
+        .backpressure_strategy(BackpressureStrategy::DiscardData)
+        .create()
+        .map_err(|e| PortError::Create {
+            port: "publisher",
             name: name.to_string(),
-            type_name: T::TYPE_NAME.to_string(),
-            detail: format!("{other:?}"),
-        },
-    })
+            detail: format!("{e:?}"),
+        })
+}
+
+/// Creates a subscriber of `info`'s samples as bytes, holding up to `buffer` samples.
+pub fn raw_subscriber<S: Service>(
+    node: &Node<S>,
+    name: &str,
+    info: &TopicInfo,
+    buffer: usize,
+) -> Result<RawSubscriber<S>, PortError> {
+    open_raw_topic(node, name, info)?
+        .subscriber_builder()
+        .buffer_size(buffer)
+        .create()
+        .map_err(|e| PortError::Create {
+            port: "subscriber",
+            name: name.to_string(),
+            detail: format!("{e:?}"),
+        })
+}
+
+/// Sends `sample` (exactly the topic's size) on a raw publisher.
+pub fn send_raw<S: Service>(
+    publisher: &RawPublisher<S>,
+    topic: &str,
+    sample: &[u8],
+) -> Result<(), FaultKind> {
+    // SAFETY: one element of a fixed-size type (the topic's details say FixedSize).
+    let mut loaned = unsafe { publisher.loan_custom_payload(1) }
+        .map_err(|e| FaultKind::Transport(format!("loan on `{topic}`: {e:?}")))?;
+    let out = loaned.payload_mut();
+    if out.len() != sample.len() {
+        return Err(FaultKind::Transport(format!(
+            "`{topic}`: a sample is {} bytes on the bus, {} here",
+            out.len(),
+            sample.len()
+        )));
+    }
+    // SAFETY: `out` is `sample.len()` bytes of loaned shared memory (MaybeUninit bytes).
+    unsafe {
+        core::ptr::copy_nonoverlapping(
+            sample.as_ptr(),
+            out.as_mut_ptr().cast::<u8>(),
+            sample.len(),
+        );
+    }
+    // SAFETY: every byte was written just above.
+    let ready = unsafe { loaned.assume_init() };
+    ready
+        .send()
+        .map(|_| ())
+        .map_err(|e| FaultKind::Transport(format!("send on `{topic}`: {e:?}")))
+}
+
+/// The bytes of one received raw sample (as [`RawSubscriber::receive`] holds it).
+fn raw_bytes<S: Service>(
+    sample: &iceoryx2::sample::Sample<S, [CustomPayloadMarker], CustomHeaderMarker>,
+) -> &[u8] {
+    let p = sample.payload();
+    // SAFETY: CustomPayloadMarker is one byte of the sample's payload.
+    unsafe { core::slice::from_raw_parts(p.as_ptr().cast::<u8>(), p.len()) }
+}
+
+/// Takes the next raw sample if there is one: copies it into `out` and returns its stamp.
+pub fn take_raw<S: Service>(
+    sub: &RawSubscriber<S>,
+    topic: &str,
+    out: &mut [u8],
+) -> Result<Option<u64>, FaultKind> {
+    match sub.receive() {
+        Ok(Some(sample)) => {
+            let b = raw_bytes(&sample);
+            let n = b.len().min(out.len());
+            out[..n].copy_from_slice(&b[..n]);
+            Ok(Some(u64::from_ne_bytes(
+                b[..8].try_into().expect("a stamp"),
+            )))
+        }
+        Ok(None) => Ok(None),
+        Err(e) => Err(FaultKind::Transport(format!("receive on `{topic}`: {e:?}"))),
+    }
+}
+
+/// As [`receive_one`] on a raw subscriber: copies the sample stamped `k` into `out`.
+pub fn receive_raw<S: Service>(
+    sub: &RawSubscriber<S>,
+    topic: &str,
+    k: u64,
+    out: &mut [u8],
+) -> Result<(), FaultKind> {
+    loop {
+        return match take_raw(sub, topic, out)? {
+            Some(got) if got < k => continue,
+            Some(got) if got == k => Ok(()),
+            Some(got) => Err(FaultKind::WrongStamp {
+                topic: topic.to_string(),
+                expected: k,
+                got,
+            }),
+            None => Err(FaultKind::MissingSample {
+                topic: topic.to_string(),
+                expected: k,
+            }),
+        };
+    }
 }
 
 /// How long a service found half-created is opened again: its creator stopped before the

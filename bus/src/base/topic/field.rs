@@ -1,14 +1,18 @@
 //! The field table: one row per struct field, from which every derived artefact is made.
 
-/// The type of one field of a bus sample (the only four the bus allows).
+/// The type of one field of a bus sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FieldKind {
     /// `f64`, IEEE 754 binary64.
     F64,
     /// `u64`.
     U64,
+    /// `i64`.
+    I64,
     /// `u32`.
     U32,
+    /// `bool`: one byte, 0 or 1.
+    Bool,
     /// `[f64; N]`.
     F64Array(usize),
     /// `[u8; N]`: text (UTF-8, NUL-padded); only in control samples, never recorded.
@@ -36,17 +40,20 @@ impl FieldKind {
     pub const fn scalar_size(self) -> usize {
         match self {
             FieldKind::U32 => 4,
-            FieldKind::Bytes(_) => 1,
+            FieldKind::Bytes(_) | FieldKind::Bool => 1,
             _ => 8,
         }
     }
 
-    /// Spelling used in the layout hash: `f64`, `u64`, `u32`, `[f64;N]`.
+    /// Spelling used in the layout hash and in declared topics: `f64`, `u64`, `i64`, `u32`,
+    /// `bool`, `[f64;N]`, `[u8;N]`.
     pub fn write_spelling(self, out: &mut String) {
         match self {
             FieldKind::F64 => out.push_str("f64"),
             FieldKind::U64 => out.push_str("u64"),
+            FieldKind::I64 => out.push_str("i64"),
             FieldKind::U32 => out.push_str("u32"),
+            FieldKind::Bool => out.push_str("bool"),
             FieldKind::F64Array(n) => out.push_str(&format!("[f64;{n}]")),
             FieldKind::Bytes(n) => out.push_str(&format!("[u8;{n}]")),
         }
@@ -65,8 +72,14 @@ impl FieldType for f64 {
 impl FieldType for u64 {
     const KIND: FieldKind = FieldKind::U64;
 }
+impl FieldType for i64 {
+    const KIND: FieldKind = FieldKind::I64;
+}
 impl FieldType for u32 {
     const KIND: FieldKind = FieldKind::U32;
+}
+impl FieldType for bool {
+    const KIND: FieldKind = FieldKind::Bool;
 }
 impl<const N: usize> FieldType for [f64; N] {
     const KIND: FieldKind = {
@@ -104,8 +117,12 @@ pub enum Value {
     F64(f64),
     /// An unsigned 64-bit integer.
     U64(u64),
+    /// A signed 64-bit integer.
+    I64(i64),
     /// An unsigned 32-bit integer.
     U32(u32),
+    /// A boolean.
+    Bool(bool),
     /// One byte of a text field.
     U8(u8),
 }

@@ -53,7 +53,7 @@ pub fn c_header(namespace: &str, topics: &[TopicInfo], services: &[(&str, &str)]
     );
     let _ = write!(
         h,
-        "#ifndef {upper}_SCHEMA_H\n#define {upper}_SCHEMA_H\n\n#include <stddef.h>\n#include <stdint.h>\n\n"
+        "#ifndef {upper}_SCHEMA_H\n#define {upper}_SCHEMA_H\n\n#include <stdbool.h>\n#include <stddef.h>\n#include <stdint.h>\n\n"
     );
     for (service, struct_name) in services {
         let _ = writeln!(h, "/* service \"{service}\" carries {struct_name} */");
@@ -71,6 +71,8 @@ pub fn c_header(namespace: &str, topics: &[TopicInfo], services: &[(&str, &str)]
             let decl = match f.kind {
                 FieldKind::F64 => format!("double {}", f.name),
                 FieldKind::U64 => format!("uint64_t {}", f.name),
+                FieldKind::I64 => format!("int64_t {}", f.name),
+                FieldKind::Bool => format!("bool {}", f.name),
                 FieldKind::U32 => format!("uint32_t {}", f.name),
                 FieldKind::F64Array(n) => format!("double {}[{n}]", f.name),
                 FieldKind::Bytes(n) => format!("uint8_t {}[{n}]", f.name),
@@ -112,6 +114,8 @@ pub fn python_module(namespace: &str, topics: &[TopicInfo], services: &[(&str, &
             let ty = match f.kind {
                 FieldKind::F64 => "ctypes.c_double".to_string(),
                 FieldKind::U64 => "ctypes.c_uint64".to_string(),
+                FieldKind::I64 => "ctypes.c_int64".to_string(),
+                FieldKind::Bool => "ctypes.c_bool".to_string(),
                 FieldKind::U32 => "ctypes.c_uint32".to_string(),
                 FieldKind::F64Array(n) => format!("ctypes.c_double * {n}"),
                 FieldKind::Bytes(n) => format!("ctypes.c_uint8 * {n}"),
@@ -173,6 +177,8 @@ pub fn ros2msg(t: &TopicInfo) -> String {
         let ty = match f.kind {
             FieldKind::F64 => "float64".to_string(),
             FieldKind::U64 => "uint64".to_string(),
+            FieldKind::I64 => "int64".to_string(),
+            FieldKind::Bool => "bool".to_string(),
             FieldKind::U32 => "uint32".to_string(),
             FieldKind::F64Array(n) => format!("float64[{n}]"),
             FieldKind::Bytes(n) => format!("uint8[{n}]"),

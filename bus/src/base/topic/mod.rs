@@ -7,10 +7,12 @@ pub mod field;
 pub mod generate;
 pub mod layout;
 
+pub mod declared;
+
 pub use field::{Field, FieldKind, FieldType, Value};
 pub use layout::{layout_hash, layout_text, split_type_name, TypeNameParts};
 
-/// A bus sample: `#[repr(C)]`, plain old data (only `f64`, `u64`, `u32`, `[f64; N]` fields;
+/// A bus sample: `#[repr(C)]`, plain old data (only `f64`, `u64`, `i64`, `u32`, `bool`, `[f64; N]` fields;
 /// control samples may also carry `[u8; N]` text),
 /// starting with its step stamp `step: u64`. Declare one with [`topic!`](macro@crate::topic).
 pub trait Topic:
@@ -44,35 +46,104 @@ pub trait Topic:
     }
 }
 
+/// The value of one scalar of kind `kind` from its bytes (`scalar_size` of them).
+fn decode(kind: FieldKind, b: &[u8]) -> Value {
+    let word = |b: &[u8]| <[u8; 8]>::try_from(&b[..8]).expect("an 8-byte scalar");
+    match kind {
+        FieldKind::F64 | FieldKind::F64Array(_) => Value::F64(f64::from_ne_bytes(word(b))),
+        FieldKind::U64 => Value::U64(u64::from_ne_bytes(word(b))),
+        FieldKind::I64 => Value::I64(i64::from_ne_bytes(word(b))),
+        FieldKind::U32 => Value::U32(u32::from_ne_bytes(
+            b[..4].try_into().expect("a 4-byte scalar"),
+        )),
+        FieldKind::Bool => Value::Bool(b[0] != 0),
+        FieldKind::Bytes(_) => Value::U8(b[0]),
+    }
+}
+
+/// Calls `f(field, element index, value)` for every scalar of the sample `bytes` laid out as
+/// `fields` say, stamp included.
+///
+/// # Panics
+/// If a field lies beyond `bytes` (a table that does not describe the sample).
+pub fn visit_raw(fields: &[Field], bytes: &[u8], mut f: impl FnMut(&Field, usize, Value)) {
+    for field in fields {
+        let size = field.kind.scalar_size();
+        for i in 0..field.kind.len() {
+            let at = field.offset + i * size;
+            f(field, i, decode(field.kind, &bytes[at..at + size]));
+        }
+    }
+}
+
 /// Calls `f(field, element index, value)` for every scalar of `sample`, stamp included.
 pub fn visit_values<T: Topic>(sample: &T, mut f: impl FnMut(&Field, usize, Value)) {
     let base = core::ptr::from_ref(sample).cast::<u8>();
     for field in T::FIELDS {
+        let size = field.kind.scalar_size();
         for i in 0..field.kind.len() {
-            let at = field.offset + i * field.kind.scalar_size();
-            debug_assert!(at + field.kind.scalar_size() <= core::mem::size_of::<T>());
-            // SAFETY: `at` lies inside the struct (offset_of! plus element index < len), the
-            // field at that place has the kind the table says (the table is generated from the
-            // struct declaration by `topic!`), and every field is initialised plain data.
-            let value = unsafe {
-                match field.kind {
-                    FieldKind::F64 | FieldKind::F64Array(_) => {
-                        Value::F64(base.add(at).cast::<f64>().read_unaligned())
-                    }
-                    FieldKind::U64 => Value::U64(base.add(at).cast::<u64>().read_unaligned()),
-                    FieldKind::U32 => Value::U32(base.add(at).cast::<u32>().read_unaligned()),
-                    FieldKind::Bytes(_) => Value::U8(base.add(at).read()),
-                }
-            };
-            f(field, i, value);
+            let at = field.offset + i * size;
+            debug_assert!(at + size <= core::mem::size_of::<T>());
+            let mut b = [0u8; 8];
+            // SAFETY: `at .. at + size` lies inside the struct (offset_of! plus element index
+            // < len) and inside one field (the table is generated from the struct declaration
+            // by `topic!`), whose bytes are initialised plain data; no padding is read.
+            unsafe { core::ptr::copy_nonoverlapping(base.add(at), b.as_mut_ptr(), size) };
+            f(field, i, decode(field.kind, &b));
         }
     }
+}
+
+/// What the bus refuses in a sample before it is sent: a float that is not finite, or a
+/// `bool` byte other than 0 and 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BadValue {
+    /// The field, with `[i]` for an array element.
+    pub field: String,
+    /// The value as read (`NaN`, `inf`, `bool byte 7`).
+    pub value: String,
+}
+
+/// The first value of the sample `bytes` (laid out as `fields`) the bus refuses: see [`BadValue`].
+#[must_use]
+pub fn first_bad_value(fields: &[Field], bytes: &[u8]) -> Option<BadValue> {
+    let mut found = None;
+    visit_raw(fields, bytes, |field, i, v| {
+        if found.is_some() {
+            return;
+        }
+        let name = || {
+            if field.kind.len() > 1 {
+                format!("{}[{i}]", field.name)
+            } else {
+                field.name.to_string()
+            }
+        };
+        match v {
+            Value::F64(x) if !x.is_finite() => {
+                found = Some(BadValue {
+                    field: name(),
+                    value: x.to_string(),
+                });
+            }
+            Value::Bool(_) => {
+                let byte = bytes[field.offset];
+                if byte > 1 {
+                    found = Some(BadValue {
+                        field: name(),
+                        value: format!("bool byte {byte}"),
+                    });
+                }
+            }
+            _ => {}
+        }
+    });
+    found
 }
 
 /// The first non-finite float in `sample`: field and element index.
 #[must_use]
 pub fn first_non_finite<T: Topic>(sample: &T) -> Option<(&'static Field, usize)> {
-    let mut found = None;
     let base = core::ptr::from_ref(sample).cast::<u8>();
     for field in T::FIELDS {
         if !matches!(field.kind, FieldKind::F64 | FieldKind::F64Array(_)) {
@@ -86,12 +157,11 @@ pub fn first_non_finite<T: Topic>(sample: &T) -> Option<(&'static Field, usize)>
                     .read_unaligned()
             };
             if !v.is_finite() {
-                found = Some((field, i));
-                return found;
+                return Some((field, i));
             }
         }
     }
-    found
+    None
 }
 
 /// Declares a bus sample: the `#[repr(C)]` struct (with `step: u64` added first), its
@@ -134,7 +204,7 @@ macro_rules! topic {
 
         impl Default for $name {
             fn default() -> Self {
-                // SAFETY: every field is f64, u64, u32 or [f64; N], for which all-zero bits are valid.
+                // SAFETY: every field is f64, u64, i64, u32, bool or an array of them, for which all-zero bits are valid.
                 unsafe { core::mem::zeroed() }
             }
         }

@@ -181,7 +181,7 @@ fn shadowable(app: &App, scenario: &Scenario, participants: &[String]) -> Vec<St
             scenario
                 .roles
                 .get(*r)
-                .and_then(|x| app.registry.get(&x.service))
+                .and_then(|x| x.entry(&app.registry))
                 .is_some_and(|e| !e.leads)
         })
         .cloned()
