@@ -90,7 +90,7 @@ fn python_exec() -> Vec<String> {
     ]
 }
 
-fn reference(dir: &Path) -> String {
+pub(crate) fn reference(dir: &Path) -> String {
     let out = dir.join("rust");
     let o = run(&scenario(dir, "rust", None, ""), &out, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -156,7 +156,7 @@ fn swap(run_dir: &Path, args: &[&str]) {
     assert!(o.status.success(), "swap {args:?}: {}", stderr(&o));
 }
 
-fn wait_for_step(run_dir: &Path, k: u64) {
+pub(crate) fn wait_for_step(run_dir: &Path, k: u64) {
     let deadline = Instant::now() + Duration::from_secs(30);
     while Instant::now() < deadline {
         let step = lockstep::base::progress::Progress::read(run_dir).map_or(0, |p| p.step);
@@ -168,7 +168,7 @@ fn wait_for_step(run_dir: &Path, k: u64) {
     panic!("the run in {} did not reach step {k}", run_dir.display());
 }
 
-fn start(scenario: &Path, out: &Path, pace: &str) -> Child {
+pub(crate) fn start(scenario: &Path, out: &Path, pace: &str) -> Child {
     Command::new(EXE)
         .arg("run")
         .arg("--scenario")
@@ -235,12 +235,12 @@ fn live_swaps_rust_to_python_to_rust_leave_the_record_as_without_swaps() {
     assert_same_record(&out, &dir.0.join("rust"));
 }
 
-fn manifest(out: &Path) -> serde_json::Value {
+pub(crate) fn manifest(out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap()
 }
 
 /// Every file of `a`'s record (run.mcap and the CSVs) is `b`'s, byte for byte.
-fn assert_same_record(a: &Path, b: &Path) {
+pub(crate) fn assert_same_record(a: &Path, b: &Path) {
     let files = |out: &Path| -> std::collections::BTreeMap<String, Vec<u8>> {
         std::fs::read_dir(out.join("record"))
             .unwrap()
@@ -325,7 +325,7 @@ fn crashed_python_controller_is_restarted_in_python_and_the_record_is_unchanged(
 
 extern "C" {
     #[link_name = "kill"]
-    fn libc_kill(pid: i32, sig: i32) -> i32;
+    pub(crate) fn libc_kill(pid: i32, sig: i32) -> i32;
 }
 
 #[path = "../../../../bus/tests/support/foreign_faults.rs"]

@@ -1,0 +1,201 @@
+//! The `lockstep` binary on `examples/declared` (a Python plant and controller on topics
+//! declared in the scenario, no Rust written): the record is the same bytes whatever the
+//! wait strategy, a SIGKILLed plant (a leading role: its state is in the mailbox) is
+//! restarted without a bit lost, and bad declarations are named by file, line and key.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const EXE: &str = env!("CARGO_BIN_EXE_lockstep");
+
+fn example() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/declared")
+}
+
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Self {
+        let d = std::env::temp_dir().join(format!("lockstep-runner-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        Self(d)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// The example's scenario with `[run]` lines added and its scripts named by absolute path.
+fn scenario(dir: &Path, name: &str, run_extra: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(example().join("scenario.toml")).unwrap();
+    let mut text = text.replace(
+        "t_end_s = 20.0       # 2 000 steps",
+        &format!("t_end_s = 20.0\n{run_extra}"),
+    );
+    for script in ["plant.py", "controller.py"] {
+        text = text.replace(
+            &format!("\"{script}\""),
+            &format!("{:?}", example().join(script).display().to_string()),
+        );
+    }
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, edit(text)).unwrap();
+    path
+}
+
+fn lockstep(args: &[&str], scenario: &Path, out: &Path) -> Output {
+    Command::new(EXE)
+        .arg("run")
+        .arg("--scenario")
+        .arg(scenario)
+        .arg("--out")
+        .arg(out)
+        .args(args)
+        .output()
+        .expect("spawn lockstep")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn record(out: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(out.join("record"))
+        .unwrap()
+        .flatten()
+        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
+        .collect()
+}
+
+fn assert_same_record(a: &Path, b: &Path) {
+    let (x, y) = (record(a), record(b));
+    assert_eq!(
+        x.keys().collect::<Vec<_>>(),
+        ["control.csv", "run.mcap", "vdp.csv"],
+        "the record's files"
+    );
+    assert_eq!(x.keys().collect::<Vec<_>>(), y.keys().collect::<Vec<_>>());
+    for (name, bytes) in &x {
+        assert!(*bytes == y[name], "record/{name} differs");
+    }
+}
+
+#[test]
+fn the_declared_example_records_the_same_bytes_under_every_wait_and_its_oscillator_settles() {
+    let dir = Scratch::new("waits");
+    let s = scenario(&dir.0, "waits", "", |t| t);
+    let mut outs = Vec::new();
+    for wait in ["spin", "futex", "block"] {
+        let out = dir.0.join(wait);
+        let o = lockstep(&["--wait", wait], &s, &out);
+        assert!(o.status.success(), "--wait {wait}: {}", stderr(&o));
+        outs.push(out);
+    }
+    assert_same_record(&outs[0], &outs[1]);
+    assert_same_record(&outs[0], &outs[2]);
+    let csv = String::from_utf8(record(&outs[0])["vdp.csv"].clone()).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("step,t,x0,x1,settled"), "the declared columns");
+    assert_eq!(lines.next(), Some("0,0.0,2.0,0.0,0"), "the plant's initial state, stamped 0");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2000, "steps 1..=2000");
+    // The damped oscillator: settled (a declared bool) at the end, not at the start.
+    assert_eq!(rows.last().unwrap()[4], "1", "{:?}", rows.last());
+    let first_settled = rows.iter().position(|r| r[4] == "1").unwrap();
+    assert!(first_settled > 100, "settles late: row {first_settled}");
+}
+
+fn wait_for_step(run_dir: &Path, k: u64) {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while Instant::now() < deadline {
+        let step = lockstep::base::progress::Progress::read(run_dir).map_or(0, |p| p.step);
+        if step >= k {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    panic!("the run in {} did not reach step {k}", run_dir.display());
+}
+
+extern "C" {
+    #[link_name = "kill"]
+    fn libc_kill(pid: i32, sig: i32) -> i32;
+}
+
+#[test]
+fn a_killed_python_plant_on_declared_topics_is_restarted_and_the_record_is_unchanged() {
+    let dir = Scratch::new("crash");
+    let s = scenario(&dir.0, "crash", "on_crash = \"restart\"", |t| t);
+    let plain = dir.0.join("plain");
+    let o = lockstep(&[], &s, &plain);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.0.join("crashed");
+    let child = Command::new(EXE)
+        .args(["run", "--pace", "4", "--scenario"])
+        .arg(&s)
+        .arg("--out")
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for_step(&out, 400);
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    let pid = m["pids"]["plant"].as_i64().unwrap();
+    // SAFETY: the plant is a child of the run this test started.
+    assert_eq!(unsafe { libc_kill(pid as i32, 9) }, 0);
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let events = lockstep::scheduler::read_events(&out);
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert_eq!(
+        (events[0].kind, events[0].role.as_str(), events[0].old_pid),
+        (lockstep::scheduler::EventKind::Restart, "plant", pid as u64),
+        "{events:?}"
+    );
+    assert!((400..2000).contains(&events[0].step), "{events:?}");
+    assert_same_record(&out, &plain);
+}
+
+/// The error of a run of the example edited by `edit` (it fails before any process starts),
+/// and the 1-based line of `marker` in the scenario run.
+fn refused(name: &str, marker: &str, edit: impl Fn(String) -> String) -> (String, String) {
+    let dir = Scratch::new(name);
+    let s = scenario(&dir.0, name, "", edit);
+    let o = lockstep(&[], &s, &dir.0.join("out"));
+    assert!(!o.status.success(), "{name}: the run was refused");
+    let text = stderr(&o);
+    let source = std::fs::read_to_string(&s).unwrap();
+    let line = source.lines().position(|l| l.contains(marker)).expect("the marker") + 1;
+    let at = format!("{}:{line}: ", s.display());
+    assert!(text.contains(&at), "{name}: names the file and line ({at}): {text}");
+    (text, at)
+}
+
+#[test]
+fn bad_declarations_are_named_by_file_line_and_key() {
+    let cases: [(&str, &str, &str, &str, &str); 5] = [
+        ("kind", "kind = \"bool\"", "kind = \"f32\"", "kind = \"f32\"",
+         "key `topics.vdp.fields[2].kind`: kind `f32` is not one of f64 (the default), i64, u64, u32, bool, [f64; N]"),
+        ("name", "name = \"x1\"", "name = \"x0\"", "Velocity",
+         "key `topics.vdp.fields[1].name`: field `x0` is declared twice"),
+        ("undeclared", "[topics.control]", "[topics.ctrl]", "writes = \"control\"",
+         "key `roles.controller.writes`: role `controller` has no `service`: the topic it writes, `control`, must be declared in [topics.control]"),
+        ("no-exec", "exec = [\"python3\", \"/", "# exec = [\"python3\", \"/", "writes = \"vdp\"",
+         "key `roles.plant`: a role needs a `service` (a registered one) or an `exec` command that serves it on declared topics"),
+        ("type", "[topics.control]", "[topics.control]\ntype = \"control\"", "type = \"control\"",
+         "key `topics.control.type`: type `control` is not `<namespace>::<Name>/v<N>`"),
+    ];
+    for (name, from, to, marker, want) in cases {
+        let (text, at) = refused(name, marker, |t| t.replacen(from, to, 1));
+        assert!(text.contains(&format!("{at}{want}")), "{name}: {text}");
+    }
+}
