@@ -2,7 +2,6 @@
 # Installs what refuel needs beyond the Rust toolchain, if it is missing. Safe to run again;
 # does nothing that is already done (and so needs no network then).
 #  - plotters renders text through fontconfig/freetype, and the figures use the DejaVu fonts;
-#    cmake builds the Reference FMUs of lockstep-fmi's tests (scripts/build-reference-fmus.sh);
 #    the C receiver controller (c/receiver_lqi.c) reads its law's JSON with Jansson (Debian
 #    packages);
 #  - the Python side (tests and clients): a virtual environment `.venv/` in the repository
@@ -11,16 +10,16 @@
 #    decoders: Foxglove's schemas and Rerun's MCAP import), websockets (the WebSocket client
 #    of the live Foxglove server's tests), python-control (`control`, the LQR design of
 #    python/examples/design_receiver.py), dask and distributed (the sweep's cluster engine),
-#    fmpy (lockstep-fmi's reference FMU driver) and pytest from PyPI, and the
+#    fmpy (the FMU driver lockstep-fmi's tests compare with) and pytest from PyPI, and the
 #    repository's own packages `bus/python/` and `python/` installed into it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! { pkg-config --exists fontconfig freetype2 jansson 2>/dev/null && fc-list 2>/dev/null | grep -qi dejavu && command -v cmake >/dev/null; }; then
+if ! { pkg-config --exists fontconfig freetype2 jansson 2>/dev/null && fc-list 2>/dev/null | grep -qi dejavu; }; then
     SUDO=""
     [ "$(id -u)" -ne 0 ] && SUDO="sudo"
     $SUDO apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core libjansson-dev cmake
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core libjansson-dev
 fi
 
 VENV=.venv
@@ -41,7 +40,7 @@ fi
 if ! "$PY" -c "import websockets" 2>/dev/null; then
     "$PY" -m pip install -q "websockets==17.4"
 fi
-# FMPy: the reference FMU driver of lockstep-fmi's tests (bus/fmi/tests/fmpy_drive.py).
+# FMPy: the FMU driver lockstep-fmi's tests compare with (bus/fmi/tests/fmpy_drive.py).
 if ! "$PY" -c "import importlib.util as u, sys; sys.exit(not u.find_spec('fmpy'))" 2>/dev/null; then
     "$PY" -m pip install -q "fmpy==0.3.32"
 fi

@@ -112,6 +112,9 @@ pub mod cli;
 // The C ABI.
 pub mod ffi;
 
+// FMU roles (FMI 2.0 and 3.0 co-simulation).
+pub mod fmu;
+
 pub mod prelude;
 
 pub use app::registry::Registry;

@@ -39,6 +39,8 @@ fn write_row_fmt<T: Topic>(out: &mut impl Write, sample: &T, dt_s: f64) -> std::
             Value::F64(v) => write!(out, ",{v}"),
             Value::U64(v) => write!(out, ",{v}"),
             Value::U32(v) => write!(out, ",{v}"),
+            Value::I64(v) => write!(out, ",{v}"),
+            Value::Bool(v) => write!(out, ",{}", u8::from(v)),
             Value::U8(_) => Ok(()),
         };
     });

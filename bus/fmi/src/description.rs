@@ -513,9 +513,10 @@ fn parse_var3(node: roxmltree::Node, types: &HashMap<String, TypeDef>) -> Result
 mod tests {
     use super::*;
 
-    const BB2: &str = include_str!("../../../third_party/reference-fmus/BouncingBall/FMI2.xml");
-    const BB3: &str = include_str!("../../../third_party/reference-fmus/BouncingBall/FMI3.xml");
-    const FT3: &str = include_str!("../../../third_party/reference-fmus/Feedthrough/FMI3.xml");
+    // Our own test FMUs' modelDescription.xml files (tests/c, beside models.c).
+    const BB2: &str = include_str!("../tests/c/BouncingBall/FMI2.xml");
+    const BB3: &str = include_str!("../tests/c/BouncingBall/FMI3.xml");
+    const FT3: &str = include_str!("../tests/c/Feedthrough/FMI3.xml");
 
     #[test]
     fn bouncing_ball_in_both_versions() {
@@ -526,7 +527,7 @@ mod tests {
             assert_eq!(md.model_identifier, "BouncingBall");
             assert_eq!(
                 md.instantiation_token,
-                "{1AE5E10D-9521-4DE3-80B9-D0EAAA7D5AF1}"
+                "{8B32CD14-56D4-4959-99E5-26EA7012CA7E}"
             );
             assert!(md.can_get_and_set_state && md.can_serialize_state);
             assert_eq!(md.default_step, Some(0.01));
@@ -576,21 +577,75 @@ mod tests {
             (b.var_type, b.start),
             (VarType::Boolean, Some(Scalar::Bool(false)))
         );
-        let unsupported: Vec<&str> = md
+        let unsupported: Vec<(&str, &str)> = md
             .unsupported
             .iter()
-            .map(|u| u.type_name.as_str())
+            .map(|u| (u.name.as_str(), u.type_name.as_str()))
             .collect();
-        for t in [
-            "Float32",
-            "Int8",
-            "UInt32",
-            "String",
-            "Binary",
-            "Enumeration",
-        ] {
-            assert!(unsupported.contains(&t), "{t} in {unsupported:?}");
-        }
+        assert_eq!(
+            unsupported,
+            [
+                ("Float32_continuous_input", "Float32"),
+                ("String_input", "String")
+            ]
+        );
+    }
+
+    /// The other FMI 3.0 types and array variables are set aside by name, the supported
+    /// ones kept, with defaults from their declared types.
+    #[test]
+    fn fmi3_unsupported_types_and_arrays() {
+        let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="Types" instantiationToken="{t}">
+  <CoSimulation modelIdentifier="Types"/>
+  <TypeDefinitions>
+    <Float64Type name="Angle" unit="rad" min="-4" max="4"/>
+    <EnumerationType name="Mode"><Item name="a" value="1"/></EnumerationType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <Int8 name="i8" valueReference="1" causality="input" start="0"/>
+    <UInt32 name="u32" valueReference="2" causality="input" start="0"/>
+    <Binary name="bin" valueReference="3" causality="input"><Start value="00"/></Binary>
+    <Enumeration name="mode" valueReference="4" causality="input" declaredType="Mode" start="1"/>
+    <Float64 name="arr" valueReference="5" causality="input" start="0 0"><Dimension start="2"/></Float64>
+    <Float64 name="angle" valueReference="6" causality="input" declaredType="Angle" start="0.5" max="3"/>
+  </ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#;
+        let md = ModelDescription::parse(xml).unwrap();
+        let unsupported: Vec<(&str, &str)> = md
+            .unsupported
+            .iter()
+            .map(|u| (u.name.as_str(), u.type_name.as_str()))
+            .collect();
+        assert_eq!(
+            unsupported,
+            [
+                ("i8", "Int8"),
+                ("u32", "UInt32"),
+                ("bin", "Binary"),
+                ("mode", "Enumeration"),
+                ("arr", "Float64[]")
+            ]
+        );
+        let angle = md.variable("angle").unwrap();
+        assert_eq!(
+            (
+                angle.var_type,
+                angle.variability,
+                angle.unit.as_str(),
+                angle.min,
+                angle.max
+            ),
+            (
+                VarType::Float64,
+                Variability::Continuous,
+                "rad",
+                Some(-4.0),
+                Some(3.0)
+            )
+        );
+        assert_eq!(md.variables.len(), 1);
     }
 
     #[test]
@@ -599,11 +654,20 @@ mod tests {
             ModelDescription::parse(&BB2.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"")),
             Err(ParseError::Version(v)) if v == "1.0"
         ));
-        let me_only = BB3.replace("<CoSimulation", "<Ignored");
+        // Our test FMUs are co-simulation only: turning the element into <ModelExchange>
+        // makes a model-exchange-only description, removing it one with neither.
+        let me_only = BB3.replace("<CoSimulation", "<ModelExchange");
         assert!(matches!(
             ModelDescription::parse(&me_only),
             Err(ParseError::NotCoSimulation {
                 model_exchange: true
+            })
+        ));
+        let neither = BB2.replace("<CoSimulation", "<Ignored");
+        assert!(matches!(
+            ModelDescription::parse(&neither),
+            Err(ParseError::NotCoSimulation {
+                model_exchange: false
             })
         ));
         assert!(matches!(

@@ -29,6 +29,8 @@ pub type ForeignBuildFn = fn(
     &Config,
     Callbacks,
 ) -> Result<Box<dyn Stepper>, StepperError>;
+/// Refuses a role's parameters (and an FMU role's binding) before the run starts.
+pub type CheckFn = fn(&ServiceEntry, &BuildContext, &RolePorts) -> Result<(), BuildError>;
 /// Creates a record tap of one topic type over transport `S` (the type's table first).
 pub type TapFn<S> =
     fn(&TopicInfo, &Node<S>, &str, &Path, f64) -> Result<Box<dyn CsvTap>, RecordError>;
@@ -80,13 +82,15 @@ pub struct ServiceEntry {
     build_ipc: BuildFn,
     build_local: BuildFn,
     build_foreign: ForeignBuildFn,
-    check: fn(&BuildContext) -> Result<(), BuildError>,
+    check: CheckFn,
+    /// An FMU role's binding (its service is the FMU).
+    pub fmu: Option<std::sync::Arc<crate::fmu::FmuSpec>>,
 }
 
 impl ServiceEntry {
     /// Builds the participant once without ports, to refuse bad parameters before a run starts.
-    pub fn check(&self, ctx: &BuildContext) -> Result<(), BuildError> {
-        (self.check)(ctx)
+    pub fn check(&self, ctx: &BuildContext, spec: &RolePorts) -> Result<(), BuildError> {
+        (self.check)(self, ctx, spec)
     }
 
     /// Builds the stepper of a foreign participant of this service (its samples are the
@@ -133,6 +137,23 @@ impl ServiceEntry {
             build_local: refuse_declared,
             build_foreign: build_declared_foreign,
             check: no_check,
+            fmu: None,
+        }
+    }
+
+    /// The service of an FMU role: the FMU `spec` served in the role's own process, reading
+    /// `inputs` and writing `output` (a plant if `leads`).
+    #[must_use]
+    pub fn fmu(
+        spec: crate::fmu::FmuSpec,
+        output: TopicInfo,
+        inputs: Vec<TopicInfo>,
+        leads: bool,
+    ) -> Self {
+        Self {
+            check: crate::fmu::check_fmu,
+            fmu: Some(std::sync::Arc::new(spec)),
+            ..Self::declared("fmu", output, inputs, leads, Some(crate::fmu::build_fmu))
         }
     }
 }
@@ -245,11 +266,15 @@ fn build<P: Participant, S: Service + 'static>(
     )?))
 }
 
-fn check<P: Participant>(ctx: &BuildContext) -> Result<(), BuildError> {
+fn check<P: Participant>(
+    _: &ServiceEntry,
+    ctx: &BuildContext,
+    _: &RolePorts,
+) -> Result<(), BuildError> {
     P::build(ctx).map(|_| ())
 }
 
-fn no_check(_: &BuildContext) -> Result<(), BuildError> {
+fn no_check(_: &ServiceEntry, _: &BuildContext, _: &RolePorts) -> Result<(), BuildError> {
     Ok(())
 }
 
@@ -523,7 +548,7 @@ impl Registry {
         &mut self,
         name: &'static str,
         native: bool,
-        check: fn(&BuildContext) -> Result<(), BuildError>,
+        check: CheckFn,
     ) -> &mut Self {
         // iceoryx2 checks a type's name and size only: the layout hash in the name is what
         // makes a reordered field a refusal, so a stale one is a programming error, said for
@@ -550,6 +575,7 @@ impl Registry {
             build_local: build::<P, local::Service>,
             build_foreign: build_foreign::<P>,
             check,
+            fmu: None,
         });
         self
     }

@@ -119,26 +119,36 @@ fn create_dir(dir: &Path) -> Result<(), AssembleError> {
 /// anything starts, naming the file, the line and the key.
 pub fn check_roles(scenario: &Scenario, registry: &Registry) -> Result<(), AssembleError> {
     for (role, r) in &scenario.roles {
+        let ports = RolePorts {
+            reads: r.reads.clone(),
+            writes: r.writes.clone(),
+            restore_from: None,
+        };
         entry_of(registry, r)?
-            .check(&context(scenario, role, r))
+            .check(&context(scenario, role, r), &ports)
             .map_err(|source| {
                 let param = match &source {
                     BuildError::Param { key, .. } => Some(key.clone()),
+                    BuildError::At { .. } => None,
                     other => named_param(&other.to_string(), r),
                 };
-                let line = param
-                    .as_deref()
-                    .and_then(|k| param_line(&scenario.source, r.params_line, k))
-                    .unwrap_or(r.params_line);
+                let (line, key) = match &source {
+                    BuildError::At { line, key, .. } => (*line, key.clone()),
+                    _ => (
+                        param
+                            .as_deref()
+                            .and_then(|k| param_line(&scenario.source, r.params_line, k))
+                            .unwrap_or(r.params_line),
+                        param.map_or_else(
+                            || format!("roles.{role}.params"),
+                            |k| format!("roles.{role}.params.{k}"),
+                        ),
+                    ),
+                };
                 AssembleError::Check {
                     file: scenario.path.clone().into_boxed_path(),
                     line,
-                    key: param
-                        .map_or_else(
-                            || format!("roles.{role}.params"),
-                            |k| format!("roles.{role}.params.{k}"),
-                        )
-                        .into_boxed_str(),
+                    key: key.into_boxed_str(),
                     role: role.clone(),
                     service: r.service.clone(),
                     source: Box::new(source),
@@ -152,7 +162,7 @@ pub fn check_roles(scenario: &Scenario, registry: &Registry) -> Result<(), Assem
 fn participant_message(source: &BuildError, file: &Path, role: &str) -> String {
     match source {
         BuildError::Param { key, message, .. } => format!("`{key}` {message}"),
-        BuildError::Params { message, .. } => message.clone(),
+        BuildError::Params { message, .. } | BuildError::At { message, .. } => message.clone(),
         BuildError::Mismatch(m) | BuildError::Refused(m) => {
             let m = m
                 .strip_prefix(&format!("{}: ", file.display()))

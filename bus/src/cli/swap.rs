@@ -152,7 +152,12 @@ fn check_candidate(app: &App, scenario: &Path, role: &str) -> anyhow::Result<()>
         scenario_path: sc.path.clone(),
         params: r.params.clone(),
     };
-    entry.check(&ctx).map_err(|e| anyhow::anyhow!("{e}"))
+    let ports = crate::step::stepper::RolePorts {
+        reads: r.reads.clone(),
+        writes: r.writes.clone(),
+        restore_from: None,
+    };
+    entry.check(&ctx, &ports).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// Sends the request, waits for the scheduler's verdict, prints it.

@@ -164,6 +164,10 @@ pub struct RoleSection {
     pub exec: Option<Spanned<Vec<String>>>,
     /// The participant's own parameters.
     pub params: Option<Spanned<toml::Table>>,
+    /// An FMI co-simulation FMU that serves the role (`fmu.rs`), relative to the scenario.
+    pub fmu: Option<Spanned<String>>,
+    /// An FMU role's variables that differ from their fields' names: variable = "topic.field".
+    pub map: Option<Spanned<BTreeMap<String, String>>>,
 }
 
 /// Run settings after validation.
@@ -505,11 +509,18 @@ impl Scenario {
                     (service.clone(), entry.leads)
                 }
                 None => {
-                    if exec.is_none() {
+                    if exec.is_some() && r.fmu.is_some() {
+                        return Err(err(
+                            r.fmu.as_ref().map(Spanned::span),
+                            &format!("{key}.fmu"),
+                            "give a role an `exec` command or an `fmu`, not both".to_string(),
+                        ));
+                    }
+                    if exec.is_none() && r.fmu.is_none() {
                         return Err(err(
                             Some(anchor),
                             &key,
-                            "a role needs a `service` (a registered one) or an `exec` command that serves it on declared topics".to_string(),
+                            "a role needs a `service` (a registered one), or an `exec` command or an `fmu` that serves it on declared topics".to_string(),
                         ));
                     }
                     if !declared_topics.contains_key(r.writes.get_ref()) {
@@ -534,12 +545,31 @@ impl Scenario {
                             ),
                         ));
                     }
-                    (
-                        DECLARED_SERVICE.to_string(),
-                        r.leads.as_ref().is_some_and(|l| *l.get_ref()),
-                    )
+                    let leads = r.leads.as_ref().map(|l| *l.get_ref());
+                    if r.fmu.is_some() {
+                        ("fmu".to_string(), leads.unwrap_or(true))
+                    } else {
+                        (DECLARED_SERVICE.to_string(), leads.unwrap_or(false))
+                    }
                 }
             };
+            if r.service.is_some() && (r.fmu.is_some() || r.map.is_some()) {
+                let at = r.fmu.as_ref().map_or_else(|| r.map.as_ref().map(Spanned::span), |f| Some(f.span()));
+                return Err(err(
+                    at,
+                    &format!("{key}.fmu"),
+                    "a role with a `service` is served by it; drop `fmu` and `map`, or the `service`".to_string(),
+                ));
+            }
+            if r.fmu.is_none() {
+                if let Some(m) = &r.map {
+                    return Err(err(
+                        Some(m.span()),
+                        &format!("{key}.map"),
+                        "`map` binds an FMU's variables; the role has no `fmu`".to_string(),
+                    ));
+                }
+            }
             roles.insert(
                 name.clone(),
                 Role {
@@ -692,7 +722,16 @@ impl Scenario {
                     }
                 }
             }
-            if r.service.is_none() {
+            if let Some(fmu) = &r.fmu {
+                let spec = fmu_spec(path, source, name, fmu, r.map.as_ref(), &role.reads, &role.writes)
+                    .map_err(|(span, key, message)| err(span, &key, message))?;
+                role.declared = Some(crate::app::registry::ServiceEntry::fmu(
+                    spec,
+                    infos[&role.writes],
+                    read_infos,
+                    role.leads,
+                ));
+            } else if r.service.is_none() {
                 role.declared = Some(crate::app::registry::ServiceEntry::declared(
                     DECLARED_SERVICE,
                     infos[&role.writes],
@@ -980,6 +1019,47 @@ fn shown(v: f64) -> String {
     } else {
         format!("{v}")
     }
+}
+
+/// An FMU role's binding: its file resolved against the scenario's directory, its `map`
+/// entries split into topic and field (the topic one the role reads or writes).
+fn fmu_spec(
+    path: &Path,
+    source: &str,
+    role: &str,
+    fmu: &Spanned<String>,
+    map: Option<&Spanned<BTreeMap<String, String>>>,
+    reads: &[String],
+    writes: &str,
+) -> Result<crate::fmu::FmuSpec, declared::Refusal> {
+    let line = line_of(source, fmu.span().start);
+    let mut entries = Vec::new();
+    if let Some(m) = map {
+        for (var, target) in m.get_ref() {
+            let split = target
+                .split_once('.')
+                .filter(|(t, f)| (reads.iter().any(|r| r == t) || *t == writes) && !f.is_empty());
+            let Some((topic, field)) = split else {
+                return Err((
+                    Some(m.span()),
+                    format!("roles.{role}.map.{var}"),
+                    format!(
+                        "`{target}` is not `<topic>.<field>` of a topic the role reads ({}) or writes ({writes})",
+                        reads.join(", ")
+                    ),
+                ));
+            };
+            entries.push((var.clone(), topic.to_string(), field.to_string()));
+        }
+    }
+    let dir = path.parent().unwrap_or_else(|| Path::new("."));
+    Ok(crate::fmu::FmuSpec {
+        path: dir.join(fmu.get_ref()),
+        written: fmu.get_ref().clone(),
+        map: entries,
+        line,
+        map_line: map.map_or(line, |m| line_of(source, m.span().start)),
+    })
 }
 
 fn type_mismatch(topic: &str, reader: &str, expected: &str, writer: &str, actual: &str) -> String {

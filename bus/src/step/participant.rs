@@ -54,6 +54,17 @@ pub enum BuildError {
     /// A participant in another language does not match the service (its types or sizes).
     #[error("{0}")]
     Mismatch(String),
+    /// The role's scenario entry is refused at a key other than a parameter (an FMU role's
+    /// `fmu`, `map`, `reads`, `writes`).
+    #[error("{message}")]
+    At {
+        /// 1-based line in the scenario file.
+        line: usize,
+        /// Dotted key, `roles.<role>.<key>`.
+        key: String,
+        /// Why.
+        message: String,
+    },
     /// The service cannot be built so (e.g. it has no Rust implementation), in its words.
     #[error("{0}")]
     Refused(String),

@@ -13,17 +13,19 @@
  *   vr 4  y            Real     output       the time at the end of the last step
  *
  * Build (binary name = modelIdentifier "Failing"; -DOMIT_DOSTEP leaves fmi2DoStep out, for
- * the missing-function test):
- *   cc -shared -fPIC -I third_party/reference-fmus/include bus/fmi/tests/c/failing.c \
+ * the missing-function test; fmi_types.h, our own FMI declarations, is beside this file):
+ *   cc -shared -fPIC -I bus/fmi/tests/c bus/fmi/tests/c/failing.c \
  *      -o FMU/binaries/linux64/Failing.so
- * and zip FMU/ with failing.xml as modelDescription.xml. */
+ * and zip FMU/ with failing.xml as modelDescription.xml; build.sh beside this file does
+ * that (OUTDIR/2.0/Failing.fmu). */
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
+#include "fmi_types.h"
 
 typedef struct {
-    fmi2CallbackFunctions cb;
+    fmi2CallbackLogger logger;
+    fmi2ComponentEnvironment env;
     char *name;
     double time;
     double fail_at;
@@ -54,7 +56,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     inst = (Instance *)calloc(1, sizeof(Instance));
     if (!inst) return NULL;
-    inst->cb = *functions;
+    inst->logger = functions->logger;
+    inst->env = functions->componentEnvironment;
     inst->name = copy(instanceName);
     inst->fail_at = 1e300;
     inst->fail_status = fmi2Error;
@@ -152,7 +155,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         if (inst->crash) {
             *(volatile int *)NULL = 1; /* on purpose: SIGSEGV, see the header */
         }
-        inst->cb.logger(inst->cb.componentEnvironment, inst->name, (fmi2Status)inst->fail_status,
+        inst->logger(inst->env, inst->name, (fmi2Status)inst->fail_status,
                         "logStatusError",
                         "fmi2DoStep at t=%g with h=%g: failing on purpose (fail_at=%g)",
                         currentCommunicationPoint, communicationStepSize, inst->fail_at);

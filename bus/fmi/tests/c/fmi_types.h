@@ -36,9 +36,15 @@
  *     2.2.9  Getting and setting the complete FMU state (fmi3GetFMUState, ...,
  *            fmi3SerializedFMUStateSize, fmi3SerializeFMUState, fmi3DeserializeFMUState)
  *     4.2    Co-Simulation API (fmi3EnterStepMode, fmi3GetOutputDerivatives, fmi3DoStep)
+ *   and, because an FMI 3.0 binary exports every function of the API whatever interface
+ *   types it supports (importers such as FMPy resolve them all when loading it), also the
+ *   rest: variable dependencies, partial derivatives, Configuration Mode, clocks
+ *   (fmi3Get/SetClock, intervals, shifts), discrete states (chapter 2), the Model Exchange
+ *   API (chapter 3) and the Scheduled Execution API (chapter 5). The test FMUs implement
+ *   those as stubs that log and return fmi3Error (or NULL for the instantiate functions).
  *
- * Only the common and the co-simulation functions are declared: the test FMUs are
- * co-simulation FMUs only (no <ModelExchange>/<ScheduledExecution> element).
+ * FMI 2.0 importers resolve only the functions of the interface type they use, so for FMI 2.0
+ * the common and the co-simulation functions are declared.
  *
  * Function names are the standard ones, unprefixed (fmi2..., fmi3...; no
  * FMI2_FUNCTION_PREFIX/FMI3_FUNCTION_PREFIX), and exported with default visibility
@@ -223,6 +229,27 @@ typedef void (*fmi3IntermediateUpdateCallback)(
     fmi3Boolean intermediateStepFinished, fmi3Boolean canReturnEarly,
     fmi3Boolean *earlyReturnRequested, fmi3Float64 *earlyReturnTime);
 
+typedef void (*fmi3ClockUpdateCallback)(fmi3InstanceEnvironment instanceEnvironment);
+typedef void (*fmi3LockPreemptionCallback)(void);
+typedef void (*fmi3UnlockPreemptionCallback)(void);
+
+/* Variable dependencies (chapter 2) */
+typedef enum {
+    fmi3Independent,
+    fmi3Constant,
+    fmi3Fixed,
+    fmi3Tunable,
+    fmi3Discrete,
+    fmi3Dependent
+} fmi3DependencyKind;
+
+/* Clocks (chapter 2) */
+typedef enum {
+    fmi3IntervalNotYetKnown,
+    fmi3IntervalUnchanged,
+    fmi3IntervalChanged
+} fmi3IntervalQualifier;
+
 /* 2.2.4 */
 FMI_EXPORT const char *fmi3GetVersion(void);
 /* 2.2.5 */
@@ -234,6 +261,17 @@ FMI_EXPORT fmi3Instance fmi3InstantiateCoSimulation(
     fmi3Boolean earlyReturnAllowed, const fmi3ValueReference requiredIntermediateVariables[],
     size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment,
     fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate);
+FMI_EXPORT fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName,
+                                                      fmi3String instantiationToken,
+                                                      fmi3String resourcePath,
+                                                      fmi3Boolean visible, fmi3Boolean loggingOn,
+                                                      fmi3InstanceEnvironment instanceEnvironment,
+                                                      fmi3LogMessageCallback logMessage);
+FMI_EXPORT fmi3Instance fmi3InstantiateScheduledExecution(
+    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
+    fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate,
+    fmi3LockPreemptionCallback lockPreemption, fmi3UnlockPreemptionCallback unlockPreemption);
 FMI_EXPORT void fmi3FreeInstance(fmi3Instance instance);
 /* 2.2.6 */
 FMI_EXPORT fmi3Status fmi3EnterInitializationMode(fmi3Instance instance,
@@ -275,6 +313,23 @@ FMI_EXPORT fmi3Status fmi3SetBinary(fmi3Instance instance,
                                     const fmi3ValueReference valueReferences[],
                                     size_t nValueReferences, const size_t valueSizes[],
                                     const fmi3Binary values[], size_t nValues);
+FMI_EXPORT fmi3Status fmi3GetClock(fmi3Instance instance,
+                                   const fmi3ValueReference valueReferences[],
+                                   size_t nValueReferences, fmi3Clock values[]);
+FMI_EXPORT fmi3Status fmi3SetClock(fmi3Instance instance,
+                                   const fmi3ValueReference valueReferences[],
+                                   size_t nValueReferences, const fmi3Clock values[]);
+/* Variable dependencies */
+FMI_EXPORT fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
+                                                          fmi3ValueReference valueReference,
+                                                          size_t *nDependencies);
+FMI_EXPORT fmi3Status fmi3GetVariableDependencies(fmi3Instance instance,
+                                                  fmi3ValueReference dependent,
+                                                  size_t elementIndicesOfDependent[],
+                                                  fmi3ValueReference independents[],
+                                                  size_t elementIndicesOfIndependents[],
+                                                  fmi3DependencyKind dependencyKinds[],
+                                                  size_t nDependencies);
 /* 2.2.9 */
 FMI_EXPORT fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState);
 FMI_EXPORT fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState);
@@ -286,6 +341,90 @@ FMI_EXPORT fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState 
 FMI_EXPORT fmi3Status fmi3DeserializeFMUState(fmi3Instance instance,
                                               const fmi3Byte serializedState[], size_t size,
                                               fmi3FMUState *FMUState);
+/* Partial derivatives */
+FMI_EXPORT fmi3Status fmi3GetDirectionalDerivative(
+    fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+    const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+    fmi3Float64 sensitivity[], size_t nSensitivity);
+FMI_EXPORT fmi3Status fmi3GetAdjointDerivative(
+    fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+    const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+    fmi3Float64 sensitivity[], size_t nSensitivity);
+/* Configuration Mode */
+FMI_EXPORT fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance);
+FMI_EXPORT fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance);
+/* Clocks: intervals and shifts */
+FMI_EXPORT fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance,
+                                             const fmi3ValueReference valueReferences[],
+                                             size_t nValueReferences, fmi3Float64 intervals[],
+                                             fmi3IntervalQualifier qualifiers[]);
+FMI_EXPORT fmi3Status fmi3GetIntervalFraction(fmi3Instance instance,
+                                              const fmi3ValueReference valueReferences[],
+                                              size_t nValueReferences, fmi3UInt64 counters[],
+                                              fmi3UInt64 resolutions[],
+                                              fmi3IntervalQualifier qualifiers[]);
+FMI_EXPORT fmi3Status fmi3GetShiftDecimal(fmi3Instance instance,
+                                          const fmi3ValueReference valueReferences[],
+                                          size_t nValueReferences, fmi3Float64 shifts[]);
+FMI_EXPORT fmi3Status fmi3GetShiftFraction(fmi3Instance instance,
+                                           const fmi3ValueReference valueReferences[],
+                                           size_t nValueReferences, fmi3UInt64 counters[],
+                                           fmi3UInt64 resolutions[]);
+FMI_EXPORT fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance,
+                                             const fmi3ValueReference valueReferences[],
+                                             size_t nValueReferences,
+                                             const fmi3Float64 intervals[]);
+FMI_EXPORT fmi3Status fmi3SetIntervalFraction(fmi3Instance instance,
+                                              const fmi3ValueReference valueReferences[],
+                                              size_t nValueReferences,
+                                              const fmi3UInt64 counters[],
+                                              const fmi3UInt64 resolutions[]);
+FMI_EXPORT fmi3Status fmi3SetShiftDecimal(fmi3Instance instance,
+                                          const fmi3ValueReference valueReferences[],
+                                          size_t nValueReferences, const fmi3Float64 shifts[]);
+FMI_EXPORT fmi3Status fmi3SetShiftFraction(fmi3Instance instance,
+                                           const fmi3ValueReference valueReferences[],
+                                           size_t nValueReferences, const fmi3UInt64 counters[],
+                                           const fmi3UInt64 resolutions[]);
+/* Discrete states */
+FMI_EXPORT fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance);
+FMI_EXPORT fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance,
+                                               fmi3Boolean *discreteStatesNeedUpdate,
+                                               fmi3Boolean *terminateSimulation,
+                                               fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                               fmi3Boolean *valuesOfContinuousStatesChanged,
+                                               fmi3Boolean *nextEventTimeDefined,
+                                               fmi3Float64 *nextEventTime);
+/* Chapter 3: Model Exchange */
+FMI_EXPORT fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance);
+FMI_EXPORT fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
+                                                  fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                                  fmi3Boolean *enterEventMode,
+                                                  fmi3Boolean *terminateSimulation);
+FMI_EXPORT fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time);
+FMI_EXPORT fmi3Status fmi3SetContinuousStates(fmi3Instance instance,
+                                              const fmi3Float64 continuousStates[],
+                                              size_t nContinuousStates);
+FMI_EXPORT fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance,
+                                                        fmi3Float64 derivatives[],
+                                                        size_t nContinuousStates);
+FMI_EXPORT fmi3Status fmi3GetEventIndicators(fmi3Instance instance,
+                                             fmi3Float64 eventIndicators[],
+                                             size_t nEventIndicators);
+FMI_EXPORT fmi3Status fmi3GetContinuousStates(fmi3Instance instance,
+                                              fmi3Float64 continuousStates[],
+                                              size_t nContinuousStates);
+FMI_EXPORT fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance,
+                                                        fmi3Float64 nominals[],
+                                                        size_t nContinuousStates);
+FMI_EXPORT fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance,
+                                                     size_t *nEventIndicators);
+FMI_EXPORT fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance,
+                                                      size_t *nContinuousStates);
+/* Chapter 5: Scheduled Execution */
+FMI_EXPORT fmi3Status fmi3ActivateModelPartition(fmi3Instance instance,
+                                                 fmi3ValueReference clockReference,
+                                                 fmi3Float64 activationTime);
 /* 4.2 */
 FMI_EXPORT fmi3Status fmi3EnterStepMode(fmi3Instance instance);
 FMI_EXPORT fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance,

@@ -1080,4 +1080,227 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     return fmi3OK; /* also when terminating: terminateSimulation says it */
 }
 
+/* The rest of the FMI 3.0 API: exported (an FMI 3.0 binary has every function), not
+ * provided. The (void) casts only silence unused-parameter warnings. */
+static fmi3Status not_provided(fmi3Instance instance, const char *fn) {
+    INST(fn);
+    return (fmi3Status)fail(inst, fn,
+                            "not provided by " MODEL_NAME
+                            " (a co-simulation FMU without Event Mode, clocks, "
+                            "derivatives or dependency information)");
+}
+#define V(x) (void)(x)
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean visible,
+                                          fmi3Boolean loggingOn,
+                                          fmi3InstanceEnvironment instanceEnvironment,
+                                          fmi3LogMessageCallback logMessage) {
+    V(instanceName), V(instantiationToken), V(resourcePath), V(visible), V(loggingOn);
+    if (logMessage)
+        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                   MODEL_NAME " is a co-simulation FMU only");
+    return NULL;
+}
+
+fmi3Instance fmi3InstantiateScheduledExecution(
+    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
+    fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate,
+    fmi3LockPreemptionCallback lockPreemption, fmi3UnlockPreemptionCallback unlockPreemption) {
+    V(instanceName), V(instantiationToken), V(resourcePath), V(visible), V(loggingOn);
+    V(clockUpdate), V(lockPreemption), V(unlockPreemption);
+    if (logMessage)
+        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                   MODEL_NAME " is a co-simulation FMU only");
+    return NULL;
+}
+
+fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                        fmi3Clock values[]) {
+    V(vr), V(nvr), V(values);
+    return not_provided(instance, "fmi3GetClock");
+}
+
+fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                        const fmi3Clock values[]) {
+    V(vr), V(nvr), V(values);
+    return not_provided(instance, "fmi3SetClock");
+}
+
+fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
+                                               fmi3ValueReference valueReference,
+                                               size_t *nDependencies) {
+    V(valueReference), V(nDependencies);
+    return not_provided(instance, "fmi3GetNumberOfVariableDependencies");
+}
+
+fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
+                                       size_t elementIndicesOfDependent[],
+                                       fmi3ValueReference independents[],
+                                       size_t elementIndicesOfIndependents[],
+                                       fmi3DependencyKind dependencyKinds[],
+                                       size_t nDependencies) {
+    V(dependent), V(elementIndicesOfDependent), V(independents);
+    V(elementIndicesOfIndependents), V(dependencyKinds), V(nDependencies);
+    return not_provided(instance, "fmi3GetVariableDependencies");
+}
+
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance,
+                                        const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                        const fmi3ValueReference knowns[], size_t nKnowns,
+                                        const fmi3Float64 seed[], size_t nSeed,
+                                        fmi3Float64 sensitivity[], size_t nSensitivity) {
+    V(unknowns), V(nUnknowns), V(knowns), V(nKnowns), V(seed), V(nSeed);
+    V(sensitivity), V(nSensitivity);
+    return not_provided(instance, "fmi3GetDirectionalDerivative");
+}
+
+fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
+                                    size_t nUnknowns, const fmi3ValueReference knowns[],
+                                    size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+                                    fmi3Float64 sensitivity[], size_t nSensitivity) {
+    V(unknowns), V(nUnknowns), V(knowns), V(nKnowns), V(seed), V(nSeed);
+    V(sensitivity), V(nSensitivity);
+    return not_provided(instance, "fmi3GetAdjointDerivative");
+}
+
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) {
+    return not_provided(instance, "fmi3EnterConfigurationMode");
+}
+
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) {
+    return not_provided(instance, "fmi3ExitConfigurationMode");
+}
+
+fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[],
+                                  size_t nvr, fmi3Float64 intervals[],
+                                  fmi3IntervalQualifier qualifiers[]) {
+    V(vr), V(nvr), V(intervals), V(qualifiers);
+    return not_provided(instance, "fmi3GetIntervalDecimal");
+}
+
+fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[],
+                                   size_t nvr, fmi3UInt64 counters[], fmi3UInt64 resolutions[],
+                                   fmi3IntervalQualifier qualifiers[]) {
+    V(vr), V(nvr), V(counters), V(resolutions), V(qualifiers);
+    return not_provided(instance, "fmi3GetIntervalFraction");
+}
+
+fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                               fmi3Float64 shifts[]) {
+    V(vr), V(nvr), V(shifts);
+    return not_provided(instance, "fmi3GetShiftDecimal");
+}
+
+fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[],
+                                size_t nvr, fmi3UInt64 counters[], fmi3UInt64 resolutions[]) {
+    V(vr), V(nvr), V(counters), V(resolutions);
+    return not_provided(instance, "fmi3GetShiftFraction");
+}
+
+fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[],
+                                  size_t nvr, const fmi3Float64 intervals[]) {
+    V(vr), V(nvr), V(intervals);
+    return not_provided(instance, "fmi3SetIntervalDecimal");
+}
+
+fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[],
+                                   size_t nvr, const fmi3UInt64 counters[],
+                                   const fmi3UInt64 resolutions[]) {
+    V(vr), V(nvr), V(counters), V(resolutions);
+    return not_provided(instance, "fmi3SetIntervalFraction");
+}
+
+fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                               const fmi3Float64 shifts[]) {
+    V(vr), V(nvr), V(shifts);
+    return not_provided(instance, "fmi3SetShiftDecimal");
+}
+
+fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[],
+                                size_t nvr, const fmi3UInt64 counters[],
+                                const fmi3UInt64 resolutions[]) {
+    V(vr), V(nvr), V(counters), V(resolutions);
+    return not_provided(instance, "fmi3SetShiftFraction");
+}
+
+fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) {
+    return not_provided(instance, "fmi3EvaluateDiscreteStates");
+}
+
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
+                                    fmi3Boolean *terminateSimulation,
+                                    fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                    fmi3Boolean *valuesOfContinuousStatesChanged,
+                                    fmi3Boolean *nextEventTimeDefined,
+                                    fmi3Float64 *nextEventTime) {
+    V(discreteStatesNeedUpdate), V(terminateSimulation), V(nominalsOfContinuousStatesChanged);
+    V(valuesOfContinuousStatesChanged), V(nextEventTimeDefined), V(nextEventTime);
+    return not_provided(instance, "fmi3UpdateDiscreteStates");
+}
+
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
+    return not_provided(instance, "fmi3EnterContinuousTimeMode");
+}
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
+                                       fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi3Boolean *enterEventMode,
+                                       fmi3Boolean *terminateSimulation) {
+    V(noSetFMUStatePriorToCurrentPoint), V(enterEventMode), V(terminateSimulation);
+    return not_provided(instance, "fmi3CompletedIntegratorStep");
+}
+
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
+    V(time);
+    return not_provided(instance, "fmi3SetTime");
+}
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
+                                   size_t nContinuousStates) {
+    V(continuousStates), V(nContinuousStates);
+    return not_provided(instance, "fmi3SetContinuousStates");
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
+                                             size_t nContinuousStates) {
+    V(derivatives), V(nContinuousStates);
+    return not_provided(instance, "fmi3GetContinuousStateDerivatives");
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
+                                  size_t nEventIndicators) {
+    V(eventIndicators), V(nEventIndicators);
+    return not_provided(instance, "fmi3GetEventIndicators");
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
+                                   size_t nContinuousStates) {
+    V(continuousStates), V(nContinuousStates);
+    return not_provided(instance, "fmi3GetContinuousStates");
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
+                                             size_t nContinuousStates) {
+    V(nominals), V(nContinuousStates);
+    return not_provided(instance, "fmi3GetNominalsOfContinuousStates");
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
+    V(nEventIndicators);
+    return not_provided(instance, "fmi3GetNumberOfEventIndicators");
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
+    V(nContinuousStates);
+    return not_provided(instance, "fmi3GetNumberOfContinuousStates");
+}
+
+fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
+                                      fmi3Float64 activationTime) {
+    V(clockReference), V(activationTime);
+    return not_provided(instance, "fmi3ActivateModelPartition");
+}
+
 #endif

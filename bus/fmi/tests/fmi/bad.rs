@@ -5,7 +5,7 @@ use std::process::Command;
 
 use lockstep_fmi::{Fmu, FmuError, Scalar};
 
-use crate::support::{edited_fmu, read_zip, reference_fmu, repo, scratch, write_zip};
+use crate::support::{c_dir, edited_fmu, read_zip, scratch, test_fmu, write_zip};
 
 fn load_err(path: &Path) -> FmuError {
     match Fmu::load(path, "bad") {
@@ -33,8 +33,8 @@ pub fn failing_fmu(name: &str, omit_do_step: bool) -> PathBuf {
     cc.args([
         "-shared", "-fPIC", "-O1", "-Wall", "-Wextra", "-Werror", "-I",
     ])
-    .arg(repo().join("third_party/reference-fmus/include"))
-    .arg(repo().join("bus/fmi/tests/c/failing.c"))
+    .arg(c_dir())
+    .arg(c_dir().join("failing.c"))
     .arg("-o")
     .arg(&so);
     if omit_do_step {
@@ -54,7 +54,7 @@ pub fn failing_fmu(name: &str, omit_do_step: bool) -> PathBuf {
         &[
             (
                 "modelDescription.xml".to_string(),
-                std::fs::read(repo().join("bus/fmi/tests/c/failing.xml")).unwrap(),
+                std::fs::read(c_dir().join("failing.xml")).unwrap(),
             ),
             (
                 "binaries/linux64/Failing.so".to_string(),
@@ -84,7 +84,7 @@ fn not_a_zip() {
 
 #[test]
 fn corrupt_zip() {
-    let good = std::fs::read(reference_fmu("2.0", "Dahlquist")).unwrap();
+    let good = std::fs::read(test_fmu("2.0", "Dahlquist")).unwrap();
     let path = scratch("corrupt").join("cut.fmu");
     std::fs::write(&path, &good[..good.len() / 2]).unwrap();
     let err = load_err(&path);
@@ -109,10 +109,10 @@ fn zip_without_model_description() {
 
 #[test]
 fn model_exchange_only() {
+    // Our BouncingBall is co-simulation only; as <ModelExchange> the element makes it a
+    // model-exchange-only FMU.
     let path = edited_fmu("2.0", "BouncingBall", "me", |xml| {
-        let start = xml.find("<CoSimulation").unwrap();
-        let end = xml.find("</CoSimulation>").unwrap() + "</CoSimulation>".len();
-        format!("{}{}", &xml[..start], &xml[end..])
+        xml.replace("<CoSimulation", "<ModelExchange")
     });
     let err = load_err(&path);
     assert!(
@@ -181,7 +181,7 @@ fn missing_attribute_names_its_line() {
 
 #[test]
 fn no_binary_for_this_platform() {
-    let mut entries = read_zip(&reference_fmu("2.0", "VanDerPol"));
+    let mut entries = read_zip(&test_fmu("2.0", "VanDerPol"));
     for (name, _) in entries.iter_mut() {
         *name = name.replace("binaries/linux64/", "binaries/darwin64/");
     }
@@ -214,7 +214,7 @@ fn set_err(fmu: &mut Fmu, name: &str, value: Scalar) -> FmuError {
 #[test]
 fn unknown_variable_lists_candidates() {
     for version in ["2.0", "3.0"] {
-        let mut fmu = Fmu::load(&reference_fmu(version, "BouncingBall"), "bb").unwrap();
+        let mut fmu = Fmu::load(&test_fmu(version, "BouncingBall"), "bb").unwrap();
         let err = set_err(&mut fmu, "gravity", Scalar::F64(-9.81));
         assert!(
             matches!(&err, FmuError::UnknownVariable { known, .. } if known == &["h", "v", "g", "e"]),
@@ -229,11 +229,11 @@ fn unknown_variable_lists_candidates() {
 
 #[test]
 fn type_mismatch() {
-    let mut fmu = Fmu::load(&reference_fmu("2.0", "BouncingBall"), "bb").unwrap();
+    let mut fmu = Fmu::load(&test_fmu("2.0", "BouncingBall"), "bb").unwrap();
     let err = set_err(&mut fmu, "e", Scalar::Bool(true));
     assert!(matches!(err, FmuError::TypeMismatch { .. }), "{err:?}");
     assert_mentions(&err, &["variable \"e\" is Real, got Boolean true"]);
-    let mut fmu = Fmu::load(&reference_fmu("3.0", "BouncingBall"), "bb").unwrap();
+    let mut fmu = Fmu::load(&test_fmu("3.0", "BouncingBall"), "bb").unwrap();
     let err = set_err(&mut fmu, "g", Scalar::I64(-10));
     assert_mentions(&err, &["variable \"g\" is Float64, got Int64 -10"]);
 }
@@ -241,7 +241,7 @@ fn type_mismatch() {
 #[test]
 fn out_of_range_names_both_limits() {
     for version in ["2.0", "3.0"] {
-        let mut fmu = Fmu::load(&reference_fmu(version, "BouncingBall"), "bb").unwrap();
+        let mut fmu = Fmu::load(&test_fmu(version, "BouncingBall"), "bb").unwrap();
         let err = set_err(&mut fmu, "e", Scalar::F64(1.5));
         assert!(
             matches!(
@@ -278,7 +278,7 @@ fn out_of_range_names_both_limits() {
 
 #[test]
 fn not_settable() {
-    let mut fmu = Fmu::load(&reference_fmu("2.0", "BouncingBall"), "bb").unwrap();
+    let mut fmu = Fmu::load(&test_fmu("2.0", "BouncingBall"), "bb").unwrap();
     let err = set_err(&mut fmu, "v_min", Scalar::F64(0.2));
     assert!(matches!(err, FmuError::NotSettable { .. }), "{err:?}");
     assert_mentions(
@@ -294,7 +294,7 @@ fn not_settable() {
 
 #[test]
 fn unsupported_type_is_refused_by_name() {
-    let mut fmu = Fmu::load(&reference_fmu("3.0", "Feedthrough"), "ft").unwrap();
+    let mut fmu = Fmu::load(&test_fmu("3.0", "Feedthrough"), "ft").unwrap();
     let err = set_err(&mut fmu, "Float32_continuous_input", Scalar::F64(1.0));
     assert!(matches!(err, FmuError::UnsupportedType { .. }), "{err:?}");
     assert_mentions(&err, &["\"Float32_continuous_input\" is of type Float32"]);
@@ -310,7 +310,7 @@ fn unsupported_type_is_refused_by_name() {
 #[test]
 fn stair_ends_the_simulation_at_9() {
     for version in ["2.0", "3.0"] {
-        let mut fmu = Fmu::load(&reference_fmu(version, "Stair"), "stair").unwrap();
+        let mut fmu = Fmu::load(&test_fmu(version, "Stair"), "stair").unwrap();
         fmu.initialize(0.0, None).unwrap();
         let h = 0.2;
         let mut k = 0;
@@ -413,7 +413,7 @@ fn do_step_fatal_and_discard() {
 
 #[test]
 fn binary_that_does_not_load() {
-    let mut entries = read_zip(&reference_fmu("3.0", "Dahlquist"));
+    let mut entries = read_zip(&test_fmu("3.0", "Dahlquist"));
     for (name, bytes) in entries.iter_mut() {
         if name.ends_with(".so") {
             *bytes = b"not an ELF file".to_vec();

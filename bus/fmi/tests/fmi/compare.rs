@@ -1,12 +1,13 @@
-//! Every Reference FMU, FMI 2.0 and 3.0, driven by lockstep-fmi and by FMPy through the same
-//! calls at the same communication points: the outputs must agree bit for bit.
+//! Every test FMU of ours (tests/c/models.c), FMI 2.0 and 3.0, driven by lockstep-fmi and by
+//! FMPy through the same calls at the same communication points: the outputs must agree bit
+//! for bit.
 
 use std::fmt::Write as _;
 use std::process::Command;
 
 use lockstep_fmi::{Fmu, Scalar, VarType, Variable};
 
-use crate::support::{python, reference_fmu, repo, scratch, MODELS};
+use crate::support::{python, test_fmu, repo, scratch, MODELS};
 
 struct Case {
     model: &'static str,
@@ -98,7 +99,7 @@ struct Run {
 
 /// Drives the case with lockstep-fmi; returns its records and the FMPy case's JSON.
 fn run_rust(case: &Case) -> Run {
-    let path = reference_fmu(case.version, case.model);
+    let path = test_fmu(case.version, case.model);
     let mut fmu = Fmu::load(&path, "lockstep").unwrap();
     let md = fmu.description().clone();
     let outputs: Vec<Variable> = md.outputs().cloned().collect();
@@ -169,7 +170,7 @@ fn run_rust(case: &Case) -> Run {
 }
 
 #[test]
-fn reference_fmus_match_fmpy_bit_for_bit() {
+fn test_fmus_match_fmpy_bit_for_bit() {
     let cases = cases();
     let runs: Vec<Run> = cases.iter().map(run_rust).collect();
 
@@ -282,11 +283,11 @@ fn reference_fmus_match_fmpy_bit_for_bit() {
     );
 }
 
-/// The comparison above covers every supported output type it can: Feedthrough 3.0's
-/// Int64/UInt64 outputs among them (the FMI 2.0 Feedthrough has Integer and Boolean ones).
+/// The comparison above covers every supported output type: Feedthrough 3.0's Int64/UInt64
+/// outputs among them (the FMI 2.0 Feedthrough has Real, Integer and Boolean ones).
 #[test]
 fn feedthrough_outputs_cover_every_supported_type() {
-    let fmu = Fmu::load(&reference_fmu("3.0", "Feedthrough"), "types").unwrap();
+    let fmu = Fmu::load(&test_fmu("3.0", "Feedthrough"), "types").unwrap();
     let mut types: Vec<&str> = fmu
         .description()
         .outputs()
@@ -297,19 +298,22 @@ fn feedthrough_outputs_cover_every_supported_type() {
     assert_eq!(types, ["Boolean", "Float64", "Int32", "Int64", "UInt64"]);
 }
 
-/// Feedthrough passes its inputs through: after each step its Float64, Int32 and Boolean
-/// outputs are the inputs set before it (so the comparison above saw real input traffic).
+/// Feedthrough passes its inputs through: after each step its Float64, Int32 (FMI 2.0
+/// Integer) and Boolean outputs are the inputs set before it (so the comparison above saw real input traffic).
 #[test]
 fn feedthrough_passes_inputs_through() {
     for version in ["2.0", "3.0"] {
-        let mut fmu = Fmu::load(&reference_fmu(version, "Feedthrough"), "through").unwrap();
+        let mut fmu = Fmu::load(&test_fmu(version, "Feedthrough"), "through").unwrap();
+        // FMI 2.0 calls the type Integer, FMI 3.0 Int32.
+        let int = if version == "2.0" { "Integer" } else { "Int32" };
+        let (int_in, int_out) = (format!("{int}_input"), format!("{int}_output"));
         fmu.initialize(0.0, None).unwrap();
         for k in 0..5 {
             let x = input_value(VarType::Float64, k, 0);
             let i = input_value(VarType::Int32, k, 1);
             let b = input_value(VarType::Boolean, k, 2);
             fmu.set("Float64_continuous_input", x).unwrap();
-            fmu.set("Int32_input", i).unwrap();
+            fmu.set(&int_in, i).unwrap();
             fmu.set("Boolean_input", b).unwrap();
             fmu.do_step(k as f64 * 0.1, 0.1).unwrap();
             assert_eq!(
@@ -317,7 +321,7 @@ fn feedthrough_passes_inputs_through() {
                 x,
                 "{version} step {k}"
             );
-            assert_eq!(fmu.get("Int32_output").unwrap(), i, "{version} step {k}");
+            assert_eq!(fmu.get(&int_out).unwrap(), i, "{version} step {k}");
             assert_eq!(fmu.get("Boolean_output").unwrap(), b, "{version} step {k}");
         }
     }

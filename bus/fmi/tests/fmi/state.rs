@@ -3,7 +3,7 @@
 
 use lockstep_fmi::Fmu;
 
-use crate::support::reference_fmu;
+use crate::support::test_fmu;
 
 const H: f64 = 0.01;
 
@@ -26,7 +26,7 @@ fn run(fmu: &mut Fmu, vrs: &[u32], from: usize, to: usize) -> Vec<Vec<u64>> {
 #[test]
 fn vanderpol_state_round_trip_is_bit_identical() {
     for version in ["2.0", "3.0"] {
-        let path = reference_fmu(version, "VanDerPol");
+        let path = test_fmu(version, "VanDerPol");
         let mut a = Fmu::load(&path, "a").unwrap();
         assert!(
             a.description().can_serialize_state,

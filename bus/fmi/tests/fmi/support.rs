@@ -1,5 +1,6 @@
-//! Shared test fixtures: the Reference FMUs (built once per test run), scratch directories,
-//! the repository's Python, zips.
+//! Shared test fixtures: our own test FMUs (tests/c: models.c, failing.c and their
+//! modelDescription.xml files, built once per test run by tests/c/build.sh), scratch
+//! directories, the repository's Python, zips.
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -19,32 +20,44 @@ pub fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// OUTDIR of scripts/build-reference-fmus.sh; built on first use (tests run on threads,
-/// the OnceLock makes the others wait).
+/// `bus/fmi/tests/c`: the test FMUs' sources, modelDescription.xml files and build.sh.
+pub fn c_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/c")
+}
+
+/// Runs `tests/c/build.sh out`: `out/{2.0,3.0}/<Model>.fmu` for every model of [`MODELS`]
+/// and `out/2.0/Failing.fmu` (cc -shared -fPIC -O2; zipped by python3's zipfile).
+pub fn build_test_fmus(out: &Path) {
+    let script = c_dir().join("build.sh");
+    let run = Command::new("bash")
+        .arg(&script)
+        .arg(out)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", script.display()));
+    assert!(
+        run.status.success(),
+        "{} failed ({}):\n{}{}",
+        script.display(),
+        run.status,
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
+/// CARGO_TARGET_TMPDIR/test-fmus, built on first use (tests run on threads, the OnceLock
+/// makes the others wait).
 fn fmus_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("reference-fmus");
-        let script = repo().join("scripts/build-reference-fmus.sh");
-        let run = Command::new("bash")
-            .arg(&script)
-            .arg(&out)
-            .output()
-            .unwrap_or_else(|e| panic!("cannot run {}: {e}", script.display()));
-        assert!(
-            run.status.success(),
-            "{} failed ({}):\n{}{}",
-            script.display(),
-            run.status,
-            String::from_utf8_lossy(&run.stdout),
-            String::from_utf8_lossy(&run.stderr)
-        );
+        let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("test-fmus");
+        build_test_fmus(&out);
         out
     })
 }
 
-/// The Reference FMU `model` for `version` ("2.0" or "3.0").
-pub fn reference_fmu(version: &str, model: &str) -> PathBuf {
+/// Our test FMU `model` (one of [`MODELS`], or "Failing" for "2.0") for `version` ("2.0"
+/// or "3.0").
+pub fn test_fmu(version: &str, model: &str) -> PathBuf {
     let p = fmus_dir().join(version).join(format!("{model}.fmu"));
     assert!(p.is_file(), "{} was not built", p.display());
     p
@@ -111,14 +124,14 @@ pub fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) {
     w.finish().unwrap();
 }
 
-/// A copy of the Reference FMU with its modelDescription.xml passed through `edit`.
+/// A copy of our test FMU with its modelDescription.xml passed through `edit`.
 pub fn edited_fmu(
     version: &str,
     model: &str,
     name: &str,
     edit: impl Fn(&str) -> String,
 ) -> PathBuf {
-    let mut entries = read_zip(&reference_fmu(version, model));
+    let mut entries = read_zip(&test_fmu(version, model));
     let md = entries
         .iter_mut()
         .find(|(n, _)| n == "modelDescription.xml")

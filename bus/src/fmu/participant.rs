@@ -1,0 +1,351 @@
+//! The FMU participant: its variables bound to topic fields, stepped on bytes
+//! ([`RawParticipant`]), its serialised state kept for a takeover.
+
+use crate::app::registry::ServiceEntry;
+use crate::base::topic::generate::TopicInfo;
+use crate::base::topic::{Field, FieldKind};
+use crate::step::participant::{BuildContext, BuildError, StepError};
+use crate::step::raw::{RawParticipant, RawStepper};
+use crate::step::stepper::{RolePorts, Stepper, StepperError};
+use crate::transport::mailbox::RawMailbox;
+use iceoryx2::config::Config;
+use iceoryx2::prelude::SemanticString;
+use lockstep_fmi::{Fmu, Scalar, VarType, Variable};
+
+use super::FmuSpec;
+
+/// One FMU variable at one place of a sample.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    /// Read topic index (inputs; 0 for the output).
+    sample: usize,
+    offset: usize,
+    kind: FieldKind,
+    vr: u32,
+    var_type: VarType,
+}
+
+struct Bound {
+    outputs: Vec<Slot>,
+    inputs: Vec<Slot>,
+}
+
+fn spec_of(entry: &ServiceEntry) -> &FmuSpec {
+    entry.fmu.as_deref().expect("an FMU role's entry carries its spec")
+}
+
+fn refuse(ctx: &BuildContext, line: usize, key: &str, message: String) -> BuildError {
+    BuildError::At {
+        line,
+        key: format!("roles.{}.{key}", ctx.role),
+        message,
+    }
+}
+
+fn fits(kind: FieldKind, t: VarType) -> bool {
+    matches!(
+        (kind, t),
+        (FieldKind::F64, VarType::Float64)
+            | (FieldKind::I64, VarType::Int32 | VarType::Int64)
+            | (FieldKind::U64, VarType::UInt64)
+            | (FieldKind::Bool, VarType::Boolean)
+    )
+}
+
+fn kind_name(kind: FieldKind) -> String {
+    let mut s = String::new();
+    kind.write_spelling(&mut s);
+    s
+}
+
+fn fields(info: &TopicInfo) -> impl Iterator<Item = &Field> {
+    info.fields.iter().skip(1)
+}
+
+/// Loads the FMU, sets its parameters' start values and binds its variables to the fields
+/// of `inputs` (read topics `spec.reads`) and `output`, as the role's entry says.
+fn load(
+    entry: &ServiceEntry,
+    ctx: &BuildContext,
+    reads: &[String],
+    writes: &str,
+) -> Result<(Fmu, Bound), BuildError> {
+    let spec = spec_of(entry);
+    let fmu_err = |e: lockstep_fmi::FmuError| refuse(ctx, spec.line, "fmu", e.to_string());
+    let mut fmu = Fmu::load(&spec.path, &ctx.role).map_err(fmu_err)?;
+    let md = fmu.description().clone();
+    let names = |vars: &mut dyn Iterator<Item = &Variable>| {
+        vars.map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")
+    };
+    for (var, topic, field) in &spec.map {
+        if md.variable(var).is_none() {
+            return Err(refuse(ctx, spec.map_line, "map", format!(
+                "`{var}` (mapped to `{topic}.{field}`) is no variable of {}; its variables: {}",
+                spec.written,
+                names(&mut md.variables.iter())
+            )));
+        }
+    }
+    let mapped = |topic: &str, field: &str| {
+        spec.map
+            .iter()
+            .find(|(_, t, f)| t == topic && f == field)
+            .map(|(v, _, _)| v.as_str())
+    };
+    let slot = |sample: usize, f: &Field, v: &Variable, line: usize, key: &str| {
+        if fits(f.kind, v.var_type) {
+            Ok(Slot { sample, offset: f.offset, kind: f.kind, vr: v.value_reference, var_type: v.var_type })
+        } else {
+            Err(refuse(ctx, line, key, format!(
+                "field `{}` is {}, FMU variable `{}` is {}: they do not fit (f64: Float64, i64: Int32 or Int64, u64: UInt64, bool: Boolean)",
+                f.name,
+                kind_name(f.kind),
+                v.name,
+                v.var_type.fmi_name(md.fmi_version)
+            )))
+        }
+    };
+    let mut outputs = Vec::new();
+    for f in fields(&entry.output.info) {
+        let var = mapped(writes, f.name).unwrap_or(f.name);
+        let Some(v) = md.variable(var) else {
+            return Err(refuse(ctx, spec.line, "writes", format!(
+                "field `{writes}.{}` has no FMU variable `{var}` in {}; its outputs: {} (name one with map = {{ <variable> = \"{writes}.{}\" }})",
+                f.name,
+                spec.written,
+                names(&mut md.outputs()),
+                f.name
+            )));
+        };
+        outputs.push(slot(0, f, v, spec.line, "writes")?);
+    }
+    let mut inputs = Vec::new();
+    for v in md.inputs() {
+        let source = spec.map.iter().find(|(m, _, _)| m == &v.name);
+        let found = reads.iter().enumerate().find_map(|(i, topic)| {
+            let info = &entry.input_infos[i];
+            fields(info)
+                .find(|f| match source {
+                    Some((_, t, field)) => t == topic && f.name == field,
+                    None => f.name == v.name && mapped(topic, f.name).is_none(),
+                })
+                .map(|f| (i, f))
+        });
+        let Some((i, f)) = found else {
+            let offered: Vec<String> = reads
+                .iter()
+                .zip(&entry.input_infos)
+                .flat_map(|(t, info)| fields(info).map(move |f| format!("{t}.{}", f.name)))
+                .collect();
+            let wanted = source.map_or_else(|| format!("a field `{}`", v.name), |(_, t, f)| format!("`{t}.{f}`"));
+            return Err(refuse(ctx, spec.map_line, "reads", format!(
+                "FMU input `{}` of {} is fed by {wanted}, which no read topic has; the read fields: [{}]",
+                v.name,
+                spec.written,
+                offered.join(", ")
+            )));
+        };
+        inputs.push(slot(i, f, v, spec.map_line, "reads")?);
+    }
+    for (key, value) in &ctx.params {
+        let scalar = match value {
+            toml::Value::Float(x) => Scalar::F64(*x),
+            toml::Value::Integer(n) => Scalar::I64(*n),
+            toml::Value::Boolean(b) => Scalar::Bool(*b),
+            other => {
+                return Err(BuildError::Param {
+                    file: ctx.scenario_path.clone(),
+                    line: None,
+                    role: ctx.role.clone(),
+                    key: key.clone(),
+                    message: format!("= {other} is not a number or a boolean"),
+                })
+            }
+        };
+        // An integer written for a Float64 parameter is that number.
+        let scalar = match (scalar, md.variable(key).map(|v| v.var_type)) {
+            (Scalar::I64(n), Some(VarType::Float64)) => Scalar::F64(n as f64),
+            (s, _) => s,
+        };
+        fmu.set_start(key, scalar).map_err(|e| BuildError::Param {
+            file: ctx.scenario_path.clone(),
+            line: None,
+            role: ctx.role.clone(),
+            key: key.clone(),
+            message: e.to_string(),
+        })?;
+    }
+    Ok((fmu, Bound { outputs, inputs }))
+}
+
+/// Refuses a bad FMU role before the run starts: the file, its variables' binding to the
+/// role's topics and its parameters (by loading it once).
+pub fn check_fmu(
+    entry: &ServiceEntry,
+    ctx: &BuildContext,
+    spec: &RolePorts,
+) -> Result<(), BuildError> {
+    load(entry, ctx, &spec.reads, &spec.writes).map(|_| ())
+}
+
+/// The stepper of an FMU role.
+pub fn build_fmu(
+    entry: &ServiceEntry,
+    ctx: &BuildContext,
+    spec: &RolePorts,
+    config: &Config,
+) -> Result<Box<dyn Stepper>, StepperError> {
+    let (mut fmu, bound) = load(entry, ctx, &spec.reads, &spec.writes)?;
+    let step_err = |e: lockstep_fmi::FmuError| StepperError::Build(BuildError::Refused(format!("role `{}`: {e}", ctx.role)));
+    fmu.initialize(0.0, None).map_err(step_err)?;
+    let prefix = String::from_utf8_lossy(config.global.prefix.as_bytes()).into_owned();
+    let states = if fmu.description().can_serialize_state && !prefix.is_empty() {
+        let size = fmu.serialize_state().map_err(step_err)?.len();
+        Some(RawMailbox::open(&prefix, &format!("{}.fmu-state", spec.writes), 16 + size)?)
+    } else {
+        None
+    };
+    let participant = FmuParticipant {
+        fmu,
+        bound,
+        dt_s: ctx.dt_s,
+        leads: entry.leads,
+        states,
+        scratch: Vec::new(),
+        role: ctx.role.clone(),
+    };
+    Ok(Box::new(RawStepper::new(
+        participant,
+        &ctx.role,
+        entry.leads,
+        spec,
+        &entry.input_infos,
+        &entry.output.info,
+        config,
+    )?))
+}
+
+struct FmuParticipant {
+    fmu: Fmu,
+    bound: Bound,
+    dt_s: f64,
+    leads: bool,
+    /// `[stamp][len][serialised state]` after the step whose output has that stamp.
+    states: Option<RawMailbox>,
+    scratch: Vec<u8>,
+    role: String,
+}
+
+fn fmu_err(e: lockstep_fmi::FmuError) -> StepError {
+    StepError::Model(e.to_string())
+}
+
+impl FmuParticipant {
+    fn set_inputs(&mut self, inputs: &[&[u8]]) -> Result<(), StepError> {
+        for s in &self.bound.inputs {
+            let b = &inputs[s.sample][s.offset..];
+            let word = || <[u8; 8]>::try_from(&b[..8]).expect("8 bytes");
+            let r = match s.var_type {
+                VarType::Float64 => self.fmu.set_f64(&[s.vr], &[f64::from_ne_bytes(word())]),
+                VarType::Int32 | VarType::Int64 => self.fmu.set_i64(&[s.vr], &[i64::from_ne_bytes(word())]),
+                VarType::UInt64 => self.fmu.set_u64(&[s.vr], &[u64::from_ne_bytes(word())]),
+                VarType::Boolean => self.fmu.set_bool(&[s.vr], &[b[0] != 0]),
+            };
+            r.map_err(fmu_err)?;
+        }
+        Ok(())
+    }
+
+    fn get_outputs(&mut self, out: &mut [u8]) -> Result<(), StepError> {
+        for s in &self.bound.outputs {
+            let at = s.offset;
+            match s.var_type {
+                VarType::Float64 => {
+                    let mut x = [0.0];
+                    self.fmu.get_f64(&[s.vr], &mut x).map_err(fmu_err)?;
+                    out[at..at + 8].copy_from_slice(&x[0].to_ne_bytes());
+                }
+                VarType::Int32 | VarType::Int64 => {
+                    let mut x = [0i64];
+                    self.fmu.get_i64(&[s.vr], &mut x).map_err(fmu_err)?;
+                    out[at..at + 8].copy_from_slice(&x[0].to_ne_bytes());
+                }
+                VarType::UInt64 => {
+                    let mut x = [0u64];
+                    self.fmu.get_u64(&[s.vr], &mut x).map_err(fmu_err)?;
+                    out[at..at + 8].copy_from_slice(&x[0].to_ne_bytes());
+                }
+                VarType::Boolean => {
+                    let mut x = [false];
+                    self.fmu.get_bool(&[s.vr], &mut x).map_err(fmu_err)?;
+                    out[at] = u8::from(x[0]);
+                }
+            }
+            debug_assert!(fits(s.kind, s.var_type));
+        }
+        Ok(())
+    }
+
+    /// Keeps the state the FMU has now as the one of output stamp `stamp`.
+    fn keep_state(&mut self, stamp: u64) -> Result<(), StepError> {
+        let Some(states) = &self.states else {
+            return Ok(());
+        };
+        let state = self.fmu.serialize_state().map_err(fmu_err)?;
+        if 16 + state.len() > states.payload() {
+            return Err(StepError::Model(format!(
+                "the FMU's serialised state grew to {} bytes; its mailbox holds {}",
+                state.len(),
+                states.payload() - 16
+            )));
+        }
+        self.scratch.clear();
+        self.scratch.extend_from_slice(&stamp.to_ne_bytes());
+        self.scratch.extend_from_slice(&(state.len() as u64).to_ne_bytes());
+        self.scratch.extend_from_slice(&state);
+        self.scratch.resize(states.payload(), 0);
+        states.write(&self.scratch);
+        states.mark_sent(stamp);
+        Ok(())
+    }
+}
+
+impl RawParticipant for FmuParticipant {
+    fn init(&mut self, out: &mut [u8]) -> Result<(), StepError> {
+        self.get_outputs(out)?;
+        self.keep_state(0)
+    }
+
+    fn step(&mut self, k: u64, inputs: &[&[u8]], out: &mut [u8]) -> Result<(), StepError> {
+        self.set_inputs(inputs)?;
+        let t = k as f64 * self.dt_s;
+        if self.leads {
+            self.fmu.do_step(t, self.dt_s).map_err(fmu_err)?;
+            self.get_outputs(out)?;
+            self.keep_state(k + 1)
+        } else {
+            self.get_outputs(out)?;
+            self.fmu.do_step(t, self.dt_s).map_err(fmu_err)?;
+            self.keep_state(k)
+        }
+    }
+
+    fn restore(&mut self, last: &[u8]) -> Result<(), StepError> {
+        let stamp = u64::from_ne_bytes(last[..8].try_into().expect("a stamp"));
+        let Some(states) = &self.states else {
+            return Err(StepError::Model(format!(
+                "role `{}`: the FMU does not serialise its state (canSerializeFMUstate), so no process can take the role over at step {stamp}",
+                self.role
+            )));
+        };
+        let mut buf = vec![0; states.payload()];
+        if states.read(stamp, &mut buf).is_none() {
+            return Err(StepError::Model(format!(
+                "role `{}`: no serialised FMU state for stamp {stamp} in its mailbox",
+                self.role
+            )));
+        }
+        let len = u64::from_ne_bytes(buf[8..16].try_into().expect("a length")) as usize;
+        self.fmu.deserialize_state(&buf[16..16 + len]).map_err(fmu_err)
+    }
+}
