@@ -247,7 +247,14 @@ impl FmuParticipant {
             let word = || <[u8; 8]>::try_from(&b[..8]).expect("8 bytes");
             let r = match s.var_type {
                 VarType::Float64 => self.fmu.set_f64(&[s.vr], &[f64::from_ne_bytes(word())]),
-                VarType::Int32 | VarType::Int64 => self.fmu.set_i64(&[s.vr], &[i64::from_ne_bytes(word())]),
+                VarType::Int32 => {
+                    let n = i64::from_ne_bytes(word());
+                    let n = i32::try_from(n).map_err(|_| {
+                        StepError::Model(format!("input {n} does not fit the FMU's Int32 variable (value reference {})", s.vr))
+                    })?;
+                    self.fmu.set_i32(&[s.vr], &[n])
+                }
+                VarType::Int64 => self.fmu.set_i64(&[s.vr], &[i64::from_ne_bytes(word())]),
                 VarType::UInt64 => self.fmu.set_u64(&[s.vr], &[u64::from_ne_bytes(word())]),
                 VarType::Boolean => self.fmu.set_bool(&[s.vr], &[b[0] != 0]),
             };
@@ -265,7 +272,12 @@ impl FmuParticipant {
                     self.fmu.get_f64(&[s.vr], &mut x).map_err(fmu_err)?;
                     out[at..at + 8].copy_from_slice(&x[0].to_ne_bytes());
                 }
-                VarType::Int32 | VarType::Int64 => {
+                VarType::Int32 => {
+                    let mut x = [0i32];
+                    self.fmu.get_i32(&[s.vr], &mut x).map_err(fmu_err)?;
+                    out[at..at + 8].copy_from_slice(&i64::from(x[0]).to_ne_bytes());
+                }
+                VarType::Int64 => {
                     let mut x = [0i64];
                     self.fmu.get_i64(&[s.vr], &mut x).map_err(fmu_err)?;
                     out[at..at + 8].copy_from_slice(&x[0].to_ne_bytes());

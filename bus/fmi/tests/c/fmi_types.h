@@ -2,7 +2,9 @@
  * and co-simulation functions that its test FMUs (models.c, failing.c) implement.
  *
  * Written for these tests from the text of the standards (not a copy of the standards'
- * headers), for x86_64/aarch64 Linux with a C99 compiler:
+ * headers), for x86_64 Linux with a C99 compiler. Sections as numbered in the FMI 2.0.x and
+ * 3.0.x documents (their titles are given too, should the numbering differ between
+ * releases):
  *
  *   FMI 2.0.x (Functional Mock-up Interface for Model Exchange and Co-Simulation, 2.0):
  *     2.1.2  Platform dependent definitions (fmi2Real = double, fmi2Integer = int,

@@ -40,10 +40,16 @@
  * references, wrong phases and non-settable variables are Errors with a log message), doStep,
  * terminate, reset, free, and get/set/free/serialize/deserialize of the FMU state: the state
  * is a copy of the model's `Model` struct (no pointers in it), serialized as a 16-byte
- * header ("LSFM", FMI version, sizeof(Model), model tag) followed by a memcpy of the struct.
+ * header ("LSFM", FMI version, sizeof(Model), model tag) followed by a memcpy of the struct;
+ * deserializing checks the header and the size. Everything else of the API (FMI 2.0: the
+ * co-simulation input/output derivatives, directional derivatives, cancelStep; FMI 3.0: Event
+ * Mode, clocks, derivatives, dependencies, and the Model Exchange and Scheduled Execution
+ * functions, which an FMI 3.0 binary exports too) logs and returns Error (NULL for the
+ * instantiate functions of the other interface types).
  *
  * Logging: Discard, Error and Fatal are always logged (they explain the status a master
- * receives); event messages (category logEvents) only when logging is on. */
+ * receives), and so is Stair's end of the simulation (FMI 3.0: category logTerminate, status
+ * OK); event messages (category logEvents) only when logging is on. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -312,11 +318,13 @@ struct Instance {
     Model m;
 };
 
+/* Logs `fmt` if logging is on, or if the status is Discard or worse, or if it is the model's
+ * end of the simulation (category logTerminate: FMI 3.0's terminateSimulation, status OK). */
 static void log_msg(Instance *inst, int status, const char *category, const char *fmt, ...) {
     char buf[512];
     va_list ap;
     if (!inst || !inst->logger) return;
-    if (!inst->logging && status < S_DISCARD) return;
+    if (!inst->logging && status < S_DISCARD && strcmp(category, "logTerminate") != 0) return;
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
@@ -444,7 +452,18 @@ static int set_values(Instance *inst, const char *fn, const unsigned *vr, size_t
 /* Get/set through a Value buffer; GETSET_BUF values at a time. */
 #define GETSET_BUF 64
 
-/* The shared doStep: `*terminate` is set when the model ends (or has ended) the simulation. */
+/* How the end of the simulation is logged: FMI 2.0 returns fmi2Discard, FMI 3.0 fmi3OK with
+ * terminateSimulation = true. */
+#if FMI_VERSION == 2
+#define END_STATUS S_DISCARD
+#define END_CATEGORY "logStatusDiscard"
+#else
+#define END_STATUS S_OK
+#define END_CATEGORY "logTerminate"
+#endif
+
+/* The shared doStep: `*terminate` is set when the model ends (or has ended) the simulation;
+ * the caller turns that into fmi2Discard / terminateSimulation. */
 static int do_step(Instance *inst, const char *fn, double t, double h, int *terminate) {
     Model *m = &inst->m;
     long long n, i;
@@ -452,9 +471,9 @@ static int do_step(Instance *inst, const char *fn, double t, double h, int *term
     if (inst->phase != PH_STEP) return fail(inst, fn, "not in Step Mode (initialise first)");
     if (m->terminated) {
         *terminate = 1;
-        log_msg(inst, S_DISCARD, "logStatusDiscard",
-                "%s at t=%g: the model ended the simulation at t=%g", fn, t, m->time);
-        return S_DISCARD;
+        log_msg(inst, END_STATUS, END_CATEGORY,
+                "%s at t=%g: " MODEL_NAME " ended the simulation at t=%g", fn, t, m->time);
+        return S_OK;
     }
     if (fabs(t - m->time) > 1e-9 * fmax(1.0, fabs(t))) {
         log_msg(inst, S_ERROR, "logStatusError",
@@ -479,7 +498,7 @@ static int do_step(Instance *inst, const char *fn, double t, double h, int *term
     m->time = (i >= n - 1) ? t + h : m->start_time + (double)m->ticks * DT;
     if (m->terminated) {
         *terminate = 1;
-        log_msg(inst, S_DISCARD, "logStatusDiscard",
+        log_msg(inst, END_STATUS, END_CATEGORY,
                 "%s at t=%g with h=%g: " MODEL_NAME " ends the simulation at t=%g", fn, t, h,
                 m->time);
     }

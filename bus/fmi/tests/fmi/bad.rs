@@ -306,7 +306,8 @@ fn unsupported_type_is_refused_by_name() {
         .any(|u| u.name == "String_input" && u.type_name == "String"));
 }
 
-/// Stair's counter reaches 10 at t = 9 and the FMU then ends the simulation.
+/// Stair's counter reaches 10 at t = 9 and the FMU then ends the simulation (tests/c/models.c:
+/// FMI 2.0 fmi2Discard, FMI 3.0 terminateSimulation with fmi3OK), for good.
 #[test]
 fn stair_ends_the_simulation_at_9() {
     for version in ["2.0", "3.0"] {
@@ -333,6 +334,8 @@ fn stair_ends_the_simulation_at_9() {
                         "fmi2DoStep at t=8.8",
                         "h=0.2",
                         "returned fmi2Discard",
+                        "Discard [logStatusDiscard] fmi2DoStep at t=8.8 with h=0.2: Stair ends \
+                         the simulation at t=9",
                     ],
                 );
             }
@@ -345,10 +348,17 @@ fn stair_ends_the_simulation_at_9() {
                         "fmi3DoStep at t=8.8",
                         "h=0.2",
                         "terminateSimulation",
+                        "OK [logTerminate] fmi3DoStep at t=8.8 with h=0.2: Stair ends the \
+                         simulation at t=9",
                     ],
                 );
             }
         }
+        // The simulation stays ended: the next step ends it again.
+        let again = fmu.do_step(9.0, h).unwrap_err();
+        println!("{again}");
+        assert_mentions(&again, &["Stair ended the simulation at t=9"]);
+        assert_eq!(fmu.get("counter").unwrap(), Scalar::I64(10), "{version}");
     }
 }
 

@@ -7,7 +7,7 @@ use std::process::Command;
 
 use lockstep_fmi::{Fmu, Scalar, VarType, Variable};
 
-use crate::support::{python, test_fmu, repo, scratch, MODELS};
+use crate::support::{python, repo, scratch, test_fmu, MODELS};
 
 struct Case {
     model: &'static str,

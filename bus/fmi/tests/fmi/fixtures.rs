@@ -24,7 +24,10 @@ fn every_test_fmu_has_the_standard_layout() {
         };
         assert_eq!(
             names,
-            ["modelDescription.xml", &format!("binaries/{platform}/{model}.so")],
+            [
+                "modelDescription.xml",
+                &format!("binaries/{platform}/{model}.so")
+            ],
             "{version} {model}"
         );
         assert_eq!(
@@ -109,7 +112,7 @@ fn models_follow_their_equations() {
             x[1] += DT * dv;
             if x[0] <= 0.0 && x[1] < 0.0 {
                 x[0] = 0.0;
-                x[1] = -e * x[1];
+                x[1] *= -e; // = -e v (IEEE multiplication commutes)
                 if x[1] < v_min {
                     x[1] = 0.0;
                 }

@@ -23,6 +23,7 @@
   <LogCategories>
     <Category name="logEvents" description="Events"/>
     <Category name="logStatusDiscard" description="Calls that return Discard"/>
+    <Category name="logTerminate" description="The model ends the simulation (terminateSimulation)"/>
     <Category name="logStatusError" description="Calls that return Error"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.2"/>
