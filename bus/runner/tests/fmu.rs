@@ -58,9 +58,14 @@ impl Drop for Scratch {
     }
 }
 
-fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
+/// PATH with the venv's `python3` (where lockstep-bus is installed) first.
+fn venv_path() -> String {
     let venv_bin = repo().join(".venv/bin");
-    let path = format!("{}:{}", venv_bin.display(), std::env::var("PATH").unwrap_or_default());
+    format!("{}:{}", venv_bin.display(), std::env::var("PATH").unwrap_or_default())
+}
+
+fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
+    let path = venv_path();
     Command::new(EXE)
         .arg("run")
         .arg("--scenario")
@@ -101,7 +106,7 @@ struct Case {
 fn cases() -> Vec<Case> {
     let mut v = Vec::new();
     for version in ["2.0", "3.0"] {
-        v.push(Case { model: "VanDerPol", version, dt: "0.01", t_end: "20.0", outputs: vec![("x0", "x0", "f64"), ("x1", "x1", "f64")], inputs: vec![] });
+        v.push(Case { model: "VanDerPol", version, dt: "0.01", t_end: "20.0", outputs: vec![("x0", "x0", "f64"), ("x1", "x1", "f64")], inputs: vec![("u", "u", "f64", "0.5 if k % 300 < 150 else -0.25")] });
         v.push(Case { model: "Dahlquist", version, dt: "0.1", t_end: "10.0", outputs: vec![("x", "x", "f64")], inputs: vec![] });
         v.push(Case { model: "BouncingBall", version, dt: "0.01", t_end: "3.0", outputs: vec![("h", "h", "f64"), ("v", "v", "f64")], inputs: vec![] });
         v.push(Case { model: "Stair", version, dt: "0.2", t_end: "8.0", outputs: vec![("counter", "counter", "i64")], inputs: vec![] });
@@ -267,11 +272,14 @@ fn every_test_fmu_on_the_bus_gives_fmpys_outputs_bit_for_bit() {
     }
 }
 
+/// The VanDerPol FMU under the Python damping controller of `examples/declared`.
 fn vdp_scenario(dir: &Path, version: &str, run_extra: &str) -> PathBuf {
     let fmu = fmus().join(version).join("VanDerPol.fmu");
+    let controller = repo().join("examples/declared/controller.py");
     let s = format!(
-        "[run]\ndt_s = 0.01\nt_end_s = 20.0\n{run_extra}\n[schedule]\nstages = [[\"plant\"]]\n\n[topics.vdp]\nfields = [{{ name = \"x0\" }}, {{ name = \"x1\" }}]\n\n[roles.plant]\nfmu = {:?}\nwrites = \"vdp\"\nparams = {{ mu = 1.5 }}\n",
-        fmu.display().to_string()
+        "[run]\ndt_s = 0.01\nt_end_s = 20.0\n{run_extra}\n[schedule]\nstages = [[\"controller\"], [\"plant\"]]\n\n[topics.vdp]\nfields = [{{ name = \"x0\" }}, {{ name = \"x1\" }}]\n\n[topics.control]\nfields = [{{ name = \"u\" }}]\n\n[roles.plant]\nfmu = {:?}\nreads = [\"control\"]\nwrites = \"vdp\"\nparams = {{ mu = 1.5 }}\n\n[roles.controller]\nexec = [\"python3\", {:?}]\nreads = [\"vdp\"]\nwrites = \"control\"\nparams = {{ gain = 0.5 }}\n",
+        fmu.display().to_string(),
+        controller.display().to_string()
     );
     let path = dir.join(format!("vdp-{version}.toml"));
     std::fs::write(&path, s).unwrap();
@@ -320,6 +328,7 @@ fn a_killed_and_a_swapped_fmu_role_restore_its_serialised_state_and_the_record_i
             .arg(&s)
             .arg("--out")
             .arg(&out)
+            .env("PATH", venv_path())
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
@@ -376,6 +385,9 @@ fn bad_fmu_roles_are_refused_naming_file_line_and_key_or_role_and_step() {
     let field = edit("field", "{ name = \"x1\" }", "{ name = \"speed\" }");
     let e = refused(&field, &dir.0);
     assert!(e.contains("key `roles.plant.writes`") && e.contains("field `vdp.speed` has no FMU variable `speed`") && e.contains("its outputs: x0, x1"), "{e}");
+    let unfed = edit("unfed", "fields = [{ name = \"u\" }]", "fields = [{ name = \"force\" }]");
+    let e = refused(&unfed, &dir.0);
+    assert!(e.contains("key `roles.plant.reads`") && e.contains("FMU input `u` of") && e.contains("is fed by a field `u`, which no read topic has; the read fields: [control.force]"), "{e}");
     let range = edit("range", "mu = 1.5", "mu = true");
     let e = refused(&range, &dir.0);
     assert!(e.contains(&format!("{}:{}: key `roles.plant.params.mu`", range.display(), line_of(&range, "params ="))), "{e}");

@@ -17,7 +17,8 @@
  * multiple of DT (to 1e-9 relative; otherwise it returns Error), and t to be the FMU's
  * current time (to 1e-9 relative). Events are checked after every internal step.
  *
- *   VanDerPol     der(x0) = x1, der(x1) = mu (1 - x0^2) x1 - x0; x0(0) = 2, x1(0) = 0, mu = 1
+ *   VanDerPol     der(x0) = x1, der(x1) = mu (1 - x0^2) x1 - x0 + u; x0(0) = 2, x1(0) = 0,
+ *                 mu = 1, u an input (start 0: the textbook oscillator)
  *   Dahlquist     der(x) = -k x; x(0) = 1, k = 1
  *   BouncingBall  der(h) = v, der(v) = g; h(0) = 1, v(0) = 0, g = -9.81, e = 0.7 in [0.5, 1];
  *                 event when h <= 0 and v < 0: h = 0, v = -e v, and if then v < v_min (= 0.1,
@@ -93,7 +94,7 @@ enum { R_OK = 0, R_UNKNOWN, R_NOT_SETTABLE, R_RANGE };
 #define MODEL_NAME "VanDerPol"
 #define MODEL_TOKEN "{E726F194-EE76-4C10-A3EE-C0AB495A86CE}"
 #define MODEL_TAG 1u
-#define MODEL_FIELDS double x0, x1, mu;
+#define MODEL_FIELDS double x0, x1, mu, u;
 #elif defined(MODEL_DAHLQUIST)
 #define MODEL_NAME "Dahlquist"
 #define MODEL_TOKEN "{21BAF27C-890B-4B94-B5D5-2DEF5C0D39D3}"
@@ -157,6 +158,7 @@ static void model_start(Model *m) {
     m->x0 = 2;
     m->x1 = 0;
     m->mu = 1;
+    m->u = 0;
 #elif defined(MODEL_DAHLQUIST)
     m->x = 1;
     m->k = 1;
@@ -186,7 +188,7 @@ static int model_substep(Instance *inst, Model *m) {
     (void)inst;
 #if defined(MODEL_VANDERPOL)
     double d0 = m->x1;
-    double d1 = m->mu * (1 - m->x0 * m->x0) * m->x1 - m->x0;
+    double d1 = m->mu * (1 - m->x0 * m->x0) * m->x1 - m->x0 + m->u;
     m->x0 += DT * d0;
     m->x1 += DT * d1;
 #elif defined(MODEL_DAHLQUIST)
@@ -226,8 +228,9 @@ static int model_get(const Model *m, unsigned vr, Kind k, Value *out) {
     case 1: WANT(K_F64); out->f64 = m->x0; return R_OK;
     case 2: WANT(K_F64); out->f64 = m->x1; return R_OK; /* der(x0) */
     case 3: WANT(K_F64); out->f64 = m->x1; return R_OK;
-    case 4: WANT(K_F64); out->f64 = m->mu * (1 - m->x0 * m->x0) * m->x1 - m->x0; return R_OK;
+    case 4: WANT(K_F64); out->f64 = m->mu * (1 - m->x0 * m->x0) * m->x1 - m->x0 + m->u; return R_OK;
     case 5: WANT(K_F64); out->f64 = m->mu; return R_OK;
+    case 6: WANT(K_F64); out->f64 = m->u; return R_OK;
 #elif defined(MODEL_DAHLQUIST)
     case 1: WANT(K_F64); out->f64 = m->x; return R_OK;
     case 2: WANT(K_F64); out->f64 = -m->k * m->x; return R_OK; /* der(x) */
@@ -263,6 +266,7 @@ static int model_set(Model *m, unsigned vr, Kind k, const Value *in, Phase ph) {
     switch (vr) {
 #if defined(MODEL_VANDERPOL)
     case 5: WANT(K_F64); FIXED(); m->mu = in->f64; return R_OK;
+    case 6: WANT(K_F64); TUNABLE(); m->u = in->f64; return R_OK;
 #elif defined(MODEL_DAHLQUIST)
     case 3: WANT(K_F64); FIXED(); m->k = in->f64; return R_OK;
 #elif defined(MODEL_BOUNCINGBALL)

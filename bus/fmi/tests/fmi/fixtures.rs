@@ -82,11 +82,11 @@ fn replica<const N: usize>(
 #[test]
 fn models_follow_their_equations() {
     for version in ["2.0", "3.0"] {
-        // VanDerPol: der(x0) = x1, der(x1) = mu (1 - x0^2) x1 - x0, mu = 1.
-        let mu = 1.0;
+        // VanDerPol: der(x0) = x1, der(x1) = mu (1 - x0^2) x1 - x0 + u, mu = 1, u = 0.
+        let (mu, u) = (1.0, 0.0);
         let expected = replica([2.0, 0.0], 10, 1000, |x| {
             let d0 = x[1];
-            let d1 = mu * (1.0 - x[0] * x[0]) * x[1] - x[0];
+            let d1 = mu * (1.0 - x[0] * x[0]) * x[1] - x[0] + u;
             x[0] += DT * d0;
             x[1] += DT * d1;
         });

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- modelDescription.xml of VanDerPol, FMI 2.0 (bus/fmi/tests/c/models.c with
-     -DFMI_VERSION=2 -DMODEL_VANDERPOL): der(x0) = x1, der(x1) = mu (1 - x0^2) x1 - x0,
+     -DFMI_VERSION=2 -DMODEL_VANDERPOL): der(x0) = x1, der(x1) = mu (1 - x0^2) x1 - x0 + u,
      forward Euler with a fixed internal step of 1e-3 s. -->
 <fmiModelDescription
   fmiVersion="2.0"
@@ -48,6 +48,10 @@
     <!-- index 6 -->
     <ScalarVariable name="mu" valueReference="5" causality="parameter" variability="fixed" initial="exact" description="Damping">
       <Real start="1"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="u" valueReference="6" causality="input" variability="continuous" description="Added to der(x1)">
+      <Real start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

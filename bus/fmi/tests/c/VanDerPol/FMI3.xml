@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- modelDescription.xml of VanDerPol, FMI 3.0 (bus/fmi/tests/c/models.c with
-     -DFMI_VERSION=3 -DMODEL_VANDERPOL): der(x0) = x1, der(x1) = mu (1 - x0^2) x1 - x0,
+     -DFMI_VERSION=3 -DMODEL_VANDERPOL): der(x0) = x1, der(x1) = mu (1 - x0^2) x1 - x0 + u,
      forward Euler with a fixed internal step of 1e-3 s. -->
 <fmiModelDescription
   fmiVersion="3.0"
@@ -32,6 +32,7 @@
     <Float64 name="x1" valueReference="3" causality="output" variability="continuous" initial="exact" start="0" description="The second state"/>
     <Float64 name="der(x1)" valueReference="4" causality="local" variability="continuous" initial="calculated" derivative="3"/>
     <Float64 name="mu" valueReference="5" causality="parameter" variability="fixed" initial="exact" start="1" description="Damping"/>
+    <Float64 name="u" valueReference="6" causality="input" variability="continuous" start="0" description="Added to der(x1)"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="1" dependencies=""/>
