@@ -116,7 +116,9 @@ def structure(table):
     cls = type(
         table["struct_name"],
         (ctypes.Structure,),
-        {"_fields_": fields, "type_name": staticmethod(lambda n=table["type_name"]: n)},
+        # No other attributes: a misspelt field is an AttributeError (the participant's
+        # fault), not a value silently kept beside the sample.
+        {"_fields_": fields, "__slots__": (), "type_name": staticmethod(lambda n=table["type_name"]: n)},
     )
     for f in table["fields"]:
         got = getattr(cls, f["name"]).offset

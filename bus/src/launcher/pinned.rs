@@ -3,7 +3,7 @@
 //!
 //! - At start the launcher copies the scenario, byte for byte, and every file a role's
 //!   `params` names by a relative path (a data file: any string value naming an existing
-//!   file beside the scenario) into `<run>/pinned/`, keeping their relative layout (a path
+//!   file beside the scenario) and every role's `fmu` into `<run>/pinned/`, keeping their relative layout (a path
 //!   with `..` gets as many directory levels above the copied scenario), so the copy
 //!   resolves its files to the copies. Absolute paths are not copied (documented).
 //! - It hashes its own binary (SHA-256, in a thread: about 0.3 s for 125 MiB, off the start
@@ -61,7 +61,8 @@ fn strings<'a>(v: &'a toml::Value, out: &mut Vec<&'a str>) {
     }
 }
 
-/// The relative paths named in the roles' `params` of `text` that are files beside `dir`.
+/// The relative paths named in the roles' `params` and `fmu` of `text` that are files beside
+/// `dir`.
 fn data_files(text: &str, dir: &Path) -> Vec<String> {
     let Ok(doc) = toml::from_str::<toml::Table>(text) else {
         return Vec::new();
@@ -69,8 +70,11 @@ fn data_files(text: &str, dir: &Path) -> Vec<String> {
     let mut found = Vec::new();
     if let Some(roles) = doc.get("roles").and_then(toml::Value::as_table) {
         for role in roles.values() {
-            if let Some(params) = role.get("params") {
-                strings(params, &mut found);
+            // Its data files, and an FMU role's FMU.
+            for key in ["params", "fmu"] {
+                if let Some(v) = role.get(key) {
+                    strings(v, &mut found);
+                }
             }
         }
     }
