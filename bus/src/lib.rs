@@ -32,9 +32,10 @@
 //! | `transport/` | the shared words, iceoryx2 ports, mailboxes, control samples |
 //! | `wait/` | spin, block, hybrid, futex, auto |
 //! | `record/` | the record format (MCAP, CSV), read without a running bus |
-//! | `step/` | the [`Participant`] trait and the `Stepper` seam every runner drives |
+//! | `step/` | the [`Participant`] trait and the `Stepper` seam every runner drives; raw participants on declared topics |
+//! | `fmu/` | FMU roles: an FMI 2.0 / 3.0 co-simulation FMU as a raw participant |
 //! | `app/` | an application: its namespace and registry of services |
-//! | `scenario/` | the scenario file: roles, topics, stages, run settings |
+//! | `scenario/` | the scenario file: roles, declared topics, stages, run settings |
 //! | `dataflow/` | the step protocol: the release gate and each role's lane |
 //! | `assembly/` | steppers built from a scenario; every role in one process |
 //! | `testing/` | fault injection for tests (hidden) |
@@ -75,6 +76,9 @@ pub mod record;
 #[doc(hidden)]
 pub mod step;
 
+// FMU roles (FMI 2.0 and 3.0 co-simulation).
+pub mod fmu;
+
 // An application: namespace and registry.
 #[doc(hidden)]
 pub mod app;
@@ -111,9 +115,6 @@ pub mod cli;
 
 // The C ABI.
 pub mod ffi;
-
-// FMU roles (FMI 2.0 and 3.0 co-simulation).
-pub mod fmu;
 
 pub mod prelude;
 

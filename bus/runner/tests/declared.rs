@@ -70,7 +70,12 @@ fn record(out: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
     std::fs::read_dir(out.join("record"))
         .unwrap()
         .flatten()
-        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
         .collect()
 }
 
@@ -102,8 +107,16 @@ fn the_declared_example_records_the_same_bytes_under_every_wait_and_its_oscillat
     assert_same_record(&outs[0], &outs[2]);
     let csv = String::from_utf8(record(&outs[0])["vdp.csv"].clone()).unwrap();
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some("step,t,x0,x1,settled"), "the declared columns");
-    assert_eq!(lines.next(), Some("0,0.0,2.0,0.0,0"), "the plant's initial state, stamped 0");
+    assert_eq!(
+        lines.next(),
+        Some("step,t,x0,x1,settled"),
+        "the declared columns"
+    );
+    assert_eq!(
+        lines.next(),
+        Some("0,0.0,2.0,0.0,0"),
+        "the plant's initial state, stamped 0"
+    );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 2000, "steps 1..=2000");
     // The damped oscillator: settled (a declared bool) at the end, not at the start.
@@ -174,9 +187,16 @@ fn refused(name: &str, marker: &str, edit: impl Fn(String) -> String) -> (String
     assert!(!o.status.success(), "{name}: the run was refused");
     let text = stderr(&o);
     let source = std::fs::read_to_string(&s).unwrap();
-    let line = source.lines().position(|l| l.contains(marker)).expect("the marker") + 1;
+    let line = source
+        .lines()
+        .position(|l| l.contains(marker))
+        .expect("the marker")
+        + 1;
     let at = format!("{}:{line}: ", s.display());
-    assert!(text.contains(&at), "{name}: names the file and line ({at}): {text}");
+    assert!(
+        text.contains(&at),
+        "{name}: names the file and line ({at}): {text}"
+    );
     (text, at)
 }
 

@@ -28,14 +28,22 @@ fn fmus() -> &'static Path {
             .arg(&out)
             .output()
             .expect("bash");
-        assert!(o.status.success(), "build.sh: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "build.sh: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         out
     })
 }
 
 fn python() -> PathBuf {
     let p = repo().join(".venv/bin/python");
-    assert!(p.exists(), "{} is missing: run scripts/setup.sh (it installs fmpy)", p.display());
+    assert!(
+        p.exists(),
+        "{} is missing: run scripts/setup.sh (it installs fmpy)",
+        p.display()
+    );
     p
 }
 
@@ -61,7 +69,11 @@ impl Drop for Scratch {
 /// PATH with the venv's `python3` (where lockstep-bus is installed) first.
 fn venv_path() -> String {
     let venv_bin = repo().join(".venv/bin");
-    format!("{}:{}", venv_bin.display(), std::env::var("PATH").unwrap_or_default())
+    format!(
+        "{}:{}",
+        venv_bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    )
 }
 
 fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
@@ -86,8 +98,15 @@ fn stderr(o: &Output) -> String {
 fn csv(out: &Path, topic: &str) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(out.join("record").join(format!("{topic}.csv"))).unwrap();
     let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(str::to_string).collect();
-    let rows = lines.map(|l| l.split(',').map(str::to_string).collect()).collect();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
     (header, rows)
 }
 
@@ -106,12 +125,44 @@ struct Case {
 fn cases() -> Vec<Case> {
     let mut v = Vec::new();
     for version in ["2.0", "3.0"] {
-        v.push(Case { model: "VanDerPol", version, dt: "0.01", t_end: "20.0", outputs: vec![("x0", "x0", "f64"), ("x1", "x1", "f64")], inputs: vec![("u", "u", "f64", "0.5 if k % 300 < 150 else -0.25")] });
-        v.push(Case { model: "Dahlquist", version, dt: "0.1", t_end: "10.0", outputs: vec![("x", "x", "f64")], inputs: vec![] });
-        v.push(Case { model: "BouncingBall", version, dt: "0.01", t_end: "3.0", outputs: vec![("h", "h", "f64"), ("v", "v", "f64")], inputs: vec![] });
-        v.push(Case { model: "Stair", version, dt: "0.2", t_end: "8.0", outputs: vec![("counter", "counter", "i64")], inputs: vec![] });
+        v.push(Case {
+            model: "VanDerPol",
+            version,
+            dt: "0.01",
+            t_end: "20.0",
+            outputs: vec![("x0", "x0", "f64"), ("x1", "x1", "f64")],
+            inputs: vec![("u", "u", "f64", "0.5 if k % 300 < 150 else -0.25")],
+        });
+        v.push(Case {
+            model: "Dahlquist",
+            version,
+            dt: "0.1",
+            t_end: "10.0",
+            outputs: vec![("x", "x", "f64")],
+            inputs: vec![],
+        });
+        v.push(Case {
+            model: "BouncingBall",
+            version,
+            dt: "0.01",
+            t_end: "3.0",
+            outputs: vec![("h", "h", "f64"), ("v", "v", "f64")],
+            inputs: vec![],
+        });
+        v.push(Case {
+            model: "Stair",
+            version,
+            dt: "0.2",
+            t_end: "8.0",
+            outputs: vec![("counter", "counter", "i64")],
+            inputs: vec![],
+        });
         let int = if version == "2.0" { "Integer" } else { "Int32" };
-        let (int_in, int_out): (&'static str, &'static str) = if int == "Integer" { ("Integer_input", "Integer_output") } else { ("Int32_input", "Int32_output") };
+        let (int_in, int_out): (&'static str, &'static str) = if int == "Integer" {
+            ("Integer_input", "Integer_output")
+        } else {
+            ("Int32_input", "Int32_output")
+        };
         let mut inputs = vec![
             ("Float64_continuous_input", "f64", "f64", "k * 0.25 - 1.0"),
             (int_in, "int", "i64", "3 * k - 7"),
@@ -128,13 +179,23 @@ fn cases() -> Vec<Case> {
             outputs.push(("Int64_output", "big", "i64"));
             outputs.push(("UInt64_output", "unsigned", "u64"));
         }
-        v.push(Case { model: "Feedthrough", version, dt: "0.1", t_end: "2.0", outputs, inputs });
+        v.push(Case {
+            model: "Feedthrough",
+            version,
+            dt: "0.1",
+            t_end: "2.0",
+            outputs,
+            inputs,
+        });
     }
     v
 }
 
 fn fields_toml(fields: &[(&str, &str)]) -> String {
-    let f: Vec<String> = fields.iter().map(|(n, k)| format!("{{ name = \"{n}\", kind = \"{k}\" }}")).collect();
+    let f: Vec<String> = fields
+        .iter()
+        .map(|(n, k)| format!("{{ name = \"{n}\", kind = \"{k}\" }}"))
+        .collect();
     format!("[{}]", f.join(", "))
 }
 
@@ -143,20 +204,44 @@ fn fields_toml(fields: &[(&str, &str)]) -> String {
 fn case_scenario(dir: &Path, c: &Case) -> PathBuf {
     let fmu = fmus().join(c.version).join(format!("{}.fmu", c.model));
     let out_fields: Vec<(&str, &str)> = c.outputs.iter().map(|(_, f, k)| (*f, *k)).collect();
-    let mut map: Vec<String> = c.outputs.iter().filter(|(v, f, _)| v != f).map(|(v, f, _)| format!("{v} = \"out.{f}\"")).collect();
-    map.extend(c.inputs.iter().filter(|(v, f, _, _)| v != f).map(|(v, f, _, _)| format!("{v} = \"in.{f}\"")));
-    let map = if map.is_empty() { String::new() } else { format!("map = {{ {} }}\n", map.join(", ")) };
+    let mut map: Vec<String> = c
+        .outputs
+        .iter()
+        .filter(|(v, f, _)| v != f)
+        .map(|(v, f, _)| format!("{v} = \"out.{f}\""))
+        .collect();
+    map.extend(
+        c.inputs
+            .iter()
+            .filter(|(v, f, _, _)| v != f)
+            .map(|(v, f, _, _)| format!("{v} = \"in.{f}\"")),
+    );
+    let map = if map.is_empty() {
+        String::new()
+    } else {
+        format!("map = {{ {} }}\n", map.join(", "))
+    };
     let mut s = format!(
         "[run]\ndt_s = {}\nt_end_s = {}\n\n[topics.out]\nfields = {}\n\n[roles.plant]\nfmu = {:?}\nwrites = \"out\"\n{map}",
         c.dt, c.t_end, fields_toml(&out_fields), fmu.display().to_string()
     );
     if c.inputs.is_empty() {
-        s = s.replace("[topics.out]", "[schedule]\nstages = [[\"plant\"]]\n\n[topics.out]");
+        s = s.replace(
+            "[topics.out]",
+            "[schedule]\nstages = [[\"plant\"]]\n\n[topics.out]",
+        );
     } else {
         let fields: Vec<(&str, &str)> = c.inputs.iter().map(|(_, f, k, _)| (*f, *k)).collect();
-        let exprs: Vec<String> = c.inputs.iter().map(|(_, f, _, e)| format!("{f} = \"{e}\"")).collect();
+        let exprs: Vec<String> = c
+            .inputs
+            .iter()
+            .map(|(_, f, _, e)| format!("{f} = \"{e}\""))
+            .collect();
         std::fs::write(dir.join("source.py"), SOURCE).unwrap();
-        s = s.replace("[topics.out]", "[schedule]\nstages = [[\"source\"], [\"plant\"]]\n\n[topics.out]");
+        s = s.replace(
+            "[topics.out]",
+            "[schedule]\nstages = [[\"source\"], [\"plant\"]]\n\n[topics.out]",
+        );
         s.push_str(&format!(
             "reads = [\"in\"]\n\n[topics.in]\nfields = {}\n\n[roles.source]\nexec = [\"python3\", \"source.py\"]\nwrites = \"in\"\nparams = {{ {} }}\n",
             fields_toml(&fields),
@@ -212,10 +297,23 @@ fn every_test_fmu_on_the_bus_gives_fmpys_outputs_bit_for_bit() {
         let s = case_scenario(&dir.0, &c);
         let out = dir.0.join(format!("{}-{}", c.model, c.version));
         let o = run(&s, &out, &[]);
-        assert!(o.status.success(), "{} {}: {}", c.model, c.version, stderr(&o));
+        assert!(
+            o.status.success(),
+            "{} {}: {}",
+            c.model,
+            c.version,
+            stderr(&o)
+        );
         let fmu_path = fmus().join(c.version).join(format!("{}.fmu", c.model));
-        let md = Fmu::load(&fmu_path, "describe").unwrap().description().clone();
-        let var = |n: &str| md.variable(n).unwrap_or_else(|| panic!("{n} in {}", c.model)).clone();
+        let md = Fmu::load(&fmu_path, "describe")
+            .unwrap()
+            .description()
+            .clone();
+        let var = |n: &str| {
+            md.variable(n)
+                .unwrap_or_else(|| panic!("{n} in {}", c.model))
+                .clone()
+        };
         let (_, rows) = csv(&out, "out");
         let n = rows.len() - 1;
         let input_values: Vec<Vec<String>> = if c.inputs.is_empty() {
@@ -225,13 +323,21 @@ fn every_test_fmu_on_the_bus_gives_fmpys_outputs_bit_for_bit() {
             assert_eq!(inrows.len(), n, "one input sample a step");
             inrows
                 .iter()
-                .map(|r| c.inputs.iter().map(|(name, field, _, _)| {
-                    let at = header.iter().position(|h| h == field).unwrap();
-                    encode(var(name).var_type, &r[at])
-                }).collect())
+                .map(|r| {
+                    c.inputs
+                        .iter()
+                        .map(|(name, field, _, _)| {
+                            let at = header.iter().position(|h| h == field).unwrap();
+                            encode(var(name).var_type, &r[at])
+                        })
+                        .collect()
+                })
                 .collect()
         };
-        let (dt_bits, t0_bits) = (format!("{:016x}", c.dt.parse::<f64>().unwrap().to_bits()), format!("{:016x}", 0f64.to_bits()));
+        let (dt_bits, t0_bits) = (
+            format!("{:016x}", c.dt.parse::<f64>().unwrap().to_bits()),
+            format!("{:016x}", 0f64.to_bits()),
+        );
         configs.push(serde_json::json!({
             "fmu": fmu_path, "t0": t0_bits, "h": dt_bits, "n": n, "starts": [],
             "inputs": c.inputs.iter().map(|(name, _, _, _)| { let v = var(name); serde_json::json!([fmi_type(v.var_type), v.value_reference]) }).collect::<Vec<_>>(),
@@ -240,7 +346,14 @@ fn every_test_fmu_on_the_bus_gives_fmpys_outputs_bit_for_bit() {
         }));
         let encoded: Vec<String> = rows
             .iter()
-            .map(|r| c.outputs.iter().enumerate().map(|(i, (name, _, _))| encode(var(name).var_type, &r[2 + i])).collect::<Vec<_>>().join(" "))
+            .map(|r| {
+                c.outputs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (name, _, _))| encode(var(name).var_type, &r[2 + i]))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            })
             .collect();
         bus.push((c, encoded));
     }
@@ -266,9 +379,25 @@ fn every_test_fmu_on_the_bus_gives_fmpys_outputs_bit_for_bit() {
     println!("|---|---|---:|---:|---:|");
     for ((c, ours), theirs) in bus.iter().zip(&fmpy) {
         let differ = ours.iter().zip(theirs).filter(|(a, b)| a != b).count();
-        println!("| {} | {} | {} | {} | {differ} |", c.model, c.version, ours.len() - 1, c.outputs.len());
-        assert_eq!(ours.len(), theirs.len(), "{} {}: records", c.model, c.version);
-        assert_eq!(ours, theirs, "{} {}: the bus's outputs are FMPy's, bit for bit", c.model, c.version);
+        println!(
+            "| {} | {} | {} | {} | {differ} |",
+            c.model,
+            c.version,
+            ours.len() - 1,
+            c.outputs.len()
+        );
+        assert_eq!(
+            ours.len(),
+            theirs.len(),
+            "{} {}: records",
+            c.model,
+            c.version
+        );
+        assert_eq!(
+            ours, theirs,
+            "{} {}: the bus's outputs are FMPy's, bit for bit",
+            c.model, c.version
+        );
     }
 }
 
@@ -290,7 +419,12 @@ fn record(out: &Path) -> BTreeMap<String, Vec<u8>> {
     std::fs::read_dir(out.join("record"))
         .unwrap()
         .flatten()
-        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
         .collect()
 }
 
@@ -321,7 +455,11 @@ fn a_killed_and_a_swapped_fmu_role_restore_its_serialised_state_and_the_record_i
         let again = dir.0.join(format!("again-{version}"));
         let o = run(&s, &again, &["--wait", "spin"]);
         assert!(o.status.success(), "{}", stderr(&o));
-        assert_eq!(record(&plain), record(&again), "FMI {version}: two runs, the same bytes");
+        assert_eq!(
+            record(&plain),
+            record(&again),
+            "FMI {version}: two runs, the same bytes"
+        );
         let out = dir.0.join(format!("taken-{version}"));
         let child = Command::new(EXE)
             .args(["run", "--pace", "4", "--scenario"])
@@ -335,12 +473,17 @@ fn a_killed_and_a_swapped_fmu_role_restore_its_serialised_state_and_the_record_i
             .unwrap();
         wait_for_step(&out, 300);
         let m: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+            serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
+                .unwrap();
         let pid = m["pids"]["plant"].as_i64().unwrap();
         // SAFETY: the plant is a child of the run this test started.
         assert_eq!(unsafe { libc_kill(pid as i32, 9) }, 0);
         wait_for_step(&out, 1000);
-        let o = Command::new(EXE).args(["swap", "plant", "--run"]).arg(&out).output().unwrap();
+        let o = Command::new(EXE)
+            .args(["swap", "plant", "--run"])
+            .arg(&out)
+            .output()
+            .unwrap();
         assert!(o.status.success(), "swap: {}", stderr(&o));
         let o = child.wait_with_output().unwrap();
         assert!(o.status.success(), "{}", stderr(&o));
@@ -348,11 +491,21 @@ fn a_killed_and_a_swapped_fmu_role_restore_its_serialised_state_and_the_record_i
         let kinds: Vec<_> = events.iter().map(|e| (e.kind, e.role.as_str())).collect();
         assert_eq!(
             kinds,
-            [(lockstep::scheduler::EventKind::Restart, "plant"), (lockstep::scheduler::EventKind::Swap, "plant")],
+            [
+                (lockstep::scheduler::EventKind::Restart, "plant"),
+                (lockstep::scheduler::EventKind::Swap, "plant")
+            ],
             "FMI {version}: {events:?}"
         );
-        assert!(events[0].step >= 300 && events[1].step >= 1000 && events[1].step < 2000, "{events:?}");
-        assert_eq!(record(&out), record(&plain), "FMI {version}: the record of the run without them");
+        assert!(
+            events[0].step >= 300 && events[1].step >= 1000 && events[1].step < 2000,
+            "{events:?}"
+        );
+        assert_eq!(
+            record(&out),
+            record(&plain),
+            "FMI {version}: the record of the run without them"
+        );
     }
 }
 
@@ -380,33 +533,88 @@ fn bad_fmu_roles_are_refused_naming_file_line_and_key_or_role_and_step() {
     };
     let missing = edit("missing", "VanDerPol.fmu", "Nowhere.fmu");
     let e = refused(&missing, &dir.0);
-    let at = format!("{}:{}: key `roles.plant.fmu`", missing.display(), line_of(&missing, "fmu ="));
-    assert!(e.contains(&at) && e.contains("Nowhere.fmu: no such file"), "{e}");
+    let at = format!(
+        "{}:{}: key `roles.plant.fmu`",
+        missing.display(),
+        line_of(&missing, "fmu =")
+    );
+    assert!(
+        e.contains(&at) && e.contains("Nowhere.fmu: no such file"),
+        "{e}"
+    );
     let field = edit("field", "{ name = \"x1\" }", "{ name = \"speed\" }");
     let e = refused(&field, &dir.0);
-    assert!(e.contains("key `roles.plant.writes`") && e.contains("field `vdp.speed` has no FMU variable `speed`") && e.contains("its outputs: x0, x1"), "{e}");
-    let unfed = edit("unfed", "fields = [{ name = \"u\" }]", "fields = [{ name = \"force\" }]");
+    assert!(
+        e.contains("key `roles.plant.writes`")
+            && e.contains("field `vdp.speed` has no FMU variable `speed`")
+            && e.contains("its outputs: x0, x1"),
+        "{e}"
+    );
+    let unfed = edit(
+        "unfed",
+        "fields = [{ name = \"u\" }]",
+        "fields = [{ name = \"force\" }]",
+    );
     let e = refused(&unfed, &dir.0);
-    assert!(e.contains("key `roles.plant.reads`") && e.contains("FMU input `u` of") && e.contains("is fed by a field `u`, which no read topic has; the read fields: [control.force]"), "{e}");
+    assert!(
+        e.contains("key `roles.plant.reads`")
+            && e.contains("FMU input `u` of")
+            && e.contains(
+                "is fed by a field `u`, which no read topic has; the read fields: [control.force]"
+            ),
+        "{e}"
+    );
     let range = edit("range", "mu = 1.5", "mu = true");
     let e = refused(&range, &dir.0);
-    assert!(e.contains(&format!("{}:{}: key `roles.plant.params.mu`", range.display(), line_of(&range, "params ="))), "{e}");
-    assert!(e.contains("variable \"mu\" is Real, got Boolean true"), "{e}");
-    let mapped = edit("mapped", "writes = \"vdp\"", "writes = \"vdp\"\nmap = { x9 = \"vdp.x1\" }");
+    assert!(
+        e.contains(&format!(
+            "{}:{}: key `roles.plant.params.mu`",
+            range.display(),
+            line_of(&range, "params =")
+        )),
+        "{e}"
+    );
+    assert!(
+        e.contains("variable \"mu\" is Real, got Boolean true"),
+        "{e}"
+    );
+    let mapped = edit(
+        "mapped",
+        "writes = \"vdp\"",
+        "writes = \"vdp\"\nmap = { x9 = \"vdp.x1\" }",
+    );
     let e = refused(&mapped, &dir.0);
-    assert!(e.contains(&format!("{}:{}: key `roles.plant.map`", mapped.display(), line_of(&mapped, "map ="))), "{e}");
-    assert!(e.contains("`x9` (mapped to `vdp.x1`) is no variable of"), "{e}");
+    assert!(
+        e.contains(&format!(
+            "{}:{}: key `roles.plant.map`",
+            mapped.display(),
+            line_of(&mapped, "map =")
+        )),
+        "{e}"
+    );
+    assert!(
+        e.contains("`x9` (mapped to `vdp.x1`) is no variable of"),
+        "{e}"
+    );
     // Out of range, from the modelDescription: BouncingBall's e in [0.5, 1].
     let bb = fmus().join("3.0/BouncingBall.fmu");
     let s = dir.0.join("bb.toml");
     std::fs::write(&s, format!("[run]\ndt_s = 0.01\nt_end_s = 1.0\n[schedule]\nstages = [[\"plant\"]]\n[topics.ball]\nfields = [{{ name = \"h\" }}]\n[roles.plant]\nfmu = {:?}\nwrites = \"ball\"\nparams = {{ e = 1.5 }}\n", bb.display().to_string())).unwrap();
     let e = refused(&s, &dir.0);
-    assert!(e.contains("key `roles.plant.params.e`") && e.contains("value 1.5 for variable \"e\" is out of range [0.5, 1]"), "{e}");
+    assert!(
+        e.contains("key `roles.plant.params.e`")
+            && e.contains("value 1.5 for variable \"e\" is out of range [0.5, 1]"),
+        "{e}"
+    );
     // doStep fails from t + h > 0.25 (fmi2Error at step 2), and the FMU segfaults: the run stops naming the
     // role and the step; the record up to it is kept.
     let failing = fmus().join("2.0/Failing.fmu");
     for (name, params, want) in [
-        ("error", "fail_at = 0.25, fail_status = 3", "fmi2DoStep at t=0.2 with h=0.1 returned fmi2Error"),
+        (
+            "error",
+            "fail_at = 0.25, fail_status = 3",
+            "fmi2DoStep at t=0.2 with h=0.1 returned fmi2Error",
+        ),
         ("crash", "fail_at = 0.25, crash = true", "plant"),
     ] {
         let s = dir.0.join(format!("{name}.toml"));
@@ -419,6 +627,10 @@ fn bad_fmu_roles_are_refused_naming_file_line_and_key_or_role_and_step() {
         let (_, rows) = csv(&out, "y");
         // The initial output (stamp 0) and step 0's (stamp 1): step 1 was released with
         // step 2's failure pending, so the record ends at the last step every role completed.
-        assert_eq!(rows.len(), 2, "{name}: the record up to the fault: {rows:?}");
+        assert_eq!(
+            rows.len(),
+            2,
+            "{name}: the record up to the fault: {rows:?}"
+        );
     }
 }

@@ -105,6 +105,16 @@ impl ServiceEntry {
         (self.build_foreign)(self, ctx, spec, config, callbacks)
     }
 
+    /// What a raw participant of this service reads and writes.
+    #[must_use]
+    pub fn raw_types(&self) -> crate::step::raw::RawTypes<'_> {
+        crate::step::raw::RawTypes {
+            leads: self.leads,
+            inputs: &self.input_infos,
+            output: &self.output.info,
+        }
+    }
+
     /// Builds the stepper of this service's own implementation on transport `S`.
     pub fn build<S: Transport>(
         &self,
@@ -151,9 +161,9 @@ impl ServiceEntry {
         leads: bool,
     ) -> Self {
         Self {
-            check: crate::fmu::check_fmu,
+            check: check_fmu,
             fmu: Some(std::sync::Arc::new(spec)),
-            ..Self::declared("fmu", output, inputs, leads, Some(crate::fmu::build_fmu))
+            ..Self::declared("fmu", output, inputs, leads, Some(build_fmu))
         }
     }
 }
@@ -180,6 +190,30 @@ impl PartialEq for ServiceEntry {
     }
 }
 
+fn fmu_spec(entry: &ServiceEntry) -> &crate::fmu::FmuSpec {
+    entry
+        .fmu
+        .as_deref()
+        .expect("an FMU role's entry carries its spec")
+}
+
+fn check_fmu(
+    entry: &ServiceEntry,
+    ctx: &BuildContext,
+    ports: &RolePorts,
+) -> Result<(), BuildError> {
+    crate::fmu::check_fmu(fmu_spec(entry), entry.raw_types(), ctx, ports)
+}
+
+fn build_fmu(
+    entry: &ServiceEntry,
+    ctx: &BuildContext,
+    ports: &RolePorts,
+    config: &Config,
+) -> Result<Box<dyn Stepper>, StepperError> {
+    crate::fmu::build_fmu(fmu_spec(entry), entry.raw_types(), ctx, ports, config)
+}
+
 fn refuse_declared(
     entry: &ServiceEntry,
     ctx: &BuildContext,
@@ -200,16 +234,7 @@ fn build_declared_foreign(
     config: &Config,
     callbacks: Callbacks,
 ) -> Result<Box<dyn Stepper>, StepperError> {
-    foreign::build_raw_stepper(
-        ctx,
-        entry.name,
-        entry.leads,
-        spec,
-        &entry.input_infos,
-        &entry.output.info,
-        config,
-        callbacks,
-    )
+    foreign::build_raw_stepper(ctx, entry.name, spec, entry.raw_types(), config, callbacks)
 }
 
 /// The transports a stepper can be built on.

@@ -157,7 +157,9 @@ fn check_candidate(app: &App, scenario: &Path, role: &str) -> anyhow::Result<()>
         writes: r.writes.clone(),
         restore_from: None,
     };
-    entry.check(&ctx, &ports).map_err(|e| anyhow::anyhow!("{e}"))
+    entry
+        .check(&ctx, &ports)
+        .map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// Sends the request, waits for the scheduler's verdict, prints it.

@@ -1,11 +1,10 @@
 //! The FMU participant: its variables bound to topic fields, stepped on bytes
 //! ([`RawParticipant`]), its serialised state kept for a takeover.
 
-use crate::app::registry::ServiceEntry;
 use crate::base::topic::generate::TopicInfo;
 use crate::base::topic::{Field, FieldKind};
 use crate::step::participant::{BuildContext, BuildError, StepError};
-use crate::step::raw::{RawParticipant, RawStepper};
+use crate::step::raw::{RawParticipant, RawStepper, RawTypes};
 use crate::step::stepper::{RolePorts, Stepper, StepperError};
 use crate::transport::mailbox::RawMailbox;
 use iceoryx2::config::Config;
@@ -28,10 +27,6 @@ struct Slot {
 struct Bound {
     outputs: Vec<Slot>,
     inputs: Vec<Slot>,
-}
-
-fn spec_of(entry: &ServiceEntry) -> &FmuSpec {
-    entry.fmu.as_deref().expect("an FMU role's entry carries its spec")
 }
 
 fn refuse(ctx: &BuildContext, line: usize, key: &str, message: String) -> BuildError {
@@ -63,14 +58,14 @@ fn fields(info: &TopicInfo) -> impl Iterator<Item = &Field> {
 }
 
 /// Loads the FMU, sets its parameters' start values and binds its variables to the fields
-/// of `inputs` (read topics `spec.reads`) and `output`, as the role's entry says.
+/// of the topics `reads` (tables `types.inputs`) and `writes` (`types.output`).
 fn load(
-    entry: &ServiceEntry,
+    spec: &FmuSpec,
+    types: RawTypes<'_>,
     ctx: &BuildContext,
     reads: &[String],
     writes: &str,
 ) -> Result<(Fmu, Bound), BuildError> {
-    let spec = spec_of(entry);
     let fmu_err = |e: lockstep_fmi::FmuError| refuse(ctx, spec.line, "fmu", e.to_string());
     let mut fmu = Fmu::load(&spec.path, &ctx.role).map_err(fmu_err)?;
     let md = fmu.description().clone();
@@ -79,11 +74,16 @@ fn load(
     };
     for (var, topic, field) in &spec.map {
         if md.variable(var).is_none() {
-            return Err(refuse(ctx, spec.map_line, "map", format!(
-                "`{var}` (mapped to `{topic}.{field}`) is no variable of {}; its variables: {}",
-                spec.written,
-                names(&mut md.variables.iter())
-            )));
+            return Err(refuse(
+                ctx,
+                spec.map_line,
+                "map",
+                format!(
+                    "`{var}` (mapped to `{topic}.{field}`) is no variable of {}; its variables: {}",
+                    spec.written,
+                    names(&mut md.variables.iter())
+                ),
+            ));
         }
     }
     let mapped = |topic: &str, field: &str| {
@@ -94,7 +94,13 @@ fn load(
     };
     let slot = |sample: usize, f: &Field, v: &Variable, line: usize, key: &str| {
         if fits(f.kind, v.var_type) {
-            Ok(Slot { sample, offset: f.offset, kind: f.kind, vr: v.value_reference, var_type: v.var_type })
+            Ok(Slot {
+                sample,
+                offset: f.offset,
+                kind: f.kind,
+                vr: v.value_reference,
+                var_type: v.var_type,
+            })
         } else {
             Err(refuse(ctx, line, key, format!(
                 "field `{}` is {}, FMU variable `{}` is {}: they do not fit (f64: Float64, i64: Int32 or Int64, u64: UInt64, bool: Boolean)",
@@ -106,7 +112,7 @@ fn load(
         }
     };
     let mut outputs = Vec::new();
-    for f in fields(&entry.output.info) {
+    for f in fields(types.output) {
         let var = mapped(writes, f.name).unwrap_or(f.name);
         let Some(v) = md.variable(var) else {
             return Err(refuse(ctx, spec.line, "writes", format!(
@@ -123,7 +129,7 @@ fn load(
     for v in md.inputs() {
         let source = spec.map.iter().find(|(m, _, _)| m == &v.name);
         let found = reads.iter().enumerate().find_map(|(i, topic)| {
-            let info = &entry.input_infos[i];
+            let info = &types.inputs[i];
             fields(info)
                 .find(|f| match source {
                     Some((_, t, field)) => t == topic && f.name == field,
@@ -134,10 +140,13 @@ fn load(
         let Some((i, f)) = found else {
             let offered: Vec<String> = reads
                 .iter()
-                .zip(&entry.input_infos)
+                .zip(types.inputs)
                 .flat_map(|(t, info)| fields(info).map(move |f| format!("{t}.{}", f.name)))
                 .collect();
-            let wanted = source.map_or_else(|| format!("a field `{}`", v.name), |(_, t, f)| format!("`{t}.{f}`"));
+            let wanted = source.map_or_else(
+                || format!("a field `{}`", v.name),
+                |(_, t, f)| format!("`{t}.{f}`"),
+            );
             return Err(refuse(ctx, spec.map_line, "reads", format!(
                 "FMU input `{}` of {} is fed by {wanted}, which no read topic has; the read fields: [{}]",
                 v.name,
@@ -181,27 +190,35 @@ fn load(
 /// Refuses a bad FMU role before the run starts: the file, its variables' binding to the
 /// role's topics and its parameters (by loading it once).
 pub fn check_fmu(
-    entry: &ServiceEntry,
+    fmu: &FmuSpec,
+    types: RawTypes<'_>,
     ctx: &BuildContext,
-    spec: &RolePorts,
+    ports: &RolePorts,
 ) -> Result<(), BuildError> {
-    load(entry, ctx, &spec.reads, &spec.writes).map(|_| ())
+    load(fmu, types, ctx, &ports.reads, &ports.writes).map(|_| ())
 }
 
 /// The stepper of an FMU role.
 pub fn build_fmu(
-    entry: &ServiceEntry,
+    fmu_spec: &FmuSpec,
+    types: RawTypes<'_>,
     ctx: &BuildContext,
     spec: &RolePorts,
     config: &Config,
 ) -> Result<Box<dyn Stepper>, StepperError> {
-    let (mut fmu, bound) = load(entry, ctx, &spec.reads, &spec.writes)?;
-    let step_err = |e: lockstep_fmi::FmuError| StepperError::Build(BuildError::Refused(format!("role `{}`: {e}", ctx.role)));
+    let (mut fmu, bound) = load(fmu_spec, types, ctx, &spec.reads, &spec.writes)?;
+    let step_err = |e: lockstep_fmi::FmuError| {
+        StepperError::Build(BuildError::Refused(format!("role `{}`: {e}", ctx.role)))
+    };
     fmu.initialize(0.0, None).map_err(step_err)?;
     let prefix = String::from_utf8_lossy(config.global.prefix.as_bytes()).into_owned();
     let states = if fmu.description().can_serialize_state && !prefix.is_empty() {
         let size = fmu.serialize_state().map_err(step_err)?.len();
-        Some(RawMailbox::open(&prefix, &format!("{}.fmu-state", spec.writes), 16 + size)?)
+        Some(RawMailbox::open(
+            &prefix,
+            &format!("{}.fmu-state", spec.writes),
+            16 + size,
+        )?)
     } else {
         None
     };
@@ -209,7 +226,7 @@ pub fn build_fmu(
         fmu,
         bound,
         dt_s: ctx.dt_s,
-        leads: entry.leads,
+        leads: types.leads,
         states,
         scratch: Vec::new(),
         role: ctx.role.clone(),
@@ -217,10 +234,8 @@ pub fn build_fmu(
     Ok(Box::new(RawStepper::new(
         participant,
         &ctx.role,
-        entry.leads,
         spec,
-        &entry.input_infos,
-        &entry.output.info,
+        types,
         config,
     )?))
 }
@@ -250,7 +265,10 @@ impl FmuParticipant {
                 VarType::Int32 => {
                     let n = i64::from_ne_bytes(word());
                     let n = i32::try_from(n).map_err(|_| {
-                        StepError::Model(format!("input {n} does not fit the FMU's Int32 variable (value reference {})", s.vr))
+                        StepError::Model(format!(
+                            "input {n} does not fit the FMU's Int32 variable (value reference {})",
+                            s.vr
+                        ))
                     })?;
                     self.fmu.set_i32(&[s.vr], &[n])
                 }
@@ -313,7 +331,8 @@ impl FmuParticipant {
         }
         self.scratch.clear();
         self.scratch.extend_from_slice(&stamp.to_ne_bytes());
-        self.scratch.extend_from_slice(&(state.len() as u64).to_ne_bytes());
+        self.scratch
+            .extend_from_slice(&(state.len() as u64).to_ne_bytes());
         self.scratch.extend_from_slice(&state);
         self.scratch.resize(states.payload(), 0);
         states.write(&self.scratch);
@@ -358,6 +377,8 @@ impl RawParticipant for FmuParticipant {
             )));
         }
         let len = u64::from_ne_bytes(buf[8..16].try_into().expect("a length")) as usize;
-        self.fmu.deserialize_state(&buf[16..16 + len]).map_err(fmu_err)
+        self.fmu
+            .deserialize_state(&buf[16..16 + len])
+            .map_err(fmu_err)
     }
 }

@@ -69,17 +69,7 @@ pub fn cdr_offsets(kinds: impl IntoIterator<Item = FieldKind>) -> (Vec<usize>, u
     (offsets, at)
 }
 
-/// Whether `name` is a valid ROS 2 message field name.
-#[must_use]
-pub fn is_ros2_field_name(name: &str) -> bool {
-    let b = name.as_bytes();
-    !b.is_empty()
-        && b[0].is_ascii_lowercase()
-        && b.iter()
-            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || *c == b'_')
-        && !name.contains("__")
-        && !name.ends_with('_')
-}
+pub use crate::base::topic::field::is_ros2_field_name;
 
 /// Checks that the layout of `t` is its plain CDR encoding (see the module doc).
 pub fn check_layout(t: &TopicInfo) -> Result<(), CdrError> {

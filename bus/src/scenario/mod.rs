@@ -554,7 +554,10 @@ impl Scenario {
                 }
             };
             if r.service.is_some() && (r.fmu.is_some() || r.map.is_some()) {
-                let at = r.fmu.as_ref().map_or_else(|| r.map.as_ref().map(Spanned::span), |f| Some(f.span()));
+                let at = r
+                    .fmu
+                    .as_ref()
+                    .map_or_else(|| r.map.as_ref().map(Spanned::span), |f| Some(f.span()));
                 return Err(err(
                     at,
                     &format!("{key}.fmu"),
@@ -723,8 +726,16 @@ impl Scenario {
                 }
             }
             if let Some(fmu) = &r.fmu {
-                let spec = fmu_spec(path, source, name, fmu, r.map.as_ref(), &role.reads, &role.writes)
-                    .map_err(|(span, key, message)| err(span, &key, message))?;
+                let spec = fmu_spec(
+                    path,
+                    source,
+                    name,
+                    fmu,
+                    r.map.as_ref(),
+                    &role.reads,
+                    &role.writes,
+                )
+                .map_err(|(span, key, message)| err(span, &key, message))?;
                 role.declared = Some(crate::app::registry::ServiceEntry::fmu(
                     spec,
                     infos[&role.writes],
@@ -741,10 +752,7 @@ impl Scenario {
                 ));
             }
         }
-        for (topic, _) in declared_topics
-            .iter()
-            .filter(|(t, _)| !infos.contains_key(*t))
-        {
+        if let Some(topic) = declared_topics.keys().find(|t| !infos.contains_key(*t)) {
             let t = &file.topics.as_ref().expect("declared")[topic];
             return Err(err(
                 Some(t.fields.span()),

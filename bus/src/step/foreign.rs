@@ -5,10 +5,9 @@
 //! registered service the role names, so the bus's ports stay typed; the callbacks get
 //! pointers to those `#[repr(C)]` samples. See [`crate::ffi`] for the C ABI.
 
-use crate::base::topic::generate::TopicInfo;
 use crate::base::topic::Topic;
 use crate::step::participant::{BuildContext, BuildError, InputSet, Participant, StepError};
-use crate::step::raw::{RawParticipant, RawStepper};
+use crate::step::raw::{RawParticipant, RawStepper, RawTypes};
 use crate::step::stepper::{ParticipantStepper, RolePorts, Stepper, StepperError};
 use iceoryx2::config::Config;
 use iceoryx2::prelude::*;
@@ -212,18 +211,17 @@ impl RawParticipant for ForeignRaw {
     }
 }
 
-/// A stepper of the foreign participant `callbacks` for a role on declared topics: it reads
-/// samples of `inputs` and publishes samples of `output` (stamped k + 1 if it `leads`).
+/// A stepper of the foreign participant `callbacks` for a role on declared topics (samples
+/// of `types`).
 pub fn build_raw_stepper(
     ctx: &BuildContext,
     service: &str,
-    leads: bool,
     spec: &RolePorts,
-    inputs: &[TopicInfo],
-    output: &TopicInfo,
+    types: RawTypes<'_>,
     config: &Config,
     callbacks: Callbacks,
 ) -> Result<Box<dyn Stepper>, StepperError> {
+    let (inputs, output) = (types.inputs, types.output);
     if inputs.len() > 6 {
         return Err(BuildError::Refused(format!(
             "role `{}` reads {} topics; a foreign participant reads at most 6",
@@ -245,10 +243,8 @@ pub fn build_raw_stepper(
     Ok(Box::new(RawStepper::new(
         ForeignRaw(callbacks),
         &ctx.role,
-        leads,
         spec,
-        inputs,
-        output,
+        types,
         config,
     )?))
 }

@@ -32,6 +32,18 @@ fn stamp_of(sample: &[u8]) -> u64 {
     u64::from_ne_bytes(sample[..8].try_into().expect("a stamp"))
 }
 
+/// What a raw participant reads and writes: the tables of its inputs (in order) and of its
+/// output, and whether it leads (publishes next-step states, stamped k + 1).
+#[derive(Debug, Clone, Copy)]
+pub struct RawTypes<'a> {
+    /// Publishes next-step states.
+    pub leads: bool,
+    /// The read topics' tables, in the order of `RolePorts::reads`.
+    pub inputs: &'a [TopicInfo],
+    /// The written topic's table.
+    pub output: &'a TopicInfo,
+}
+
 /// A [`RawParticipant`] with its ports on shared memory.
 pub struct RawStepper<P: RawParticipant> {
     participant: P,
@@ -54,17 +66,20 @@ pub struct RawStepper<P: RawParticipant> {
 }
 
 impl<P: RawParticipant> RawStepper<P> {
-    /// The ports of `participant` for `role`: it reads `spec.reads` (samples of `inputs`, in
-    /// order) and writes `spec.writes` (of `output`), stamped k + 1 if it `leads`.
+    /// The ports of `participant` for `role`: it reads `spec.reads` (samples of
+    /// `types.inputs`, in order) and writes `spec.writes` (of `types.output`).
     pub fn new(
         participant: P,
         role: &str,
-        leads: bool,
         spec: &RolePorts,
-        inputs: &[TopicInfo],
-        output: &TopicInfo,
+        types: RawTypes<'_>,
         config: &Config,
     ) -> Result<Self, StepperError> {
+        let RawTypes {
+            leads,
+            inputs,
+            output,
+        } = types;
         if inputs.len() != spec.reads.len() {
             return Err(ports::PortError::Arity {
                 expected: inputs.len(),

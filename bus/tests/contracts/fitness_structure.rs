@@ -103,13 +103,14 @@ fn find_cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>>
 }
 
 /// The layers, bottom-up (as in `lib.rs`'s table).
-const LAYERS: [&str; 17] = [
+const LAYERS: [&str; 18] = [
     "platform",
     "base",
     "transport",
     "wait",
     "record",
     "step",
+    "fmu",
     "app",
     "scenario",
     "dataflow",

@@ -155,7 +155,7 @@ pub fn declare(
                 ),
             ));
         }
-        if !crate::record::cdr::is_ros2_field_name(f.name) {
+        if !crate::base::topic::field::is_ros2_field_name(f.name) {
             return Err(refuse("name", format!(
                 "`{}` is not a field name the record's schema (ROS 2 msg) takes: lower case letters, digits and single underscores, starting with a letter (an FMU role binds a variable of another name with `map`)",
                 f.name
@@ -318,7 +318,8 @@ mod tests {
         };
         let err = |d: &[FieldDecl<'_>]| declare("demo::X/v1", "", d).unwrap_err().to_string();
         assert!(err(&[f("2x", "")]).contains("`2x` is not a C identifier"));
-        assert!(err(&[f("Speed", "")]).contains("`Speed` is not a field name the record's schema (ROS 2 msg) takes"));
+        assert!(err(&[f("Speed", "")])
+            .contains("`Speed` is not a field name the record's schema (ROS 2 msg) takes"));
         assert!(err(&[f("a__b", "")]).contains("`a__b` is not a field name"));
         assert!(err(&[f("step", "")]).contains("`step` is the stamp"));
         assert!(err(&[f("a", ""), f("a", "")]).contains("field `a` is declared twice"));

@@ -126,3 +126,15 @@ pub enum Value {
     /// One byte of a text field.
     U8(u8),
 }
+
+/// Whether `name` is a valid ROS 2 message field name (the record's schema takes no other).
+#[must_use]
+pub fn is_ros2_field_name(name: &str) -> bool {
+    let b = name.as_bytes();
+    !b.is_empty()
+        && b[0].is_ascii_lowercase()
+        && b.iter()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || *c == b'_')
+        && !name.contains("__")
+        && !name.ends_with('_')
+}

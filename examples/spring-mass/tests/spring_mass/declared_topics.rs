@@ -18,7 +18,10 @@ fn declared_scenario(dir: &std::path::Path, run_extra: &str) -> std::path::PathB
         )
         .replace(
             "\"python/controller.py\"",
-            &format!("{:?}", example().join("python/controller.py").display().to_string()),
+            &format!(
+                "{:?}",
+                example().join("python/controller.py").display().to_string()
+            ),
         );
     let path = dir.join("declared.toml");
     std::fs::write(&path, text).unwrap();
@@ -39,8 +42,15 @@ fn a_declared_topic_with_a_compiled_topics_fields_is_that_type_and_records_the_s
         .and_then(|t| t.iter().find(|t| t["name"] == "force"))
         .unwrap_or_else(|| panic!("no force topic in {topics}"));
     // The compiled type's name, hash included (examples/spring-mass/src/lib.rs).
-    assert_eq!(force["type_name"], "spring::Force/v1/a4f62ad37226bc93", "{force}");
-    assert_eq!(record_hash(&out), want, "the CSVs of the Rust controller's run");
+    assert_eq!(
+        force["type_name"], "spring::Force/v1/a4f62ad37226bc93",
+        "{force}"
+    );
+    assert_eq!(
+        record_hash(&out),
+        want,
+        "the CSVs of the Rust controller's run"
+    );
 }
 
 #[test]
@@ -48,7 +58,11 @@ fn a_crashed_exec_role_on_a_declared_topic_is_restarted_and_the_record_is_unchan
     let dir = Scratch::new("declared-crash");
     let want = reference(&dir.0);
     let out = dir.0.join("crashed");
-    let child = start(&declared_scenario(&dir.0, "on_crash = \"restart\""), &out, "4");
+    let child = start(
+        &declared_scenario(&dir.0, "on_crash = \"restart\""),
+        &out,
+        "4",
+    );
     wait_for_step(&out, 200);
     let pid = manifest(&out)["pids"]["controller"].as_i64().unwrap();
     // SAFETY: the controller is a child of the run this test started.
@@ -59,7 +73,11 @@ fn a_crashed_exec_role_on_a_declared_topic_is_restarted_and_the_record_is_unchan
     assert_eq!(events.len(), 1, "{events:?}");
     assert_eq!(
         (events[0].kind, events[0].role.as_str(), events[0].old_pid),
-        (lockstep::scheduler::EventKind::Restart, "controller", pid as u64),
+        (
+            lockstep::scheduler::EventKind::Restart,
+            "controller",
+            pid as u64
+        ),
         "{events:?}"
     );
     assert!((200..1000).contains(&events[0].step), "{events:?}");
