@@ -42,3 +42,42 @@ def test_a_participant_outside_a_run_is_told_how_the_library_is_found(monkeypatc
         lockstep.library()
     assert "LOCKSTEP_CDYLIB is not set" in str(e.value)
     assert "App::cdylib" in str(e.value)
+
+
+def table(fields, size, type_name="demo::Twin/v1/3a312ab8327c8241"):
+    return {"type_name": type_name, "struct_name": "Twin", "size": size, "fields": fields}
+
+
+# The layout of `demo::Twin` as the bus gives it (bus/src/base/topic/declared.rs's test topic):
+# u32 then bool pack into one word, the array and the i64 follow at 8-byte offsets.
+TWIN = [
+    {"name": "step", "kind": "u64", "offset": 0, "unit": "step"},
+    {"name": "a", "kind": "f64", "offset": 8, "unit": "m"},
+    {"name": "n", "kind": "u32", "offset": 16, "unit": "1"},
+    {"name": "on", "kind": "bool", "offset": 20, "unit": "1"},
+    {"name": "v", "kind": "[f64;3]", "offset": 24, "unit": "m/s"},
+    {"name": "i", "kind": "i64", "offset": 48, "unit": "1"},
+]
+
+
+def test_a_structure_from_a_declared_table_has_the_buses_layout_and_refuses_other_attributes():
+    Twin = lockstep.structure(table(TWIN, 56))
+    assert ctypes.sizeof(Twin) == 56
+    assert [getattr(Twin, f["name"]).offset for f in TWIN] == [f["offset"] for f in TWIN]
+    assert Twin.type_name() == "demo::Twin/v1/3a312ab8327c8241"
+    t = Twin()
+    t.on, t.i, t.v[2] = True, -5, 2.5
+    assert (t.on, t.i, t.v[2]) == (True, -5, 2.5)
+    with pytest.raises(AttributeError):
+        t.speed = 1.0  # a misspelt field is an error, not an attribute beside the sample
+
+
+def test_a_table_that_ctypes_lays_out_otherwise_is_refused():
+    moved = [dict(f) for f in TWIN]
+    moved[3]["offset"] = 24
+    with pytest.raises(ValueError, match="field on at 20 here, 24 on the bus"):
+        lockstep.structure(table(moved, 56))
+    with pytest.raises(ValueError, match="56 bytes here, 64 on the bus"):
+        lockstep.structure(table(TWIN, 64))
+    with pytest.raises(ValueError, match="field kind 'f32' is not one a bus sample has"):
+        lockstep.structure(table([{"name": "step", "kind": "u64", "offset": 0}, {"name": "x", "kind": "f32", "offset": 8}], 16))
