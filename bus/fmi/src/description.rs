@@ -2,6 +2,9 @@
 
 use std::collections::HashMap;
 use std::fmt;
+use std::path::Path;
+
+use crate::FmuError;
 
 /// The FMI standard version of an FMU.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -196,6 +199,134 @@ impl ModelDescription {
         self.variables
             .iter()
             .filter(|v| v.causality == Causality::Parameter)
+    }
+
+    /// Checks, without the FMU's code, what [`crate::Fmu::set_start`] checks before it calls
+    /// the FMU: the variable `name` exists and has a supported type, its causality
+    /// (parameter, structuralParameter or input) and variability (not constant) allow
+    /// setting it, and `value` fits its type and min/max. Returns `value` in the type's kind
+    /// (as `set_start` passes it on); the errors are `set_start`'s, naming `fmu` (the `.fmu`
+    /// file this description came from).
+    pub fn check_start(&self, fmu: &Path, name: &str, value: Scalar) -> Result<Scalar, FmuError> {
+        self.start_value(fmu, name, value).map(|(_, value)| value)
+    }
+
+    /// [`ModelDescription::check_start`], also returning the variable.
+    pub(crate) fn start_value(
+        &self,
+        fmu: &Path,
+        name: &str,
+        value: Scalar,
+    ) -> Result<(&Variable, Scalar), FmuError> {
+        let var = self.lookup(fmu, name)?;
+        let settable = matches!(
+            var.causality,
+            Causality::Parameter | Causality::StructuralParameter | Causality::Input
+        ) && var.variability != Variability::Constant;
+        if !settable {
+            return Err(FmuError::NotSettable {
+                fmu: fmu.to_path_buf(),
+                name: var.name.clone(),
+                causality: var.causality.to_string(),
+                variability: var.variability.to_string(),
+            });
+        }
+        let value = self.fit(fmu, var, value)?;
+        Ok((var, value))
+    }
+
+    /// The error for a variable `name` that does not exist, listing the inputs, outputs and
+    /// parameters.
+    fn unknown(&self, fmu: &Path, name: &str) -> FmuError {
+        FmuError::UnknownVariable {
+            fmu: fmu.to_path_buf(),
+            name: name.to_string(),
+            known: self
+                .variables
+                .iter()
+                .filter(|v| {
+                    matches!(
+                        v.causality,
+                        Causality::Input
+                            | Causality::Output
+                            | Causality::Parameter
+                            | Causality::StructuralParameter
+                    )
+                })
+                .map(|v| v.name.clone())
+                .collect(),
+        }
+    }
+
+    /// The supported variable `name`, or the error for an unknown or unsupported one.
+    pub(crate) fn lookup(&self, fmu: &Path, name: &str) -> Result<&Variable, FmuError> {
+        if let Some(v) = self.variable(name) {
+            return Ok(v);
+        }
+        if let Some(u) = self.unsupported.iter().find(|u| u.name == name) {
+            return Err(FmuError::UnsupportedType {
+                fmu: fmu.to_path_buf(),
+                name: name.to_string(),
+                type_name: u.type_name.clone(),
+            });
+        }
+        Err(self.unknown(fmu, name))
+    }
+
+    /// Checks that `value` fits `var`'s type and range; returns it in the type's kind.
+    pub(crate) fn fit(
+        &self,
+        fmu: &Path,
+        var: &Variable,
+        value: Scalar,
+    ) -> Result<Scalar, FmuError> {
+        let type_name = var.var_type.fmi_name(self.fmi_version);
+        let mismatch = || FmuError::TypeMismatch {
+            fmu: fmu.to_path_buf(),
+            name: var.name.clone(),
+            expected: type_name.to_string(),
+            got: value.describe(),
+        };
+        let out_of_range = |min: Option<f64>, max: Option<f64>| FmuError::OutOfRange {
+            fmu: fmu.to_path_buf(),
+            name: var.name.clone(),
+            value: value.to_string(),
+            min,
+            max,
+        };
+        // The type's own range first (integers), then the declared min/max.
+        let (fitted, as_f64) = match (var.var_type, value) {
+            (VarType::Float64, Scalar::F64(v)) => (Scalar::F64(v), v),
+            (VarType::Boolean, Scalar::Bool(b)) => return Ok(Scalar::Bool(b)),
+            (VarType::Int32, Scalar::I64(v)) if i32::try_from(v).is_ok() => {
+                (Scalar::I64(v), v as f64)
+            }
+            (VarType::Int32, Scalar::U64(v)) if i32::try_from(v).is_ok() => {
+                (Scalar::I64(v as i64), v as f64)
+            }
+            (VarType::Int32, Scalar::I64(_) | Scalar::U64(_)) => {
+                return Err(out_of_range(Some(i32::MIN as f64), Some(i32::MAX as f64)))
+            }
+            (VarType::Int64, Scalar::I64(v)) => (Scalar::I64(v), v as f64),
+            (VarType::Int64, Scalar::U64(v)) if i64::try_from(v).is_ok() => {
+                (Scalar::I64(v as i64), v as f64)
+            }
+            (VarType::Int64, Scalar::U64(_)) => {
+                return Err(out_of_range(Some(i64::MIN as f64), Some(i64::MAX as f64)))
+            }
+            (VarType::UInt64, Scalar::U64(v)) => (Scalar::U64(v), v as f64),
+            (VarType::UInt64, Scalar::I64(v)) if v >= 0 => (Scalar::U64(v as u64), v as f64),
+            (VarType::UInt64, Scalar::I64(_)) => {
+                return Err(out_of_range(Some(0.0), Some(u64::MAX as f64)))
+            }
+            _ => return Err(mismatch()),
+        };
+        let below = var.min.is_some_and(|m| as_f64 < m);
+        let above = var.max.is_some_and(|m| as_f64 > m);
+        if below || above || as_f64.is_nan() && (var.min.is_some() || var.max.is_some()) {
+            return Err(out_of_range(var.min, var.max));
+        }
+        Ok(fitted)
     }
 
     /// Parses `modelDescription.xml`. Errors are reasons for [`crate::FmuError`].

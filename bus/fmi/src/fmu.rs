@@ -13,7 +13,7 @@ use libloading::Library;
 
 use crate::description::{ModelDescription, ParseError};
 use crate::ffi::{self, Fmi2, Fmi2CallbackFunctions, Fmi3, Handle, Status};
-use crate::{Causality, FmiVersion, FmuError, Scalar, VarType, Variability, Variable};
+use crate::{FmiVersion, FmuError, Scalar, VarType, Variable};
 
 /// How many of the FMU's log messages are kept (the newest); errors carry them.
 const LOG_LINES: usize = 16;
@@ -132,14 +132,18 @@ fn file_uri(path: &Path) -> String {
     uri
 }
 
-impl Fmu {
-    /// Unpacks `path` (a .fmu zip) into a fresh temporary directory (removed on drop), parses
-    /// `modelDescription.xml`, loads `binaries/<platform>/<modelIdentifier>.so` (FMI 2.0
-    /// `linux64`, FMI 3.0 `x86_64-linux`), resolves the functions and instantiates one
-    /// co-simulation instance (`fmi2Instantiate` with `fmi2CoSimulation` /
-    /// `fmi3InstantiateCoSimulation` with eventModeUsed and earlyReturnAllowed false;
-    /// visible and loggingOn false) whose logger keeps the FMU's last messages for errors.
-    pub fn load(path: &Path, instance_name: &str) -> Result<Fmu, FmuError> {
+/// An opened `.fmu` whose description parsed and whose archive lists the binary for this
+/// platform; nothing extracted, nothing of the FMU's code run.
+struct Archive {
+    md: ModelDescription,
+    zip: zip::ZipArchive<File>,
+    /// `binaries/<platform>/<modelIdentifier>.so`.
+    binary: String,
+}
+
+impl Archive {
+    /// The checks of [`read_description`] (and the start of [`Fmu::load`]).
+    fn open(path: &Path) -> Result<Archive, FmuError> {
         let fmu = path.to_path_buf();
         if !path.exists() {
             return Err(FmuError::NotFound { fmu });
@@ -201,31 +205,71 @@ impl Fmu {
                 model_exchange,
             },
         })?;
+        let platform = platform_dir(md.fmi_version);
+        let binary = format!("binaries/{platform}/{}.so", md.model_identifier);
+        if archive.index_for_name(&binary).is_none() {
+            // The folders under binaries/, as unpacking the archive would make them.
+            let mut platforms: Vec<String> = archive
+                .file_names()
+                .filter_map(Result::ok)
+                .filter_map(|name| {
+                    let (dir, _) = name.strip_prefix("binaries/")?.split_once('/')?;
+                    (!dir.is_empty()).then(|| dir.to_string())
+                })
+                .collect();
+            platforms.sort();
+            platforms.dedup();
+            return Err(FmuError::NoBinary {
+                fmu,
+                expected: binary,
+                platforms,
+            });
+        }
+        Ok(Archive {
+            md,
+            zip: archive,
+            binary,
+        })
+    }
+}
+
+/// Reads `path`'s (a .fmu zip) `modelDescription.xml` and checks the FMU as far as
+/// [`Fmu::load`] can without running any of its code: the file is a zip archive with a
+/// `modelDescription.xml` that parses, is FMI 2.0 or 3.0 and co-simulation, and the archive
+/// lists `binaries/<platform>/<modelIdentifier>.so` for this platform. Nothing is unpacked,
+/// loaded or instantiated; the errors are `load`'s.
+pub fn read_description(path: &Path) -> Result<ModelDescription, FmuError> {
+    Archive::open(path).map(|a| a.md)
+}
+
+impl Fmu {
+    /// Unpacks `path` (a .fmu zip) into a fresh temporary directory (removed on drop), parses
+    /// `modelDescription.xml`, loads `binaries/<platform>/<modelIdentifier>.so` (FMI 2.0
+    /// `linux64`, FMI 3.0 `x86_64-linux`), resolves the functions and instantiates one
+    /// co-simulation instance (`fmi2Instantiate` with `fmi2CoSimulation` /
+    /// `fmi3InstantiateCoSimulation` with eventModeUsed and earlyReturnAllowed false;
+    /// visible and loggingOn false) whose logger keeps the FMU's last messages for errors.
+    /// Its checks up to the binary's presence are [`read_description`]'s, before unpacking.
+    pub fn load(path: &Path, instance_name: &str) -> Result<Fmu, FmuError> {
+        let Archive {
+            md,
+            zip: mut archive,
+            binary: rel,
+        } = Archive::open(path)?;
+        let fmu = path.to_path_buf();
+        let io = |source| FmuError::Io {
+            fmu: fmu.clone(),
+            source,
+        };
         let dir = tempfile::Builder::new()
             .prefix("lockstep-fmi-")
             .tempdir()
             .map_err(io)?;
-        archive.extract(dir.path()).map_err(corrupt)?;
-
-        let platform = platform_dir(md.fmi_version);
-        let rel = format!("binaries/{platform}/{}.so", md.model_identifier);
+        archive.extract(dir.path()).map_err(|e| FmuError::Corrupt {
+            fmu: fmu.clone(),
+            reason: e.to_string(),
+        })?;
         let binary = dir.path().join(&rel);
-        if !binary.is_file() {
-            let mut platforms: Vec<String> = std::fs::read_dir(dir.path().join("binaries"))
-                .map(|rd| {
-                    rd.filter_map(Result::ok)
-                        .filter(|e| e.path().is_dir())
-                        .map(|e| e.file_name().to_string_lossy().into_owned())
-                        .collect()
-                })
-                .unwrap_or_default();
-            platforms.sort();
-            return Err(FmuError::NoBinary {
-                fmu,
-                expected: rel,
-                platforms,
-            });
-        }
         // SAFETY: loading an FMU binary runs its initialisers; that is what an FMU is for.
         let lib = unsafe { Library::new(&binary) }.map_err(|e| FmuError::Load {
             fmu: fmu.clone(),
@@ -382,127 +426,27 @@ impl Fmu {
         })
     }
 
-    fn unknown(&self, name: &str) -> FmuError {
-        FmuError::UnknownVariable {
-            fmu: self.path.clone(),
-            name: name.to_string(),
-            known: self
-                .md
-                .variables
-                .iter()
-                .filter(|v| {
-                    matches!(
-                        v.causality,
-                        Causality::Input
-                            | Causality::Output
-                            | Causality::Parameter
-                            | Causality::StructuralParameter
-                    )
-                })
-                .map(|v| v.name.clone())
-                .collect(),
-        }
-    }
-
-    /// The supported variable `name`, or the error for an unknown or unsupported one.
-    fn lookup(&self, name: &str) -> Result<Variable, FmuError> {
-        if let Some(v) = self.md.variable(name) {
-            return Ok(v.clone());
-        }
-        if let Some(u) = self.md.unsupported.iter().find(|u| u.name == name) {
-            return Err(FmuError::UnsupportedType {
-                fmu: self.path.clone(),
-                name: name.to_string(),
-                type_name: u.type_name.clone(),
-            });
-        }
-        Err(self.unknown(name))
-    }
-
-    /// Checks that `value` fits `var`'s type and range; returns it in the type's kind.
-    fn fit(&self, var: &Variable, value: Scalar) -> Result<Scalar, FmuError> {
-        let type_name = var.var_type.fmi_name(self.version());
-        let mismatch = || FmuError::TypeMismatch {
-            fmu: self.path.clone(),
-            name: var.name.clone(),
-            expected: type_name.to_string(),
-            got: value.describe(),
-        };
-        let out_of_range = |min: Option<f64>, max: Option<f64>| FmuError::OutOfRange {
-            fmu: self.path.clone(),
-            name: var.name.clone(),
-            value: value.to_string(),
-            min,
-            max,
-        };
-        // The type's own range first (integers), then the declared min/max.
-        let (fitted, as_f64) = match (var.var_type, value) {
-            (VarType::Float64, Scalar::F64(v)) => (Scalar::F64(v), v),
-            (VarType::Boolean, Scalar::Bool(b)) => return Ok(Scalar::Bool(b)),
-            (VarType::Int32, Scalar::I64(v)) if i32::try_from(v).is_ok() => {
-                (Scalar::I64(v), v as f64)
-            }
-            (VarType::Int32, Scalar::U64(v)) if i32::try_from(v).is_ok() => {
-                (Scalar::I64(v as i64), v as f64)
-            }
-            (VarType::Int32, Scalar::I64(_) | Scalar::U64(_)) => {
-                return Err(out_of_range(Some(i32::MIN as f64), Some(i32::MAX as f64)))
-            }
-            (VarType::Int64, Scalar::I64(v)) => (Scalar::I64(v), v as f64),
-            (VarType::Int64, Scalar::U64(v)) if i64::try_from(v).is_ok() => {
-                (Scalar::I64(v as i64), v as f64)
-            }
-            (VarType::Int64, Scalar::U64(_)) => {
-                return Err(out_of_range(Some(i64::MIN as f64), Some(i64::MAX as f64)))
-            }
-            (VarType::UInt64, Scalar::U64(v)) => (Scalar::U64(v), v as f64),
-            (VarType::UInt64, Scalar::I64(v)) if v >= 0 => (Scalar::U64(v as u64), v as f64),
-            (VarType::UInt64, Scalar::I64(_)) => {
-                return Err(out_of_range(Some(0.0), Some(u64::MAX as f64)))
-            }
-            _ => return Err(mismatch()),
-        };
-        let below = var.min.is_some_and(|m| as_f64 < m);
-        let above = var.max.is_some_and(|m| as_f64 > m);
-        if below || above || as_f64.is_nan() && (var.min.is_some() || var.max.is_some()) {
-            return Err(out_of_range(var.min, var.max));
-        }
-        Ok(fitted)
-    }
-
     /// Sets a variable's start value before initialisation (parameters/inputs); checks the
     /// variable exists, the scalar's kind fits its type (an F64 for a Float64; integers take
     /// I64/U64 in range; bool), its min/max, and that its causality (parameter,
     /// structuralParameter or input) and variability (not constant) allow setting.
     pub fn set_start(&mut self, name: &str, value: Scalar) -> Result<(), FmuError> {
-        let var = self.lookup(name)?;
-        let settable = matches!(
-            var.causality,
-            Causality::Parameter | Causality::StructuralParameter | Causality::Input
-        ) && var.variability != Variability::Constant;
-        if !settable {
-            return Err(FmuError::NotSettable {
-                fmu: self.path.clone(),
-                name: var.name,
-                causality: var.causality.to_string(),
-                variability: var.variability.to_string(),
-            });
-        }
-        let value = self.fit(&var, value)?;
+        let (var, value) = self.md.start_value(&self.path, name, value)?;
+        let var = var.clone();
         self.set_var(&var, value)
     }
 
     /// Sets the variable `name` (at any time the FMU allows) after the same type and range
     /// checks as [`Fmu::set_start`], without the causality check.
     pub fn set(&mut self, name: &str, value: Scalar) -> Result<(), FmuError> {
-        let var = self.lookup(name)?;
-        let value = self.fit(&var, value)?;
+        let var = self.md.lookup(&self.path, name)?.clone();
+        let value = self.md.fit(&self.path, &var, value)?;
         self.set_var(&var, value)
     }
 
     /// Reads the variable `name` as a [`Scalar`] of its type's kind (Int32 as I64).
     pub fn get(&mut self, name: &str) -> Result<Scalar, FmuError> {
-        let var = self.lookup(name)?;
+        let var = self.md.lookup(&self.path, name)?.clone();
         self.get_var(&var)
     }
 

@@ -210,12 +210,66 @@ fn bad_declarations_are_named_by_file_line_and_key() {
         ("undeclared", "[topics.control]", "[topics.ctrl]", "writes = \"control\"",
          "key `roles.controller.writes`: role `controller` has no `service`: the topic it writes, `control`, must be declared in [topics.control]"),
         ("no-exec", "exec = [\"python3\", \"/", "# exec = [\"python3\", \"/", "writes = \"vdp\"",
-         "key `roles.plant`: a role needs a `service` (a registered one) or an `exec` command that serves it on declared topics"),
+         "key `roles.plant`: a role needs a `service` (a registered one), or an `exec` command or an `fmu` that serves it on declared topics"),
         ("type", "[topics.control]", "[topics.control]\ntype = \"control\"", "type = \"control\"",
          "key `topics.control.type`: type `control` is not `<namespace>::<Name>/v<N>`"),
     ];
     for (name, from, to, marker, want) in cases {
         let (text, at) = refused(name, marker, |t| t.replacen(from, to, 1));
         assert!(text.contains(&format!("{at}{want}")), "{name}: {text}");
+    }
+}
+
+#[test]
+fn the_schema_verb_generates_the_declared_topics_for_c_and_python() {
+    let dir = Scratch::new("schema");
+    let s = scenario(&dir.0, "schema", "", |t| t);
+    for (lang, file) in [("c", "declared.h"), ("python", "declared_schema.py")] {
+        let o = Command::new(EXE)
+            .args(["schema", lang, "--scenario"])
+            .arg(&s)
+            .arg("--out")
+            .arg(dir.0.join(file))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "schema {lang}: {}", stderr(&o));
+    }
+    let header = std::fs::read_to_string(dir.0.join("declared.h")).unwrap();
+    assert!(
+        header.contains("typedef struct Vdp {") && header.contains("bool settled;"),
+        "{header}"
+    );
+    // The C compiler takes the header (its layout asserts included).
+    let c = dir.0.join("use.c");
+    std::fs::write(&c, "#include \"declared.h\"\nint main(void) { Vdp v = {0}; Control c = {0}; return (int)(v.step + (v.settled ? 1 : 0) + (unsigned long long)c.u); }\n").unwrap();
+    let o = Command::new("cc")
+        .arg("-std=c11")
+        .arg("-Wall")
+        .arg("-Werror")
+        .arg("-c")
+        .arg(&c)
+        .arg("-o")
+        .arg(dir.0.join("use.o"))
+        .current_dir(&dir.0)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "cc: {}", stderr(&o));
+    // Python runs the module's own layout asserts, and its type names are the run's.
+    let out = dir.0.join("run");
+    let o = lockstep(&[], &s, &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+    let o = Command::new("python3")
+        .arg("-c")
+        .arg("import declared_schema as s; print(s.Vdp.type_name()); print(s.Control.type_name())")
+        .current_dir(&dir.0)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "python: {}", stderr(&o));
+    for name in String::from_utf8(o.stdout).unwrap().lines() {
+        assert!(
+            name.starts_with("declared::") && manifest.contains(name),
+            "{name} in the run's manifest"
+        );
     }
 }

@@ -476,6 +476,15 @@ fn a_killed_and_a_swapped_fmu_role_restore_its_serialised_state_and_the_record_i
             serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
                 .unwrap();
         let pid = m["pids"]["plant"].as_i64().unwrap();
+        let facts = &m["roles"]["plant"]["fmu"];
+        assert_eq!(
+            (facts["fmi_version"].as_str(), facts["takeover"].as_str()),
+            (
+                Some(version),
+                Some("restores the serialised FMU state of the step")
+            ),
+            "the manifest says how a takeover restores the FMU: {facts}"
+        );
         // SAFETY: the plant is a child of the run this test started.
         assert_eq!(unsafe { libc_kill(pid as i32, 9) }, 0);
         wait_for_step(&out, 1000);
@@ -624,6 +633,13 @@ fn bad_fmu_roles_are_refused_naming_file_line_and_key_or_role_and_step() {
         assert!(!o.status.success(), "{name}");
         let e = stderr(&o);
         assert!(e.contains(want) && e.contains("step 2"), "{name}: {e}");
+        let m: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
+                .unwrap();
+        assert_eq!(
+            m["roles"]["plant"]["fmu"]["takeover"], "refused: the FMU does not serialise its state",
+            "{name}: Failing.fmu declares no state: the manifest says so"
+        );
         let (_, rows) = csv(&out, "y");
         // The initial output (stamp 0) and step 0's (stamp 1): step 1 was released with
         // step 2's failure pending, so the record ends at the last step every role completed.

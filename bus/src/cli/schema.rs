@@ -1,7 +1,8 @@
 //! `schema c|python [--scenario S]`: the application's samples for clients outside Rust, as
 //! the C header or the Python ctypes module the bus generates from the field tables
 //! ([`crate::base::topic::generate`]). With a scenario, its topic names map to the types
-//! (`SERVICES` in Python, `<NS>_SERVICE_*` in C), as a participant of that scenario needs.
+//! (`SERVICES` in Python, `<NS>_SERVICE_*` in C), as a participant of that scenario needs,
+//! and the topics it declares (`[topics]`) are among the types.
 
 use crate::app::App;
 use crate::base::topic::generate::{c_header, python_module, TopicInfo};
@@ -35,12 +36,18 @@ pub struct SchemaArgs {
 
 /// Prints (or writes) the generated file.
 pub fn run(app: &App, args: &SchemaArgs) -> anyhow::Result<ExitCode> {
-    let topics: Vec<TopicInfo> = app.registry.topic_types().iter().map(|t| t.info).collect();
+    let mut topics: Vec<TopicInfo> = app.registry.topic_types().iter().map(|t| t.info).collect();
     let scenario = args
         .scenario
         .as_ref()
         .map(|p| Scenario::load(p, &app.registry, Overrides::default()))
         .transpose()?;
+    // The scenario's declared topics too, once each (one may be a compiled type).
+    for info in scenario.iter().flat_map(|s| s.declared_topics.values()) {
+        if !topics.iter().any(|t| t.type_name == info.type_name) {
+            topics.push(*info);
+        }
+    }
     let services: Vec<(&str, &str)> = scenario
         .iter()
         .flat_map(|s| &s.topics)

@@ -9,7 +9,7 @@ use crate::step::stepper::{RolePorts, Stepper, StepperError};
 use crate::transport::mailbox::RawMailbox;
 use iceoryx2::config::Config;
 use iceoryx2::prelude::SemanticString;
-use lockstep_fmi::{Fmu, Scalar, VarType, Variable};
+use lockstep_fmi::{Fmu, ModelDescription, Scalar, VarType, Variable};
 
 use super::FmuSpec;
 
@@ -57,18 +57,17 @@ fn fields(info: &TopicInfo) -> impl Iterator<Item = &Field> {
     info.fields.iter().skip(1)
 }
 
-/// Loads the FMU, sets its parameters' start values and binds its variables to the fields
-/// of the topics `reads` (tables `types.inputs`) and `writes` (`types.output`).
-fn load(
+/// Binds the FMU's variables (its description `md`) to the fields of the topics `reads`
+/// (tables `types.inputs`) and `writes` (`types.output`), and fits the role's parameters to
+/// their variables' types and ranges: the start values to set, by name.
+fn bind(
     spec: &FmuSpec,
+    md: &ModelDescription,
     types: RawTypes<'_>,
     ctx: &BuildContext,
     reads: &[String],
     writes: &str,
-) -> Result<(Fmu, Bound), BuildError> {
-    let fmu_err = |e: lockstep_fmi::FmuError| refuse(ctx, spec.line, "fmu", e.to_string());
-    let mut fmu = Fmu::load(&spec.path, &ctx.role).map_err(fmu_err)?;
-    let md = fmu.description().clone();
+) -> Result<(Bound, Vec<(String, Scalar)>), BuildError> {
     let names = |vars: &mut dyn Iterator<Item = &Variable>| {
         vars.map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")
     };
@@ -126,6 +125,7 @@ fn load(
         outputs.push(slot(0, f, v, spec.line, "writes")?);
     }
     let mut inputs = Vec::new();
+    let mut starts = Vec::new();
     for v in md.inputs() {
         let source = spec.map.iter().find(|(m, _, _)| m == &v.name);
         let found = reads.iter().enumerate().find_map(|(i, topic)| {
@@ -176,26 +176,55 @@ fn load(
             (Scalar::I64(n), Some(VarType::Float64)) => Scalar::F64(n as f64),
             (s, _) => s,
         };
-        fmu.set_start(key, scalar).map_err(|e| BuildError::Param {
-            file: ctx.scenario_path.clone(),
-            line: None,
-            role: ctx.role.clone(),
-            key: key.clone(),
-            message: e.to_string(),
-        })?;
+        let fitted = md
+            .check_start(&spec.path, key, scalar)
+            .map_err(|e| BuildError::Param {
+                file: ctx.scenario_path.clone(),
+                line: None,
+                role: ctx.role.clone(),
+                key: key.clone(),
+                message: e.to_string(),
+            })?;
+        starts.push((key.clone(), fitted));
     }
-    Ok((fmu, Bound { outputs, inputs }))
+    Ok((Bound { outputs, inputs }, starts))
 }
 
 /// Refuses a bad FMU role before the run starts: the file, its variables' binding to the
-/// role's topics and its parameters (by loading it once).
+/// role's topics and its parameters, from the FMU's description alone (none of the FMU's
+/// code runs in the checking process).
 pub fn check_fmu(
-    fmu: &FmuSpec,
+    spec: &FmuSpec,
     types: RawTypes<'_>,
     ctx: &BuildContext,
     ports: &RolePorts,
 ) -> Result<(), BuildError> {
-    load(fmu, types, ctx, &ports.reads, &ports.writes).map(|_| ())
+    let md = lockstep_fmi::read_description(&spec.path)
+        .map_err(|e| refuse(ctx, spec.line, "fmu", e.to_string()))?;
+    bind(spec, &md, types, ctx, &ports.reads, &ports.writes).map(|_| ())
+}
+
+/// Loads the FMU (its own instance in this process), binds it and sets its start values.
+fn load(
+    spec: &FmuSpec,
+    types: RawTypes<'_>,
+    ctx: &BuildContext,
+    ports: &RolePorts,
+) -> Result<(Fmu, Bound), BuildError> {
+    let fmu_err = |e: lockstep_fmi::FmuError| refuse(ctx, spec.line, "fmu", e.to_string());
+    let mut fmu = Fmu::load(&spec.path, &ctx.role).map_err(fmu_err)?;
+    let md = fmu.description().clone();
+    let (bound, starts) = bind(spec, &md, types, ctx, &ports.reads, &ports.writes)?;
+    for (key, value) in starts {
+        fmu.set_start(&key, value).map_err(|e| BuildError::Param {
+            file: ctx.scenario_path.clone(),
+            line: None,
+            role: ctx.role.clone(),
+            key,
+            message: e.to_string(),
+        })?;
+    }
+    Ok((fmu, bound))
 }
 
 /// The stepper of an FMU role.
@@ -206,13 +235,14 @@ pub fn build_fmu(
     spec: &RolePorts,
     config: &Config,
 ) -> Result<Box<dyn Stepper>, StepperError> {
-    let (mut fmu, bound) = load(fmu_spec, types, ctx, &spec.reads, &spec.writes)?;
+    let (mut fmu, bound) = load(fmu_spec, types, ctx, spec)?;
     let step_err = |e: lockstep_fmi::FmuError| {
         StepperError::Build(BuildError::Refused(format!("role `{}`: {e}", ctx.role)))
     };
     fmu.initialize(0.0, None).map_err(step_err)?;
     let prefix = String::from_utf8_lossy(config.global.prefix.as_bytes()).into_owned();
-    let states = if fmu.description().can_serialize_state && !prefix.is_empty() {
+    let md = fmu.description();
+    let states = if md.can_get_and_set_state && md.can_serialize_state && !prefix.is_empty() {
         let size = fmu.serialize_state().map_err(step_err)?.len();
         Some(RawMailbox::open(
             &prefix,

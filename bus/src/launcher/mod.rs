@@ -222,7 +222,13 @@ impl Manifest<'_> {
             "application": app.namespace.as_str(),
             "git_revision": self.revision.get_or_init(|| git_revision(app.source_dir.as_deref(), scenario_dir)),
             "schema_hash": crate::assembly::assemble::schema_hash(scenario),
-            "roles": scenario.roles.iter().map(|(name, r)| (name.clone(), serde_json::json!({"service": r.service, "exec": r.exec, "params": r.params}))).collect::<serde_json::Map<_, _>>(),
+            "roles": scenario.roles.iter().map(|(name, r)| {
+                let mut role = serde_json::json!({"service": r.service, "exec": r.exec, "params": r.params});
+                if let Some(fmu) = r.declared.as_ref().and_then(|d| d.fmu.as_deref()) {
+                    role["fmu"] = fmu_facts(fmu);
+                }
+                (name.clone(), role)
+            }).collect::<serde_json::Map<_, _>>(),
             "topics": scenario.topics.iter().map(|t| serde_json::json!({"name": t.name, "writer": t.writer, "type_name": t.type_name})).collect::<Vec<_>>(),
             "dt_s": scenario.run.dt_s,
             "n_steps": scenario.run.n_steps,
@@ -242,6 +248,26 @@ impl Manifest<'_> {
         let path = self.out.join("manifest.json");
         let text = serde_json::to_string_pretty(&manifest).unwrap_or_default();
         std::fs::write(&path, text + "\n").map_err(io("writing", &path))
+    }
+}
+
+/// An FMU role's file, FMI version and how a takeover (swap, restart) restores it, from its
+/// description (no code of the FMU runs here).
+fn fmu_facts(fmu: &crate::fmu::FmuSpec) -> serde_json::Value {
+    match lockstep_fmi::read_description(&fmu.path) {
+        Ok(md) => serde_json::json!({
+            "file": fmu.path.display().to_string(),
+            "fmi_version": match md.fmi_version { lockstep_fmi::FmiVersion::V2 => "2.0", lockstep_fmi::FmiVersion::V3 => "3.0" },
+            "model": md.model_name,
+            "takeover": if md.can_get_and_set_state && md.can_serialize_state {
+                "restores the serialised FMU state of the step"
+            } else {
+                "refused: the FMU does not serialise its state"
+            },
+        }),
+        Err(e) => {
+            serde_json::json!({ "file": fmu.path.display().to_string(), "error": e.to_string() })
+        }
     }
 }
 

@@ -65,41 +65,140 @@ pub fn failing_fmu(name: &str, omit_do_step: bool) -> PathBuf {
     fmu
 }
 
+/// A broken-archive case: its name and the function that makes it.
+pub type BadArchive = (&'static str, fn() -> PathBuf);
+
+/// The broken archives `Fmu::load` refuses before it loads anything, each made by its
+/// function below (and tested on its own there); describe.rs checks that
+/// `read_description` refuses them with the same errors.
+pub const BAD_ARCHIVES: [BadArchive; 9] = [
+    ("missing file", missing_fmu),
+    ("not a zip", not_a_zip_fmu),
+    ("corrupt zip", corrupt_fmu),
+    ("no modelDescription.xml", no_md_fmu),
+    ("model exchange only", model_exchange_fmu),
+    ("FMI 1.0", fmi1_fmu),
+    ("malformed XML", malformed_fmu),
+    ("missing attribute", no_attribute_fmu),
+    ("no binary for this platform", no_binary_fmu),
+];
+
+fn missing_fmu() -> PathBuf {
+    scratch("missing").join("nothing.fmu")
+}
+
+fn not_a_zip_fmu() -> PathBuf {
+    let path = scratch("notzip").join("text.fmu");
+    std::fs::write(&path, "this is not a zip file\n").unwrap();
+    path
+}
+
+fn corrupt_fmu() -> PathBuf {
+    let good = std::fs::read(test_fmu("2.0", "Dahlquist")).unwrap();
+    let path = scratch("corrupt").join("cut.fmu");
+    std::fs::write(&path, &good[..good.len() / 2]).unwrap();
+    path
+}
+
+fn no_md_fmu() -> PathBuf {
+    let path = scratch("nomd").join("empty.fmu");
+    write_zip(
+        &path,
+        &[("readme.txt".to_string(), b"no model here".to_vec())],
+    );
+    path
+}
+
+fn model_exchange_fmu() -> PathBuf {
+    // Our BouncingBall is co-simulation only; as <ModelExchange> the element makes it a
+    // model-exchange-only FMU.
+    edited_fmu("2.0", "BouncingBall", "me", |xml| {
+        xml.replace("<CoSimulation", "<ModelExchange")
+    })
+}
+
+fn fmi1_fmu() -> PathBuf {
+    edited_fmu("2.0", "Dahlquist", "fmi1", |xml| {
+        xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"")
+    })
+}
+
+fn malformed_fmu() -> PathBuf {
+    edited_fmu("3.0", "Dahlquist", "badxml", |xml| {
+        xml.replace("</ModelVariables>", "")
+    })
+}
+
+fn no_attribute_fmu() -> PathBuf {
+    edited_fmu("2.0", "Dahlquist", "noattr", |xml| {
+        xml.replacen("valueReference=\"3\"", "", 1)
+    })
+}
+
+fn no_binary_fmu() -> PathBuf {
+    let mut entries = read_zip(&test_fmu("2.0", "VanDerPol"));
+    for (name, _) in entries.iter_mut() {
+        *name = name.replace("binaries/linux64/", "binaries/darwin64/");
+    }
+    let path = scratch("nobin").join("VanDerPol.fmu");
+    write_zip(&path, &entries);
+    path
+}
+
+/// Our Dahlquist (FMI 3.0) with its binary replaced by bytes that are not an ELF file.
+pub fn not_elf_fmu() -> PathBuf {
+    let mut entries = read_zip(&test_fmu("3.0", "Dahlquist"));
+    for (name, bytes) in entries.iter_mut() {
+        if name.ends_with(".so") {
+            *bytes = b"not an ELF file".to_vec();
+        }
+    }
+    let path = scratch("noelf").join("Dahlquist.fmu");
+    write_zip(&path, &entries);
+    path
+}
+
+/// The Failing test FMU with a GUID its binary refuses in fmi2Instantiate.
+pub fn wrong_guid_fmu() -> PathBuf {
+    let good = failing_fmu("guid", false);
+    let mut entries = read_zip(&good);
+    let md = entries
+        .iter_mut()
+        .find(|(n, _)| n == "modelDescription.xml")
+        .unwrap();
+    md.1 = String::from_utf8(md.1.clone())
+        .unwrap()
+        .replace("{8d3c2f49-failing-fmu-lockstep-fmi}", "{wrong}")
+        .into_bytes();
+    let path = scratch("guid").join("Failing.fmu");
+    write_zip(&path, &entries);
+    path
+}
+
 #[test]
 fn missing_file() {
-    let path = scratch("missing").join("nothing.fmu");
-    let err = load_err(&path);
+    let err = load_err(&missing_fmu());
     assert!(matches!(err, FmuError::NotFound { .. }), "{err:?}");
     assert_mentions(&err, &["nothing.fmu", "no such file"]);
 }
 
 #[test]
 fn not_a_zip() {
-    let path = scratch("notzip").join("text.fmu");
-    std::fs::write(&path, "this is not a zip file\n").unwrap();
-    let err = load_err(&path);
+    let err = load_err(&not_a_zip_fmu());
     assert!(matches!(err, FmuError::NotAZip { .. }), "{err:?}");
     assert_mentions(&err, &["text.fmu", "not a zip archive"]);
 }
 
 #[test]
 fn corrupt_zip() {
-    let good = std::fs::read(test_fmu("2.0", "Dahlquist")).unwrap();
-    let path = scratch("corrupt").join("cut.fmu");
-    std::fs::write(&path, &good[..good.len() / 2]).unwrap();
-    let err = load_err(&path);
+    let err = load_err(&corrupt_fmu());
     assert!(matches!(err, FmuError::Corrupt { .. }), "{err:?}");
     assert_mentions(&err, &["cut.fmu", "corrupt zip archive"]);
 }
 
 #[test]
 fn zip_without_model_description() {
-    let path = scratch("nomd").join("empty.fmu");
-    write_zip(
-        &path,
-        &[("readme.txt".to_string(), b"no model here".to_vec())],
-    );
-    let err = load_err(&path);
+    let err = load_err(&no_md_fmu());
     assert!(
         matches!(err, FmuError::NoModelDescription { .. }),
         "{err:?}"
@@ -109,12 +208,7 @@ fn zip_without_model_description() {
 
 #[test]
 fn model_exchange_only() {
-    // Our BouncingBall is co-simulation only; as <ModelExchange> the element makes it a
-    // model-exchange-only FMU.
-    let path = edited_fmu("2.0", "BouncingBall", "me", |xml| {
-        xml.replace("<CoSimulation", "<ModelExchange")
-    });
-    let err = load_err(&path);
+    let err = load_err(&model_exchange_fmu());
     assert!(
         matches!(
             err,
@@ -137,10 +231,7 @@ fn model_exchange_only() {
 
 #[test]
 fn fmi_1_0_is_refused() {
-    let path = edited_fmu("2.0", "Dahlquist", "fmi1", |xml| {
-        xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"")
-    });
-    let err = load_err(&path);
+    let err = load_err(&fmi1_fmu());
     assert!(
         matches!(&err, FmuError::UnsupportedVersion { found, .. } if found == "1.0"),
         "{err:?}"
@@ -150,10 +241,7 @@ fn fmi_1_0_is_refused() {
 
 #[test]
 fn malformed_model_description() {
-    let path = edited_fmu("3.0", "Dahlquist", "badxml", |xml| {
-        xml.replace("</ModelVariables>", "")
-    });
-    let err = load_err(&path);
+    let err = load_err(&malformed_fmu());
     assert!(
         matches!(err, FmuError::BadModelDescription { .. }),
         "{err:?}"
@@ -168,10 +256,7 @@ fn malformed_model_description() {
 
 #[test]
 fn missing_attribute_names_its_line() {
-    let path = edited_fmu("2.0", "Dahlquist", "noattr", |xml| {
-        xml.replacen("valueReference=\"3\"", "", 1)
-    });
-    let err = load_err(&path);
+    let err = load_err(&no_attribute_fmu());
     assert!(
         matches!(err, FmuError::BadModelDescription { .. }),
         "{err:?}"
@@ -181,13 +266,7 @@ fn missing_attribute_names_its_line() {
 
 #[test]
 fn no_binary_for_this_platform() {
-    let mut entries = read_zip(&test_fmu("2.0", "VanDerPol"));
-    for (name, _) in entries.iter_mut() {
-        *name = name.replace("binaries/linux64/", "binaries/darwin64/");
-    }
-    let path = scratch("nobin").join("VanDerPol.fmu");
-    write_zip(&path, &entries);
-    let err = load_err(&path);
+    let err = load_err(&no_binary_fmu());
     assert!(matches!(err, FmuError::NoBinary { .. }), "{err:?}");
     assert_mentions(
         &err,
@@ -423,15 +502,7 @@ fn do_step_fatal_and_discard() {
 
 #[test]
 fn binary_that_does_not_load() {
-    let mut entries = read_zip(&test_fmu("3.0", "Dahlquist"));
-    for (name, bytes) in entries.iter_mut() {
-        if name.ends_with(".so") {
-            *bytes = b"not an ELF file".to_vec();
-        }
-    }
-    let path = scratch("noelf").join("Dahlquist.fmu");
-    write_zip(&path, &entries);
-    let err = load_err(&path);
+    let err = load_err(&not_elf_fmu());
     assert!(matches!(err, FmuError::Load { .. }), "{err:?}");
     assert_mentions(
         &err,
@@ -444,19 +515,7 @@ fn binary_that_does_not_load() {
 
 #[test]
 fn instantiate_failure_carries_the_fmus_log() {
-    let good = failing_fmu("guid", false);
-    let mut entries = read_zip(&good);
-    let md = entries
-        .iter_mut()
-        .find(|(n, _)| n == "modelDescription.xml")
-        .unwrap();
-    md.1 = String::from_utf8(md.1.clone())
-        .unwrap()
-        .replace("{8d3c2f49-failing-fmu-lockstep-fmi}", "{wrong}")
-        .into_bytes();
-    let path = scratch("guid").join("Failing.fmu");
-    write_zip(&path, &entries);
-    let err = load_err(&path);
+    let err = load_err(&wrong_guid_fmu());
     assert!(
         matches!(
             err,

@@ -10,6 +10,7 @@
 
 mod bad;
 mod compare;
+mod describe;
 mod fixtures;
 mod state;
 mod support;
