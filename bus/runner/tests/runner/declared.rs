@@ -3,33 +3,14 @@
 //! wait strategy, a SIGKILLed plant (a leading role: its state is in the mailbox) is
 //! restarted without a bit lost, and bad declarations are named by file, line and key.
 
+use crate::support::{
+    kill_role, manifest, record, run, start_paced, stderr, wait_for_step, Scratch, EXE,
+};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
-
-const EXE: &str = env!("CARGO_BIN_EXE_lockstep");
+use std::process::Command;
 
 fn example() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/declared")
-}
-
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        let d = std::env::temp_dir().join(format!("lockstep-runner-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        Self(d)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
+    crate::support::repo().join("examples/declared")
 }
 
 /// The example's scenario with `[run]` lines added and its scripts named by absolute path.
@@ -48,35 +29,6 @@ fn scenario(dir: &Path, name: &str, run_extra: &str, edit: impl Fn(String) -> St
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, edit(text)).unwrap();
     path
-}
-
-fn lockstep(args: &[&str], scenario: &Path, out: &Path) -> Output {
-    Command::new(EXE)
-        .arg("run")
-        .arg("--scenario")
-        .arg(scenario)
-        .arg("--out")
-        .arg(out)
-        .args(args)
-        .output()
-        .expect("spawn lockstep")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn record(out: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
-    std::fs::read_dir(out.join("record"))
-        .unwrap()
-        .flatten()
-        .map(|e| {
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).unwrap(),
-            )
-        })
-        .collect()
 }
 
 fn assert_same_record(a: &Path, b: &Path) {
@@ -99,7 +51,7 @@ fn the_declared_example_records_the_same_bytes_under_every_wait_and_its_oscillat
     let mut outs = Vec::new();
     for wait in ["spin", "futex", "block"] {
         let out = dir.0.join(wait);
-        let o = lockstep(&["--wait", wait], &s, &out);
+        let o = run(&s, &out, &["--wait", wait]);
         assert!(o.status.success(), "--wait {wait}: {}", stderr(&o));
         outs.push(out);
     }
@@ -125,53 +77,24 @@ fn the_declared_example_records_the_same_bytes_under_every_wait_and_its_oscillat
     assert!(first_settled > 100, "settles late: row {first_settled}");
 }
 
-fn wait_for_step(run_dir: &Path, k: u64) {
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while Instant::now() < deadline {
-        let step = lockstep::base::progress::Progress::read(run_dir).map_or(0, |p| p.step);
-        if step >= k {
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    panic!("the run in {} did not reach step {k}", run_dir.display());
-}
-
-extern "C" {
-    #[link_name = "kill"]
-    fn libc_kill(pid: i32, sig: i32) -> i32;
-}
-
 #[test]
 fn a_killed_python_plant_on_declared_topics_is_restarted_and_the_record_is_unchanged() {
     let dir = Scratch::new("crash");
     let s = scenario(&dir.0, "crash", "on_crash = \"restart\"", |t| t);
     let plain = dir.0.join("plain");
-    let o = lockstep(&[], &s, &plain);
+    let o = run(&s, &plain, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = dir.0.join("crashed");
-    let child = Command::new(EXE)
-        .args(["run", "--pace", "4", "--scenario"])
-        .arg(&s)
-        .arg("--out")
-        .arg(&out)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = start_paced(&s, &out);
     wait_for_step(&out, 400);
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
-    let pid = m["pids"]["plant"].as_i64().unwrap();
-    // SAFETY: the plant is a child of the run this test started.
-    assert_eq!(unsafe { libc_kill(pid as i32, 9) }, 0);
+    let pid = kill_role(&out, "plant");
     let o = child.wait_with_output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let events = lockstep::scheduler::read_events(&out);
     assert_eq!(events.len(), 1, "{events:?}");
     assert_eq!(
         (events[0].kind, events[0].role.as_str(), events[0].old_pid),
-        (lockstep::scheduler::EventKind::Restart, "plant", pid as u64),
+        (lockstep::scheduler::EventKind::Restart, "plant", pid),
         "{events:?}"
     );
     assert!((400..2000).contains(&events[0].step), "{events:?}");
@@ -183,7 +106,7 @@ fn a_killed_python_plant_on_declared_topics_is_restarted_and_the_record_is_uncha
 fn refused(name: &str, marker: &str, edit: impl Fn(String) -> String) -> (String, String) {
     let dir = Scratch::new(name);
     let s = scenario(&dir.0, name, "", edit);
-    let o = lockstep(&[], &s, &dir.0.join("out"));
+    let o = run(&s, &dir.0.join("out"), &[]);
     assert!(!o.status.success(), "{name}: the run was refused");
     let text = stderr(&o);
     let source = std::fs::read_to_string(&s).unwrap();
@@ -256,9 +179,9 @@ fn the_schema_verb_generates_the_declared_topics_for_c_and_python() {
     assert!(o.status.success(), "cc: {}", stderr(&o));
     // Python runs the module's own layout asserts, and its type names are the run's.
     let out = dir.0.join("run");
-    let o = lockstep(&[], &s, &out);
+    let o = run(&s, &out, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+    let manifest = manifest(&out).to_string();
     let o = Command::new("python3")
         .arg("-c")
         .arg("import declared_schema as s; print(s.Vdp.type_name()); print(s.Control.type_name())")

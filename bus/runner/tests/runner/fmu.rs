@@ -5,18 +5,13 @@
 //! contracts on an FMU role (a SIGKILL and a swap restore its serialised state; the record is
 //! unchanged) and the errors of bad FMUs, named by file, line and key or by role and step.
 
+use crate::support::{
+    kill_role, manifest, record, repo, run, start_paced, stderr, wait_for_step, Scratch, EXE,
+};
 use lockstep_fmi::{Fmu, VarType};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Command;
 use std::sync::OnceLock;
-use std::time::{Duration, Instant};
-
-const EXE: &str = env!("CARGO_BIN_EXE_lockstep");
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 /// The test FMUs, built once: `<dir>/2.0/<Model>.fmu`, `<dir>/3.0/<Model>.fmu`.
 fn fmus() -> &'static Path {
@@ -45,53 +40,6 @@ fn python() -> PathBuf {
         p.display()
     );
     p
-}
-
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        let d = std::env::temp_dir().join(format!("lockstep-fmu-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        Self(d)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
-}
-
-/// PATH with the venv's `python3` (where lockstep-bus is installed) first.
-fn venv_path() -> String {
-    let venv_bin = repo().join(".venv/bin");
-    format!(
-        "{}:{}",
-        venv_bin.display(),
-        std::env::var("PATH").unwrap_or_default()
-    )
-}
-
-fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
-    let path = venv_path();
-    Command::new(EXE)
-        .arg("run")
-        .arg("--scenario")
-        .arg(scenario)
-        .arg("--out")
-        .arg(out)
-        .args(extra)
-        .env("PATH", path)
-        .output()
-        .expect("spawn lockstep")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// A CSV of the record: header, then rows of fields as text.
@@ -415,35 +363,6 @@ fn vdp_scenario(dir: &Path, version: &str, run_extra: &str) -> PathBuf {
     path
 }
 
-fn record(out: &Path) -> BTreeMap<String, Vec<u8>> {
-    std::fs::read_dir(out.join("record"))
-        .unwrap()
-        .flatten()
-        .map(|e| {
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).unwrap(),
-            )
-        })
-        .collect()
-}
-
-fn wait_for_step(run_dir: &Path, k: u64) {
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while Instant::now() < deadline {
-        if lockstep::base::progress::Progress::read(run_dir).is_some_and(|p| p.step >= k) {
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    panic!("the run in {} did not reach step {k}", run_dir.display());
-}
-
-extern "C" {
-    #[link_name = "kill"]
-    fn libc_kill(pid: i32, sig: i32) -> i32;
-}
-
 #[test]
 fn a_killed_and_a_swapped_fmu_role_restore_its_serialised_state_and_the_record_is_unchanged() {
     let dir = Scratch::new("takeover");
@@ -461,21 +380,9 @@ fn a_killed_and_a_swapped_fmu_role_restore_its_serialised_state_and_the_record_i
             "FMI {version}: two runs, the same bytes"
         );
         let out = dir.0.join(format!("taken-{version}"));
-        let child = Command::new(EXE)
-            .args(["run", "--pace", "4", "--scenario"])
-            .arg(&s)
-            .arg("--out")
-            .arg(&out)
-            .env("PATH", venv_path())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let child = start_paced(&s, &out);
         wait_for_step(&out, 300);
-        let m: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
-                .unwrap();
-        let pid = m["pids"]["plant"].as_i64().unwrap();
+        let m = manifest(&out);
         let facts = &m["roles"]["plant"]["fmu"];
         assert_eq!(
             (facts["fmi_version"].as_str(), facts["takeover"].as_str()),
@@ -485,8 +392,7 @@ fn a_killed_and_a_swapped_fmu_role_restore_its_serialised_state_and_the_record_i
             ),
             "the manifest says how a takeover restores the FMU: {facts}"
         );
-        // SAFETY: the plant is a child of the run this test started.
-        assert_eq!(unsafe { libc_kill(pid as i32, 9) }, 0);
+        kill_role(&out, "plant");
         wait_for_step(&out, 1000);
         let o = Command::new(EXE)
             .args(["swap", "plant", "--run"])
@@ -633,11 +539,9 @@ fn bad_fmu_roles_are_refused_naming_file_line_and_key_or_role_and_step() {
         assert!(!o.status.success(), "{name}");
         let e = stderr(&o);
         assert!(e.contains(want) && e.contains("step 2"), "{name}: {e}");
-        let m: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
-                .unwrap();
         assert_eq!(
-            m["roles"]["plant"]["fmu"]["takeover"], "refused: the FMU does not serialise its state",
+            manifest(&out)["roles"]["plant"]["fmu"]["takeover"],
+            "refused: the FMU does not serialise its state",
             "{name}: Failing.fmu declares no state: the manifest says so"
         );
         let (_, rows) = csv(&out, "y");
