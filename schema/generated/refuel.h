@@ -2,6 +2,7 @@
 #ifndef REFUEL_SCHEMA_H
 #define REFUEL_SCHEMA_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 

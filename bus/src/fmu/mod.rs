@@ -17,6 +17,9 @@
 //! publishes its outputs stamped k, then calls `doStep(k dt, dt)`. Where the FMU serialises
 //! its state (`canSerializeFMUstate`), the state after each step is kept in a mailbox beside
 //! the output's, and a process taking the role over (swap, restart) restores it exactly.
+//! An `exec` command given beside `fmu` serves the role instead of the FMU, on its topics
+//! (as `swap ROLE --exec CMD` does live; `--no-exec` hands it back to the FMU, which then
+//! needs its state of that step).
 
 mod participant;
 

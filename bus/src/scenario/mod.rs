@@ -509,13 +509,6 @@ impl Scenario {
                     (service.clone(), entry.leads)
                 }
                 None => {
-                    if exec.is_some() && r.fmu.is_some() {
-                        return Err(err(
-                            r.fmu.as_ref().map(Spanned::span),
-                            &format!("{key}.fmu"),
-                            "give a role an `exec` command or an `fmu`, not both".to_string(),
-                        ));
-                    }
                     if exec.is_none() && r.fmu.is_none() {
                         return Err(err(
                             Some(anchor),

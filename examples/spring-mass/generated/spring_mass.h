@@ -2,6 +2,7 @@
 #ifndef SPRING_MASS_SCHEMA_H
 #define SPRING_MASS_SCHEMA_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 

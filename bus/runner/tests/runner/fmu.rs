@@ -554,3 +554,47 @@ fn bad_fmu_roles_are_refused_naming_file_line_and_key_or_role_and_step() {
         );
     }
 }
+
+#[test]
+fn an_fmu_role_swapped_live_for_a_python_participant_records_the_fmus_bytes() {
+    let dir = Scratch::new("to-python");
+    let s = vdp_scenario(&dir.0, "3.0", "");
+    let plain = dir.0.join("plain");
+    let o = run(&s, &plain, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.0.join("swapped");
+    let child = start_paced(&s, &out);
+    wait_for_step(&out, 500);
+    // The FMU's arithmetic in Python, taking over from the FMU's last output (x0, x1).
+    let script = repo().join("bus/runner/tests/runner/vdp_plant.py");
+    let exec = format!("python3 {}", script.display());
+    let o = Command::new(EXE)
+        .args(["swap", "plant", "--run"])
+        .arg(&out)
+        .args(["--exec", &exec])
+        .env("PATH", crate::support::venv_path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "swap: {}", stderr(&o));
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let events = lockstep::scheduler::read_events(&out);
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert_eq!(
+        (events[0].kind, events[0].role.as_str()),
+        (lockstep::scheduler::EventKind::Swap, "plant"),
+        "{events:?}"
+    );
+    assert!((500..2000).contains(&events[0].step), "{events:?}");
+    let m = manifest(&out);
+    assert_eq!(
+        m["epochs"][0]["exec"],
+        serde_json::json!(["python3", script.display().to_string()]),
+        "the Python process served the role from the swap on: {m}"
+    );
+    assert_eq!(
+        record(&out),
+        record(&plain),
+        "the FMU's record, byte for byte"
+    );
+}
