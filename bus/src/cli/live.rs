@@ -158,12 +158,8 @@ impl RunView {
         topic: &str,
     ) -> anyhow::Result<(Box<dyn SampleReader>, TopicInfo)> {
         let t = self.topic(topic)?;
-        let entry = app.registry.topic_type(&t.type_name).with_context(|| {
-            format!(
-                "topic `{topic}` has type {}, which this binary's registry does not know",
-                t.type_name
-            )
-        })?;
+        let entry = crate::cli::run_dir::topic_entry(app, &self.dir, &t.type_name)
+            .with_context(|| format!("topic `{topic}`"))?;
         Ok((entry.reader_ipc(node, topic, VIEWER_BUFFER)?, entry.info))
     }
 

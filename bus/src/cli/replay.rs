@@ -88,14 +88,15 @@ pub fn run(app: &App, args: &ReplayArgs) -> anyhow::Result<ExitCode> {
     let node = create_node::<iceoryx2::prelude::ipc::Service>("replay", &config)?;
     let mut writers: BTreeMap<u16, Box<dyn SampleWriter>> = BTreeMap::new();
     for c in record.channels() {
-        let entry = app.registry.topic_type(&c.type_name).with_context(|| {
-            format!(
-                "{}: channel `{}` has type {}, which this binary's registry does not know",
-                record.path().display(),
-                c.topic,
-                c.type_name
-            )
-        })?;
+        let entry =
+            crate::cli::run_dir::topic_entry(app, &run, &c.type_name).with_context(|| {
+                format!(
+                    "{}: channel `{}` (type {})",
+                    record.path().display(),
+                    c.topic,
+                    c.type_name
+                )
+            })?;
         writers.insert(c.id, entry.writer(&node, &c.topic)?);
     }
     write_manifest(&out, &record, &run, &iso, "running")?;

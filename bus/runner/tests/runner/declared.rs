@@ -196,3 +196,44 @@ fn the_schema_verb_generates_the_declared_topics_for_c_and_python() {
         );
     }
 }
+
+#[test]
+fn the_record_and_live_tools_read_declared_topics() {
+    let dir = Scratch::new("tools");
+    let s = scenario(&dir.0, "tools", "", |t| t);
+    let out = dir.0.join("run");
+    let child = start_paced(&s, &out);
+    wait_for_step(&out, 100);
+    // `topic echo` reads the live declared topic through its raw subscriber.
+    let o = Command::new(EXE)
+        .args(["topic", "echo", "vdp", "-n", "2", "--run"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "topic echo: {}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    for line in ["x0 = ", "x1 = ", "settled = "] {
+        assert!(text.contains(line), "echo shows `{line}`: {text}");
+    }
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    // `export csv` from run.mcap (the ros2msg schemas, a bool among them) gives the CSVs the
+    // run wrote, byte for byte.
+    let again = dir.0.join("exported");
+    let o = Command::new(EXE)
+        .args(["export", "csv", "--run"])
+        .arg(&out)
+        .arg("--out")
+        .arg(&again)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "export: {}", stderr(&o));
+    let written = record(&out);
+    for topic in ["vdp.csv", "control.csv"] {
+        let exported = std::fs::read(again.join(topic)).unwrap();
+        assert!(
+            exported == written[topic],
+            "{topic}: the export is the run's CSV"
+        );
+    }
+}
