@@ -112,6 +112,8 @@ impl ServiceEntry {
             leads: self.leads,
             inputs: &self.input_infos,
             output: &self.output.info,
+            // Whoever serves an FMU role keeps its inputs, for an FMU that re-simulates.
+            log_inputs: self.fmu.is_some(),
         }
     }
 

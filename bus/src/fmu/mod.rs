@@ -17,9 +17,10 @@
 //! publishes its outputs stamped k, then calls `doStep(k dt, dt)`. Where the FMU serialises
 //! its state (`canSerializeFMUstate`), the state after each step is kept in a mailbox beside
 //! the output's, and a process taking the role over (swap, restart) restores it exactly.
-//! An `exec` command given beside `fmu` serves the role instead of the FMU, on its topics
-//! (as `swap ROLE --exec CMD` does live; `--no-exec` hands it back to the FMU, which then
-//! needs its state of that step).
+//! Where it does not (or the state of that step is not there), the new instance re-simulates
+//! from t0 on the role's input log ([`crate::transport::input_log`]) and checks the last
+//! output. An `exec` command given beside `fmu` serves the role instead of the FMU, on its
+//! topics (as `swap ROLE --exec CMD` does live; `--no-exec` hands it back to the FMU).
 
 mod participant;
 

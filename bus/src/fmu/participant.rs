@@ -6,6 +6,7 @@ use crate::base::topic::{Field, FieldKind};
 use crate::step::participant::{BuildContext, BuildError, StepError};
 use crate::step::raw::{RawParticipant, RawStepper, RawTypes};
 use crate::step::stepper::{RolePorts, Stepper, StepperError};
+use crate::transport::input_log::InputLog;
 use crate::transport::mailbox::RawMailbox;
 use iceoryx2::config::Config;
 use iceoryx2::prelude::SemanticString;
@@ -252,12 +253,20 @@ pub fn build_fmu(
     } else {
         None
     };
+    let sizes: Vec<usize> = types.inputs.iter().map(|i| i.size).collect();
+    let log = if prefix.is_empty() {
+        None
+    } else {
+        Some(InputLog::open(&prefix, &spec.writes, &sizes)?)
+    };
     let participant = FmuParticipant {
         fmu,
         bound,
         dt_s: ctx.dt_s,
         leads: types.leads,
         states,
+        log,
+        logged: sizes.iter().map(|n| vec![0; *n]).collect(),
         scratch: Vec::new(),
         role: ctx.role.clone(),
     };
@@ -277,6 +286,9 @@ struct FmuParticipant {
     leads: bool,
     /// `[stamp][len][serialised state]` after the step whose output has that stamp.
     states: Option<RawMailbox>,
+    /// The role's input log (written by its `RawStepper`), read to re-simulate.
+    log: Option<InputLog>,
+    logged: Vec<Vec<u8>>,
     scratch: Vec<u8>,
     role: String,
 }
@@ -346,6 +358,61 @@ impl FmuParticipant {
         Ok(())
     }
 
+    /// From the fresh instance at t0: every step before output stamp `stamp` again, on the
+    /// inputs the role's log holds (a plant's steps 0..stamp, a controller's 0..=stamp); a
+    /// plant's outputs must then be `last`'s bit for bit.
+    fn resimulate(&mut self, stamp: u64, last: &[u8]) -> Result<(), StepError> {
+        let role = self.role.clone();
+        let Some(mut log) = self.log.take() else {
+            return Err(StepError::Model(format!(
+                "role `{role}`: no serialised FMU state for stamp {stamp} and no input log to re-simulate from"
+            )));
+        };
+        let steps = if self.leads { stamp } else { stamp + 1 };
+        let mut logged = std::mem::take(&mut self.logged);
+        let mut result = Ok(());
+        for j in 0..steps {
+            match log.read(j, &mut logged) {
+                Ok(true) => {}
+                Ok(false) => {
+                    result = Err(StepError::Model(format!(
+                        "role `{role}`: re-simulating to stamp {stamp}: the input log has no step {j}"
+                    )));
+                    break;
+                }
+                Err(e) => {
+                    result = Err(StepError::Model(format!(
+                        "role `{role}`: reading the input log: {e}"
+                    )));
+                    break;
+                }
+            }
+            let inputs: Vec<&[u8]> = logged.iter().map(Vec::as_slice).collect();
+            result = self.set_inputs(&inputs).and_then(|()| {
+                self.fmu
+                    .do_step(j as f64 * self.dt_s, self.dt_s)
+                    .map_err(fmu_err)
+            });
+            if result.is_err() {
+                break;
+            }
+        }
+        self.logged = logged;
+        self.log = Some(log);
+        result?;
+        if self.leads {
+            let mut now = vec![0; last.len()];
+            now[..8].copy_from_slice(&last[..8]);
+            self.get_outputs(&mut now)?;
+            if now != last {
+                return Err(StepError::Model(format!(
+                    "role `{role}`: re-simulating from t0 to stamp {stamp} does not reproduce the FMU's last output"
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// Keeps the state the FMU has now as the one of output stamp `stamp`.
     fn keep_state(&mut self, stamp: u64) -> Result<(), StepError> {
         let Some(states) = &self.states else {
@@ -393,22 +460,16 @@ impl RawParticipant for FmuParticipant {
 
     fn restore(&mut self, last: &[u8]) -> Result<(), StepError> {
         let stamp = u64::from_ne_bytes(last[..8].try_into().expect("a stamp"));
-        let Some(states) = &self.states else {
-            return Err(StepError::Model(format!(
-                "role `{}`: the FMU does not serialise its state (canSerializeFMUstate), so no process can take the role over at step {stamp}",
-                self.role
-            )));
-        };
-        let mut buf = vec![0; states.payload()];
-        if states.read(stamp, &mut buf).is_none() {
-            return Err(StepError::Model(format!(
-                "role `{}`: no serialised FMU state for stamp {stamp} in its mailbox",
-                self.role
-            )));
+        if let Some(states) = &self.states {
+            let mut buf = vec![0; states.payload()];
+            if states.read(stamp, &mut buf).is_some() {
+                let len = u64::from_ne_bytes(buf[8..16].try_into().expect("a length")) as usize;
+                return self
+                    .fmu
+                    .deserialize_state(&buf[16..16 + len])
+                    .map_err(fmu_err);
+            }
         }
-        let len = u64::from_ne_bytes(buf[8..16].try_into().expect("a length")) as usize;
-        self.fmu
-            .deserialize_state(&buf[16..16 + len])
-            .map_err(fmu_err)
+        self.resimulate(stamp, last)
     }
 }

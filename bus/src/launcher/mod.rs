@@ -260,9 +260,9 @@ fn fmu_facts(fmu: &crate::fmu::FmuSpec) -> serde_json::Value {
             "fmi_version": match md.fmi_version { lockstep_fmi::FmiVersion::V2 => "2.0", lockstep_fmi::FmiVersion::V3 => "3.0" },
             "model": md.model_name,
             "takeover": if md.can_get_and_set_state && md.can_serialize_state {
-                "restores the serialised FMU state of the step"
+                "restores the serialised FMU state of the step, else re-simulates from t0 on the logged inputs"
             } else {
-                "refused: the FMU does not serialise its state"
+                "re-simulates from t0 on the logged inputs"
             },
         }),
         Err(e) => {

@@ -59,10 +59,38 @@ pub enum ShmError {
 /// created with `O_EXCL` (0600); one that exists already is used only if it is this user's
 /// and owner-only ([`ShmError::NotOurs`]: nobody else planted or opened it up).
 pub fn map_named_shm(name: &str, size: usize) -> Result<*mut u8, ShmError> {
-    let cname = std::ffi::CString::new(name).map_err(|_| ShmError::BadName(name.to_string()))?;
+    let fd = open_named_shm(name)?;
     let os = |f: fn(String, std::io::Error) -> ShmError| {
         f(name.to_string(), std::io::Error::last_os_error())
     };
+    let fd = std::os::fd::IntoRawFd::into_raw_fd(fd);
+    // SAFETY: plain POSIX shared memory calls on the object just opened; results are checked.
+    unsafe {
+        if libc::ftruncate(fd, size as libc::off_t) != 0 {
+            let e = os(|name, source| ShmError::Truncate { name, source });
+            libc::close(fd);
+            return Err(e);
+        }
+        let p = libc::mmap(
+            core::ptr::null_mut(),
+            size,
+            libc::PROT_READ | libc::PROT_WRITE,
+            libc::MAP_SHARED,
+            fd,
+            0,
+        );
+        libc::close(fd);
+        if p == libc::MAP_FAILED {
+            return Err(os(|name, source| ShmError::Map { name, source }));
+        }
+        Ok(p.cast())
+    }
+}
+
+/// Opens (or creates, `O_EXCL` 0600) the POSIX shared-memory object `name` read-write; one
+/// that exists already only if it is this user's and owner-only (see [`map_named_shm`]).
+pub fn open_named_shm(name: &str) -> Result<std::os::fd::OwnedFd, ShmError> {
+    let cname = std::ffi::CString::new(name).map_err(|_| ShmError::BadName(name.to_string()))?;
     // SAFETY: plain POSIX shared memory calls on a name of this run; results are checked.
     unsafe {
         let mut fd = libc::shm_open(
@@ -88,26 +116,12 @@ pub fn map_named_shm(name: &str, size: usize) -> Result<*mut u8, ShmError> {
             }
         }
         if fd < 0 {
-            return Err(os(|name, source| ShmError::Open { name, source }));
+            return Err(ShmError::Open {
+                name: name.to_string(),
+                source: std::io::Error::last_os_error(),
+            });
         }
-        if libc::ftruncate(fd, size as libc::off_t) != 0 {
-            let e = os(|name, source| ShmError::Truncate { name, source });
-            libc::close(fd);
-            return Err(e);
-        }
-        let p = libc::mmap(
-            core::ptr::null_mut(),
-            size,
-            libc::PROT_READ | libc::PROT_WRITE,
-            libc::MAP_SHARED,
-            fd,
-            0,
-        );
-        libc::close(fd);
-        if p == libc::MAP_FAILED {
-            return Err(os(|name, source| ShmError::Map { name, source }));
-        }
-        Ok(p.cast())
+        Ok(std::os::fd::FromRawFd::from_raw_fd(fd))
     }
 }
 

@@ -9,6 +9,7 @@ use crate::base::topic::first_bad_value;
 use crate::base::topic::generate::TopicInfo;
 use crate::step::participant::StepError;
 use crate::step::stepper::{RolePorts, Stepper, StepperError};
+use crate::transport::input_log::InputLog;
 use crate::transport::mailbox::RawMailbox;
 use crate::transport::ports::{
     self, raw_publisher, raw_subscriber, receive_raw, send_raw, take_raw, RawPublisher,
@@ -42,6 +43,9 @@ pub struct RawTypes<'a> {
     pub inputs: &'a [TopicInfo],
     /// The written topic's table.
     pub output: &'a TopicInfo,
+    /// Keep every step's inputs in the role's input log (`transport::input_log`): the role
+    /// is one whose state a takeover may have to re-simulate (an FMU role's).
+    pub log_inputs: bool,
 }
 
 /// A [`RawParticipant`] with its ports on shared memory.
@@ -62,6 +66,7 @@ pub struct RawStepper<P: RawParticipant> {
     boxed_steps: u8,
     crash_after_send: Option<u64>,
     types: Vec<&'static str>,
+    log: Option<InputLog>,
     _node: Node<ipc::Service>,
 }
 
@@ -79,6 +84,7 @@ impl<P: RawParticipant> RawStepper<P> {
             leads,
             inputs,
             output,
+            log_inputs,
         } = types;
         if inputs.len() != spec.reads.len() {
             return Err(ports::PortError::Arity {
@@ -122,11 +128,22 @@ impl<P: RawParticipant> RawStepper<P> {
             boxed_steps: 0,
             crash_after_send: crate::base::step_fault::crash_after_send(role),
             types: inputs.iter().map(|i| i.type_name).collect(),
+            log: (log_inputs && !prefix.is_empty())
+                .then(|| {
+                    let sizes: Vec<usize> = inputs.iter().map(|i| i.size).collect();
+                    InputLog::open(&prefix, &spec.writes, &sizes)
+                })
+                .transpose()?,
             _node: node,
         })
     }
 
     fn publish(&mut self, stamp: u64, step: Option<u64>) -> Result<(), FaultKind> {
+        if let (Some(log), Some(k)) = (&mut self.log, step) {
+            log.write(k, &self.inputs).map_err(|e| {
+                FaultKind::Transport(format!("writing the input log {}: {e}", log.name()))
+            })?;
+        }
         let topic = &self.spec.writes;
         self.out.fill(0);
         self.out[..8].copy_from_slice(&stamp.to_ne_bytes());

@@ -6,6 +6,7 @@
 
 pub mod abandoned;
 pub mod control;
+pub mod input_log;
 pub mod mailbox;
 pub mod ports;
 pub mod protocol;

@@ -5,6 +5,9 @@
 #   OUTDIR/2.0/<Model>.fmu   FMI 2.0 co-simulation, binaries/linux64/<Model>.so
 #   OUTDIR/3.0/<Model>.fmu   FMI 3.0 co-simulation, binaries/x86_64-linux/<Model>.so
 #       for <Model> in BouncingBall Dahlquist Feedthrough Stair VanDerPol (see models.c)
+#   OUTDIR/{2.0,3.0}/VanDerPolNoState.fmu  VanDerPol whose modelDescription declares no
+#                            FMU state (canGetAndSetFMUstate, canSerializeFMUstate false): the
+#                            bus's test of a takeover that re-simulates from t0
 #   OUTDIR/2.0/Failing.fmu   FMI 2.0 co-simulation whose fmi2DoStep fails on request
 #                            (parameters fail_at, fail_status, crash: see failing.c)
 #
@@ -43,7 +46,7 @@ pack() {
     "$CC" -std=c99 -shared -fPIC -fvisibility=hidden "${FLAGS[@]}" -I "$HERE" "$@" \
         "$source" -lm -o "$stage/binaries/$platform/$model.so"
     cp "$xml" "$stage/modelDescription.xml"
-    local fmu="$OUT/$version/$model.fmu"
+    local fmu="$OUT/$version/${FMU_NAME:-$model}.fmu"
     rm -f "$fmu.tmp"
     (cd "$stage" && python3 -m zipfile -c "$fmu.tmp" modelDescription.xml binaries)
     mv -f "$fmu.tmp" "$fmu"
@@ -55,5 +58,15 @@ for model in BouncingBall Dahlquist Feedthrough Stair VanDerPol; do
         -DFMI_VERSION=2 "-D$define"
     pack 3.0 "$model" "$HERE/$model/FMI3.xml" x86_64-linux "$HERE/models.c" \
         -DFMI_VERSION=3 "-D$define"
+done
+for v in 2 3; do
+    sed -e 's/canGetAndSetFMU\(s\|S\)tate="true"/canGetAndSetFMU\1tate="false"/' \
+        -e 's/canSerializeFMU\(s\|S\)tate="true"/canSerializeFMU\1tate="false"/' \
+        "$HERE/VanDerPol/FMI$v.xml" >"$WORK/VanDerPolNoState$v.xml"
+    grep -q 'canSerializeFMU.tate="false"' "$WORK/VanDerPolNoState$v.xml"
+    platform=linux64
+    [ "$v" = 3 ] && platform=x86_64-linux
+    FMU_NAME=VanDerPolNoState pack "$v.0" VanDerPol "$WORK/VanDerPolNoState$v.xml" "$platform" \
+        "$HERE/models.c" "-DFMI_VERSION=$v" -DMODEL_VANDERPOL
 done
 pack 2.0 Failing "$HERE/failing.xml" linux64 "$HERE/failing.c"

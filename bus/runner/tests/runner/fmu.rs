@@ -351,14 +351,19 @@ fn every_test_fmu_on_the_bus_gives_fmpys_outputs_bit_for_bit() {
 
 /// The VanDerPol FMU under the Python damping controller of `examples/declared`.
 fn vdp_scenario(dir: &Path, version: &str, run_extra: &str) -> PathBuf {
-    let fmu = fmus().join(version).join("VanDerPol.fmu");
+    model_scenario(dir, "VanDerPol", version, run_extra)
+}
+
+/// As [`vdp_scenario`] with the FMU `model` (`VanDerPol` or `VanDerPolNoState`).
+fn model_scenario(dir: &Path, model: &str, version: &str, run_extra: &str) -> PathBuf {
+    let fmu = fmus().join(version).join(format!("{model}.fmu"));
     let controller = repo().join("examples/declared/controller.py");
     let s = format!(
         "[run]\ndt_s = 0.01\nt_end_s = 20.0\n{run_extra}\n[schedule]\nstages = [[\"controller\"], [\"plant\"]]\n\n[topics.vdp]\nfields = [{{ name = \"x0\" }}, {{ name = \"x1\" }}]\n\n[topics.control]\nfields = [{{ name = \"u\" }}]\n\n[roles.plant]\nfmu = {:?}\nreads = [\"control\"]\nwrites = \"vdp\"\nparams = {{ mu = 1.5 }}\n\n[roles.controller]\nexec = [\"python3\", {:?}]\nreads = [\"vdp\"]\nwrites = \"control\"\nparams = {{ gain = 0.5 }}\n",
         fmu.display().to_string(),
         controller.display().to_string()
     );
-    let path = dir.join(format!("vdp-{version}.toml"));
+    let path = dir.join(format!("{model}-{version}.toml"));
     std::fs::write(&path, s).unwrap();
     path
 }
@@ -388,7 +393,7 @@ fn a_killed_and_a_swapped_fmu_role_restore_its_serialised_state_and_the_record_i
             (facts["fmi_version"].as_str(), facts["takeover"].as_str()),
             (
                 Some(version),
-                Some("restores the serialised FMU state of the step")
+                Some("restores the serialised FMU state of the step, else re-simulates from t0 on the logged inputs")
             ),
             "the manifest says how a takeover restores the FMU: {facts}"
         );
@@ -541,7 +546,7 @@ fn bad_fmu_roles_are_refused_naming_file_line_and_key_or_role_and_step() {
         assert!(e.contains(want) && e.contains("step 2"), "{name}: {e}");
         assert_eq!(
             manifest(&out)["roles"]["plant"]["fmu"]["takeover"],
-            "refused: the FMU does not serialise its state",
+            "re-simulates from t0 on the logged inputs",
             "{name}: Failing.fmu declares no state: the manifest says so"
         );
         let (_, rows) = csv(&out, "y");
@@ -576,25 +581,83 @@ fn an_fmu_role_swapped_live_for_a_python_participant_records_the_fmus_bytes() {
         .output()
         .unwrap();
     assert!(o.status.success(), "swap: {}", stderr(&o));
+    // And back to the FMU: a new instance with no state of that step re-simulates from t0
+    // on the inputs the role logged (the Python process logged them too).
+    wait_for_step(&out, 1200);
+    let o = Command::new(EXE)
+        .args(["swap", "plant", "--no-exec", "--run"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "swap back: {}", stderr(&o));
     let o = child.wait_with_output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let events = lockstep::scheduler::read_events(&out);
-    assert_eq!(events.len(), 1, "{events:?}");
+    let kinds: Vec<_> = events.iter().map(|e| (e.kind, e.role.as_str())).collect();
     assert_eq!(
-        (events[0].kind, events[0].role.as_str()),
-        (lockstep::scheduler::EventKind::Swap, "plant"),
+        kinds,
+        [
+            (lockstep::scheduler::EventKind::Swap, "plant"),
+            (lockstep::scheduler::EventKind::Swap, "plant")
+        ],
         "{events:?}"
     );
-    assert!((500..2000).contains(&events[0].step), "{events:?}");
+    assert!(
+        (500..1200).contains(&events[0].step) && (1200..2000).contains(&events[1].step),
+        "{events:?}"
+    );
     let m = manifest(&out);
     assert_eq!(
         m["epochs"][0]["exec"],
         serde_json::json!(["python3", script.display().to_string()]),
         "the Python process served the role from the swap on: {m}"
     );
+    assert!(
+        m["epochs"][1]["exec"].is_null(),
+        "the FMU again from the second swap: {m}"
+    );
     assert_eq!(
         record(&out),
         record(&plain),
         "the FMU's record, byte for byte"
     );
+}
+
+#[test]
+fn a_killed_fmu_that_keeps_no_state_is_re_simulated_from_its_input_log() {
+    let dir = Scratch::new("no-state");
+    for version in ["2.0", "3.0"] {
+        let s = model_scenario(
+            &dir.0,
+            "VanDerPolNoState",
+            version,
+            "on_crash = \"restart\"",
+        );
+        let plain = dir.0.join(format!("plain-{version}"));
+        let o = run(&s, &plain, &[]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out = dir.0.join(format!("killed-{version}"));
+        let child = start_paced(&s, &out);
+        wait_for_step(&out, 700);
+        assert_eq!(
+            manifest(&out)["roles"]["plant"]["fmu"]["takeover"],
+            "re-simulates from t0 on the logged inputs"
+        );
+        let pid = kill_role(&out, "plant");
+        let o = child.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        let events = lockstep::scheduler::read_events(&out);
+        assert_eq!(events.len(), 1, "{events:?}");
+        assert_eq!(
+            (events[0].kind, events[0].role.as_str(), events[0].old_pid),
+            (lockstep::scheduler::EventKind::Restart, "plant", pid),
+            "{events:?}"
+        );
+        assert!((700..2000).contains(&events[0].step), "{events:?}");
+        assert_eq!(
+            record(&out),
+            record(&plain),
+            "FMI {version}: the record without the kill"
+        );
+    }
 }
