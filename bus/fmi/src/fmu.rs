@@ -815,6 +815,14 @@ impl Fmu {
     /// `fmi2GetFMUstate`, `fmi2SerializedFMUstateSize`, `fmi2SerializeFMUstate`,
     /// `fmi2FreeFMUstate` (FMI 3.0: the `fmi3...FMUState` equivalents).
     pub fn serialize_state(&mut self) -> Result<Vec<u8>, FmuError> {
+        let mut buf = Vec::new();
+        self.serialize_state_into(&mut buf)?;
+        Ok(buf)
+    }
+
+    /// As [`Fmu::serialize_state`], appending the bytes to `buf` (whose capacity is reused:
+    /// allocation-free once it has grown to the state's size).
+    pub fn serialize_state_into(&mut self, buf: &mut Vec<u8>) -> Result<(), FmuError> {
         self.usable("serialize_state")?;
         self.state_fns()?;
         let c = self.instance;
@@ -844,20 +852,16 @@ impl Fmu {
                     None,
                     None,
                 )?;
-                let mut buf = vec![0u8; size];
+                let start = buf.len();
+                buf.resize(start + size, 0);
+                let at = buf[start..].as_mut_ptr();
                 let s = match &self.api {
-                    Api::V2(f) => (f.state.as_ref().expect("checked").serialize)(
-                        c,
-                        state,
-                        buf.as_mut_ptr().cast(),
-                        size,
-                    ),
-                    Api::V3(f) => (f.state.as_ref().expect("checked").serialize)(
-                        c,
-                        state,
-                        buf.as_mut_ptr(),
-                        size,
-                    ),
+                    Api::V2(f) => {
+                        (f.state.as_ref().expect("checked").serialize)(c, state, at.cast(), size)
+                    }
+                    Api::V3(f) => {
+                        (f.state.as_ref().expect("checked").serialize)(c, state, at, size)
+                    }
                 };
                 self.check(
                     name("fmi2SerializeFMUstate", "fmi3SerializeFMUState"),
@@ -865,7 +869,7 @@ impl Fmu {
                     None,
                     None,
                 )?;
-                Ok(buf)
+                Ok(())
             })();
             if !matches!(self.phase, Phase::Failed(ffi::FATAL)) {
                 let s = free(c, &mut state);

@@ -298,7 +298,7 @@ fn fmu_err(e: lockstep_fmi::FmuError) -> StepError {
 }
 
 impl FmuParticipant {
-    fn set_inputs(&mut self, inputs: &[&[u8]]) -> Result<(), StepError> {
+    fn set_inputs(&mut self, inputs: &[Vec<u8>]) -> Result<(), StepError> {
         for s in &self.bound.inputs {
             let b = &inputs[s.sample][s.offset..];
             let word = || <[u8; 8]>::try_from(&b[..8]).expect("8 bytes");
@@ -387,8 +387,7 @@ impl FmuParticipant {
                     break;
                 }
             }
-            let inputs: Vec<&[u8]> = logged.iter().map(Vec::as_slice).collect();
-            result = self.set_inputs(&inputs).and_then(|()| {
+            result = self.set_inputs(&logged).and_then(|()| {
                 self.fmu
                     .do_step(j as f64 * self.dt_s, self.dt_s)
                     .map_err(fmu_err)
@@ -418,19 +417,21 @@ impl FmuParticipant {
         let Some(states) = &self.states else {
             return Ok(());
         };
-        let state = self.fmu.serialize_state().map_err(fmu_err)?;
-        if 16 + state.len() > states.payload() {
+        // `[stamp][len][state]` in the reused scratch buffer (no allocation a step).
+        self.scratch.clear();
+        self.scratch.extend_from_slice(&stamp.to_ne_bytes());
+        self.scratch.extend_from_slice(&[0; 8]);
+        self.fmu
+            .serialize_state_into(&mut self.scratch)
+            .map_err(fmu_err)?;
+        let len = self.scratch.len() - 16;
+        if self.scratch.len() > states.payload() {
             return Err(StepError::Model(format!(
-                "the FMU's serialised state grew to {} bytes; its mailbox holds {}",
-                state.len(),
+                "the FMU's serialised state grew to {len} bytes; its mailbox holds {}",
                 states.payload() - 16
             )));
         }
-        self.scratch.clear();
-        self.scratch.extend_from_slice(&stamp.to_ne_bytes());
-        self.scratch
-            .extend_from_slice(&(state.len() as u64).to_ne_bytes());
-        self.scratch.extend_from_slice(&state);
+        self.scratch[8..16].copy_from_slice(&(len as u64).to_ne_bytes());
         self.scratch.resize(states.payload(), 0);
         states.write(&self.scratch);
         states.mark_sent(stamp);
@@ -444,7 +445,7 @@ impl RawParticipant for FmuParticipant {
         self.keep_state(0)
     }
 
-    fn step(&mut self, k: u64, inputs: &[&[u8]], out: &mut [u8]) -> Result<(), StepError> {
+    fn step(&mut self, k: u64, inputs: &[Vec<u8>], out: &mut [u8]) -> Result<(), StepError> {
         self.set_inputs(inputs)?;
         let t = k as f64 * self.dt_s;
         if self.leads {

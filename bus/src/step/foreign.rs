@@ -186,7 +186,7 @@ impl RawParticipant for ForeignRaw {
         }
     }
 
-    fn step(&mut self, k: u64, inputs: &[&[u8]], out: &mut [u8]) -> Result<(), StepError> {
+    fn step(&mut self, k: u64, inputs: &[Vec<u8>], out: &mut [u8]) -> Result<(), StepError> {
         let mut p = [core::ptr::null(); 6];
         for (p, i) in p.iter_mut().zip(inputs) {
             *p = i.as_ptr();

@@ -24,7 +24,7 @@ pub trait RawParticipant {
     fn init(&mut self, out: &mut [u8]) -> Result<(), StepError>;
     /// Step k: `inputs[i]` is read topic i's sample stamped k; writes the output into `out`
     /// (zeroed but for its stamp, which must stay).
-    fn step(&mut self, k: u64, inputs: &[&[u8]], out: &mut [u8]) -> Result<(), StepError>;
+    fn step(&mut self, k: u64, inputs: &[Vec<u8>], out: &mut [u8]) -> Result<(), StepError>;
     /// Takes over the state the last published output `last` carries.
     fn restore(&mut self, last: &[u8]) -> Result<(), StepError>;
 }
@@ -149,10 +149,7 @@ impl<P: RawParticipant> RawStepper<P> {
         self.out[..8].copy_from_slice(&stamp.to_ne_bytes());
         let result = match step {
             None => self.participant.init(&mut self.out),
-            Some(k) => {
-                let inputs: Vec<&[u8]> = self.inputs.iter().map(Vec::as_slice).collect();
-                self.participant.step(k, &inputs, &mut self.out)
-            }
+            Some(k) => self.participant.step(k, &self.inputs, &mut self.out),
         };
         result.map_err(|e| FaultKind::Step(e.to_string()))?;
         if stamp_of(&self.out) != stamp {

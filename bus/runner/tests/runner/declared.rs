@@ -4,7 +4,8 @@
 //! restarted without a bit lost, and bad declarations are named by file, line and key.
 
 use crate::support::{
-    kill_role, manifest, record, run, start_paced, stderr, wait_for_step, Scratch, EXE,
+    assert_restarted_once, kill_role, manifest, record, run, start_paced, stderr, wait_for_step,
+    Scratch, EXE,
 };
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -90,14 +91,7 @@ fn a_killed_python_plant_on_declared_topics_is_restarted_and_the_record_is_uncha
     let pid = kill_role(&out, "plant");
     let o = child.wait_with_output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let events = lockstep::scheduler::read_events(&out);
-    assert_eq!(events.len(), 1, "{events:?}");
-    assert_eq!(
-        (events[0].kind, events[0].role.as_str(), events[0].old_pid),
-        (lockstep::scheduler::EventKind::Restart, "plant", pid),
-        "{events:?}"
-    );
-    assert!((400..2000).contains(&events[0].step), "{events:?}");
+    assert_restarted_once(&out, "plant", pid, 400);
     assert_same_record(&out, &plain);
 }
 

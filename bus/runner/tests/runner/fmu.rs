@@ -6,7 +6,8 @@
 //! unchanged) and the errors of bad FMUs, named by file, line and key or by role and step.
 
 use crate::support::{
-    kill_role, manifest, record, repo, run, start_paced, stderr, wait_for_step, Scratch, EXE,
+    assert_restarted_once, kill_role, manifest, record, repo, run, start_paced, stderr, swap,
+    wait_for_step, Scratch,
 };
 use lockstep_fmi::{Fmu, VarType};
 use std::path::{Path, PathBuf};
@@ -399,12 +400,7 @@ fn a_killed_and_a_swapped_fmu_role_restore_its_serialised_state_and_the_record_i
         );
         kill_role(&out, "plant");
         wait_for_step(&out, 1000);
-        let o = Command::new(EXE)
-            .args(["swap", "plant", "--run"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "swap: {}", stderr(&o));
+        swap(&out, "plant", &[]);
         let o = child.wait_with_output().unwrap();
         assert!(o.status.success(), "{}", stderr(&o));
         let events = lockstep::scheduler::read_events(&out);
@@ -573,23 +569,11 @@ fn an_fmu_role_swapped_live_for_a_python_participant_records_the_fmus_bytes() {
     // The FMU's arithmetic in Python, taking over from the FMU's last output (x0, x1).
     let script = repo().join("bus/runner/tests/runner/vdp_plant.py");
     let exec = format!("python3 {}", script.display());
-    let o = Command::new(EXE)
-        .args(["swap", "plant", "--run"])
-        .arg(&out)
-        .args(["--exec", &exec])
-        .env("PATH", crate::support::venv_path())
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "swap: {}", stderr(&o));
+    swap(&out, "plant", &["--exec", &exec]);
     // And back to the FMU: a new instance with no state of that step re-simulates from t0
     // on the inputs the role logged (the Python process logged them too).
     wait_for_step(&out, 1200);
-    let o = Command::new(EXE)
-        .args(["swap", "plant", "--no-exec", "--run"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "swap back: {}", stderr(&o));
+    swap(&out, "plant", &["--no-exec"]);
     let o = child.wait_with_output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let events = lockstep::scheduler::read_events(&out);
@@ -646,14 +630,7 @@ fn a_killed_fmu_that_keeps_no_state_is_re_simulated_from_its_input_log() {
         let pid = kill_role(&out, "plant");
         let o = child.wait_with_output().unwrap();
         assert!(o.status.success(), "{}", stderr(&o));
-        let events = lockstep::scheduler::read_events(&out);
-        assert_eq!(events.len(), 1, "{events:?}");
-        assert_eq!(
-            (events[0].kind, events[0].role.as_str(), events[0].old_pid),
-            (lockstep::scheduler::EventKind::Restart, "plant", pid),
-            "{events:?}"
-        );
-        assert!((700..2000).contains(&events[0].step), "{events:?}");
+        assert_restarted_once(&out, "plant", pid, 700);
         assert_eq!(
             record(&out),
             record(&plain),

@@ -116,3 +116,29 @@ pub fn kill_role(out: &Path, role: &str) -> u64 {
     assert_eq!(unsafe { libc_kill(pid as i32, 9) }, 0);
     pid as u64
 }
+
+/// `lockstep swap ROLE --run OUT ARGS...`, which must succeed.
+pub fn swap(out: &Path, role: &str, args: &[&str]) {
+    let o = Command::new(EXE)
+        .args(["swap", role, "--run"])
+        .arg(out)
+        .args(args)
+        .env("PATH", venv_path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "swap {role} {args:?}: {}", stderr(&o));
+}
+
+/// The run in `out` had exactly one event: `role` restarted after its process `pid` was
+/// killed, at a step at or after `from` (and before the run's `n_steps`).
+pub fn assert_restarted_once(out: &Path, role: &str, pid: u64, from: u64) {
+    let events = lockstep::scheduler::read_events(out);
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert_eq!(
+        (events[0].kind, events[0].role.as_str(), events[0].old_pid),
+        (lockstep::scheduler::EventKind::Restart, role, pid),
+        "{events:?}"
+    );
+    let n = manifest(out)["n_steps"].as_u64().unwrap();
+    assert!((from..n).contains(&events[0].step), "{events:?}");
+}
